@@ -1,0 +1,45 @@
+cmake_minimum_required(VERSION 3.25)
+project(grainlab VERSION 0.1.0 LANGUAGES C CXX)
+
+# Options (kept few on purpose).
+option(GRAINLAB_NATIVE "Optimise for this machine's CPU (-march=native, FMA contraction)" ON)
+option(GRAINLAB_WARNINGS_AS_ERRORS "Treat compiler warnings as errors" OFF)
+option(GRAINLAB_SANITIZE "Build with AddressSanitizer + UndefinedBehaviorSanitizer" OFF)
+option(GRAINLAB_BUILD_TESTS "Build the GoogleTest suite" ON)
+option(GRAINLAB_BUILD_BENCH "Build Google Benchmark micro-benchmarks" ON)
+
+set(CMAKE_CXX_STANDARD 20)
+set(CMAKE_CXX_STANDARD_REQUIRED ON)
+set(CMAKE_CXX_EXTENSIONS OFF)
+set(CMAKE_EXPORT_COMPILE_COMMANDS ON)
+if(NOT CMAKE_BUILD_TYPE AND NOT CMAKE_CONFIGURATION_TYPES)
+  set(CMAKE_BUILD_TYPE Release CACHE STRING "Build type" FORCE)
+endif()
+
+include(cmake/grainlab_flags.cmake)
+include(cmake/grainlab_module.cmake)
+
+find_package(fmt CONFIG REQUIRED)
+find_package(nlohmann_json 3.11 CONFIG REQUIRED)
+find_package(CLI11 CONFIG REQUIRED)
+find_package(tomlplusplus CONFIG REQUIRED)
+find_package(OpenMP REQUIRED)
+
+# Modules in dependency order (a DAG; see docs/architecture.md).
+add_subdirectory(src/core)
+add_subdirectory(src/plot)
+add_subdirectory(src/dem)
+add_subdirectory(src/packing)
+add_subdirectory(src/cli)
+
+if(GRAINLAB_BUILD_TESTS)
+  enable_testing()
+  find_package(GTest CONFIG REQUIRED)
+  add_subdirectory(tests)
+endif()
+if(GRAINLAB_BUILD_BENCH)
+  find_package(benchmark CONFIG QUIET)
+  if(benchmark_FOUND)
+    add_subdirectory(bench)
+  endif()
+endif()

@@ -1,0 +1,1 @@
+# Google Benchmark micro-benchmarks of engine kernels (added with the engine).

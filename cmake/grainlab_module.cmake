@@ -1,0 +1,10 @@
+# grainlab_add_module(NAME <name> SOURCES ... [PUBLIC_DEPS ...] [PRIVATE_DEPS ...])
+# One static library per module: target grainlab_<name>, alias grainlab::<name>, include root src/.
+function(grainlab_add_module)
+  cmake_parse_arguments(M "" "NAME" "SOURCES;PUBLIC_DEPS;PRIVATE_DEPS" ${ARGN})
+  add_library(grainlab_${M_NAME} STATIC ${M_SOURCES})
+  add_library(grainlab::${M_NAME} ALIAS grainlab_${M_NAME})
+  target_include_directories(grainlab_${M_NAME} PUBLIC ${PROJECT_SOURCE_DIR}/src)
+  target_link_libraries(grainlab_${M_NAME} PUBLIC ${M_PUBLIC_DEPS} PRIVATE grainlab_flags ${M_PRIVATE_DEPS})
+  set_target_properties(grainlab_${M_NAME} PROPERTIES POSITION_INDEPENDENT_CODE ON)
+endfunction()

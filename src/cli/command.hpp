@@ -1,0 +1,29 @@
+#pragma once
+// The grainlab command line: one executable, one subcommand per file (cmd_<name>.cpp).
+//
+// Conventions every subcommand keeps (scripts depend on them):
+//   --json      results as ONE JSON document on stdout; progress and logs go to stderr
+//   -o DIR      where files go
+//   exit code   0 only on success; 1 for a failed run, 2 for bad input (usage, config, data)
+#include <functional>
+#include <string>
+
+#include <CLI/CLI.hpp>
+
+namespace grainlab::cli {
+
+/// Exit codes of the grainlab tool.
+enum ExitCode : int { exit_ok = 0, exit_failure = 1, exit_bad_input = 2 };
+
+/// Registers a subcommand on `app`. The callback runs the command and returns its exit code.
+using CommandRunner = std::function<int()>;
+void register_command(CLI::App& app, CLI::App* sub, CommandRunner run);
+
+/// Exit code chosen by whichever subcommand ran.
+int& selected_exit_code();
+
+// One declaration per subcommand file.
+void add_bench_command(CLI::App& app);
+void add_demo_command(CLI::App& app);
+
+}  // namespace grainlab::cli
