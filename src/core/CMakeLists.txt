@@ -6,5 +6,5 @@ endif()
 set(GRAINLAB_BUILD_FLAGS "${CMAKE_BUILD_TYPE} native=${GRAINLAB_NATIVE} ${CMAKE_CXX_COMPILER_ID}-${CMAKE_CXX_COMPILER_VERSION}")
 configure_file(version.hpp.in ${PROJECT_BINARY_DIR}/generated/core/version.hpp @ONLY)
 
-grainlab_add_module(NAME core SOURCES rng.cpp PUBLIC_DEPS fmt::fmt)
+grainlab_add_module(NAME core SOURCES rng.cpp output_dir.cpp PUBLIC_DEPS fmt::fmt)
 target_include_directories(grainlab_core PUBLIC ${PROJECT_BINARY_DIR}/generated)
