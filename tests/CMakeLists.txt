@@ -14,3 +14,4 @@ endfunction()
 
 add_subdirectory(unit/core)
 add_subdirectory(unit/dem)
+add_subdirectory(unit/plot)

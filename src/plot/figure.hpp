@@ -5,6 +5,7 @@
 #include <filesystem>
 #include <optional>
 #include <string>
+#include <string_view>
 #include <vector>
 
 #include "core/expected.hpp"
@@ -41,6 +42,9 @@ struct Bars {
   bool on_secondary_y = false;
 };
 
+/// Where the legend box goes inside the plot area; Auto picks the corner that covers least data.
+enum class LegendCorner { Auto, TopLeft, TopRight, BottomLeft, BottomRight };
+
 struct Figure {
   std::string title;
   Axis x, y;
@@ -49,7 +53,58 @@ struct Figure {
   std::vector<Series> series;        ///< drawn over the bars
   int width_px = 640, height_px = 440;
   bool legend = true;
+  LegendCorner legend_corner = LegendCorner::Auto;
 };
+
+// ---- Layout helpers (used by render_svg; public so that tests and other modules can check them).
+
+struct Tick {
+  double value = 0.0;
+  std::string label;                 ///< empty for unlabelled minor ticks
+  bool major = true;
+};
+
+/// The resolved range [lo, hi] of an axis (in data units, lo < hi) and its ticks.
+struct AxisLayout {
+  double lo = 0.0, hi = 1.0;
+  Scale scale = Scale::Linear;
+  bool reversed = false;
+  std::vector<Tick> ticks;
+};
+
+/// "Nice" linear tick positions (multiples of 1, 2 or 5 × 10^k) inside [lo, hi], about `target`
+/// intervals. Values are exact multiples of the step (computed as i·step).
+std::vector<double> nice_linear_ticks(double lo, double hi, int target = 6);
+
+/// Range and ticks of `axis` for data spanning [data_lo, data_hi] (finite; for Log10 positive).
+/// Automatic ends are widened to a tick (linear) or to 1, 2 or 5 × 10^k (log); fixed ends kept.
+AxisLayout layout_axis(const Axis& axis, double data_lo, double data_hi);
+
+/// Pixel coordinate of data value v on an axis drawn from pixel p_lo (at layout.lo) to p_hi
+/// (at layout.hi); a reversed axis swaps the ends. Log10 maps log10(v) linearly. NaN if v is not
+/// finite or (log) not positive.
+double to_pixel(const AxisLayout& layout, double v, double p_lo, double p_hi);
+
+/// The plot area (inside the axes) in SVG pixels: x to the right, y downwards.
+struct PlotArea {
+  double left = 0, top = 0, width = 0, height = 0;
+};
+PlotArea plot_area(const Figure& fig);
+
+/// The resolved x, y and (if present) y2 layouts render_svg uses for this figure.
+struct FigureLayout {
+  AxisLayout x, y;
+  std::optional<AxisLayout> y2;
+  PlotArea area;
+};
+FigureLayout layout_figure(const Figure& fig);
+
+/// Text for XML content and attribute values: & < > " ' escaped, control characters and invalid
+/// UTF-8 replaced by U+FFFD; valid Unicode (ε, σ′, …) kept as UTF-8.
+std::string xml_escape(std::string_view text);
+
+/// Tick label for a value, with the decimals the tick step needs ("0.2", "1e-05", "-0" → "0").
+std::string format_tick(double value, double step);
 
 /// The figure as a standalone SVG document (UTF-8).
 std::string render_svg(const Figure& fig);
