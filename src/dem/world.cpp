@@ -1,1 +1,608 @@
-namespace grainlab::dem {}
+#include "dem/world.hpp"
+
+#include <algorithm>
+#include <cmath>
+#include <numbers>
+
+#include <omp.h>
+
+namespace grainlab::dem {
+namespace {
+
+using Clock = std::chrono::steady_clock;
+double seconds_since(Clock::time_point t0) {
+  return std::chrono::duration<double>(Clock::now() - t0).count();
+}
+
+double sphere_volume(double r) { return 4.0 / 3.0 * std::numbers::pi * r * r * r; }
+
+// 10-bit Morton code of a position in the box [lo, hi].
+std::uint32_t spread_bits(std::uint32_t v) {
+  v &= 0x3ff;
+  v = (v | (v << 16)) & 0x030000ff;
+  v = (v | (v << 8)) & 0x0300f00f;
+  v = (v | (v << 4)) & 0x030c30c3;
+  v = (v | (v << 2)) & 0x09249249;
+  return v;
+}
+
+/// Rotates the stored shear spring into the current tangent plane (SPEC §3): first the twist
+/// of the pair about the normal, by the mean spin ½(ω_a + ω_b)·n·Δt, then the tilt of the
+/// normal itself, by projecting onto the new plane and restoring the magnitude. Both are
+/// rotations, so a rigidly rotated scene carries its history with it.
+inline void rotate_shear(Vec3& fs, const Vec3& n, double spin_n_dt) {
+  const double mag2 = norm2(fs);
+  if (mag2 == 0.0) return;
+  fs += spin_n_dt * cross(n, fs);
+  fs -= dot(fs, n) * n;
+  const double new2 = norm2(fs);
+  if (new2 > 0.0) fs *= std::sqrt(mag2 / new2);
+}
+
+}  // namespace
+
+const char* stage_name(Stage s) {
+  switch (s) {
+    case Stage::Neighbours: return "neighbours";
+    case Stage::PairForces: return "pair_forces";
+    case Stage::WallForces: return "wall_forces";
+    case Stage::Integrate: return "integrate";
+    case Stage::Hooks: return "hooks";
+    default: return "?";
+  }
+}
+
+Expected<void> WorldDef::validate() const {
+  if (auto r = dem::validate(particle_law); !r) return make_error("particle law: {}", r.error().message);
+  if (auto r = dem::validate(wall_law); !r) return make_error("wall law: {}", r.error().message);
+  if (!(time_step >= 0) || !std::isfinite(time_step))
+    return make_error("time_step must be >= 0 s (0 = automatic), got {}", time_step);
+  if (!(time_step_safety > 0 && time_step_safety <= 1))
+    return make_error("time_step_safety must be in (0, 1], got {}", time_step_safety);
+  if (!(local_damping >= 0 && local_damping < 1))
+    return make_error("local_damping must be in [0, 1), got {}", local_damping);
+  if (!(density_scale > 0) || !std::isfinite(density_scale))
+    return make_error("density_scale must be > 0, got {}", density_scale);
+  if (!(skin >= 0) || !std::isfinite(skin)) return make_error("skin must be >= 0 m, got {}", skin);
+  if (threads < 1) return make_error("threads must be >= 1, got {}", threads);
+  if (resort_every < 1) return make_error("resort_every must be >= 1, got {}", resort_every);
+  if (finite_check_every < 1) return make_error("finite_check_every must be >= 1");
+  return {};
+}
+
+Expected<World> World::create(const WorldDef& def, std::span<const SphereInit> spheres,
+                              const WallBox& box) {
+  if (auto r = def.validate(); !r) return r.error();
+  for (int a = 0; a < 3; ++a)
+    if (!std::isfinite(box.lo[a]) || !std::isfinite(box.hi[a]) || !(box.hi[a] > box.lo[a]))
+      return make_error("wall box: axis {} has lo = {} >= hi = {}", "xyz"[a], box.lo[a], box.hi[a]);
+  if (spheres.size() >= 0xffffffffu) return make_error("too many spheres");
+  World w;
+  w.def_ = def;
+  w.walls_ = box;
+  w.walls_.force = {};
+  w.walls_.contacts = {};
+  w.p_.resize(spheres.size());
+  w.density_.resize(spheres.size());
+  for (std::size_t k = 0; k < spheres.size(); ++k) {
+    const SphereInit& s = spheres[k];
+    if (!(s.r > 0) || !std::isfinite(s.r)) return make_error("sphere {}: radius must be > 0 m, got {}", k, s.r);
+    if (!(s.density > 0) || !std::isfinite(s.density))
+      return make_error("sphere {}: density must be > 0 kg/m^3, got {}", k, s.density);
+    if (!is_finite(s.x) || !is_finite(s.v) || !is_finite(s.w))
+      return make_error("sphere {}: non-finite position or velocity", k);
+    for (int a = 0; a < 3; ++a)
+      if (s.x[a] < box.lo[a] || s.x[a] > box.hi[a])
+        return make_error("sphere {}: centre {} = {} m is outside the wall box [{}, {}]", k, "xyz"[a],
+                          s.x[a], box.lo[a], box.hi[a]);
+    w.p_.x[k] = s.x;
+    w.p_.v[k] = s.v;
+    w.p_.w[k] = s.w;
+    w.p_.r[k] = s.r;
+    w.p_.id[k] = static_cast<std::uint32_t>(k);
+    w.density_[k] = s.density * def.density_scale;
+  }
+  w.recompute_masses();
+  if (def.skin > 0) {
+    w.skin_ = def.skin;
+  } else if (!spheres.empty()) {
+    std::vector<double> r(w.p_.r);
+    std::nth_element(r.begin(), r.begin() + static_cast<std::ptrdiff_t>(r.size() / 2), r.end());
+    w.skin_ = 0.2 * r[r.size() / 2];
+  } else {
+    w.skin_ = 1e-4;
+  }
+  const double crit = w.critical_time_step();
+  if (def.time_step > 0) {
+    if (def.time_step > crit)
+      return make_error("time_step {} s is above the critical time step {} s of these spheres",
+                        def.time_step, crit);
+    w.dt_ = def.time_step;
+  } else {
+    w.dt_ = def.time_step_safety * crit;
+  }
+  w.partition_blocks();
+  return w;
+}
+
+void World::recompute_masses() {
+  for (std::size_t k = 0; k < p_.size(); ++k) {
+    const double m = density_[k] * sphere_volume(p_.r[k]);
+    p_.inv_m[k] = 1.0 / m;
+    p_.inv_I[k] = 1.0 / (0.4 * m * p_.r[k] * p_.r[k]);
+  }
+}
+
+double World::critical_time_step() const {
+  const double kn = std::max(max_normal_stiffness(def_.particle_law), max_normal_stiffness(def_.wall_law));
+  const double ks = std::max(max_tangential_stiffness(def_.particle_law), max_tangential_stiffness(def_.wall_law));
+  double crit = std::numeric_limits<double>::infinity();
+  for (std::size_t k = 0; k < p_.size(); ++k) {
+    const double m = 1.0 / p_.inv_m[k], I = 1.0 / p_.inv_I[k], r = p_.r[k];
+    crit = std::min(crit, std::sqrt(m / (2.0 * kn)));
+    crit = std::min(crit, std::sqrt(I / (2.0 * ks * r * r)));
+  }
+  return crit;
+}
+
+Expected<void> World::scale_radii(double factor) {
+  if (!(factor > 0) || !std::isfinite(factor)) return make_error("radius factor must be > 0, got {}", factor);
+  double grow = 0;
+  for (double& r : p_.r) {
+    grow = std::max(grow, r * (factor - 1.0));
+    r *= factor;
+  }
+  growth_ += std::max(grow, 0.0);
+  recompute_masses();
+  return {};
+}
+
+Expected<void> World::set_particle_law(const ContactLaw& law) {
+  if (auto r = dem::validate(law); !r) return r.error();
+  def_.particle_law = law;
+  return {};
+}
+Expected<void> World::set_wall_law(const ContactLaw& law) {
+  if (auto r = dem::validate(law); !r) return r.error();
+  def_.wall_law = law;
+  return {};
+}
+Expected<void> World::set_local_damping(double alpha) {
+  if (!(alpha >= 0 && alpha < 1)) return make_error("local_damping must be in [0, 1), got {}", alpha);
+  def_.local_damping = alpha;
+  return {};
+}
+void World::set_threads(int threads) {
+  def_.threads = std::max(1, threads);
+  force_rebuild_ = true;  // thread blocks (and the gather lists) follow the thread count
+}
+
+// ---------------------------------------------------------------------------------------------
+// Stage 1: neighbours.
+
+void World::update_neighbours_if_needed() {
+  const bool pairs_stale = force_rebuild_ || 2.0 * (max_disp_ + growth_) > skin_;
+  if (pairs_stale) {
+    rebuild_pairs();
+    rebuild_walls();
+    return;
+  }
+  double wall_move = 0;
+  for (int a = 0; a < 3; ++a)
+    wall_move = std::max({wall_move, std::abs(walls_.lo[a] - wall_lo_ref_[a]),
+                          std::abs(walls_.hi[a] - wall_hi_ref_[a])});
+  if (wall_move + 2.0 * max_disp_ + growth_ > skin_) rebuild_walls();
+}
+
+void World::resort_particles() {
+  const std::size_t n = p_.size();
+  Vec3 lo = p_.x.empty() ? Vec3{} : p_.x[0], hi = lo;
+  for (const Vec3& x : p_.x)
+    for (int a = 0; a < 3; ++a) {
+      lo[a] = std::min(lo[a], x[a]);
+      hi[a] = std::max(hi[a], x[a]);
+    }
+  std::vector<std::uint64_t> keyed(n);
+  for (std::size_t k = 0; k < n; ++k) {
+    std::uint32_t code = 0;
+    for (int a = 0; a < 3; ++a) {
+      const double ext = hi[a] - lo[a];
+      const double u = ext > 0 ? (p_.x[k][a] - lo[a]) / ext : 0.0;
+      code |= spread_bits(static_cast<std::uint32_t>(std::clamp(u, 0.0, 1.0) * 1023.0)) << a;
+    }
+    keyed[k] = (static_cast<std::uint64_t>(code) << 32) | k;
+  }
+  std::sort(keyed.begin(), keyed.end());
+  std::vector<std::uint32_t> perm(n), inv(n);
+  for (std::size_t k = 0; k < n; ++k) {
+    perm[k] = static_cast<std::uint32_t>(keyed[k] & 0xffffffffu);
+    inv[perm[k]] = static_cast<std::uint32_t>(k);
+  }
+  p_.permute(perm);
+  {
+    std::vector<double> d(n);
+    for (std::size_t k = 0; k < n; ++k) d[k] = density_[perm[k]];
+    density_.swap(d);
+  }
+  // Re-key the contact history under the new slots; a pair whose order flips carries the
+  // reaction, so its shear spring changes sign.
+  std::vector<std::pair<PairKey, std::pair<Vec3, double>>> moved;
+  moved.reserve(pair_j_.size());
+  for (std::uint32_t i = 0; i + 1 < pair_start_.size(); ++i)
+    for (std::uint32_t q = pair_start_[i]; q < pair_start_[i + 1]; ++q) {
+      const std::uint32_t a = inv[i], b = inv[pair_j_[q]];
+      if (a < b) moved.push_back({make_pair_key(a, b), {shear_[q], fn_[q]}});
+      else moved.push_back({make_pair_key(b, a), {-shear_[q], fn_[q]}});
+    }
+  std::sort(moved.begin(), moved.end(), [](const auto& u, const auto& v) { return u.first < v.first; });
+  pair_start_.assign(n + 1, 0);
+  pair_j_.resize(moved.size());
+  shear_.resize(moved.size());
+  fn_.resize(moved.size());
+  for (std::size_t q = 0; q < moved.size(); ++q) {
+    ++pair_start_[key_i(moved[q].first) + 1];
+    pair_j_[q] = key_j(moved[q].first);
+    shear_[q] = moved[q].second.first;
+    fn_[q] = moved[q].second.second;
+  }
+  for (std::size_t k = 1; k <= n; ++k) pair_start_[k] += pair_start_[k - 1];
+  // Wall history: remap the particle index, then sort by (particle, face).
+  std::vector<std::tuple<std::uint32_t, std::uint8_t, Vec3, Vec3, double>> wc;
+  for (std::uint32_t i = 0; i + 1 < wall_start_.size(); ++i)
+    for (std::uint32_t q = wall_start_[i]; q < wall_start_[i + 1]; ++q)
+      wc.emplace_back(inv[i], wc_face_[q], wc_shear_[q], wc_force_[q], wc_fn_[q]);
+  std::sort(wc.begin(), wc.end(), [](const auto& u, const auto& v) {
+    return std::tie(std::get<0>(u), std::get<1>(u)) < std::tie(std::get<0>(v), std::get<1>(v));
+  });
+  wall_start_.assign(n + 1, 0);
+  wc_face_.resize(wc.size());
+  wc_shear_.resize(wc.size());
+  wc_force_.resize(wc.size());
+  wc_fn_.resize(wc.size());
+  for (std::size_t q = 0; q < wc.size(); ++q) {
+    ++wall_start_[std::get<0>(wc[q]) + 1];
+    wc_face_[q] = std::get<1>(wc[q]);
+    wc_shear_[q] = std::get<2>(wc[q]);
+    wc_force_[q] = std::get<3>(wc[q]);
+    wc_fn_[q] = std::get<4>(wc[q]);
+  }
+  for (std::size_t k = 1; k <= n; ++k) wall_start_[k] += wall_start_[k - 1];
+  ++profile_.resorts;
+}
+
+void World::rebuild_pairs() {
+  const std::size_t n = p_.size();
+  if (pair_start_.size() != n + 1) pair_start_.assign(n + 1, 0);
+  if (wall_start_.size() != n + 1) wall_start_.assign(n + 1, 0);
+  if (rebuilds_ % static_cast<std::uint64_t>(def_.resort_every) == 0) resort_particles();
+  ++rebuilds_;
+  ++profile_.pair_rebuilds;
+
+  find_pairs_multilevel(p_.x, p_.r, skin_, def_.threads, scratch_keys_);
+
+  // Carry the history of pairs that persist: both lists are sorted by (i, j), so one merge.
+  std::vector<std::uint32_t> new_start(n + 1, 0), new_j(scratch_keys_.size());
+  std::vector<Vec3> new_shear(scratch_keys_.size());
+  std::vector<double> new_fn(scratch_keys_.size(), 0.0);
+  std::uint32_t old_i = 0;
+  std::size_t q_old = 0;
+  const std::size_t n_old = pair_j_.size();
+  auto old_key = [&](std::size_t q) {
+    while (old_i + 1 < pair_start_.size() && pair_start_[old_i + 1] <= q) ++old_i;
+    return make_pair_key(old_i, pair_j_[q]);
+  };
+  for (std::size_t q = 0; q < scratch_keys_.size(); ++q) {
+    const PairKey k = scratch_keys_[q];
+    ++new_start[key_i(k) + 1];
+    new_j[q] = key_j(k);
+    while (q_old < n_old && old_key(q_old) < k) ++q_old;
+    if (q_old < n_old && old_key(q_old) == k) {
+      new_shear[q] = shear_[q_old];
+      new_fn[q] = fn_[q_old];
+    }
+  }
+  for (std::size_t k = 1; k <= n; ++k) new_start[k] += new_start[k - 1];
+  pair_start_.swap(new_start);
+  pair_j_.swap(new_j);
+  shear_.swap(new_shear);
+  fn_.swap(new_fn);
+  pf_.assign(pair_j_.size(), Vec3{});
+  pt_.assign(pair_j_.size(), Vec3{});
+
+  x_ref_ = p_.x;
+  max_disp_ = 0;
+  growth_ = 0;
+  force_rebuild_ = false;
+  partition_blocks();
+}
+
+void World::partition_blocks() {
+  const std::size_t n = p_.size();
+  const int nt = def_.threads;
+  block_start_.assign(nt + 1, 0);
+  block_start_[nt] = static_cast<std::uint32_t>(n);
+  if (pair_start_.size() == n + 1 && n > 0) {
+    // Balance the work (pairs + a constant per sphere for the integration) between blocks.
+    const double total = static_cast<double>(pair_start_[n]) + 2.0 * static_cast<double>(n);
+    std::size_t k = 0;
+    for (int b = 1; b < nt; ++b) {
+      const double target = total * b / nt;
+      while (k < n && static_cast<double>(pair_start_[k]) + 2.0 * static_cast<double>(k) < target) ++k;
+      block_start_[b] = static_cast<std::uint32_t>(k);
+    }
+  } else {
+    for (int b = 1; b < nt; ++b) block_start_[b] = static_cast<std::uint32_t>(n * b / nt);
+  }
+  // The gather lists: which pairs each sphere j collects (all pairs in deterministic mode, only
+  // pairs whose j lies outside the block of i otherwise), in ascending pair order.
+  rev_start_.assign(n + 1, 0);
+  rev_pair_.clear();
+  if (pair_start_.size() != n + 1) return;
+  const bool all = def_.deterministic;
+  std::vector<std::uint32_t> count(n + 1, 0);
+  for (int b = 0; b < nt; ++b)
+    for (std::uint32_t i = block_start_[b]; i < block_start_[b + 1]; ++i)
+      for (std::uint32_t q = pair_start_[i]; q < pair_start_[i + 1]; ++q)
+        if (all || pair_j_[q] >= block_start_[b + 1]) ++count[pair_j_[q] + 1];
+  for (std::size_t k = 1; k <= n; ++k) count[k] += count[k - 1];
+  rev_start_ = count;
+  rev_pair_.resize(count[n]);
+  for (int b = 0; b < nt; ++b)
+    for (std::uint32_t i = block_start_[b]; i < block_start_[b + 1]; ++i)
+      for (std::uint32_t q = pair_start_[i]; q < pair_start_[i + 1]; ++q)
+        if (all || pair_j_[q] >= block_start_[b + 1]) rev_pair_[count[pair_j_[q]]++] = q;
+}
+
+void World::rebuild_walls() {
+  const std::size_t n = p_.size();
+  ++profile_.wall_rebuilds;
+  std::vector<std::uint32_t> start(n + 1, 0);
+  std::vector<std::uint8_t> face;
+  std::vector<Vec3> shear, force;
+  std::vector<double> fn;
+  for (std::uint32_t i = 0; i < n; ++i) {
+    for (int fc = 0; fc < face_count; ++fc) {
+      const Face f = static_cast<Face>(fc);
+      const int a = axis_of(f);
+      const double dist = is_plus(f) ? walls_.hi[a] - p_.x[i][a] : p_.x[i][a] - walls_.lo[a];
+      if (dist - p_.r[i] >= skin_) continue;
+      face.push_back(static_cast<std::uint8_t>(fc));
+      Vec3 s{}, fo{};
+      double fnv = 0;
+      if (wall_start_.size() == n + 1)
+        for (std::uint32_t q = wall_start_[i]; q < wall_start_[i + 1]; ++q)
+          if (wc_face_[q] == fc) {
+            s = wc_shear_[q];
+            fo = wc_force_[q];
+            fnv = wc_fn_[q];
+          }
+      shear.push_back(s);
+      force.push_back(fo);
+      fn.push_back(fnv);
+    }
+    start[i + 1] = static_cast<std::uint32_t>(face.size());
+  }
+  wall_start_.swap(start);
+  wc_face_.swap(face);
+  wc_shear_.swap(shear);
+  wc_force_.swap(force);
+  wc_fn_.swap(fn);
+  wc_torque_.assign(wc_face_.size(), Vec3{});
+  wall_lo_ref_ = walls_.lo;
+  wall_hi_ref_ = walls_.hi;
+}
+
+// ---------------------------------------------------------------------------------------------
+// Stage 2: pair forces.
+
+template <class Law, bool GatherAll>
+void World::pair_forces(const Law& law) {
+  const double dt = dt_;
+  const Vec3* __restrict x = p_.x.data();
+  const Vec3* __restrict v = p_.v.data();
+  const Vec3* __restrict w = p_.w.data();
+  const double* __restrict r = p_.r.data();
+  const double* __restrict inv_m = p_.inv_m.data();
+  Vec3* __restrict f = p_.f.data();
+  Vec3* __restrict t = p_.t.data();
+  const std::uint32_t* __restrict start = pair_start_.data();
+  const std::uint32_t* __restrict pj = pair_j_.data();
+  Vec3* __restrict shear = shear_.data();
+  double* __restrict fn_out = fn_.data();
+  Vec3* __restrict pf = pf_.data();
+  Vec3* __restrict pt = pt_.data();
+  const int nt = def_.threads;
+#pragma omp parallel num_threads(nt)
+  {
+    const int b = omp_get_thread_num();
+    const std::uint32_t i0 = block_start_[b], i1 = block_start_[b + 1];
+    for (std::uint32_t i = i0; i < i1; ++i) {
+      f[i] = Vec3{};
+      t[i] = Vec3{};
+    }
+    for (std::uint32_t i = i0; i < i1; ++i) {
+      const Vec3 xi = x[i], vi = v[i], wi = w[i];
+      const double ri = r[i], inv_mi = inv_m[i];
+      Vec3 fi{}, ti{};
+      for (std::uint32_t q = start[i]; q < start[i + 1]; ++q) {
+        const std::uint32_t j = pj[q];
+        const Vec3 d = x[j] - xi;
+        const double rsum = ri + r[j];
+        const double dist2 = norm2(d);
+        Vec3 fj{}, tj{};
+        if (dist2 < rsum * rsum) {
+          const double dist = std::sqrt(dist2);
+          const Vec3 n = d * (1.0 / dist);
+          const double delta = rsum - dist;
+          const double arm_i = ri - 0.5 * delta, arm_j = r[j] - 0.5 * delta;
+          // Velocity of j relative to i at the contact point.
+          const Vec3 vrel = (v[j] - vi) - cross(arm_i * wi + arm_j * w[j], n);
+          const double vn = dot(vrel, n);
+          ContactGeom g{delta, n, vn, vrel - vn * n, 1.0 / (inv_mi + inv_m[j]), dt};
+          Vec3 fs = shear[q];
+          rotate_shear(fs, n, 0.5 * dot(wi + w[j], n) * dt);
+          const ContactForce cf = law.force(g, fs);
+          shear[q] = fs;
+          fn_out[q] = cf.fn;
+          fj = cf.fn * n + cf.fs;
+          const Vec3 nxf = cross(n, cf.fs);
+          fi -= fj;
+          ti -= arm_i * nxf;
+          tj = -arm_j * nxf;
+        } else {
+          shear[q] = Vec3{};
+          fn_out[q] = 0.0;
+        }
+        if (GatherAll || j >= i1) {
+          pf[q] = fj;
+          pt[q] = tj;
+        } else {
+          f[j] += fj;
+          t[j] += tj;
+        }
+      }
+      f[i] += fi;
+      t[i] += ti;
+    }
+  }
+}
+
+// ---------------------------------------------------------------------------------------------
+// Stage 3: wall forces (serial; a particle's wall contacts are summed in face order).
+
+template <class Law>
+void World::wall_forces(const Law& law) {
+  walls_.force = {};
+  walls_.contacts = {};
+  const std::size_t count = p_.size();
+  for (std::uint32_t i = 0; i < count; ++i) {
+    for (std::uint32_t q = wall_start_[i]; q < wall_start_[i + 1]; ++q) {
+      const Face fc = static_cast<Face>(wc_face_[q]);
+      const int a = axis_of(fc);
+      const double dist = is_plus(fc) ? walls_.hi[a] - p_.x[i][a] : p_.x[i][a] - walls_.lo[a];
+      const double delta = p_.r[i] - dist;
+      if (delta <= 0) {
+        wc_shear_[q] = Vec3{};
+        wc_force_[q] = Vec3{};
+        wc_torque_[q] = Vec3{};
+        wc_fn_[q] = 0;
+        continue;
+      }
+      Vec3 n{};
+      n[a] = is_plus(fc) ? 1.0 : -1.0;  // from the sphere to the wall
+      Vec3 v_wall{};
+      v_wall[a] = walls_.velocity[static_cast<int>(fc)];
+      const double arm = p_.r[i] - 0.5 * delta;
+      const Vec3 vrel = v_wall - (p_.v[i] + cross(p_.w[i], arm * n));
+      const double vn = dot(vrel, n);
+      ContactGeom g{delta, n, vn, vrel - vn * n, 1.0 / p_.inv_m[i], dt_};
+      Vec3 fs = wc_shear_[q];
+      rotate_shear(fs, n, 0.5 * dot(p_.w[i], n) * dt_);
+      const ContactForce cf = law.force(g, fs);
+      wc_shear_[q] = fs;
+      wc_fn_[q] = cf.fn;
+      wc_force_[q] = cf.fn * n + cf.fs;  // on the wall
+      wc_torque_[q] = -arm * cross(n, cf.fs);  // on the sphere: (arm·n) × (−F)
+      walls_.force[static_cast<int>(fc)] += wc_force_[q];
+      ++walls_.contacts[static_cast<int>(fc)];
+    }
+  }
+}
+
+// ---------------------------------------------------------------------------------------------
+// Stage 4: gather, damping, leapfrog.
+
+void World::integrate() {
+  const double dt = dt_, alpha = def_.local_damping;
+  const int nt = def_.threads;
+  double max_d2 = 0;
+  Vec3* __restrict x = p_.x.data();
+  Vec3* __restrict v = p_.v.data();
+  Vec3* __restrict w = p_.w.data();
+  Vec3* __restrict f = p_.f.data();
+  Vec3* __restrict t = p_.t.data();
+  const double* __restrict inv_m = p_.inv_m.data();
+  const double* __restrict inv_I = p_.inv_I.data();
+  const Vec3* __restrict xr = x_ref_.data();
+#pragma omp parallel num_threads(nt) reduction(max : max_d2)
+  {
+    const int b = omp_get_thread_num();
+    const std::uint32_t i0 = block_start_[b], i1 = block_start_[b + 1];
+    for (std::uint32_t k = i0; k < i1; ++k) {
+      Vec3 fk = f[k], tk = t[k];
+      for (std::uint32_t q = rev_start_[k]; q < rev_start_[k + 1]; ++q) {
+        fk += pf_[rev_pair_[q]];
+        tk += pt_[rev_pair_[q]];
+      }
+      for (std::uint32_t q = wall_start_[k]; q < wall_start_[k + 1]; ++q) {
+        fk -= wc_force_[q];
+        tk += wc_torque_[q];
+      }
+      f[k] = fk;
+      t[k] = tk;
+      Vec3 vk = v[k], wk = w[k];
+      for (int c = 0; c < 3; ++c) {
+        // Local non-viscous damping per degree of freedom (SPEC §4), using v(t − Δt/2).
+        const double fd = fk[c] - alpha * std::abs(fk[c]) * ((vk[c] > 0) - (vk[c] < 0));
+        const double td = tk[c] - alpha * std::abs(tk[c]) * ((wk[c] > 0) - (wk[c] < 0));
+        vk[c] += dt * fd * inv_m[k];
+        wk[c] += dt * td * inv_I[k];
+      }
+      v[k] = vk;
+      w[k] = wk;
+      const Vec3 xn = x[k] + dt * vk;
+      x[k] = xn;
+      max_d2 = std::max(max_d2, norm2(xn - xr[k]));
+    }
+  }
+  max_disp_ = std::max(max_disp_, std::sqrt(max_d2));
+}
+
+Expected<void> World::check_finite() const {
+  for (std::size_t k = 0; k < p_.size(); ++k)
+    if (!is_finite(p_.x[k]) || !is_finite(p_.v[k]) || !is_finite(p_.w[k]))
+      return make_error("non-finite state at step {} (t = {} s): sphere {} (radius {} m); the time "
+                        "step may be too large for the stiffness, or an input was invalid",
+                        steps_, time_, p_.id[k], p_.r[k]);
+  for (int a = 0; a < 3; ++a)
+    if (!std::isfinite(walls_.lo[a]) || !std::isfinite(walls_.hi[a]))
+      return make_error("non-finite wall position at step {}", steps_);
+  return {};
+}
+
+Expected<void> World::step(std::uint64_t nsteps) {
+  for (std::uint64_t s = 0; s < nsteps; ++s) {
+    auto t0 = Clock::now();
+    update_neighbours_if_needed();
+    auto t1 = Clock::now();
+    profile_.seconds[static_cast<int>(Stage::Neighbours)] += std::chrono::duration<double>(t1 - t0).count();
+    std::visit(
+        [&](const auto& law) {
+          if (def_.deterministic) pair_forces<std::decay_t<decltype(law)>, true>(law);
+          else pair_forces<std::decay_t<decltype(law)>, false>(law);
+        },
+        def_.particle_law);
+    auto t2 = Clock::now();
+    profile_.seconds[static_cast<int>(Stage::PairForces)] += std::chrono::duration<double>(t2 - t1).count();
+    std::visit([&](const auto& law) { wall_forces(law); }, def_.wall_law);
+    auto t3 = Clock::now();
+    profile_.seconds[static_cast<int>(Stage::WallForces)] += std::chrono::duration<double>(t3 - t2).count();
+    integrate();
+    for (int fc = 0; fc < face_count; ++fc) {
+      const Face f = static_cast<Face>(fc);
+      walls_.set_position(f, walls_.position(f) + walls_.velocity[fc] * dt_);
+    }
+    time_ += dt_;
+    ++steps_;
+    ++profile_.steps;
+    auto t4 = Clock::now();
+    profile_.seconds[static_cast<int>(Stage::Integrate)] += std::chrono::duration<double>(t4 - t3).count();
+    for (auto& hook : hooks_) hook(*this);
+    profile_.seconds[static_cast<int>(Stage::Hooks)] += seconds_since(t4);
+    if (steps_ % static_cast<std::uint64_t>(def_.finite_check_every) == 0 || s + 1 == nsteps)
+      if (auto r = check_finite(); !r) return r;
+  }
+  return {};
+}
+
+}  // namespace grainlab::dem

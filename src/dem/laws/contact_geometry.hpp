@@ -1,0 +1,24 @@
+#pragma once
+// What a contact law sees of one contact: the geometry and kinematics, computed by the engine
+// (YADE's "Ig2" part), kept apart from the law's parameters and its force rule.
+#include "core/vec3.hpp"
+
+namespace grainlab::dem {
+
+struct ContactGeom {
+  double delta;  ///< overlap [m], > 0 in contact
+  Vec3 n;        ///< unit normal from body A to body B (particle i → particle j, or → wall)
+  double vn;     ///< normal relative velocity of B w.r.t. A at the contact point [m/s], > 0 separating
+  Vec3 vt;       ///< tangential relative velocity of B w.r.t. A at the contact point [m/s]
+  double m_eff;  ///< effective mass m_A·m_B/(m_A+m_B); the particle's mass for a wall [kg]
+  double dt;     ///< time step [s]
+};
+
+/// Force on body B (the force on A is its opposite), split into its normal magnitude and
+/// tangential vector: F_B = fn·n + fs.
+struct ContactForce {
+  double fn;  ///< [N], ≥ 0 for a law without tension
+  Vec3 fs;    ///< [N], ⟂ n
+};
+
+}  // namespace grainlab::dem

@@ -1,0 +1,71 @@
+#pragma once
+// Linear spring–Coulomb contact (Cundall & Strack 1979; PFC3D's "linear model", the study's
+// "linear springs + limiting friction"). SPEC §3; equations in docs/contact_laws.md:
+//   F_n = k_n·δ                                    (no tension: F_n ≥ 0)
+//   F_s ← F_s − k_s·Δu_s,  Δu_s = v_t·Δt           (incremental; the engine has already rotated
+//                                                   the stored F_s into the current tangent plane)
+//   |F_s| ≤ μ·F_n                                  (sliding: scaled back onto the Coulomb limit)
+// Optional viscous dashpots given as critical damping ratios ζ: c = 2ζ·sqrt(m*·k). As in PFC's
+// default dashpot mode the normal dashpot may make the total normal force tensile
+// (DashpotMode::Full); DashpotMode::NoTension clamps the total at zero. The shear dashpot acts
+// only while the contact sticks.
+#include <cmath>
+
+#include "core/expected.hpp"
+#include "dem/laws/contact_geometry.hpp"
+
+namespace grainlab::dem {
+
+enum class DashpotMode { Full, NoTension };
+
+struct LinearSpringCoulomb {
+  double k_n = 3.0e7;           ///< normal contact stiffness [N/m], > 0 (the study: 3.0e7)
+  double k_s = 1.0e7;           ///< tangential contact stiffness [N/m], > 0 (the study: 1.0e7)
+  double mu = 0.453;            ///< Coulomb friction coefficient [-], ≥ 0 (the study: 0.453)
+  double damping_normal = 0.0;  ///< normal dashpot, critical damping ratio ζ_n [-] in [0, 1)
+  double damping_shear = 0.0;   ///< shear dashpot, critical damping ratio ζ_s [-] in [0, 1)
+  DashpotMode dashpot_mode = DashpotMode::Full;
+
+  Expected<void> validate() const {
+    if (!(k_n > 0) || !std::isfinite(k_n)) return make_error("k_n must be > 0 N/m, got {}", k_n);
+    if (!(k_s > 0) || !std::isfinite(k_s)) return make_error("k_s must be > 0 N/m, got {}", k_s);
+    if (!(mu >= 0) || !std::isfinite(mu)) return make_error("mu must be >= 0, got {}", mu);
+    if (!(damping_normal >= 0 && damping_normal < 1))
+      return make_error("damping_normal (critical ratio) must be in [0, 1), got {}", damping_normal);
+    if (!(damping_shear >= 0 && damping_shear < 1))
+      return make_error("damping_shear (critical ratio) must be in [0, 1), got {}", damping_shear);
+    return {};
+  }
+
+  /// Largest normal and tangential stiffness a contact can have [N/m] (for the time step).
+  double max_normal_stiffness() const { return k_n; }
+  double max_tangential_stiffness() const { return k_s; }
+
+  /// Advances the shear spring `fs_spring` (already rotated) and returns the contact force.
+  ContactForce force(const ContactGeom& g, Vec3& fs_spring) const {
+    const double fn_spring = k_n * g.delta;
+    double fn = fn_spring;
+    if (damping_normal > 0.0) {
+      fn -= 2.0 * damping_normal * std::sqrt(g.m_eff * k_n) * g.vn;
+      if (dashpot_mode == DashpotMode::NoTension && fn < 0.0) fn = 0.0;
+    }
+    fs_spring -= (k_s * g.dt) * g.vt;
+    const double fs_max = mu * fn_spring;
+    const double fs2 = norm2(fs_spring);
+    Vec3 fs = fs_spring;
+    if (fs2 > fs_max * fs_max) {
+      fs_spring *= fs_max / std::sqrt(fs2);  // sliding: back onto the Coulomb limit
+      fs = fs_spring;
+    } else if (damping_shear > 0.0) {
+      fs -= (2.0 * damping_shear * std::sqrt(g.m_eff * k_s)) * g.vt;
+    }
+    return {fn, fs};
+  }
+
+  /// Elastic energy stored in a contact [J]: ½k_nδ² + ½|F_s|²/k_s.
+  double elastic_energy(double delta, const Vec3& fs_spring) const {
+    return 0.5 * k_n * delta * delta + 0.5 * norm2(fs_spring) / k_s;
+  }
+};
+
+}  // namespace grainlab::dem

@@ -1,0 +1,214 @@
+#pragma once
+// The DEM engine: spheres in a box of six rigid walls, advanced by a fixed pipeline of stages.
+//
+// One step (World::step), stage by stage (docs/architecture.md has the read/write table):
+//   1. Neighbours   rebuild the Verlet pair list and the wall candidates when some sphere moved
+//                   more than half the skin (or the walls/radii moved enough); spatial re-sort.
+//   2. PairForces   contact law on every candidate pair (parallel over spheres, blocks of
+//                   spheres balanced by pair count): history rotation, shear increment, forces.
+//   3. WallForces   sphere–wall contacts with the wall law (serial: a few % of contacts).
+//   4. Integrate    gather forces that were not added directly, local damping, leapfrog update
+//                   of velocities and positions, displacement tracking (parallel over spheres).
+//   5. Walls        wall positions advance by their velocities; end-of-step hooks run.
+//
+// Determinism. Every sum over contacts has a fixed order. In deterministic mode (default) the
+// force on sphere k is always (Σ over its own pairs (k, j), in j order) + (Σ over pairs (i, k), in
+// i order) + (its wall contacts, in face order), whatever the number of threads: pair forces are
+// written per pair and gathered per sphere, so results are bit-identical at any thread count.
+// With deterministic = false a thread adds a pair's reaction directly into spheres of its own
+// block and gathers only the pairs that cross blocks: cheaper, and bit-identical for a fixed
+// thread count, but not across thread counts.
+#include <array>
+#include <chrono>
+#include <cstdint>
+#include <filesystem>
+#include <functional>
+#include <span>
+#include <vector>
+
+#include "core/expected.hpp"
+#include "core/vec3.hpp"
+#include "dem/contact_law.hpp"
+#include "dem/neighbor/pair_search.hpp"
+#include "dem/particle_store.hpp"
+#include "dem/wall_box.hpp"
+
+namespace grainlab::dem {
+
+struct WorldDef {
+  ContactLaw particle_law = LinearSpringCoulomb{};  ///< sphere–sphere contacts
+  ContactLaw wall_law = LinearSpringCoulomb{.mu = 0.0};  ///< sphere–wall (default frictionless)
+  double time_step = 0.0;          ///< Δt [s]; 0 = automatic: time_step_safety × critical step
+  double time_step_safety = 0.6;   ///< [-] in (0, 1], used when time_step = 0
+  double local_damping = 0.0;      ///< α of local non-viscous damping [-] in [0, 1) (study: 0.628)
+  double density_scale = 1.0;      ///< uniform density (mass) scaling factor [-] > 0
+  double skin = 0.0;               ///< Verlet skin [m]; 0 = automatic: 0.2 × median radius
+  int threads = 1;                 ///< OpenMP threads for the step
+  bool deterministic = true;       ///< bit-identical results at any thread count
+  int resort_every = 8;            ///< spatial re-sort every this many neighbour rebuilds (≥ 1)
+  int finite_check_every = 256;    ///< steps between checks that the state is finite
+
+  Expected<void> validate() const;
+};
+
+/// Initial state of one sphere.
+struct SphereInit {
+  Vec3 x;              ///< centre [m]
+  double r;            ///< radius [m] > 0
+  double density;      ///< solid density [kg/m³] > 0 (before density_scale)
+  Vec3 v{}, w{};       ///< initial velocity [m/s] and angular velocity [rad/s]
+};
+
+/// Step stages, in pipeline order, each timed in StepProfile.
+enum class Stage : int { Neighbours = 0, PairForces, WallForces, Integrate, Hooks, Count };
+const char* stage_name(Stage s);
+
+struct StepProfile {
+  std::array<double, static_cast<int>(Stage::Count)> seconds{};  ///< wall time per stage [s]
+  std::uint64_t steps = 0;
+  std::uint64_t pair_rebuilds = 0;
+  std::uint64_t wall_rebuilds = 0;
+  std::uint64_t resorts = 0;
+};
+
+/// Equilibrium and state measures (SPEC §5, §6). Stresses are compression positive.
+struct Measures {
+  double unbalanced_max_ratio = 0;   ///< max_k |F_k| / mean contact force (the study's ratio)
+  double unbalanced_mean_ratio = 0;  ///< mean_k |F_k| / mean contact force (YADE's unbalancedForce)
+  double mean_contact_force = 0;     ///< mean |F| over sphere–sphere and sphere–wall contacts [N]
+  double kinetic_translational = 0;  ///< ½Σm|v|² from the half-step velocities [J]
+  double kinetic_rotational = 0;     ///< ½ΣI|ω|² [J]
+  double elastic_energy = 0;         ///< energy stored in contact springs, walls included [J]
+  std::size_t contacts = 0;          ///< touching sphere–sphere pairs
+  std::size_t wall_contacts = 0;     ///< touching sphere–wall pairs
+  double coordination = 0;           ///< Z = 2C/N (sphere–sphere contacts)
+  double coordination_no_rattlers = 0;  ///< (2C − N1)/(N − N0 − N1), N0/N1: spheres with 0/1 contacts
+  std::size_t rattlers = 0;          ///< spheres with fewer than 2 contacts
+  Mat3 love_weber_stress;            ///< (1/V)Σ f⊗l over all contacts, V = box volume [Pa]
+  Vec3 wall_stress;                  ///< normal stress on each axis from the wall forces [Pa]
+  double solid_volume = 0;           ///< Σ 4/3πr³ [m³]
+  double box_volume = 0;             ///< [m³]
+  double void_ratio = 0;             ///< (V − V_s)/V_s
+};
+
+/// One touching contact as seen from outside (for stress/fabric analysis and snapshots).
+struct ContactView {
+  std::uint32_t a, b;  ///< particle slots; b = wall face index when is_wall
+  bool is_wall;
+  Vec3 point;          ///< contact point [m]
+  Vec3 normal;         ///< unit normal from a to b
+  Vec3 force;          ///< force on b (the wall) from a [N]
+  Vec3 branch;         ///< x_b − x_a (sphere pair) or contact point − x_a (wall) [m]
+};
+
+/// A callback run at the end of every step (servo controllers, recorders).
+using EndOfStepHook = std::function<void(class World&)>;
+
+class World {
+ public:
+  /// Validates everything (parameters, radii, positions inside the box, finiteness, Δt below
+  /// the critical step) and builds the engine.
+  static Expected<World> create(const WorldDef& def, std::span<const SphereInit> spheres,
+                                const WallBox& box);
+
+  /// Advances `n` steps. Fails (and stops) if the state becomes non-finite.
+  Expected<void> step(std::uint64_t n = 1);
+
+  const WorldDef& def() const { return def_; }
+  const ParticleStore& particles() const { return p_; }
+  /// Mutable access for callers that set positions/velocities directly (tests, protocols);
+  /// call notify_moved() afterwards so that the neighbour list is rebuilt.
+  ParticleStore& particles_mutable() { return p_; }
+  void notify_moved() { force_rebuild_ = true; }
+
+  WallBox& walls() { return walls_; }
+  const WallBox& walls() const { return walls_; }
+
+  double time_step() const { return dt_; }
+  double time() const { return time_; }
+  std::uint64_t step_count() const { return steps_; }
+  double skin() const { return skin_; }
+  const StepProfile& profile() const { return profile_; }
+  void reset_profile() { profile_ = {}; }
+
+  /// The critical time step of the current spheres: min over spheres of sqrt(m/(2k_n)) and of
+  /// sqrt(I/(2k_s r²)) (two-body bounds, SPEC §4), with the largest stiffness of either law.
+  double critical_time_step() const;
+
+  /// Multiplies every radius by `factor` (radius expansion); masses follow at fixed density.
+  Expected<void> scale_radii(double factor);
+  /// Replaces the contact laws (e.g. friction changed between preparation and shearing).
+  Expected<void> set_particle_law(const ContactLaw& law);
+  Expected<void> set_wall_law(const ContactLaw& law);
+  /// Changes the local damping coefficient α in [0, 1).
+  Expected<void> set_local_damping(double alpha);
+  /// Changes the thread count (results stay identical in deterministic mode).
+  void set_threads(int threads);
+
+  void add_end_of_step_hook(EndOfStepHook hook) { hooks_.push_back(std::move(hook)); }
+  void clear_hooks() { hooks_.clear(); }
+
+  Measures measure() const;
+  /// Calls `fn` for every touching contact in the fixed contact order.
+  void for_each_contact(const std::function<void(const ContactView&)>& fn) const;
+
+  /// 64-bit hash of the full dynamic state (particles, contact history, walls, clock).
+  std::uint64_t state_hash() const;
+
+  /// Saves / restores the full state, contact history and settings included. Continuing a
+  /// restored world is bit-identical to continuing the original.
+  Expected<void> save_checkpoint(const std::filesystem::path& path) const;
+  static Expected<World> load_checkpoint(const std::filesystem::path& path);
+
+ private:
+  World() = default;
+  void update_neighbours_if_needed();
+  void rebuild_pairs();
+  void rebuild_walls();
+  void resort_particles();
+  void partition_blocks();
+  template <class Law, bool GatherAll>
+  void pair_forces(const Law& law);
+  template <class Law>
+  void wall_forces(const Law& law);
+  void integrate();
+  Expected<void> check_finite() const;
+  void recompute_masses();
+
+  WorldDef def_;
+  ParticleStore p_;
+  std::vector<double> density_;  // solid density × density_scale, by slot
+  WallBox walls_;
+  double dt_ = 0, time_ = 0, skin_ = 0;
+  std::uint64_t steps_ = 0;
+
+  // Verlet pair list = persistent contact table (CSR by the lower index i, j ascending).
+  std::vector<std::uint32_t> pair_start_;  // size N + 1
+  std::vector<std::uint32_t> pair_j_;
+  std::vector<Vec3> shear_;                // shear spring force on j from i [N] (history)
+  std::vector<double> fn_;                 // normal force magnitude at t [N]
+  std::vector<Vec3> pf_, pt_;              // per-pair force / moment on j, for the gather
+  std::vector<std::uint32_t> rev_start_, rev_pair_;  // pairs gathered by each sphere j
+  std::vector<std::uint32_t> block_start_; // thread blocks of spheres, size threads + 1
+
+  // Sphere–wall candidates (sorted by particle, then face) with their history.
+  std::vector<std::uint32_t> wall_start_;  // size N + 1
+  std::vector<std::uint8_t> wc_face_;
+  std::vector<Vec3> wc_shear_, wc_force_;  // history; force on the wall from the sphere [N]
+  std::vector<Vec3> wc_torque_;            // moment on the sphere from the wall [N·m]
+  std::vector<double> wc_fn_;
+
+  // Rebuild bookkeeping.
+  std::vector<Vec3> x_ref_;                // positions at the last pair rebuild
+  Vec3 wall_lo_ref_, wall_hi_ref_;         // wall positions at the last wall rebuild
+  double max_disp_ = 0;                    // max |x − x_ref| since the last pair rebuild [m]
+  double growth_ = 0;                      // radius growth since the last pair rebuild [m]
+  std::uint64_t rebuilds_ = 0;
+  bool force_rebuild_ = true;
+
+  std::vector<EndOfStepHook> hooks_;
+  StepProfile profile_;
+  std::vector<PairKey> scratch_keys_;
+};
+
+}  // namespace grainlab::dem

@@ -1,0 +1,136 @@
+// Measures of a World state (SPEC §5–6) and the contact view used by analysis and output.
+#include <cmath>
+#include <numbers>
+
+#include "core/hash.hpp"
+#include "dem/world.hpp"
+
+namespace grainlab::dem {
+
+void World::for_each_contact(const std::function<void(const ContactView&)>& fn) const {
+  const std::size_t n = p_.size();
+  if (pair_start_.size() != n + 1) return;
+  for (std::uint32_t i = 0; i < n; ++i) {
+    for (std::uint32_t q = pair_start_[i]; q < pair_start_[i + 1]; ++q) {
+      const std::uint32_t j = pair_j_[q];
+      const Vec3 d = p_.x[j] - p_.x[i];
+      const double dist = norm(d);
+      const double delta = p_.r[i] + p_.r[j] - dist;
+      if (!(delta > 0)) continue;
+      const Vec3 nrm = d * (1.0 / dist);
+      ContactView c{i, j, false, p_.x[i] + (p_.r[i] - 0.5 * delta) * nrm, nrm,
+                    fn_[q] * nrm + shear_[q], d};
+      fn(c);
+    }
+    for (std::uint32_t q = wall_start_[i]; q < wall_start_[i + 1]; ++q) {
+      if (!(wc_fn_[q] > 0) && norm2(wc_force_[q]) == 0) continue;
+      const Face fc = static_cast<Face>(wc_face_[q]);
+      const int a = axis_of(fc);
+      const double dist = is_plus(fc) ? walls_.hi[a] - p_.x[i][a] : p_.x[i][a] - walls_.lo[a];
+      Vec3 nrm{};
+      nrm[a] = is_plus(fc) ? 1.0 : -1.0;
+      const Vec3 point = p_.x[i] + dist * nrm;
+      fn(ContactView{i, static_cast<std::uint32_t>(fc), true, point, nrm, wc_force_[q], point - p_.x[i]});
+    }
+  }
+}
+
+Measures World::measure() const {
+  Measures m;
+  const std::size_t n = p_.size();
+  std::vector<int> contacts_of(n, 0);
+  double force_sum = 0;
+  std::size_t force_count = 0;
+  Mat3 lw;
+  for_each_contact([&](const ContactView& c) {
+    force_sum += norm(c.force);
+    ++force_count;
+    lw += outer(c.force, c.branch);
+    if (c.is_wall) {
+      ++m.wall_contacts;
+    } else {
+      ++m.contacts;
+      ++contacts_of[c.a];
+      ++contacts_of[c.b];
+    }
+  });
+  m.mean_contact_force = force_count ? force_sum / static_cast<double>(force_count) : 0.0;
+  double fmax = 0, fsum = 0;
+  for (std::size_t k = 0; k < n; ++k) {
+    const double fk = norm(p_.f[k]);
+    fmax = std::max(fmax, fk);
+    fsum += fk;
+    m.kinetic_translational += 0.5 * norm2(p_.v[k]) / p_.inv_m[k];
+    m.kinetic_rotational += 0.5 * norm2(p_.w[k]) / p_.inv_I[k];
+    m.solid_volume += 4.0 / 3.0 * std::numbers::pi * p_.r[k] * p_.r[k] * p_.r[k];
+  }
+  if (m.mean_contact_force > 0 && n > 0) {
+    m.unbalanced_max_ratio = fmax / m.mean_contact_force;
+    m.unbalanced_mean_ratio = (fsum / static_cast<double>(n)) / m.mean_contact_force;
+  }
+  std::size_t n0 = 0, n1 = 0;
+  for (int c : contacts_of) {
+    n0 += c == 0;
+    n1 += c == 1;
+  }
+  m.rattlers = n0 + n1;
+  if (n > 0) m.coordination = 2.0 * static_cast<double>(m.contacts) / static_cast<double>(n);
+  if (n > n0 + n1)
+    m.coordination_no_rattlers = (2.0 * static_cast<double>(m.contacts) - static_cast<double>(n1)) /
+                                 static_cast<double>(n - n0 - n1);
+  m.box_volume = walls_.volume();
+  lw *= 1.0 / m.box_volume;
+  m.love_weber_stress = lw;
+  for (int a = 0; a < 3; ++a) m.wall_stress[a] = walls_.normal_stress(a);
+  m.void_ratio = m.solid_volume > 0 ? (m.box_volume - m.solid_volume) / m.solid_volume : 0.0;
+  // Elastic energy of every touching contact.
+  std::visit(
+      [&](const auto& law) {
+        for (std::uint32_t i = 0; i + 1 < pair_start_.size(); ++i)
+          for (std::uint32_t q = pair_start_[i]; q < pair_start_[i + 1]; ++q) {
+            const double delta = p_.r[i] + p_.r[pair_j_[q]] - norm(p_.x[pair_j_[q]] - p_.x[i]);
+            if (delta > 0) m.elastic_energy += law.elastic_energy(delta, shear_[q]);
+          }
+      },
+      def_.particle_law);
+  std::visit(
+      [&](const auto& law) {
+        for (std::uint32_t i = 0; i + 1 < wall_start_.size(); ++i)
+          for (std::uint32_t q = wall_start_[i]; q < wall_start_[i + 1]; ++q) {
+            const Face fc = static_cast<Face>(wc_face_[q]);
+            const int a = axis_of(fc);
+            const double dist = is_plus(fc) ? walls_.hi[a] - p_.x[i][a] : p_.x[i][a] - walls_.lo[a];
+            const double delta = p_.r[i] - dist;
+            if (delta > 0) m.elastic_energy += law.elastic_energy(delta, wc_shear_[q]);
+          }
+      },
+      def_.wall_law);
+  return m;
+}
+
+std::uint64_t World::state_hash() const {
+  StateHasher h;
+  h.add(std::span<const Vec3>(p_.x));
+  h.add(std::span<const Vec3>(p_.v));
+  h.add(std::span<const Vec3>(p_.w));
+  h.add(std::span<const Vec3>(p_.f));
+  h.add(std::span<const Vec3>(p_.t));
+  h.add(std::span<const double>(p_.r));
+  h.add(std::span<const std::uint32_t>(p_.id));
+  h.add(std::span<const std::uint32_t>(pair_start_));
+  h.add(std::span<const std::uint32_t>(pair_j_));
+  h.add(std::span<const Vec3>(shear_));
+  h.add(std::span<const double>(fn_));
+  h.add(std::span<const std::uint32_t>(wall_start_));
+  h.add(std::span<const std::uint8_t>(wc_face_));
+  h.add(std::span<const Vec3>(wc_shear_));
+  h.add_value(walls_.lo);
+  h.add_value(walls_.hi);
+  h.add_value(walls_.velocity);
+  h.add_value(walls_.force);
+  h.add_value(time_);
+  h.add_value(steps_);
+  return h.value();
+}
+
+}  // namespace grainlab::dem
