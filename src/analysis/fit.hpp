@@ -1,0 +1,27 @@
+#pragma once
+// SPEC §9: comparisons across gradings. y(Cu) = a + b·exp(−c·Cu) by nonlinear least squares
+// (Eigen's MINPACK Levenberg–Marquardt, started from a variable-projection scan over c), and
+// relative density.
+#include <cstddef>
+#include <vector>
+
+#include "core/expected.hpp"
+
+namespace grainlab::analysis {
+
+struct ExpFit {
+  double a = 0, b = 0, c = 0;
+  double r2 = 0;          ///< 1 − SS_res/SS_tot (1 when SS_tot = 0 and the fit is exact)
+  double rmse = 0;        ///< √(SS_res/n), in the unit of y
+  std::size_t n = 0;      ///< number of points
+  int lm_status = 0;      ///< Eigen LevenbergMarquardt status code (1–4: converged)
+  double operator()(double cu) const;
+};
+
+/// Fits y(x) = a + b·exp(−c·x). Needs at least 3 points with at least 3 distinct x, all finite.
+Expected<ExpFit> fit_exponential(const std::vector<double>& x, const std::vector<double>& y);
+
+/// D_r = (e_max − e)/(e_max − e_min) as a fraction; an error when e_max ≤ e_min.
+Expected<double> relative_density(double e, double e_max, double e_min);
+
+}  // namespace grainlab::analysis

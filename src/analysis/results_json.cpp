@@ -1,0 +1,180 @@
+#include "analysis/results_json.hpp"
+
+#include <cmath>
+
+#include <fmt/format.h>
+
+namespace grainlab::analysis {
+namespace {
+
+using nlohmann::json;
+
+json num(double v) { return std::isfinite(v) ? json(v) : json(nullptr); }
+json kpa(double v) { return num(v / 1e3); }
+
+json point_json(const StatePoint& p) {
+  return json{{"eps_a", num(p.eps_a)}, {"eps_v", num(p.eps_v)}, {"q_kPa", kpa(p.q)}, {"p_kPa", kpa(p.p)}};
+}
+
+std::string cell(double v, const char* f = "{:.6g}") {
+  return std::isfinite(v) ? fmt::format(fmt::runtime(f), v) : std::string();
+}
+
+}  // namespace
+
+json to_json(const TestResults& r) {
+  json j;
+  j["schema"] = results_schema;
+  j["name"] = r.name;
+  j["loading"] = std::string(to_string(r.loading));
+  j["cu"] = num(r.cu);
+  j["p0_kPa"] = kpa(r.p0);
+  j["e0"] = num(r.e0);
+  j["n_points"] = r.n_points;
+  j["eps_a_max"] = num(r.eps_a_max);
+
+  json qs = {{"eps_a", num(r.options.q_s_strain)}};
+  if (r.q_s.reached) {
+    qs["status"] = "ok";
+    qs["q_kPa"] = kpa(r.q_s.q);
+    qs["p_kPa"] = kpa(r.q_s.p);
+  } else {
+    qs["status"] = fmt::format("not_reached (test ends at eps_a = {:.4g})", r.eps_a_max);
+    qs["q_kPa"] = nullptr;
+    qs["p_kPa"] = nullptr;
+  }
+  j["q_s"] = qs;
+
+  json pk = point_json(r.peak);
+  pk["status"] = r.peak.index + 1 == r.n_points ? "at_end" : "ok";
+  j["peak"] = pk;
+
+  json fp = r.first_peak.found ? point_json(r.first_peak.point) : json{{"eps_a", nullptr}, {"q_kPa", nullptr}};
+  fp["status"] = r.first_peak.found ? "found" : "none";
+  j["first_local_peak"] = fp;
+
+  json pt = r.pt.kind == PtKind::None ? json{{"eps_a", nullptr}, {"q_kPa", nullptr}, {"p_kPa", nullptr}}
+                                      : point_json(r.pt.point);
+  pt["status"] = std::string(to_string(r.pt.kind));
+  pt["p_min_over_p0"] = num(r.pt.p_min_ratio);
+  j["phase_transformation"] = pt;
+
+  json cs;
+  if (r.loading == Loading::Undrained) {
+    cs = {{"status", "not_applicable (undrained: see phase_transformation)"}};
+  } else {
+    cs = r.characteristic.kind == CharKind::None ? json{{"eps_a", nullptr}} : point_json(r.characteristic.point);
+    cs["status"] = std::string(to_string(r.characteristic.kind));
+  }
+  j["characteristic_state"] = cs;
+
+  const CriticalState& c = r.critical;
+  json crit = {{"status", c.valid ? "ok" : "too_few_points"},
+               {"M", num(c.M)},
+               {"phi_cs_deg", num(c.phi_cs * 180.0 / M_PI)},
+               {"e_cs", num(c.e_cs)},
+               {"e_cs_status", std::isfinite(c.e_cs) ? "ok" : "unknown (no void ratio and no e0)"},
+               {"eps_a_from", num(c.eps_from)},
+               {"eps_a_to", num(c.eps_to)},
+               {"n_points", c.n},
+               {"dq_deps_a_kPa", kpa(c.dq_deps)},
+               {"deps_v_deps_a", num(c.deps_v_deps)}};
+  j["critical_state"] = crit;
+
+  double dmin = 0, nmin = 0;
+  std::size_t nneg = 0;
+  for (std::size_t k = 0; k < r.d2w.d2w.size(); ++k) {
+    dmin = std::min(dmin, r.d2w.d2w[k]);
+    nmin = std::min(nmin, r.d2w.d2w_norm[k]);
+    nneg += r.d2w.d2w[k] < 0;
+  }
+  j["second_order_work"] = {{"n_increments", r.d2w.d2w.size()},
+                            {"n_negative_increments", nneg},
+                            {"min_d2w_kPa", kpa(dmin)},
+                            {"min_d2w_norm", num(nmin)}};
+  const double L = r.options.onset_persistence > 0 ? r.options.onset_persistence : r.options.smoothing_window;
+  j["instability_onset"] = {
+      {"status", r.onset.found ? "found" : "never"},
+      {"eps_a", r.onset.found ? num(r.onset.eps_a) : json(nullptr)},
+      {"rule", {{"name", "smoothed-d2W-significant-run"},
+                {"smoothing_window", r.options.smoothing_window},
+                {"k_standard_errors", r.options.onset_k},
+                {"persistence", L}}}};
+  j["options"] = {{"q_s_strain", r.options.q_s_strain},
+                  {"smoothing_window", r.options.smoothing_window},
+                  {"peak_prominence", r.options.peak_prominence},
+                  {"pt_tolerance", r.options.pt_tolerance},
+                  {"liquefaction_ratio", r.options.liquefaction_ratio},
+                  {"cs_window", r.options.cs_window},
+                  {"onset_k", r.options.onset_k},
+                  {"onset_persistence", L}};
+  return j;
+}
+
+json to_json(const ExpFit& f) {
+  return json{{"model", "y = a + b*exp(-c*Cu)"}, {"a", num(f.a)}, {"b", num(f.b)}, {"c", num(f.c)},
+              {"r2", num(f.r2)}, {"rmse", num(f.rmse)}, {"n", f.n}, {"lm_status", f.lm_status}};
+}
+
+Expected<json> results_json(const TestCurve& c, const AnalysisOptions& o) {
+  auto r = analyze(c, o);
+  if (!r) return r.error();
+  return to_json(*r);
+}
+
+std::string results_csv_header() {
+  return "name,loading,cu,p0_kPa,e0,eps_a_max,q_s_kPa,q_s_status,q_peak_kPa,eps_a_peak,"
+         "q_first_peak_kPa,eps_a_first_peak,pt_status,q_pt_kPa,p_pt_kPa,eps_a_pt,char_status,"
+         "eps_a_char,q_char_kPa,M_cs,phi_cs_deg,e_cs,onset_status,eps_a_onset\n";
+}
+
+std::string results_csv_row(const TestResults& r) {
+  auto k = [](double v) { return cell(v / 1e3); };
+  const bool pt = r.pt.kind != PtKind::None;
+  const bool ch = r.loading != Loading::Undrained && r.characteristic.kind != CharKind::None;
+  std::string name = r.name;
+  if (name.find_first_of(",\"\n") != std::string::npos) {
+    std::string q = "\"";
+    for (char ch2 : name) q += ch2 == '"' ? std::string("\"\"") : std::string(1, ch2);
+    name = q + "\"";
+  }
+  return fmt::format(
+      "{},{},{},{},{},{},{},{},{},{},{},{},{},{},{},{},{},{},{},{},{},{},{},{}\n", name,
+      to_string(r.loading), cell(r.cu), k(r.p0), cell(r.e0), cell(r.eps_a_max),
+      r.q_s.reached ? k(r.q_s.q) : "", r.q_s.reached ? "ok" : "not_reached", k(r.peak.q), cell(r.peak.eps_a),
+      r.first_peak.found ? k(r.first_peak.point.q) : "", r.first_peak.found ? cell(r.first_peak.point.eps_a) : "",
+      to_string(r.pt.kind), pt ? k(r.pt.point.q) : "", pt ? k(r.pt.point.p) : "", pt ? cell(r.pt.point.eps_a) : "",
+      r.loading == Loading::Undrained ? "not_applicable" : std::string(to_string(r.characteristic.kind)),
+      ch ? cell(r.characteristic.point.eps_a) : "", ch ? k(r.characteristic.point.q) : "", cell(r.critical.M),
+      cell(r.critical.phi_cs * 180.0 / M_PI), cell(r.critical.e_cs), r.onset.found ? "found" : "never",
+      r.onset.found ? cell(r.onset.eps_a) : "");
+}
+
+std::string d2w_csv(const TestResults& r) {
+  std::string s = "eps_a,d2w_kPa,d2w_norm\n";
+  for (std::size_t k = 0; k < r.d2w.d2w.size(); ++k)
+    s += fmt::format("{:.9g},{:.9g},{:.9g}\n", r.d2w.eps_a[k], r.d2w.d2w[k] / 1e3, r.d2w.d2w_norm[k]);
+  return s;
+}
+
+std::string results_table(const std::vector<TestResults>& rs) {
+  auto f = [](double v, const char* spec) {
+    return std::isfinite(v) ? fmt::format(fmt::runtime(spec), v) : std::string("-");
+  };
+  std::string s = fmt::format("{:<24} {:<5} {:>5} {:>8} {:>9} {:>7} {:>11} {:>9} {:>7} {:>6} {:>6} {:>9}\n", "test",
+                              "type", "Cu", "q_s kPa", "q_pk kPa", "ea_pk%", "PT", "q_pt kPa", "ea_pt%", "M",
+                              "phi_cs", "onset ea%");
+  for (const auto& r : rs) {
+    std::string name = r.name.size() > 24 ? "…" + r.name.substr(r.name.size() - 22) : r.name;
+    const bool pt = r.pt.kind == PtKind::Found || r.pt.kind == PtKind::NotReached || r.pt.kind == PtKind::Liquefied;
+    s += fmt::format("{:<24} {:<5} {:>5} {:>8} {:>9} {:>7} {:>11} {:>9} {:>7} {:>6} {:>6} {:>9}\n", name,
+                     to_string(r.loading), f(r.cu, "{:.3g}"), r.q_s.reached ? f(r.q_s.q / 1e3, "{:.1f}") : "n/r",
+                     f(r.peak.q / 1e3, "{:.1f}"), f(r.peak.eps_a * 100, "{:.2f}"), to_string(r.pt.kind),
+                     pt ? f(r.pt.point.q / 1e3, "{:.1f}") : "-", pt ? f(r.pt.point.eps_a * 100, "{:.2f}") : "-",
+                     f(r.critical.M, "{:.3f}"), f(r.critical.phi_cs * 180 / M_PI, "{:.1f}"),
+                     r.onset.found ? f(r.onset.eps_a * 100, "{:.2f}") : "never");
+  }
+  return s;
+}
+
+}  // namespace grainlab::analysis

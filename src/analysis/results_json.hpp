@@ -1,0 +1,35 @@
+#pragma once
+// SPEC §8–9 results as JSON, CSV and a readable table. The JSON object of one test is the
+// "results" member of a test's summary.json (docs/analysis.md, "summary.json"), so the triaxial
+// runner calls results_json(curve) and stores what it returns. Stresses in kPa, strains as
+// fractions; a value that does not exist is null and its "status" says why (never NaN).
+#include <string>
+#include <vector>
+
+#include <nlohmann/json.hpp>
+
+#include "analysis/fit.hpp"
+#include "analysis/results.hpp"
+
+namespace grainlab::analysis {
+
+inline constexpr const char* results_schema = "grainlab.results/1";
+
+nlohmann::json to_json(const TestResults& r);
+nlohmann::json to_json(const ExpFit& f);
+
+/// analyze() + to_json(): what a runner writes under "results" in summary.json.
+Expected<nlohmann::json> results_json(const TestCurve& c, const AnalysisOptions& o = {});
+
+/// One CSV header and one row per test (units in the column names; empty cell = not found,
+/// with the reason in the *_status column).
+std::string results_csv_header();
+std::string results_csv_row(const TestResults& r);
+
+/// The second-order-work series of one test as CSV (eps_a, d2w_kPa, d2w_norm, ...).
+std::string d2w_csv(const TestResults& r);
+
+/// A fixed-width table of the main results, one line per test, for a terminal.
+std::string results_table(const std::vector<TestResults>& rs);
+
+}  // namespace grainlab::analysis

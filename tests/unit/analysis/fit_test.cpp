@@ -1,0 +1,70 @@
+#include <gtest/gtest.h>
+
+#include <cmath>
+
+#include "analysis/fit.hpp"
+#include "core/rng.hpp"
+
+namespace grainlab::analysis {
+namespace {
+
+const std::vector<double> cus = {1.1, 1.4, 2.5, 5.0, 10.0, 20.0};  // the study's gradings
+
+TEST(ExpFit, RecoversKnownParameters) {
+  const double a = 250, b = 900, c = 0.45;
+  std::vector<double> y;
+  for (double x : cus) y.push_back(a + b * std::exp(-c * x));
+  auto f = fit_exponential(cus, y);
+  ASSERT_TRUE(f) << f.error().message;
+  EXPECT_NEAR(f->a, a, 1e-6 * a);
+  EXPECT_NEAR(f->b, b, 1e-6 * b);
+  EXPECT_NEAR(f->c, c, 1e-6 * c);
+  EXPECT_NEAR(f->r2, 1.0, 1e-12);
+  EXPECT_GE(f->lm_status, 1);
+}
+
+TEST(ExpFit, RecoversDecreasingVoidRatioTrend) {
+  // e_max-like: 0.55 + 0.45·exp(−0.35·Cu); three points are an exact fit.
+  std::vector<double> x = {1.1, 5.0, 20.0}, y;
+  for (double v : x) y.push_back(0.55 + 0.45 * std::exp(-0.35 * v));
+  auto f = fit_exponential(x, y);
+  ASSERT_TRUE(f);
+  EXPECT_NEAR(f->a, 0.55, 1e-6);
+  EXPECT_NEAR(f->b, 0.45, 1e-6);
+  EXPECT_NEAR(f->c, 0.35, 1e-6);
+}
+
+TEST(ExpFit, NoisyDataGivesCloseParametersAndRSquaredBelowOne) {
+  Rng rng(7);
+  std::vector<double> x, y;
+  for (int k = 0; k < 40; ++k) {
+    const double v = 1.0 + 19.0 * k / 39.0;
+    x.push_back(v);
+    y.push_back(100 + 400 * std::exp(-0.3 * v) + 2.0 * rng.normal());
+  }
+  auto f = fit_exponential(x, y);
+  ASSERT_TRUE(f);
+  // Noise of 2 (0.5 % of the range): parameters within a few %, R² close to but below 1.
+  EXPECT_NEAR(f->a, 100, 3);
+  EXPECT_NEAR(f->b, 400, 12);
+  EXPECT_NEAR(f->c, 0.3, 0.015);
+  EXPECT_LT(f->r2, 1.0);
+  EXPECT_GT(f->r2, 0.99);
+  EXPECT_NEAR(f->rmse, 2.0, 0.6);
+}
+
+TEST(ExpFit, NeedsThreeDistinctPoints) {
+  EXPECT_FALSE(fit_exponential({1, 2}, {3, 4}));
+  EXPECT_FALSE(fit_exponential({1, 1, 2}, {3, 4, 5}));
+  EXPECT_FALSE(fit_exponential({1, 2, 3}, {3, NAN, 5}));
+}
+
+TEST(RelativeDensity, Definition) {
+  auto d = relative_density(0.674, 0.8, 0.5);
+  ASSERT_TRUE(d);
+  EXPECT_NEAR(*d, 0.42, 1e-12);
+  EXPECT_FALSE(relative_density(0.6, 0.5, 0.8));
+}
+
+}  // namespace
+}  // namespace grainlab::analysis
