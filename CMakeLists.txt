@@ -30,6 +30,8 @@ add_subdirectory(src/core)
 add_subdirectory(src/plot)
 add_subdirectory(src/dem)
 add_subdirectory(src/packing)
+add_subdirectory(src/analysis)
+add_subdirectory(src/grading)
 add_subdirectory(src/cli)
 
 if(GRAINLAB_BUILD_TESTS)

@@ -13,5 +13,6 @@ function(grainlab_add_test)
 endfunction()
 
 add_subdirectory(unit/core)
+add_subdirectory(unit/analysis)
 add_subdirectory(unit/dem)
 add_subdirectory(unit/plot)
