@@ -1,0 +1,1 @@
+grainlab_add_test(NAME labdata_tests SOURCES labdata_test.cpp LIBS grainlab::labdata)

@@ -1,0 +1,316 @@
+// Readers of lab files and of grainlab's own history.csv / summary.json.
+#include <gmock/gmock.h>
+#include <gtest/gtest.h>
+#include <unistd.h>
+
+#include <cmath>
+#include <filesystem>
+#include <fstream>
+
+#include <fmt/format.h>
+
+#include "labdata/history.hpp"
+
+namespace grainlab::labdata {
+namespace {
+namespace fs = std::filesystem;
+using ::testing::HasSubstr;
+
+fs::path temp_dir() {
+  static const fs::path d = [] {
+    fs::path p = fs::temp_directory_path() / fmt::format("grainlab-labdata-{}", ::getpid());
+    fs::create_directories(p);
+    return p;
+  }();
+  return d;
+}
+
+fs::path write(const std::string& name, const std::string& text) {
+  const fs::path p = temp_dir() / name;
+  fs::create_directories(p.parent_path());
+  std::ofstream(p, std::ios::binary) << text;
+  return p;
+}
+
+ColumnMap reduced_map() {
+  ColumnMap m;
+  EXPECT_TRUE(apply_mapping(m, "eps_a=Axial strain"));
+  EXPECT_TRUE(apply_mapping(m, "q=Deviator"));
+  EXPECT_TRUE(apply_mapping(m, "p=p'"));
+  return m;
+}
+
+TEST(LabCsv, ReducedColumnsWithUnitsFromTheHeader) {
+  const auto p = write("a.csv",
+                       "# lab export\nAxial strain (%),Deviator (kPa),p' (kPa)\n0,0,400\n1.0,150,380\n2.0,210,350\n3,220,340\n");
+  auto r = read_lab_csv(p, reduced_map());
+  ASSERT_TRUE(r) << r.error().message;
+  const auto& c = r->curve;
+  ASSERT_EQ(c.size(), 4u);
+  EXPECT_DOUBLE_EQ(c.eps_a[1], 0.01);
+  EXPECT_DOUBLE_EQ(c.q[2], 210e3);
+  EXPECT_DOUBLE_EQ(c.p[3], 340e3);
+  EXPECT_EQ(c.loading, analysis::Loading::Undrained);  // no eps_v: constant volume
+}
+
+TEST(LabCsv, BadNumberNamesFileLineAndColumn) {
+  const auto p = write("bad.csv", "Axial strain (%),Deviator (kPa),p' (kPa)\n0,0,400\n1,1x5,380\n2,3,4\n");
+  auto r = read_lab_csv(p, reduced_map());
+  ASSERT_FALSE(r);
+  EXPECT_THAT(r.error().message, HasSubstr(p.string() + ":3: column 2 ('Deviator (kPa)')"));
+  EXPECT_THAT(r.error().message, HasSubstr("'1x5'"));
+}
+
+TEST(LabCsv, MissingColumnIsNamed) {
+  const auto p = write("miss.csv", "Axial strain (%),q (kPa)\n0,0\n1,1\n2,2\n");
+  auto r = read_lab_csv(p, reduced_map());
+  ASSERT_FALSE(r);
+  EXPECT_THAT(r.error().message, HasSubstr("missing column 'Deviator'"));
+  EXPECT_THAT(r.error().message, HasSubstr("'q (kPa)'"));
+}
+
+TEST(LabCsv, RowsWithGapsAreReportedNotSilentlyDropped) {
+  const auto p = write("gaps.csv", "Axial strain (%),Deviator (kPa),p' (kPa)\n0,0,400\n1,,380\n2,200,\n3,220,340\n4,230,330\n");
+  auto r = read_lab_csv(p, reduced_map());
+  ASSERT_TRUE(r) << r.error().message;
+  EXPECT_EQ(r->curve.size(), 3u);
+  std::string all;
+  for (const auto& w : r->warnings) all += w + "\n";
+  EXPECT_THAT(all, HasSubstr(p.string() + ":3: empty 'Deviator (kPa)' (column 2): row skipped"));
+  EXPECT_THAT(all, HasSubstr(p.string() + ":4: empty 'p' (kPa)' (column 3): row skipped"));
+}
+
+TEST(LabCsv, TooManyFieldsAndUnterminatedQuote) {
+  auto r = read_lab_csv(write("wide.csv", "Axial strain,Deviator,p'\n0,0,400\n1,2,3,4\n"), reduced_map());
+  ASSERT_FALSE(r);
+  EXPECT_THAT(r.error().message, HasSubstr("wide.csv:3: 4 fields, but the header (line 1) has 3 columns"));
+  auto q = read_lab_csv(write("quote.csv", "Axial strain,Deviator,p'\n0,0,400\n1,\"2,3\n"), reduced_map());
+  ASSERT_FALSE(q);
+  EXPECT_THAT(q.error().message, HasSubstr("quote.csv:3:3: unterminated quoted field"));
+}
+
+TEST(LabCsv, TsvWithPorePressureAndCellPressure) {
+  ColumnMap m;
+  for (auto kv : {"eps_a=ea", "q=q", "u=u", "cell=cell", "strain_unit=fraction", "stress_unit=kPa"})
+    ASSERT_TRUE(apply_mapping(m, kv));
+  const auto p = write("b.tsv", "ea\tq\tu\tcell\n0\t0\t100\t500\n0.01\t90\t160\t500\n0.02\t120\t190\t500\n");
+  auto r = read_lab_csv(p, m);
+  ASSERT_TRUE(r) << r.error().message;
+  // p' = cell − u + q/3; Δu = u − u0.
+  EXPECT_NEAR(r->curve.p[1], (500 - 160 + 30) * 1e3, 1e-6);
+  EXPECT_NEAR(r->curve.du[2], 90e3, 1e-6);
+  EXPECT_NEAR(r->curve.initial_p(), 400e3, 1e-6);
+}
+
+TEST(LabCsv, NoWayToFormPIsAnError) {
+  ColumnMap m;
+  ASSERT_TRUE(apply_mapping(m, "eps_a=ea"));
+  ASSERT_TRUE(apply_mapping(m, "q=q"));
+  auto r = read_lab_csv(write("nop.csv", "ea,q\n0,0\n1,1\n2,2\n"), m);
+  ASSERT_FALSE(r);
+  EXPECT_THAT(r.error().message, HasSubstr("p' cannot be formed"));
+  EXPECT_FALSE(apply_mapping(m, "colour=red"));
+}
+
+TEST(LabCsv, RawReadingsWithAreaCorrection) {
+  // Undrained cylinder H0 = 200 mm, D0 = 100 mm; a prescribed q(ε_a) gives F = q·A0/(1 − ε_a).
+  const double H0 = 0.2, D0 = 0.1, A0 = M_PI * D0 * D0 / 4;
+  std::string text = "Load (kN),Disp (mm),Cell (kPa),Pore (kPa)\n";
+  std::vector<double> eps, qs;
+  for (int i = 0; i <= 20; ++i) {
+    const double ea = 0.01 * i, q = 300e3 * ea / (0.02 + ea);
+    const double F = q * A0 / (1 - ea) + 50.0;  // 50 N seating load, removed by zero_load
+    text += fmt::format("{:.12g},{:.12g},{},{:.12g}\n", F / 1e3, ea * H0 * 1e3, 600, 200 + 50 * i / 20.0);
+    eps.push_back(ea);
+    qs.push_back(q);
+  }
+  ColumnMap m;
+  for (auto kv : {"raw=true", "load=Load", "disp=Disp", "cell=Cell", "u=Pore", "h0_mm=200", "d0_mm=100"})
+    ASSERT_TRUE(apply_mapping(m, kv));
+  auto r = read_lab_csv(write("raw.csv", text), m);
+  ASSERT_TRUE(r) << r.error().message;
+  for (std::size_t i = 0; i < eps.size(); ++i) {
+    EXPECT_NEAR(r->curve.eps_a[i], eps[i], 1e-12);
+    EXPECT_NEAR(r->curve.q[i], qs[i], 1e-6 * 300e3);
+    EXPECT_NEAR(r->curve.p[i], 600e3 - (200e3 + 50e3 * i / 20.0) + qs[i] / 3, 1e-6 * 300e3);
+  }
+  ColumnMap no_size = m;
+  no_size.h0 = analysis::nan;
+  auto bad = read_lab_csv(write("raw.csv", text), no_size);
+  ASSERT_FALSE(bad);
+  EXPECT_THAT(bad.error().message, HasSubstr("h0_mm"));
+}
+
+TEST(Mapping, TomlFileAndUnknownKey) {
+  const auto good = write("map.toml",
+                          "loading = \"CIUC\"\n[columns]\neps_a = \"Axial strain\"\nq = \"Deviator\"\np = \"p'\"\n"
+                          "[specimen]\ncu = 2.5\ne0 = 0.539\n");
+  auto m = read_mapping_file(good);
+  ASSERT_TRUE(m) << m.error().message;
+  EXPECT_EQ(m->eps_a, "Axial strain");
+  EXPECT_DOUBLE_EQ(m->cu, 2.5);
+  EXPECT_EQ(m->loading, analysis::Loading::Undrained);
+  const auto bad = write("badmap.toml", "[columns]\neps_a = \"x\"\nqq = \"y\"\n");
+  auto b = read_mapping_file(bad);
+  ASSERT_FALSE(b);
+  EXPECT_THAT(b.error().message, HasSubstr("badmap.toml:3: unknown mapping key 'qq'"));
+}
+
+std::string gds_text(bool with_gap = false) {
+  std::string s =
+      "\"Test Name\",\"glass balls Cu 2.5\"\n\"Initial Height (mm)\",\"200\"\n\"Initial Diameter (mm)\",\"100\"\n"
+      "\"Start of Repeated Data\"\n"
+      "\"Stage Number\",\"Time since start of test (s)\",\"Radial Pressure (kPa)\",\"Back Pressure (kPa)\","
+      "\"Pore Pressure (kPa)\",\"Axial Displacement (mm)\",\"Axial Strain (%)\",\"Deviator Stress (kPa)\","
+      "\"Eff. Cambridge p' (kPa)\",\"Load Cell (kN)\"\n";
+  // Stage 1: consolidation (strain grows to 1 %). Stage 2: undrained shear from 1 % strain.
+  for (int i = 0; i < 5; ++i)
+    s += fmt::format("1,{},{},200,200,{},{},0,400,0\n", 10 * i, 600, 0.5 * i, 0.25 * i);
+  const double A0 = M_PI * 0.1 * 0.1 / 4;
+  for (int i = 0; i <= 40; ++i) {
+    const double ea_total = 0.01 + 0.005 * i;            // fraction since the start of the test
+    const double ea = (ea_total - 0.01) / (1 - 0.01);    // since the start of shear
+    const double q = 300 * ea / (0.02 + ea);             // kPa
+    const double u = 200 + 100 * ea / (0.05 + ea);
+    const double F = q * 1e3 * A0 * (1 - 0.01) / (1 - ea_total) / 1e3;  // kN, area corrected
+    if (with_gap && i == 7) {
+      s += fmt::format("2,{},{},200,{},{},{},,,{}\n", 100 + i, 600, u, ea_total * 200, ea_total * 100, F);
+      continue;
+    }
+    s += fmt::format("2,{},600,200,{:.12g},{:.12g},{:.12g},{:.12g},{:.12g},{:.12g}\n", 100 + i, u, ea_total * 200,
+                     ea_total * 100, q, 600 - u + q / 3, F);
+  }
+  return s;
+}
+
+TEST(Gdslab, ReadsTheLastStageByDefault) {
+  auto r = parse_gdslab(gds_text(), "t.gds");
+  ASSERT_TRUE(r) << r.error().message;
+  EXPECT_EQ(r->stages, (std::vector<int>{1, 2}));
+  EXPECT_EQ(r->stage, 2);
+  EXPECT_EQ(r->header.at("Test Name"), "glass balls Cu 2.5");
+  const auto& c = r->curve;
+  ASSERT_EQ(c.size(), 41u);
+  EXPECT_NEAR(c.eps_a[0], 0, 1e-15);
+  EXPECT_NEAR(c.eps_a[10], 0.05 / 0.99, 1e-12);  // re-zeroed at the start of the stage
+  EXPECT_NEAR(c.p[0], 400e3, 1e-6);
+  EXPECT_NEAR(c.du[40], 100e3 * (0.2 / 0.99) / (0.05 + 0.2 / 0.99), 1e-3);
+  EXPECT_EQ(c.loading, analysis::Loading::Undrained);
+}
+
+TEST(Gdslab, StageChoiceAndMissingStage) {
+  GdsOptions o;
+  o.stage = 1;
+  auto r = parse_gdslab(gds_text(), "t.gds", o);
+  ASSERT_TRUE(r) << r.error().message;
+  EXPECT_EQ(r->curve.size(), 5u);
+  o.stage = 3;
+  auto bad = parse_gdslab(gds_text(), "t.gds", o);
+  ASSERT_FALSE(bad);
+  EXPECT_THAT(bad.error().message, HasSubstr("no stage 3 (stages present: 1, 2)"));
+}
+
+TEST(Gdslab, RawModeUsesHeaderDimensions) {
+  GdsOptions o;
+  o.raw = true;
+  o.h0 = 0.2 * 0.99;  // height at the start of shear
+  auto r = parse_gdslab(gds_text(), "t.gds", o);
+  ASSERT_TRUE(r) << r.error().message;
+  auto reduced = parse_gdslab(gds_text(), "t.gds");
+  ASSERT_TRUE(reduced);
+  for (std::size_t i = 0; i < r->curve.size(); ++i) {
+    EXPECT_NEAR(r->curve.eps_a[i], reduced->curve.eps_a[i], 1e-9);
+    EXPECT_NEAR(r->curve.q[i], reduced->curve.q[i], 1e-6 * 300e3) << i;
+  }
+}
+
+TEST(Gdslab, GapsReportedAndBadFilesNamed) {
+  auto r = parse_gdslab(gds_text(true), "g.gds");
+  ASSERT_TRUE(r) << r.error().message;
+  EXPECT_EQ(r->curve.size(), 40u);
+  std::string all;
+  for (const auto& w : r->warnings) all += w;
+  EXPECT_THAT(all, HasSubstr("g.gds:18: empty 'Deviator Stress (kPa)' (column 8), 'Eff. Cambridge p' (kPa)' (column 9)"));
+  auto none = parse_gdslab("\"a\",\"b\"\n1,2\n", "n.gds");
+  ASSERT_FALSE(none);
+  EXPECT_THAT(none.error().message, HasSubstr("Start of Repeated Data"));
+  std::string t = gds_text();
+  t.replace(t.find("\"Deviator Stress (kPa)\""), 23, "\"Deviator (kPa)\"");
+  auto miss = parse_gdslab(t, "m.gds");
+  ASSERT_FALSE(miss);
+  EXPECT_THAT(miss.error().message, HasSubstr("m.gds:5: missing column 'Deviator Stress'"));
+}
+
+std::string history_text(int n, bool gap_in_optional = false) {
+  std::string s;
+  for (const auto& c : history_columns()) s += (s.empty() ? "" : ",") + c;
+  s += "\n";
+  for (int i = 0; i < n; ++i) {
+    const double ea = 0.001 * i, q = 500 * ea / (0.01 + ea), p = 400 - 50 * ea / (0.01 + ea) + q / 3;
+    s += fmt::format("{},{},0,{},{},{},{},{},{},{},0.66,4.5,1e-3,1e-4,1e-4,1e-6,{},{}\n", 1e-3 * i, ea, ea,
+                     400 + q * 2 / 3, 400 - q / 3, 400 - q / 3, q, p, 400 - p + q / 3,
+                     gap_in_optional && i == 3 ? std::string() : fmt::format("{}", q * 1.01), p);
+  }
+  return s;
+}
+
+TEST(History, ReadsColumnsAndSummaryFacts) {
+  const fs::path dir = temp_dir() / "run1";
+  write("run1/history.csv", history_text(50));
+  write("run1/summary.json",
+        R"({"schema":"grainlab.summary/1","test":{"name":"test2","loading":"CIUC","p0_kPa":400},)"
+        R"("specimen":{"e0":0.66,"n_spheres":2429,"grading":{"cu":1.1}}})");
+  auto r = read_run(dir);
+  ASSERT_TRUE(r) << r.error().message;
+  const auto& c = r->read.curve;
+  EXPECT_EQ(c.name, "test2");
+  EXPECT_EQ(c.loading, analysis::Loading::Undrained);
+  EXPECT_DOUBLE_EQ(c.cu, 1.1);
+  EXPECT_DOUBLE_EQ(c.e0, 0.66);
+  EXPECT_DOUBLE_EQ(c.p0, 400e3);
+  EXPECT_EQ(c.size(), 50u);
+  EXPECT_EQ(c.e.size(), 50u);
+  EXPECT_EQ(r->columns.size(), history_columns().size());
+  EXPECT_NEAR(c.q[10], 500e3 * 0.01 / 0.02, 1e-6);
+}
+
+TEST(History, MissingRequiredColumnAndBadSummary) {
+  auto m = parse_history("t_s,eps_a,q_kPa\n0,0,0\n", "h.csv");
+  ASSERT_FALSE(m);
+  EXPECT_THAT(m.error().message, HasSubstr("h.csv:1: missing column 'eps_v'"));
+  write("run2/history.csv", history_text(10));
+  write("run2/summary.json", R"({"test":{"loading":"CIUX"}})");
+  auto b = read_run(temp_dir() / "run2");
+  ASSERT_FALSE(b);
+  EXPECT_THAT(b.error().message, HasSubstr("key '/test/loading'"));
+  write("run3/history.csv", history_text(10));
+  write("run3/summary.json", R"({"specimen":{"e0":"loose"}})");
+  auto e = read_run(temp_dir() / "run3");
+  ASSERT_FALSE(e);
+  EXPECT_THAT(e.error().message, HasSubstr("key '/specimen/e0': expected a number"));
+}
+
+TEST(History, GapInOptionalColumnDropsTheColumnNotTheRow) {
+  auto r = parse_history(history_text(10, true), "h.csv");
+  ASSERT_TRUE(r) << r.error().message;
+  EXPECT_EQ(r->read.curve.size(), 10u);
+  EXPECT_EQ(r->columns.count("q_lw_kPa"), 0u);
+  ASSERT_FALSE(r->read.warnings.empty());
+  EXPECT_THAT(r->read.warnings.back(), HasSubstr("'q_lw_kPa' has 1 empty cells"));
+}
+
+TEST(ReadTest, DetectsTheFormat) {
+  InputOptions o;
+  auto h = read_test(write("run4/history.csv", history_text(10)), o);
+  ASSERT_TRUE(h) << h.error().message;
+  EXPECT_EQ(h->read.format, "history");
+  auto g = read_test(write("x.gds", gds_text()), o);
+  ASSERT_TRUE(g) << g.error().message;
+  EXPECT_EQ(g->read.format, "gdslab");
+  auto plain = read_test(write("plain.csv", "a,b\n1,2\n"), o);
+  ASSERT_FALSE(plain);
+  EXPECT_THAT(plain.error().message, HasSubstr("give a column mapping"));
+}
+
+}  // namespace
+}  // namespace grainlab::labdata
