@@ -31,6 +31,7 @@ add_subdirectory(src/plot)
 add_subdirectory(src/dem)
 add_subdirectory(src/packing)
 add_subdirectory(src/analysis)
+add_subdirectory(src/labdata)
 add_subdirectory(src/grading)
 add_subdirectory(src/cli)
 

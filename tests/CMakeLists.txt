@@ -14,5 +14,6 @@ endfunction()
 
 add_subdirectory(unit/core)
 add_subdirectory(unit/analysis)
+add_subdirectory(unit/labdata)
 add_subdirectory(unit/dem)
 add_subdirectory(unit/plot)
