@@ -33,6 +33,7 @@ add_subdirectory(src/packing)
 add_subdirectory(src/analysis)
 add_subdirectory(src/labdata)
 add_subdirectory(src/grading)
+add_subdirectory(src/shape)
 add_subdirectory(src/cli)
 
 if(GRAINLAB_BUILD_TESTS)
