@@ -82,18 +82,26 @@ args=(-echo none -screen none -log "$work/log.liggghts" -in "$here/liggghts_benc
       -var xlo "$xlo" -var xhi "$xhi" -var ylo "$ylo" -var yhi "$yhi" -var zlo "$zlo" -var zhi "$zhi")
 export OMPI_ALLOW_RUN_AS_ROOT=1 OMPI_ALLOW_RUN_AS_ROOT_CONFIRM=1
 status=0
-(cd "$work" && if [[ "$threads" == 1 && "${LIGGGHTS_MPIRUN:-0}" != 1 ]]; then "$bin" "${args[@]}"; else mpirun -np "$threads" "$bin" "${args[@]}"; fi) \
-    > "$work/stdout.txt" 2>&1 || status=$?
+# The subshell's `times` gives the CPU seconds (user + sys) of the whole LIGGGHTS process tree.
+(cd "$work" && if [[ "$threads" == 1 && "${LIGGGHTS_MPIRUN:-0}" != 1 ]]; then "$bin" "${args[@]}"; else mpirun -np "$threads" "$bin" "${args[@]}"; fi
+ rc=$?; times > "$work/times.txt"; exit $rc) > "$work/stdout.txt" 2>&1 || status=$?
 if [[ $status -ne 0 ]] || ! grep -q '^Loop time of' "$work/log.liggghts" 2>/dev/null; then
     echo "$0: LIGGGHTS failed (exit $status); last lines:" >&2
     tail -n 20 "$work/log.liggghts" "$work/stdout.txt" >&2 2>/dev/null || true
     exit 1
 fi
 
-/usr/bin/python3 - "$work/log.liggghts" "$steps" "$skin" "$newton" "$threads" <<'PY'
+/usr/bin/python3 - "$work/log.liggghts" "$steps" "$skin" "$newton" "$threads" "$work/times.txt" <<'PY'
 import json, re, sys
 log, steps, skin, newton, ranks = sys.argv[1], int(sys.argv[2]), float(sys.argv[3]), sys.argv[4], int(sys.argv[5])
 text = open(log).read()
+def cpu_seconds(path):
+    """Children line of bash `times`: '0m1.234s 0m0.010s' -> user + sys seconds."""
+    try:
+        lines = open(path).read().split("\n")
+        return sum(int(m) * 60 + float(sec) for m, sec in re.findall(r"(\d+)m([\d.]+)s", lines[1]))
+    except (OSError, IndexError, ValueError):
+        return None
 m = re.search(r"^Loop time of (\S+) on (\d+) procs for (\d+) steps with (\d+) atoms", text, re.M)
 wall, nsteps, natoms = float(m.group(1)), int(m.group(3)), int(m.group(4))
 # thermo lines: step atoms ke rke pairs walls (first at step 0, last at the final step)
@@ -116,6 +124,8 @@ pt = grab(r"^Pair\s+time \(%\) = \S+ \((\S+)\)")
 if pt is not None: out["pair_time_pct"] = pt
 ver = grab(r"^(LIGGGHTS \(Version [^)]*\))", str)
 if ver: out["version"] = ver
+cpu = cpu_seconds(sys.argv[6])
+if cpu is not None: out["process_cpu_s"] = round(cpu, 3)  # whole process, set-up included
 out.update({"ranks": ranks, "dt_s": 8.26e-8, "skin_m": skin, "newton": newton})
 print(json.dumps(out))
 PY

@@ -21,4 +21,5 @@ for (code, n, steps, threads), runs in groups.items():
     print(json.dumps({"code": code, "particles": n, "steps": steps, "threads": threads, "runs": len(runs),
                       "median_wall_s": statistics.median(w),
                       "median_particle_steps_per_s": n * steps / statistics.median(w),
-                      "wall_s": w, "contacts": runs[-1].get("contacts")}))
+                      "wall_s": w, "contacts": runs[-1].get("contacts"),
+                      "cpu_s": [r.get("process_cpu_s", r.get("loop_cpu_s")) for r in runs]}))

@@ -86,12 +86,13 @@ c0 = count_contacts()
 # check that the stiffness really is the constant one
 probe = next((i for i in O.interactions if i.isReal), None)
 probe_k = (probe.phys.kn, probe.phys.ks) if probe is not None else None
-t0 = time.perf_counter()
+t0, c0_cpu = time.perf_counter(), time.process_time()
 O.run(steps, True)
-wall = time.perf_counter() - t0
+wall, cpu = time.perf_counter() - t0, time.process_time() - c0_cpu
 c1 = count_contacts()
 res = {"code": "yade", "particles": nsph, "steps": steps, "wall_s": wall,
        "particle_steps_per_s": nsph * steps / wall,
+       "loop_cpu_s": round(cpu, 3),  # CPU seconds of the timed loop, all threads
        "contacts": c1[0], "wall_contacts": c1[1], "contacts_start": c0[0],
        "interactions_total": len(O.interactions),  # potential (bound-overlap) + real
        "version": "YADE " + yade_version, "threads": O.numThreads, "dt_s": O.dt, "skin_m": skin}
