@@ -25,5 +25,6 @@ int& selected_exit_code();
 // One declaration per subcommand file.
 void add_bench_command(CLI::App& app);
 void add_demo_command(CLI::App& app);
+void add_grading_command(CLI::App& app);
 
 }  // namespace grainlab::cli

@@ -28,6 +28,7 @@ int main(int argc, char** argv) {
   app.require_subcommand(1);
   add_demo_command(app);
   add_bench_command(app);
+  add_grading_command(app);
   try {
     app.parse(argc, argv);
   } catch (const CLI::ParseError& e) {

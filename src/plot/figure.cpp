@@ -311,6 +311,8 @@ std::string xml_escape(std::string_view text) {
   return out;
 }
 
+std::string palette_color(std::size_t k) { return kPalette[k % kPalette.size()]; }
+
 std::string render_svg(const Figure& fig) {
   const FigureLayout FL = layout_figure(fig);
   const PlotArea& A = FL.area;

@@ -2,6 +2,7 @@
 // Declarative figures rendered to standalone SVG (no plotting library, no subprocess).
 // Every figure grainlab writes (grading curves, q–ε_a, stress paths, d²W, histograms, fits)
 // is described as data here and rendered by render_svg(), so all figures share one look.
+#include <cstddef>
 #include <filesystem>
 #include <optional>
 #include <string>
@@ -105,6 +106,9 @@ std::string xml_escape(std::string_view text);
 
 /// Tick label for a value, with the decimals the tick step needs ("0.2", "1e-05", "-0" → "0").
 std::string format_tick(double value, double step);
+
+/// Colour k of the palette render_svg uses for series without a colour (cycles).
+std::string palette_color(std::size_t k);
 
 /// The figure as a standalone SVG document (UTF-8).
 std::string render_svg(const Figure& fig);

@@ -168,7 +168,7 @@ gp::Figure sample_figure() {
 
 }  // namespace
 
-TEST(XmlChecker, RejectsBrokenDocuments) {
+TEST(PlotXmlChecker, RejectsBrokenDocuments) {
   // The checker itself must catch what it is meant to catch.
   EXPECT_EQ(xml_problem("<a><b/></a>"), "");
   EXPECT_NE(xml_problem("<a><b></a>"), "");
@@ -178,7 +178,7 @@ TEST(XmlChecker, RejectsBrokenDocuments) {
   EXPECT_NE(xml_problem("<a x=\"1\" x=\"2\"/>"), "");
 }
 
-TEST(RenderSvg, WellFormedWithAllElementKinds) {
+TEST(PlotRenderSvg, WellFormedWithAllElementKinds) {
   const std::string svg = gp::render_svg(sample_figure());
   EXPECT_EQ(xml_problem(svg), "") << svg;
   EXPECT_EQ(svg.rfind("<?xml", 0), 0u);
@@ -195,7 +195,7 @@ TEST(RenderSvg, WellFormedWithAllElementKinds) {
   EXPECT_NE(svg.find("stroke-dasharray"), std::string::npos);
 }
 
-TEST(RenderSvg, EmptyAndDegenerateFiguresStayWellFormed) {
+TEST(PlotRenderSvg, EmptyAndDegenerateFiguresStayWellFormed) {
   gp::Figure empty;
   EXPECT_EQ(xml_problem(gp::render_svg(empty)), "");
   gp::Figure one;
@@ -208,7 +208,7 @@ TEST(RenderSvg, EmptyAndDegenerateFiguresStayWellFormed) {
   EXPECT_EQ(svg.find("inf"), std::string::npos);
 }
 
-TEST(RenderSvg, NonFiniteBreaksLine) {
+TEST(PlotRenderSvg, NonFiniteBreaksLine) {
   gp::Figure f;
   f.series.push_back(series("a", {0, 1, 2, 3, 4}, {0, 1, NAN, 3, 4}));
   const std::string svg = gp::render_svg(f);
@@ -220,7 +220,7 @@ TEST(RenderSvg, NonFiniteBreaksLine) {
   EXPECT_EQ(count(d, "L"), 2u) << d;  // 0→1 and 3→4
 }
 
-TEST(Ticks, NiceLinearTicksOnKnownRanges) {
+TEST(PlotTicks, NiceLinearTicksOnKnownRanges) {
   EXPECT_EQ(gp::nice_linear_ticks(0, 1, 5), (std::vector<double>{0, 0.2, 0.4, 0.6000000000000001, 0.8, 1.0}));
   const auto t100 = gp::nice_linear_ticks(0, 100, 5);
   ASSERT_EQ(t100.size(), 6u);
@@ -230,7 +230,7 @@ TEST(Ticks, NiceLinearTicksOnKnownRanges) {
   EXPECT_TRUE(gp::nice_linear_ticks(1, 1).empty());
 }
 
-TEST(Ticks, AutomaticLinearRangeWidensToTicks) {
+TEST(PlotTicks, AutomaticLinearRangeWidensToTicks) {
   const auto L = gp::layout_axis(gp::Axis{}, 0.13, 0.87);
   EXPECT_DOUBLE_EQ(L.lo, 0.1);
   EXPECT_DOUBLE_EQ(L.hi, 0.9);
@@ -246,7 +246,7 @@ TEST(Ticks, AutomaticLinearRangeWidensToTicks) {
   EXPECT_EQ(Lf.ticks.back().label, "100");
 }
 
-TEST(Ticks, LogDecadesAndOneTwoFive) {
+TEST(PlotTicks, LogDecadesAndOneTwoFive) {
   // Four decades: labelled decades only, minor 2..9 unlabelled.
   const auto L = gp::layout_axis(log_axis(), 0.013, 87.0);
   EXPECT_DOUBLE_EQ(L.lo, 0.01);
@@ -272,7 +272,7 @@ TEST(Ticks, LogDecadesAndOneTwoFive) {
   EXPECT_EQ(labels, (std::vector<std::string>{"0.2", "0.5", "1", "2", "5"}));
 }
 
-TEST(Mapping, LogAxisKnownPixels) {
+TEST(PlotMapping, LogAxisKnownPixels) {
   gp::AxisLayout L;
   L.scale = gp::Scale::Log10;
   L.lo = 0.01;
@@ -289,7 +289,7 @@ TEST(Mapping, LogAxisKnownPixels) {
   EXPECT_NEAR(gp::to_pixel(L, 0.1, 100, 400), 300.0, 1e-9);
 }
 
-TEST(Mapping, RenderedMarkerSitsAtComputedPixel) {
+TEST(PlotMapping, RenderedMarkerSitsAtComputedPixel) {
   gp::Figure f;
   f.x = log_axis(0.01, 10.0);
   f.y = axis("", 0.0, 100.0);
@@ -306,7 +306,7 @@ TEST(Mapping, RenderedMarkerSitsAtComputedPixel) {
   EXPECT_NEAR(std::stod(m[2]), ey, 0.006);
 }
 
-TEST(Escape, XmlSpecialsAndUnicode) {
+TEST(PlotEscape, XmlSpecialsAndUnicode) {
   EXPECT_EQ(gp::xml_escape("a<b & c>\"d\" 'e'"), "a&lt;b &amp; c&gt;&quot;d&quot; &apos;e&apos;");
   EXPECT_EQ(gp::xml_escape("ε_a σ′ — µm"), "ε_a σ′ — µm");  // valid UTF-8 kept
   EXPECT_EQ(gp::xml_escape(std::string("x\x01y")), "x\xEF\xBF\xBDy");  // control char
@@ -317,7 +317,7 @@ TEST(Escape, XmlSpecialsAndUnicode) {
   EXPECT_NE(svg.find("σ′ (kPa)"), std::string::npos);
 }
 
-TEST(Format, TickLabels) {
+TEST(PlotFormat, TickLabels) {
   EXPECT_EQ(gp::format_tick(0.30000000000000004, 0.1), "0.3");
   EXPECT_EQ(gp::format_tick(-1e-17, 0.1), "0");
   EXPECT_EQ(gp::format_tick(20, 20), "20");
@@ -325,7 +325,7 @@ TEST(Format, TickLabels) {
   EXPECT_EQ(gp::format_tick(2e-5, 1e-5), "2e-05");
 }
 
-TEST(WriteSvg, WritesFileAndNamesPathOnError) {
+TEST(PlotWriteSvg, WritesFileAndNamesPathOnError) {
   const auto dir = std::filesystem::temp_directory_path() / "grainlab_plot_test";
   std::filesystem::create_directories(dir);
   const auto p = dir / "fig.svg";
