@@ -54,12 +54,13 @@ with open(src) as f:
         try: x, y, z, r = (float(v) for v in w)
         except ValueError: fail(lineno, "expected 'x y z r' (numbers)")
         if not all(math.isfinite(v) for v in (x, y, z, r)) or r <= 0: fail(lineno, "need finite x y z and r > 0")
+        if box is not None and not all(box[k] <= c <= box[k+3] for k, c in enumerate((x, y, z))):
+            fail(lineno, "sphere centre outside the '# box' (the box line must come first)")
         spheres.append((x, y, z, r))
 if box is None: fail(1, "missing '# box xmin ymin zmin xmax ymax zmax' line")
 if not spheres: fail(1, "no spheres")
-for i, (x, y, z, r) in enumerate(spheres):
-    if not all(box[k] <= c <= box[k+3] for k, c in enumerate((x, y, z))):
-        sys.stderr.write("%s: sphere %d centre outside the box\n" % (src, i + 1)); sys.exit(2)
+if any(not all(box[k] <= c <= box[k+3] for k, c in enumerate(sp[:3])) for sp in spheres):
+    fail(1, "the '# box' line must come before the spheres")
 d = sorted(2 * s[3] for s in spheres); n = len(d)
 d50 = d[n // 2] if n % 2 else 0.5 * (d[n // 2 - 1] + d[n // 2])
 with open(dst, "w") as g:
