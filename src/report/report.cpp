@@ -1,0 +1,399 @@
+#include "report/report.hpp"
+
+#include <algorithm>
+#include <cmath>
+#include <map>
+#include <set>
+
+#include <fmt/format.h>
+
+#include "analysis/fit.hpp"
+#include "analysis/results_json.hpp"
+#include "core/output_dir.hpp"
+#include "core/version.hpp"
+#include "plot/figure.hpp"
+
+namespace grainlab::report {
+namespace fs = std::filesystem;
+using nlohmann::json;
+
+namespace {
+
+struct Run {
+  fs::path dir;
+  labdata::RunData data;
+  analysis::TestResults res;
+  std::string label;
+};
+
+const json* at(const json& j, const char* ptr) {
+  const json::json_pointer p(ptr);
+  if (!j.is_object() || !j.contains(p) || j.at(p).is_null()) return nullptr;
+  return &j.at(p);
+}
+double num_at(const json& j, const char* ptr) {
+  const json* v = at(j, ptr);
+  return v && v->is_number() ? v->get<double>() : analysis::nan;
+}
+std::string str_at(const json& j, const char* ptr) {
+  const json* v = at(j, ptr);
+  if (!v) return {};
+  return v->is_string() ? v->get<std::string>() : v->dump();
+}
+
+std::string esc(std::string_view s) { return plot::xml_escape(s); }
+std::string fnum(double v, const char* spec) {
+  return std::isfinite(v) ? fmt::format(fmt::runtime(spec), v) : std::string("–");
+}
+
+std::vector<double> scaled(const std::vector<double>& v, double f) {
+  std::vector<double> r(v.size());
+  for (std::size_t i = 0; i < v.size(); ++i) r[i] = v[i] * f;
+  return r;
+}
+
+// Points and the fitted curve of y versus Cu.
+void add_cu_series(plot::Figure& f, const std::vector<double>& x, const std::vector<double>& y, const std::string& name,
+                   json& fit_out) {
+  plot::Series pts;
+  pts.name = name;
+  pts.x = x;
+  pts.y = y;
+  pts.style = plot::SeriesStyle::Markers;
+  f.series.push_back(pts);
+  auto fit = analysis::fit_exponential(x, y);
+  if (!fit) {
+    fit_out = {{"status", fit.error().message}};
+    return;
+  }
+  fit_out = analysis::to_json(*fit);
+  fit_out["status"] = "ok";
+  plot::Series line;
+  line.name = fmt::format("fit: {:.3g} + {:.3g}·exp(−{:.3g}·Cu), R² = {:.3f}", fit->a, fit->b, fit->c, fit->r2);
+  line.dashed = true;
+  const double lo = *std::min_element(x.begin(), x.end()), hi = *std::max_element(x.begin(), x.end());
+  for (int k = 0; k <= 100; ++k) {
+    const double c = lo + (hi - lo) * k / 100.0;
+    line.x.push_back(c);
+    line.y.push_back((*fit)(c));
+  }
+  f.series.push_back(line);
+}
+
+}  // namespace
+
+Expected<std::vector<fs::path>> find_runs(const fs::path& input) {
+  std::error_code ec;
+  if (!fs::is_directory(input, ec)) return make_error("{}: not a folder (expected a run or study folder)", input.string());
+  if (fs::exists(input / "history.csv")) return std::vector<fs::path>{input};
+  std::vector<fs::path> runs;
+  for (auto it = fs::recursive_directory_iterator(input, fs::directory_options::skip_permission_denied, ec);
+       it != fs::recursive_directory_iterator(); it.increment(ec)) {
+    if (ec) break;
+    if (it.depth() > 2) {
+      it.disable_recursion_pending();
+      continue;
+    }
+    if (it->is_directory() && fs::exists(it->path() / "history.csv")) {
+      runs.push_back(it->path());
+      it.disable_recursion_pending();
+    }
+  }
+  if (runs.empty()) return make_error("{}: no history.csv in it or in the folders below it", input.string());
+  std::sort(runs.begin(), runs.end());
+  return runs;
+}
+
+Expected<ReportSummary> write_report(const ReportOptions& o) {
+  auto found = find_runs(o.input);
+  if (!found) return found.error();
+  ReportSummary out;
+  std::vector<Run> runs;
+  for (const auto& d : *found) {
+    auto rd = labdata::read_run(d);
+    if (!rd) return rd.error();
+    auto res = analysis::analyze(rd->read.curve, o.analysis);
+    if (!res) return make_error("{}: {}", d.string(), res.error().message);
+    for (const auto& w : rd->read.warnings) out.warnings.push_back(w);
+    Run r{d, std::move(*rd), std::move(*res), {}};
+    const double cu = r.res.cu;
+    r.label = std::isfinite(cu) ? fmt::format("{} (Cu = {:g}, {})", r.res.name, cu, analysis::to_string(r.res.loading))
+                                : fmt::format("{} ({})", r.res.name, analysis::to_string(r.res.loading));
+    runs.push_back(std::move(r));
+  }
+  std::stable_sort(runs.begin(), runs.end(), [](const Run& a, const Run& b) {
+    const double ia = num_at(a.data.summary, "/test/index"), ib = num_at(b.data.summary, "/test/index");
+    if (std::isfinite(ia) && std::isfinite(ib) && ia != ib) return ia < ib;
+    return false;
+  });
+
+  std::vector<Figure> figs;
+  auto add = [&](const char* file, const plot::Figure& f) { figs.push_back({file, f.title, plot::render_svg(f)}); };
+
+  {  // q–ε_a (study Figs. 5a, 6a, 11a, 12a)
+    plot::Figure f;
+    f.title = "Deviator stress versus axial strain";
+    f.x.label = "axial strain ε_a [%]";
+    f.y.label = "deviator stress q [kPa]";
+    f.x.min = 0;
+    for (const auto& r : runs)
+      f.series.push_back({r.label, scaled(r.data.read.curve.eps_a, 100), scaled(r.data.read.curve.q, 1e-3)});
+    add("q_eps.svg", f);
+  }
+  {  // q–p' (Figs. 5b, 6b, 12b)
+    plot::Figure f;
+    f.title = "Effective stress paths";
+    f.x.label = "mean effective stress p′ [kPa]";
+    f.y.label = "deviator stress q [kPa]";
+    f.x.min = 0;
+    for (const auto& r : runs)
+      f.series.push_back({r.label, scaled(r.data.read.curve.p, 1e-3), scaled(r.data.read.curve.q, 1e-3)});
+    for (const auto& r : runs)
+      if (r.res.pt.kind == analysis::PtKind::Found) {
+        plot::Series m{"", {r.res.pt.point.p / 1e3}, {r.res.pt.point.q / 1e3}, plot::SeriesStyle::Markers};
+        m.color = "#000000";
+        f.series.push_back(m);
+      }
+    add("q_p.svg", f);
+  }
+  {  // Δu–ε_a (undrained)
+    plot::Figure f;
+    f.title = "Excess pore pressure versus axial strain";
+    f.x.label = "axial strain ε_a [%]";
+    f.y.label = "excess pore pressure Δu [kPa]";
+    for (const auto& r : runs) {
+      if (r.res.loading != analysis::Loading::Undrained) continue;
+      const auto& c = r.data.read.curve;
+      std::vector<double> du;
+      if (!c.du.empty()) du = scaled(c.du, 1e-3);
+      else  // Δu = p'0 − σ3' with σ3' = p' − q/3 (constant total cell pressure)
+        for (std::size_t i = 0; i < c.size(); ++i) du.push_back((c.initial_p() - (c.p[i] - c.q[i] / 3)) / 1e3);
+      f.series.push_back({r.label, scaled(c.eps_a, 100), du});
+    }
+    if (f.series.empty()) out.skipped.push_back("du_eps.svg: no undrained test");
+    else add("du_eps.svg", f);
+  }
+  {  // ε_v–ε_a (drained, Fig. 11c)
+    plot::Figure f;
+    f.title = "Volumetric strain versus axial strain (drained tests)";
+    f.x.label = "axial strain ε_a [%]";
+    f.y.label = "volumetric strain ε_v [%] (compression +)";
+    for (const auto& r : runs)
+      if (r.res.loading == analysis::Loading::Drained)
+        f.series.push_back({r.label, scaled(r.data.read.curve.eps_a, 100), scaled(r.data.read.curve.eps_v, 100)});
+    if (f.series.empty()) out.skipped.push_back("ev_eps.svg: no drained test");
+    else add("ev_eps.svg", f);
+  }
+  {  // d²W–ε_a (Figs. 9, 13c): smoothed, per unit axial strain squared
+    plot::Figure f;
+    f.title = "Second-order work (smoothed) versus axial strain";
+    f.x.label = "axial strain ε_a [%]";
+    f.y.label = "d²W/dε_a² [MPa]";
+    double lo = 0, hi = 0;
+    for (const auto& r : runs) {
+      f.series.push_back({r.label, scaled(r.data.read.curve.eps_a, 100), scaled(r.res.d2w.smoothed, 1e-6)});
+      lo = std::min(lo, r.data.read.curve.eps_a.front() * 100);
+      hi = std::max(hi, r.res.eps_a_max * 100);
+    }
+    plot::Series zero{"", {lo, hi}, {0, 0}};
+    zero.color = "#888888";
+    zero.dashed = true;
+    zero.width = 1;
+    f.series.push_back(zero);
+    for (const auto& r : runs)
+      if (r.res.onset.found) {
+        plot::Series m{"", {r.res.onset.eps_a * 100}, {0.0}, plot::SeriesStyle::Markers};
+        m.color = "#d62728";
+        f.series.push_back(m);
+      }
+    add("d2w_eps.svg", f);
+  }
+  json fits = json::object();
+  {  // q_s and q_pt versus Cu (Figs. 7, 8, 13a-b)
+    std::vector<double> xs, ys, xp, yp;
+    for (const auto& r : runs) {
+      if (!std::isfinite(r.res.cu) || r.res.loading == analysis::Loading::Drained) continue;
+      if (r.res.q_s.reached) xs.push_back(r.res.cu), ys.push_back(r.res.q_s.q / 1e3);
+      if (r.res.pt.kind == analysis::PtKind::Found || r.res.pt.kind == analysis::PtKind::Liquefied)
+        xp.push_back(r.res.cu), yp.push_back(r.res.pt.point.q / 1e3);
+    }
+    for (auto [file, what, x, y, key] :
+         {std::tuple{"qs_cu.svg", "undrained shear strength q_s [kPa]", &xs, &ys, "q_s_kPa"},
+          std::tuple{"qpt_cu.svg", "phase-transformation deviator q_pt [kPa]", &xp, &yp, "q_pt_kPa"}}) {
+      if (x->empty()) {
+        out.skipped.push_back(fmt::format("{}: no undrained test with Cu and this result", file));
+        continue;
+      }
+      plot::Figure f;
+      f.title = fmt::format("{} versus Cu", what);
+      f.x.label = "coefficient of uniformity Cu [-]";
+      f.y.label = what;
+      add_cu_series(f, *x, *y, "DEM tests", fits[key]);
+      add(file, f);
+    }
+  }
+  {  // grading curves (Fig. 1)
+    plot::Figure f;
+    f.title = "Grading curves";
+    f.x.label = "particle diameter d [mm]";
+    f.x.scale = plot::Scale::Log10;
+    f.y.label = "passing by mass [%]";
+    f.y.min = 0;
+    f.y.max = 100;
+    std::set<std::string> seen;
+    for (const auto& r : runs) {
+      const json* d = at(r.data.summary, "/specimen/grading/curve/d_mm");
+      const json* p = at(r.data.summary, "/specimen/grading/curve/passing");
+      if (!d || !p || !d->is_array() || !p->is_array() || d->size() != p->size()) continue;
+      plot::Series s;
+      s.name = std::isfinite(r.res.cu) ? fmt::format("Cu = {:g}", r.res.cu) : r.res.name;
+      if (!seen.insert(s.name).second) continue;
+      for (std::size_t k = 0; k < d->size(); ++k)
+        if ((*d)[k].is_number() && (*p)[k].is_number())
+          s.x.push_back((*d)[k].get<double>()), s.y.push_back((*p)[k].get<double>() * 100);
+      s.style = plot::SeriesStyle::LineMarkers;
+      f.series.push_back(s);
+    }
+    if (f.series.empty()) out.skipped.push_back("grading.svg: no summary.json has /specimen/grading/curve");
+    else add("grading.svg", f);
+  }
+  {  // e_max, e_min versus Cu (Fig. 4)
+    std::map<double, std::pair<double, double>> by_cu;
+    for (const auto& r : runs) {
+      const double a = num_at(r.data.summary, "/specimen/e_max"), b = num_at(r.data.summary, "/specimen/e_min");
+      if (std::isfinite(r.res.cu) && std::isfinite(a) && std::isfinite(b)) by_cu[r.res.cu] = {a, b};
+    }
+    if (by_cu.empty()) {
+      out.skipped.push_back("emax_emin_cu.svg: no summary.json has /specimen/e_max and /specimen/e_min");
+    } else {
+      plot::Figure f;
+      f.title = "Index void ratios versus Cu";
+      f.x.label = "coefficient of uniformity Cu [-]";
+      f.y.label = "void ratio e [-]";
+      std::vector<double> x, a, b;
+      for (const auto& [cu, v] : by_cu) x.push_back(cu), a.push_back(v.first), b.push_back(v.second);
+      add_cu_series(f, x, a, "e_max", fits["e_max"]);
+      add_cu_series(f, x, b, "e_min", fits["e_min"]);
+      add("emax_emin_cu.svg", f);
+    }
+  }
+
+  // ---- report.html
+  std::string html;
+  html += "<!DOCTYPE html>\n<html lang=\"en\">\n<head>\n<meta charset=\"utf-8\">\n<title>grainlab report</title>\n";
+  html += "<style>body{font-family:sans-serif;margin:1.5em;max-width:1400px}table{border-collapse:collapse;margin:0.5em 0 1.5em}"
+          "td,th{border:1px solid #bbb;padding:3px 7px;text-align:right;font-size:0.9em}th{background:#eee}"
+          "td.l,th.l{text-align:left}figure{display:inline-block;margin:0.5em;vertical-align:top}"
+          "figcaption{font-size:0.9em;color:#444}.note{color:#555;font-size:0.9em}</style>\n</head>\n<body>\n";
+  html += fmt::format("<h1>grainlab report</h1>\n<p class=\"note\">Source: {} — {} test(s). grainlab {} ({}). "
+                      "Compression positive; q_s = q at ε_a = {:g} %.</p>\n",
+                      esc(o.input.string()), runs.size(), esc(version_string), esc(git_revision),
+                      o.analysis.q_s_strain * 100);
+  html += "<h2>Tests as run (the study's Table 2)</h2>\n<table id=\"table2\">\n<tr><th>test</th><th>Cu</th><th>box [mm³]</th>"
+          "<th>spheres</th><th>p′0 [kPa]</th><th>e0</th><th>d50 [mm]</th><th>Z</th><th>loading</th><th>wall time [s]</th>"
+          "<th>q_s [kPa]</th><th>q_pt [kPa]</th><th>ε_a at instability onset [%]</th></tr>\n";
+  for (const auto& r : runs) {
+    const json& s = r.data.summary;
+    std::string box = "–";
+    if (const json* b = at(s, "/specimen/box_mm"); b && b->is_array() && b->size() == 3 && (*b)[0].is_number())
+      box = fmt::format("{:g}×{:g}×{:g}", (*b)[0].get<double>(), (*b)[1].get<double>(), (*b)[2].get<double>());
+    double z = num_at(s, "/specimen/z0");
+    if (!std::isfinite(z) && r.data.columns.count("z")) z = r.data.columns.at("z").front();
+    const bool pt = r.res.pt.kind == analysis::PtKind::Found || r.res.pt.kind == analysis::PtKind::Liquefied;
+    html += fmt::format(
+        "<tr><td class=\"l\">{}</td><td>{}</td><td>{}</td><td>{}</td><td>{}</td><td>{}</td><td>{}</td><td>{}</td>"
+        "<td>{}</td><td>{}</td><td>{}</td><td>{}</td><td>{}</td></tr>\n",
+        esc(r.res.name), fnum(r.res.cu, "{:g}"), box, fnum(num_at(s, "/specimen/n_spheres"), "{:.0f}"),
+        fnum(r.res.p0 / 1e3, "{:.1f}"), fnum(std::isfinite(r.res.e0) ? r.res.e0 : num_at(s, "/specimen/e0"), "{:.3f}"),
+        fnum(num_at(s, "/specimen/grading/d50_mm"), "{:.3f}"), fnum(z, "{:.2f}"), analysis::to_string(r.res.loading),
+        fnum(num_at(s, "/wall_time_s"), "{:.0f}"), r.res.q_s.reached ? fnum(r.res.q_s.q / 1e3, "{:.1f}") : "not reached",
+        pt ? fnum(r.res.pt.point.q / 1e3, "{:.1f}") : std::string(analysis::to_string(r.res.pt.kind)),
+        r.res.onset.found ? fnum(r.res.onset.eps_a * 100, "{:.2f}") : "never");
+  }
+  html += "</table>\n<h2>Results (SPEC §8)</h2>\n<table id=\"results\">\n<tr><th>test</th><th>q peak [kPa]</th><th>ε_a peak [%]</th>"
+          "<th>first local peak [kPa] at ε_a [%]</th><th>phase transformation</th><th>p′_pt [kPa]</th><th>ε_a,pt [%]</th>"
+          "<th>characteristic state ε_a [%]</th><th>M</th><th>φ_cs [°]</th><th>e_cs</th><th>max inertial number</th></tr>\n";
+  for (const auto& r : runs) {
+    const bool pt = r.res.pt.kind != analysis::PtKind::None;
+    const bool ch = r.res.loading != analysis::Loading::Undrained && r.res.characteristic.kind == analysis::CharKind::Found;
+    html += fmt::format(
+        "<tr><td class=\"l\">{}</td><td>{}</td><td>{}</td><td>{}</td><td>{}</td><td>{}</td><td>{}</td><td>{}</td><td>{}</td>"
+        "<td>{}</td><td>{}</td><td>{}</td></tr>\n",
+        esc(r.res.name), fnum(r.res.peak.q / 1e3, "{:.1f}"), fnum(r.res.peak.eps_a * 100, "{:.2f}"),
+        r.res.first_peak.found ? fmt::format("{:.1f} at {:.2f}", r.res.first_peak.point.q / 1e3, r.res.first_peak.point.eps_a * 100)
+                               : "none",
+        analysis::to_string(r.res.pt.kind), pt ? fnum(r.res.pt.point.p / 1e3, "{:.1f}") : "–",
+        pt ? fnum(r.res.pt.point.eps_a * 100, "{:.2f}") : "–",
+        ch ? fnum(r.res.characteristic.point.eps_a * 100, "{:.2f}")
+           : (r.res.loading == analysis::Loading::Undrained ? "n/a" : std::string(analysis::to_string(r.res.characteristic.kind))),
+        fnum(r.res.critical.M, "{:.3f}"), fnum(r.res.critical.phi_cs * 180 / M_PI, "{:.1f}"), fnum(r.res.critical.e_cs, "{:.3f}"),
+        fnum(num_at(r.data.summary, "/numerics/max_inertial_number"), "{:.2e}"));
+  }
+  html += "</table>\n<h2>Fits across gradings: y = a + b·exp(−c·Cu)</h2>\n<table id=\"fits\">\n"
+          "<tr><th class=\"l\">quantity</th><th>a</th><th>b</th><th>c</th><th>R²</th><th>n</th><th class=\"l\">status</th></tr>\n";
+  for (const auto& [k, f] : fits.items()) {
+    const bool ok = f.value("status", "") == "ok";
+    html += fmt::format("<tr><td class=\"l\">{}</td><td>{}</td><td>{}</td><td>{}</td><td>{}</td><td>{}</td><td class=\"l\">{}</td></tr>\n",
+                        esc(k), ok ? fnum(f["a"].get<double>(), "{:.4g}") : "–", ok ? fnum(f["b"].get<double>(), "{:.4g}") : "–",
+                        ok ? fnum(f["c"].get<double>(), "{:.4g}") : "–", ok ? fnum(f["r2"].get<double>(), "{:.4f}") : "–",
+                        ok ? std::to_string(f["n"].get<std::size_t>()) : "–", esc(f.value("status", "")));
+  }
+  html += "</table>\n<h2>Figures</h2>\n";
+  for (const auto& f : figs) {
+    std::string svg = f.svg;
+    if (svg.rfind("<?xml", 0) == 0) svg = svg.substr(svg.find("?>") + 2);
+    html += fmt::format("<figure id=\"fig-{}\" data-file=\"{}\">\n{}\n<figcaption>{} ({})</figcaption>\n</figure>\n",
+                        esc(fs::path(f.file).stem().string()), esc(f.file), svg, esc(f.title), esc(f.file));
+  }
+  if (!out.skipped.empty()) {
+    html += "<p class=\"note\">Not drawn:</p>\n<ul class=\"note\">\n";
+    for (const auto& s : out.skipped) html += "<li>" + esc(s) + "</li>\n";
+    html += "</ul>\n";
+  }
+  html += "<h2>Provenance</h2>\n<table id=\"provenance\">\n<tr><th class=\"l\">test</th><th class=\"l\">folder</th>"
+          "<th class=\"l\">version</th><th class=\"l\">git revision</th><th class=\"l\">started (UTC)</th><th>seed</th>"
+          "<th>Δt [s]</th><th>damping</th><th>k_n [N/m]</th><th>k_s [N/m]</th><th>μ</th><th>density scaling</th></tr>\n";
+  for (const auto& r : runs) {
+    const json& s = r.data.summary;
+    html += fmt::format(
+        "<tr><td class=\"l\">{}</td><td class=\"l\">{}</td><td class=\"l\">{}</td><td class=\"l\">{}</td><td class=\"l\">{}</td>"
+        "<td>{}</td><td>{}</td><td>{}</td><td>{}</td><td>{}</td><td>{}</td><td>{}</td></tr>\n",
+        esc(r.res.name), esc(r.dir.string()), esc(str_at(s, "/provenance/version")), esc(str_at(s, "/provenance/git_revision")),
+        esc(str_at(s, "/provenance/started_utc")), esc(str_at(s, "/numerics/seed")), fnum(num_at(s, "/numerics/dt_s"), "{:.3e}"),
+        fnum(num_at(s, "/numerics/damping"), "{:g}"), fnum(num_at(s, "/numerics/kn_N_per_m"), "{:.3g}"),
+        fnum(num_at(s, "/numerics/ks_N_per_m"), "{:.3g}"), fnum(num_at(s, "/numerics/mu"), "{:g}"),
+        fnum(num_at(s, "/numerics/density_scaling"), "{:g}"));
+  }
+  html += "</table>\n";
+  if (!out.warnings.empty()) {
+    html += "<h2>Reader warnings</h2>\n<ul class=\"note\">\n";
+    for (const auto& w : out.warnings) html += "<li>" + esc(w) + "</li>\n";
+    html += "</ul>\n";
+  }
+  html += "</body>\n</html>\n";
+
+  // ---- write
+  fs::path dir = o.out_dir.empty() ? unused_path(o.input / "report") : o.out_dir;
+  std::vector<std::string> files = {"report.html", "results.json", "results.csv"};
+  for (const auto& f : figs) files.push_back(f.file);
+  auto prepared = prepare_output_dir(dir, files);
+  if (!prepared) return prepared.error();
+  json rj = {{"schema", "grainlab.report/1"}, {"tests", json::array()}, {"fits", fits}};
+  std::string csv = analysis::results_csv_header();
+  for (const auto& r : runs) {
+    rj["tests"].push_back(analysis::to_json(r.res));
+    csv += analysis::results_csv_row(r.res);
+    out.runs.push_back(r.dir.string());
+  }
+  for (const auto& f : figs) {
+    if (auto w = write_text_file_atomic(dir / f.file, f.svg); !w) return w.error();
+    out.figures.push_back(f.file);
+  }
+  if (auto w = write_text_file_atomic(dir / "results.json", rj.dump(2) + "\n"); !w) return w.error();
+  if (auto w = write_text_file_atomic(dir / "results.csv", csv); !w) return w.error();
+  if (auto w = write_text_file_atomic(dir / "report.html", html); !w) return w.error();
+  out.dir = dir;
+  return out;
+}
+
+}  // namespace grainlab::report

@@ -1,0 +1,164 @@
+// grainlab report on a synthetic study folder; the HTML opened in headless Chromium.
+#include <gtest/gtest.h>
+#include <unistd.h>
+
+#include <cstdlib>
+#include <fstream>
+#include <regex>
+#include <sstream>
+
+#include "report/report.hpp"
+#include "synthetic_study.hpp"
+
+namespace grainlab::report {
+namespace {
+namespace fs = std::filesystem;
+
+fs::path temp_root() {
+  static const fs::path d = [] {
+    fs::path p = fs::temp_directory_path() / fmt::format("grainlab-report-{}", ::getpid());
+    fs::remove_all(p);
+    fs::create_directories(p);
+    return p;
+  }();
+  return d;
+}
+
+std::string slurp(const fs::path& p) {
+  std::ifstream in(p, std::ios::binary);
+  std::ostringstream s;
+  s << in.rdbuf();
+  return s.str();
+}
+
+std::size_t count(const std::string& s, const std::string& what) {
+  std::size_t n = 0;
+  for (std::size_t k = s.find(what); k != std::string::npos; k = s.find(what, k + 1)) ++n;
+  return n;
+}
+
+const std::vector<std::string> kExpectedFigures = {"q_eps.svg", "q_p.svg", "du_eps.svg", "ev_eps.svg", "d2w_eps.svg",
+                                                   "qs_cu.svg", "qpt_cu.svg", "grading.svg", "emax_emin_cu.svg"};
+
+const ReportSummary& study_report() {
+  static const ReportSummary s = [] {
+    testing::write_synthetic_study(temp_root() / "study");
+    ReportOptions o;
+    o.input = temp_root() / "study";
+    o.out_dir = temp_root() / "study-report";
+    auto r = write_report(o);
+    if (!r) ADD_FAILURE() << r.error().message;
+    return r ? *r : ReportSummary{};
+  }();
+  return s;
+}
+
+TEST(Report, WritesEveryFigureAndASelfContainedHtml) {
+  const auto& s = study_report();
+  ASSERT_EQ(s.runs.size(), 5u);
+  EXPECT_EQ(s.figures, kExpectedFigures);
+  const std::string html = slurp(s.dir / "report.html");
+  for (const auto& f : kExpectedFigures) {
+    EXPECT_TRUE(fs::exists(s.dir / f)) << f;
+    EXPECT_NE(html.find("id=\"fig-" + fs::path(f).stem().string() + "\""), std::string::npos) << f;
+  }
+  EXPECT_EQ(count(html, "<svg"), kExpectedFigures.size());
+  // Self-contained: no external resource of any kind.
+  EXPECT_EQ(html.find("src=\""), std::string::npos);
+  EXPECT_EQ(html.find("href=\""), std::string::npos);
+  EXPECT_EQ(html.find("NaN"), std::string::npos);
+  // Table 2 as run: one row per test, with the box and sphere count from summary.json.
+  EXPECT_NE(html.find("<td>12×12×12</td><td>2429</td>"), std::string::npos);
+  EXPECT_NE(html.find("<td>16×16×16</td><td>18122</td>"), std::string::npos);
+  // Fits of q_s and q_pt versus Cu were made (4 undrained tests, 3+ distinct Cu).
+  const auto j = nlohmann::json::parse(slurp(s.dir / "results.json"));
+  EXPECT_EQ(j["fits"]["q_s_kPa"]["status"], "ok");
+  EXPECT_EQ(j["fits"]["q_pt_kPa"]["status"], "ok");
+  EXPECT_EQ(j["fits"]["e_max"]["status"], "ok");
+  // Instability onset: never for Cu = 1.1 and 1.4, at the first peak (1–3 %) for Cu = 2.5 and 5.
+  for (const auto& t : j["tests"]) {
+    const double cu = t["cu"].get<double>();
+    if (t["loading"] != "CIUC") continue;
+    if (cu < 2) {
+      EXPECT_EQ(t["instability_onset"]["status"], "never") << cu;
+    } else {
+      ASSERT_EQ(t["instability_onset"]["status"], "found") << cu;
+      EXPECT_GT(t["instability_onset"]["eps_a"].get<double>(), 0.01);
+      EXPECT_LT(t["instability_onset"]["eps_a"].get<double>(), 0.03);
+    }
+  }
+  // The synthetic e_max = 0.55 + 0.45·exp(−0.35·Cu) is recovered from the summaries.
+  EXPECT_NEAR(j["fits"]["e_max"]["c"].get<double>(), 0.35, 1e-4);
+}
+
+TEST(Report, NeverOverwrites) {
+  const auto& s = study_report();
+  ReportOptions o;
+  o.input = temp_root() / "study";
+  o.out_dir = s.dir;
+  auto again = write_report(o);
+  ASSERT_FALSE(again);
+  EXPECT_NE(again.error().message.find("already exists"), std::string::npos);
+  auto none = write_report(ReportOptions{temp_root() / "nothing-here", {}, {}});
+  EXPECT_FALSE(none);
+}
+
+TEST(Report, SingleRunFolder) {
+  ReportOptions o;
+  o.input = temp_root() / "study" / "test4";
+  study_report();
+  auto r = write_report(o);
+  ASSERT_TRUE(r) << r.error().message;
+  EXPECT_EQ(r->runs.size(), 1u);
+  EXPECT_EQ(r->dir, o.input / "report");
+}
+
+std::string find_chromium() {
+  for (const char* name : {"chromium", "chromium-browser", "google-chrome"}) {
+    const std::string cmd = fmt::format("command -v {} >/dev/null 2>&1", name);
+    if (std::system(cmd.c_str()) == 0) return name;
+  }
+  return {};
+}
+
+TEST(Report, RendersInHeadlessChromiumWithoutConsoleErrors) {
+  const std::string chromium = find_chromium();
+  if (chromium.empty()) GTEST_SKIP() << "chromium is not installed (Debian package 'chromium'): browser check skipped";
+  const auto& s = study_report();
+  ASSERT_FALSE(s.dir.empty());
+  const fs::path html = fs::absolute(s.dir / "report.html");
+  const fs::path art = GRAINLAB_TEST_ARTIFACTS;
+  fs::create_directories(art);
+  const fs::path profile = temp_root() / "chromium-profile";
+  const std::string flags = fmt::format(
+      "--headless --no-sandbox --disable-gpu --disable-background-networking --disable-component-update "
+      "--no-first-run --disable-sync --disable-quic --user-data-dir={} --enable-logging=stderr --v=0",
+      profile.string());
+  const fs::path dom = art / "report_dom.html", log1 = art / "chromium_dom.log", log2 = art / "chromium_shot.log";
+  const fs::path shot = art / "report_screenshot.png";
+  fs::remove(shot);
+  const int rc1 = std::system(fmt::format("timeout 120 {} {} --dump-dom 'file://{}' > '{}' 2> '{}'", chromium, flags,
+                                          html.string(), dom.string(), log1.string()).c_str());
+  ASSERT_EQ(rc1, 0) << "chromium --dump-dom failed; see " << log1;
+  const int rc2 = std::system(fmt::format("timeout 120 {} {} --window-size=1400,4200 --screenshot='{}' 'file://{}' 2> '{}'",
+                                          chromium, flags, shot.string(), html.string(), log2.string()).c_str());
+  ASSERT_EQ(rc2, 0) << "chromium --screenshot failed; see " << log2;
+  const std::string d = slurp(dom);
+  for (const auto& f : kExpectedFigures)
+    EXPECT_NE(d.find("id=\"fig-" + fs::path(f).stem().string() + "\""), std::string::npos) << f << " missing in the DOM";
+  EXPECT_EQ(count(d, "<svg"), kExpectedFigures.size());
+  // Console messages (errors included) are logged as "CONSOLE(" lines; the report has no script,
+  // so any is unexpected. Resource load failures are logged too.
+  for (const fs::path& log : {log1, log2}) {
+    const std::string l = slurp(log);
+    EXPECT_EQ(l.find("CONSOLE"), std::string::npos) << l;
+    EXPECT_EQ(l.find("Failed to load"), std::string::npos) << l;
+    EXPECT_EQ(l.find("net::ERR_"), std::string::npos) << l;
+  }
+  ASSERT_TRUE(fs::exists(shot));
+  EXPECT_GT(fs::file_size(shot), 50'000u) << "screenshot suspiciously small";
+  std::cerr << "screenshot kept at " << shot << "\n";
+}
+
+}  // namespace
+}  // namespace grainlab::report
