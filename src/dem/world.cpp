@@ -438,7 +438,9 @@ void World::pair_forces(const Law& law) {
           // Velocity of j relative to i at the contact point.
           const Vec3 vrel = (v[j] - vi) - cross(arm_i * wi + arm_j * w[j], n);
           const double vn = dot(vrel, n);
-          ContactGeom g{delta, n, vn, vrel - vn * n, 1.0 / (inv_mi + inv_m[j]), dt};
+          // m* = 1/(1/m_i + 1/m_j); a kinematic sphere (1/m = 0) pairs with the other's mass.
+          const double inv_sum = inv_mi + inv_m[j];
+          ContactGeom g{delta, n, vn, vrel - vn * n, inv_sum > 0 ? 1.0 / inv_sum : 0.0, dt};
           Vec3 fs = shear[q];
           rotate_shear(fs, n, 0.5 * dot(wi + w[j], n) * dt);
           const ContactForce cf = law.force(g, fs);
@@ -495,7 +497,7 @@ void World::wall_forces(const Law& law) {
       const double arm = p_.r[i] - 0.5 * delta;
       const Vec3 vrel = v_wall - (p_.v[i] + cross(p_.w[i], arm * n));
       const double vn = dot(vrel, n);
-      ContactGeom g{delta, n, vn, vrel - vn * n, 1.0 / p_.inv_m[i], dt_};
+      ContactGeom g{delta, n, vn, vrel - vn * n, p_.inv_m[i] > 0 ? 1.0 / p_.inv_m[i] : 0.0, dt_};
       Vec3 fs = wc_shear_[q];
       rotate_shear(fs, n, 0.5 * dot(p_.w[i], n) * dt_);
       const ContactForce cf = law.force(g, fs);

@@ -29,7 +29,8 @@ void World::for_each_contact(const std::function<void(const ContactView&)>& fn) 
       const double dist = is_plus(fc) ? walls_.hi[a] - p_.x[i][a] : p_.x[i][a] - walls_.lo[a];
       Vec3 nrm{};
       nrm[a] = is_plus(fc) ? 1.0 : -1.0;
-      const Vec3 point = p_.x[i] + dist * nrm;
+      // Midpoint of the overlap, the point where the engine applies the wall force.
+      const Vec3 point = p_.x[i] + 0.5 * (p_.r[i] + dist) * nrm;
       fn(ContactView{i, static_cast<std::uint32_t>(fc), true, point, nrm, wc_force_[q], point - p_.x[i]});
     }
   }

@@ -1,1 +1,12 @@
+grainlab_add_test(NAME dem_tests
+  SOURCES impact_test.cpp tangential_test.cpp energy_test.cpp frame_test.cpp
+          neighbor_test.cpp validation_test.cpp
+  LIBS grainlab::dem)
+target_include_directories(dem_tests PRIVATE ${PROJECT_SOURCE_DIR}/tests)
 
+# Tests that run two OpenMP threads: serial in ctest, so that they never share the 2 cores with
+# another test (an oversubscribed OpenMP barrier costs a scheduler time slice).
+add_executable(dem_threads_tests determinism_test.cpp balance_test.cpp)
+target_link_libraries(dem_threads_tests PRIVATE grainlab_flags grainlab::dem GTest::gtest_main)
+target_include_directories(dem_threads_tests PRIVATE ${PROJECT_SOURCE_DIR}/tests)
+gtest_discover_tests(dem_threads_tests PROPERTIES LABELS "unit;threads" RUN_SERIAL TRUE DISCOVERY_TIMEOUT 60)

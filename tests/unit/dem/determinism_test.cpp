@@ -1,0 +1,88 @@
+// Reproducibility: same input and thread count -> bit-identical state; deterministic mode ->
+// bit-identical across thread counts; checkpoint/restore -> bit-identical continuation.
+#include <gtest/gtest.h>
+
+#include <filesystem>
+
+#include "support/scenes.hpp"
+
+using namespace grainlab;
+using namespace grainlab::dem;
+
+namespace {
+
+// A confined, frictional, damped assembly squeezed by moving walls: contacts form and break,
+// the neighbour list is rebuilt and re-sorted, the walls carry history.
+World squeezed_assembly(int threads, bool deterministic) {
+  auto box = test::cube_box(6e-3);
+  auto s = test::random_cloud(500, 0.2e-3, 0.45e-3, box, 99, 2500.0, 2.0);
+  WorldDef def;
+  def.particle_law = LinearSpringCoulomb{.k_n = 3e7, .k_s = 1e7, .mu = 0.453};
+  def.wall_law = LinearSpringCoulomb{.k_n = 3e7, .k_s = 1e7, .mu = 0.2};
+  def.local_damping = 0.3;
+  def.threads = threads;
+  def.deterministic = deterministic;
+  def.resort_every = 2;
+  World w = test::grown_assembly(def, s, box, 1.36, 5e-5, 200);
+  for (int fc = 0; fc < face_count; ++fc)
+    w.walls().velocity[fc] = is_plus(static_cast<Face>(fc)) ? -0.2 : 0.2;
+  return w;
+}
+
+}  // namespace
+
+TEST(Determinism, SameInputSameThreadsSameHash) {
+  for (bool det : {true, false}) {
+    World a = squeezed_assembly(2, det), b = squeezed_assembly(2, det);
+    ASSERT_TRUE(a.step(3000));
+    ASSERT_TRUE(b.step(3000));
+    EXPECT_EQ(a.state_hash(), b.state_hash()) << "deterministic = " << det;
+    EXPECT_GT(a.profile().pair_rebuilds, 2u);
+    EXPECT_GT(a.measure().wall_contacts, 10u);
+  }
+}
+
+TEST(Determinism, DeterministicModeIsIdenticalAtOneAndTwoThreads) {
+  World one = squeezed_assembly(1, true), two = squeezed_assembly(2, true);
+  ASSERT_TRUE(one.step(3000));
+  ASSERT_TRUE(two.step(3000));
+  EXPECT_EQ(one.state_hash(), two.state_hash());
+  // Changing the thread count of a running world keeps it identical too.
+  World switched = squeezed_assembly(1, true);
+  ASSERT_TRUE(switched.step(1500));
+  switched.set_threads(2);
+  ASSERT_TRUE(switched.step(1500));
+  World ref = squeezed_assembly(1, true);
+  ASSERT_TRUE(ref.step(1500));
+  ref.notify_moved();  // the same forced rebuild as set_threads() makes
+  ASSERT_TRUE(ref.step(1500));
+  EXPECT_EQ(switched.state_hash(), ref.state_hash());
+}
+
+TEST(Checkpoint, RestoredRunContinuesBitIdentically) {
+  const auto path = std::filesystem::temp_directory_path() / "grainlab_ckpt_test.bin";
+  World a = squeezed_assembly(2, true);
+  ASSERT_TRUE(a.step(1200));
+  ASSERT_TRUE(a.save_checkpoint(path));
+  ASSERT_TRUE(a.step(1800));
+  auto b = World::load_checkpoint(path);
+  ASSERT_TRUE(b) << b.error().message;
+  for (int fc = 0; fc < face_count; ++fc) EXPECT_EQ(b->walls().velocity[fc], a.walls().velocity[fc]);
+  ASSERT_TRUE(b->step(1800));
+  EXPECT_EQ(a.state_hash(), b->state_hash());
+  EXPECT_EQ(a.step_count(), b->step_count());
+  std::filesystem::remove(path);
+}
+
+TEST(Checkpoint, CorruptFileIsAClearError) {
+  const auto path = std::filesystem::temp_directory_path() / "grainlab_ckpt_bad.bin";
+  World a = squeezed_assembly(1, true);
+  ASSERT_TRUE(a.save_checkpoint(path));
+  std::filesystem::resize_file(path, std::filesystem::file_size(path) / 2);
+  auto b = World::load_checkpoint(path);
+  ASSERT_FALSE(b);
+  EXPECT_NE(b.error().message.find("truncated"), std::string::npos) << b.error().message;
+  auto c = World::load_checkpoint("/nonexistent/ckpt.bin");
+  ASSERT_FALSE(c);
+  std::filesystem::remove(path);
+}
