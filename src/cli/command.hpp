@@ -26,5 +26,6 @@ int& selected_exit_code();
 void add_bench_command(CLI::App& app);
 void add_demo_command(CLI::App& app);
 void add_grading_command(CLI::App& app);
+void add_shape_command(CLI::App& app);
 
 }  // namespace grainlab::cli

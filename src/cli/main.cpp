@@ -29,6 +29,7 @@ int main(int argc, char** argv) {
   add_demo_command(app);
   add_bench_command(app);
   add_grading_command(app);
+  add_shape_command(app);
   try {
     app.parse(argc, argv);
   } catch (const CLI::ParseError& e) {

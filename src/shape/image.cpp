@@ -210,7 +210,7 @@ bool write_png_raw(std::FILE* f, PngErr& err, int w, int h, int depth, int ctype
   png_init_io(png, f);
   png_set_IHDR(png, info, static_cast<png_uint_32>(w), static_cast<png_uint_32>(h), depth, ctype,
                PNG_INTERLACE_NONE, PNG_COMPRESSION_TYPE_DEFAULT, PNG_FILTER_TYPE_DEFAULT);
-  png_set_compression_level(png, 3);
+  png_set_compression_level(png, 1);  // fast: overlays are large, checked by eye
   png_write_info(png, info);
   const std::size_t rowbytes = static_cast<std::size_t>(w) * channels * (depth / 8);
   for (int y = 0; y < h; ++y)

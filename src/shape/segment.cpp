@@ -239,47 +239,40 @@ std::vector<float> distance_transform(const BinaryImage& image) {
   return out;
 }
 
-LabelImage separate_touching(const BinaryImage& grains, double min_depth_px) {
-  const int w = grains.width, h = grains.height;
-  const auto dist = distance_transform(grains);
-  std::vector<std::int32_t> order;
-  order.reserve(grains.v.size() / 4);
-  for (std::size_t i = 0; i < grains.v.size(); ++i)
-    if (grains.v[i]) order.push_back(static_cast<std::int32_t>(i));
-  // Highest distance first; ties in raster order so that the result is deterministic.
-  std::stable_sort(order.begin(), order.end(),
-                   [&](std::int32_t a, std::int32_t b) { return dist[a] > dist[b]; });
-  std::vector<std::int32_t> parent(grains.v.size(), -1);  // -1 = not yet flooded
-  std::vector<float> peak(grains.v.size(), 0.0f);         // valid at roots
-  const std::array<int, 8> dx{-1, 0, 1, -1, 1, -1, 0, 1}, dy{-1, -1, -1, 0, 0, 1, 1, 1};
+namespace {
+
+// Watershed of one grain's distance transform, flooded from the highest distance down with
+// union-find; regions merge unless both are at least min_depth deep. Writes region ids
+// (first_id, first_id+1, ...) into `out` at the grain's pixels; returns the number of regions.
+int flood_one(const BinaryImage& grain, double min_depth_px, int first_id, LabelImage& out, int ox, int oy) {
+  const int w = grain.width, h = grain.height;
+  const auto dist = distance_transform(grain);
+  // Highest distance first; ties in raster order so that the result is deterministic. Squared
+  // Euclidean distances between pixel centres are integers, so a counting sort does it in O(n).
+  std::vector<std::int32_t> key(grain.v.size(), -1);
+  std::int32_t kmax = 0;
+  for (std::size_t i = 0; i < grain.v.size(); ++i)
+    if (grain.v[i]) {
+      key[i] = static_cast<std::int32_t>(std::lround(double(dist[i]) * dist[i]));
+      kmax = std::max(kmax, key[i]);
+    }
+  std::vector<std::int32_t> start(static_cast<std::size_t>(kmax) + 2, 0);
+  for (auto k : key)
+    if (k >= 0) ++start[kmax - k + 1];
+  for (std::size_t k = 1; k < start.size(); ++k) start[k] += start[k - 1];
+  std::vector<std::int32_t> order(static_cast<std::size_t>(start.back()));
+  for (std::size_t i = 0; i < key.size(); ++i)
+    if (key[i] >= 0) order[start[kmax - key[i]]++] = static_cast<std::int32_t>(i);
+
+  std::vector<std::int32_t> parent(grain.v.size(), -1);  // -1 = not yet flooded
+  std::vector<float> peak(grain.v.size(), 0.0f);         // valid at roots
+  static constexpr int dx[8] = {-1, 0, 1, -1, 1, -1, 0, 1}, dy[8] = {-1, -1, -1, 0, 0, 1, 1, 1};
   std::array<std::int32_t, 8> roots{};
   for (const std::int32_t p : order) {
     const int x = p % w, y = p / w;
     const float level = dist[p];
     int nroots = 0;
-    for (int k = 0; k < 8; ++k) {
-      const int nx = x + dx[k], ny = y + dy[k];
-      if (nx < 0 || ny < 0 || nx >= w || ny >= h) continue;
-      const std::int32_t q = ny * w + nx;
-      if (parent[q] < 0) continue;
-      const std::int32_t r = find_root(parent, q);
-      if (std::find(roots.begin(), roots.begin() + nroots, r) == roots.begin() + nroots) roots[nroots++] = r;
-    }
-    if (nroots == 0) {  // a new regional maximum
-      parent[p] = p;
-      peak[p] = level;
-      continue;
-    }
-    // The region with the highest peak absorbs the shallow ones (depth below min_depth_px).
-    int top = 0;  // the neighbouring region with the highest peak (ties: lowest index)
-    for (int k = 1; k < nroots; ++k)
-      if (peak[roots[k]] > peak[roots[top]] || (peak[roots[k]] == peak[roots[top]] && roots[k] < roots[top])) top = k;
-    std::swap(roots[0], roots[top]);
-    const std::int32_t main = roots[0];
-    for (int k = 1; k < nroots; ++k)
-      if (peak[roots[k]] - level < min_depth_px) parent[roots[k]] = main;
-    // Join the neighbouring region whose neighbour pixel lies highest (steepest ascent).
-    std::int32_t best = -1;
+    std::int32_t best = -1;  // the flooded neighbour that lies highest (steepest ascent)
     float best_d = -1;
     for (int k = 0; k < 8; ++k) {
       const int nx = x + dx[k], ny = y + dy[k];
@@ -290,22 +283,71 @@ LabelImage separate_touching(const BinaryImage& grains, double min_depth_px) {
         best_d = dist[q];
         best = q;
       }
+      const std::int32_t r = find_root(parent, q);
+      bool seen = false;
+      for (int j = 0; j < nroots; ++j) seen |= roots[j] == r;
+      if (!seen) roots[nroots++] = r;
     }
+    if (nroots == 0) {  // a new regional maximum
+      parent[p] = p;
+      peak[p] = level;
+      continue;
+    }
+    // The region with the highest peak absorbs the shallow ones (depth below min_depth_px).
+    int top = 0;
+    for (int k = 1; k < nroots; ++k)
+      if (peak[roots[k]] > peak[roots[top]] || (peak[roots[k]] == peak[roots[top]] && roots[k] < roots[top])) top = k;
+    const std::int32_t main = roots[top];
+    for (int k = 0; k < nroots; ++k)
+      if (k != top && peak[roots[k]] - level < min_depth_px) parent[roots[k]] = main;
     parent[p] = find_root(parent, best);
   }
+  std::vector<std::int32_t> id(grain.v.size(), 0);
+  int next = 0;
+  for (std::size_t i = 0; i < grain.v.size(); ++i) {
+    if (parent[i] < 0) continue;
+    const auto r = find_root(parent, static_cast<std::int32_t>(i));
+    if (!id[r]) id[r] = first_id + next++;
+    const int x = static_cast<int>(i % w) + ox, y = static_cast<int>(i / w) + oy;
+    out.v[static_cast<std::size_t>(y) * out.width + x] = id[r];
+  }
+  return next;
+}
+
+}  // namespace
+
+LabelImage separate_touching(const BinaryImage& grains, double min_depth_px) {
+  // Grain by grain (8-connected components), each in its own bounding box: the distance
+  // transform and the flooding then stay in cache, and other grains count as background.
+  const LabelImage comp = label_components(grains);
+  const int w = grains.width, h = grains.height;
+  struct Box {
+    int x0 = 1 << 30, y0 = 1 << 30, x1 = -1, y1 = -1;
+  };
+  std::vector<Box> box(static_cast<std::size_t>(comp.count) + 1);
+  for (int y = 0; y < h; ++y)
+    for (int x = 0; x < w; ++x) {
+      const auto l = comp.at(x, y);
+      if (!l) continue;
+      auto& b = box[l];
+      b.x0 = std::min(b.x0, x);
+      b.x1 = std::max(b.x1, x);
+      b.y0 = std::min(b.y0, y);
+      b.y1 = std::max(b.y1, y);
+    }
   LabelImage out;
   out.width = w;
   out.height = h;
   out.v.assign(grains.v.size(), 0);
-  std::vector<std::int32_t> id(grains.v.size(), 0);
-  int next = 0;
-  for (std::size_t i = 0; i < grains.v.size(); ++i) {
-    if (parent[i] < 0) continue;
-    const auto r = find_root(parent, static_cast<std::int32_t>(i));
-    if (!id[r]) id[r] = ++next;
-    out.v[i] = id[r];
+  int next = 1;
+  for (int l = 1; l <= comp.count; ++l) {
+    const auto& b = box[l];
+    BinaryImage local(b.x1 - b.x0 + 1, b.y1 - b.y0 + 1);
+    for (int y = b.y0; y <= b.y1; ++y)
+      for (int x = b.x0; x <= b.x1; ++x) local.at(x - b.x0, y - b.y0) = comp.at(x, y) == l;
+    next += flood_one(local, min_depth_px, next, out, b.x0, b.y0);
   }
-  out.count = next;
+  out.count = next - 1;
   return out;
 }
 

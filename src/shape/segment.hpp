@@ -80,7 +80,8 @@ std::vector<float> distance_transform(const BinaryImage& image);
 /// markers chosen by dynamics (h-maxima): two distance maxima stay separate grains only when the
 /// distance falls by at least `min_depth_px` from the lower peak to the saddle (the neck)
 /// between them. Two discs of radius R touching over a neck of width w give a depth of
-/// R - w/2. Regions are 8-connected; labels are renumbered 1..count.
+/// R - w/2. Works grain by grain (8-connected components); regions are 8-connected and
+/// numbered 1..count, grain after grain.
 LabelImage separate_touching(const BinaryImage& grains, double min_depth_px);
 
 struct CleanStats {

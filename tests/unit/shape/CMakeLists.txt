@@ -1,3 +1,9 @@
 grainlab_add_test(NAME shape_tests
   SOURCES geometry_test.cpp segment_test.cpp pipeline_test.cpp
   LIBS grainlab::shape)
+# Not a test: writes synthetic grain images (for trying the command and timing it, docs/shape.md).
+add_executable(shape_make_grains make_grains.cpp)
+target_link_libraries(shape_make_grains PRIVATE grainlab_flags grainlab::shape)
+add_test(NAME shape_cli COMMAND bash ${CMAKE_CURRENT_SOURCE_DIR}/cli_test.sh $<TARGET_FILE:grainlab>
+         $<TARGET_FILE:shape_make_grains>)
+set_tests_properties(shape_cli PROPERTIES LABELS unit)
