@@ -145,6 +145,12 @@ gp::Series series(std::string name, std::vector<double> x, std::vector<double> y
   return s;
 }
 
+std::string fmt_px(double v) {
+  char buf[64];
+  std::snprintf(buf, sizeof buf, "%.2f", v);
+  return buf;
+}
+
 gp::Figure sample_figure() {
   gp::Figure f;
   f.title = "Grading <Cu = 2.5> & \"d50\" — ε′";
@@ -340,4 +346,66 @@ TEST(PlotWriteSvg, WritesFileAndNamesPathOnError) {
   auto r = gp::write_svg(sample_figure(), bad);
   ASSERT_FALSE(r.has_value());
   EXPECT_NE(r.error().message.find("no_such_dir"), std::string::npos);
+}
+
+// Secondary axis: its own range and tick labels on the right of the plot area; a series on it
+// is mapped with that range (y2 from 0 to 1000: the point 500 sits mid-height).
+TEST(PlotSecondaryAxis, OwnRangeAndRightLabels) {
+  gp::Figure f;
+  f.legend = false;
+  f.y = axis("left", 0.0, 1.0);
+  f.y2 = axis("right", 0.0, 1000.0);
+  f.series.push_back(series("", {0.0, 1.0}, {0.0, 1.0}));
+  f.series.push_back(series("", {0.5}, {500.0}, gp::SeriesStyle::Markers));
+  f.series.back().on_secondary_y = true;
+  const std::string svg = gp::render_svg(f);
+  const gp::PlotArea A = gp::plot_area(f);
+  const std::regex label_re("<text x=\"([0-9.]+)\" y=\"[0-9.]+\" text-anchor=\"start\">1000</text>");
+  std::smatch m;
+  ASSERT_TRUE(std::regex_search(svg, m, label_re)) << svg;
+  EXPECT_GT(std::stod(m[1]), A.left + A.width);
+  const std::regex circle_re("<circle cx=\"([0-9.]+)\" cy=\"([0-9.]+)\"");
+  ASSERT_TRUE(std::regex_search(svg, m, circle_re));
+  EXPECT_NEAR(std::stod(m[2]), A.top + A.height / 2, 0.006);
+  const auto L = gp::layout_figure(f);
+  ASSERT_TRUE(L.y2.has_value());
+  EXPECT_DOUBLE_EQ(L.y2->hi, 1000.0);
+}
+
+// Steps hold y until the next x (post steps): (0,0),(1,1),(2,0) draws M x0,y0 L x1,y0 L x1,y1 ...
+TEST(PlotSteps, PostStepPath) {
+  gp::Figure f;
+  f.legend = false;
+  f.x = axis("", 0.0, 2.0);
+  f.y = axis("", 0.0, 1.0);
+  f.series.push_back(series("", {0, 1, 2}, {0, 1, 0}, gp::SeriesStyle::Steps));
+  const std::string svg = gp::render_svg(f);
+  const gp::PlotArea A = gp::plot_area(f);
+  auto X = [&](double v) { return fmt_px(A.left + A.width * v / 2.0); };
+  auto Y = [&](double v) { return fmt_px(A.top + A.height * (1.0 - v)); };
+  const std::string expect = "M" + X(0) + "," + Y(0) + "L" + X(1) + "," + Y(0) + "L" + X(1) + "," + Y(1) +
+                             "L" + X(2) + "," + Y(1) + "L" + X(2) + "," + Y(0);
+  EXPECT_NE(svg.find("d=\"" + expect + "\""), std::string::npos) << expect << "\n" << svg;
+}
+
+// The automatic legend goes to the corner with least data: a curve along the top-left to
+// bottom-right diagonal leaves the top-right (and bottom-left) free; a rising curve (bottom-left
+// to top-right) leaves the top-left free.
+TEST(PlotLegend, AutoCornerAvoidsData) {
+  gp::Figure f;
+  f.x = axis("", 0.0, 1.0);
+  f.y = axis("", 0.0, 1.0);
+  std::vector<double> x, y;
+  for (int i = 0; i <= 100; ++i) {
+    x.push_back(i / 100.0);
+    y.push_back(i / 100.0);
+  }
+  f.series.push_back(series("rising", x, y));
+  const std::string svg = gp::render_svg(f);
+  const gp::PlotArea A = gp::plot_area(f);
+  const std::regex re("<g class=\"legend\">\n<rect x=\"([0-9.]+)\" y=\"([0-9.]+)\"");
+  std::smatch m;
+  ASSERT_TRUE(std::regex_search(svg, m, re));
+  EXPECT_LT(std::stod(m[1]), A.left + A.width / 2);  // left
+  EXPECT_LT(std::stod(m[2]), A.top + A.height / 2);  // top
 }
