@@ -7,3 +7,6 @@ target_link_libraries(shape_make_grains PRIVATE grainlab_flags grainlab::shape)
 add_test(NAME shape_cli COMMAND bash ${CMAKE_CURRENT_SOURCE_DIR}/cli_test.sh $<TARGET_FILE:grainlab>
          $<TARGET_FILE:shape_make_grains>)
 set_tests_properties(shape_cli PROPERTIES LABELS unit)
+# Not a test: prints the beta accuracy table of docs/shape.md.
+add_executable(shape_beta_accuracy beta_accuracy.cpp)
+target_link_libraries(shape_beta_accuracy PRIVATE grainlab_flags grainlab::shape)
