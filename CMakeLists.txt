@@ -34,6 +34,8 @@ add_subdirectory(src/analysis)
 add_subdirectory(src/labdata)
 add_subdirectory(src/grading)
 add_subdirectory(src/shape)
+add_subdirectory(src/report)
+add_subdirectory(fuzz)
 add_subdirectory(src/cli)
 
 if(GRAINLAB_BUILD_TESTS)

@@ -23,8 +23,10 @@ void register_command(CLI::App& app, CLI::App* sub, CommandRunner run);
 int& selected_exit_code();
 
 // One declaration per subcommand file.
+void add_analyze_command(CLI::App& app);
 void add_bench_command(CLI::App& app);
 void add_demo_command(CLI::App& app);
+void add_report_command(CLI::App& app);
 void add_grading_command(CLI::App& app);
 void add_shape_command(CLI::App& app);
 

@@ -30,6 +30,8 @@ int main(int argc, char** argv) {
   add_bench_command(app);
   add_grading_command(app);
   add_shape_command(app);
+  add_analyze_command(app);
+  add_report_command(app);
   try {
     app.parse(argc, argv);
   } catch (const CLI::ParseError& e) {
