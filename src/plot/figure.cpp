@@ -425,6 +425,10 @@ std::string render_svg(const Figure& fig) {
         if (!pen_down) {
           d += fmt::format("M{},{}", px(qx[i]), px(qy[i]));
           pen_down = true;
+        } else if (s.style != SeriesStyle::Steps && i + 1 < n && ok(i + 1) &&
+                   std::round(qx[i] * 100) == std::round(qx[i - 1] * 100) &&
+                   std::round(qy[i] * 100) == std::round(qy[i - 1] * 100)) {
+          continue;  // the same pixel position as the previous point (dense data)
         } else if (s.style == SeriesStyle::Steps) {
           // Post step: hold y until the next x, then jump.
           d += fmt::format("L{},{}L{},{}", px(qx[i]), px(qy[i - 1]), px(qx[i]), px(qy[i]));
@@ -432,8 +436,11 @@ std::string render_svg(const Figure& fig) {
           d += fmt::format("L{},{}", px(qx[i]), px(qy[i]));
         }
         if (i > 0 && ok(i - 1)) {
-          for (int k = 1; k < 8; ++k) {
-            const double t = k / 8.0;
+          // Points along the segment, about one per 6 px (none for sub-pixel segments).
+          const double len = std::hypot(qx[i] - qx[i - 1], qy[i] - qy[i - 1]);
+          const int parts = static_cast<int>(std::min(8.0, std::floor(len / 6.0)));
+          for (int k = 1; k < parts; ++k) {
+            const double t = k / static_cast<double>(parts);
             samples.emplace_back(qx[i - 1] + t * (qx[i] - qx[i - 1]),
                                  qy[i - 1] + t * (qy[i] - qy[i - 1]));
           }

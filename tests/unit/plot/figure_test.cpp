@@ -409,3 +409,21 @@ TEST(PlotLegend, AutoCornerAvoidsData) {
   EXPECT_LT(std::stod(m[1]), A.left + A.width / 2);  // left
   EXPECT_LT(std::stod(m[2]), A.top + A.height / 2);  // top
 }
+
+// Dense data: points at the same pixel as the previous one are not repeated in the path, but a
+// piece's last point always is (the line still ends where the data end).
+TEST(PlotRenderSvg, DensePointsCollapse) {
+  gp::Figure f;
+  f.legend = false;
+  f.x = axis("", 0.0, 1.0);
+  f.y = axis("", 0.0, 1.0);
+  f.series.push_back(series("", {0, 1e-9, 2e-9, 1 - 1e-9, 1}, {0, 0, 0, 1, 1}));
+  const std::string svg = gp::render_svg(f);
+  const std::regex path_re("<path d=\"([^\"]*)\"");
+  std::smatch m;
+  ASSERT_TRUE(std::regex_search(svg, m, path_re));
+  const std::string d = m[1];
+  EXPECT_EQ(count(d, "L"), 2u) << d;  // (1−1e-9, 1) and the final (1, 1)
+  const gp::PlotArea A = gp::plot_area(f);
+  EXPECT_NE(d.find("L" + fmt_px(A.left + A.width) + "," + fmt_px(A.top)), std::string::npos) << d;
+}
