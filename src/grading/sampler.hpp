@@ -12,7 +12,9 @@
 //                 mass, d_k = Q_m(C_{k−1} + w_k·(C_k − C_{k−1})), w_k = 1/2 (± jitter/2,
 //                 seeded), iterated (damped) to a fixed point. Then every jump of the set's mass
 //                 curve straddles the target, so max |P_set − P_target| ≈ half the mass fraction
-//                 of the coarsest sphere, the least any set of N spheres can do near d_max.
+//                 of the coarsest sphere (a single sphere's jump cannot be split). If the
+//                 iteration does not converge (very wide gradings, few spheres), the stratified
+//                 start is kept when it is closer to the target.
 // Number stratification removes most of the noise of the fine part; the coarse tail, where few
 // spheres carry much of the mass, is what MassBalanced fixes. The result is shuffled (seeded),
 // so the order carries no size information.
