@@ -64,6 +64,7 @@ bool read_png_raw(std::FILE* f, PngErr& err, GreyImage& out, std::vector<std::ui
   if (png_get_valid(png, info, PNG_INFO_tRNS)) png_set_tRNS_to_alpha(png);
   if (ctype & PNG_COLOR_MASK_ALPHA || png_get_valid(png, info, PNG_INFO_tRNS)) png_set_strip_alpha(png);
   if (depth == 16) png_set_swap(png);  // little-endian 16-bit samples in memory
+  const int passes = png_set_interlace_handling(png);  // before png_read_update_info
   png_read_update_info(png, info);
   const int channels = png_get_channels(png, info);
   const int out_depth = png_get_bit_depth(png, info);
@@ -73,7 +74,6 @@ bool read_png_raw(std::FILE* f, PngErr& err, GreyImage& out, std::vector<std::ui
   out.bit_depth = out_depth == 16 ? 16 : 8;
   out.max_value = out_depth == 16 ? 65535 : 255;
   out.pixels.assign(static_cast<std::size_t>(w) * h, 0);
-  const int passes = png_set_interlace_handling(png);
   // Non-interlaced: one row buffer, converted row by row. Interlaced (Adam7): libpng combines the
   // passes into whole rows, so the raw image is kept whole until the last pass.
   const std::size_t rows_kept = passes > 1 ? h : 1;

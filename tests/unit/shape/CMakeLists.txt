@@ -1,6 +1,7 @@
+find_package(PNG REQUIRED)
 grainlab_add_test(NAME shape_tests
-  SOURCES geometry_test.cpp segment_test.cpp pipeline_test.cpp
-  LIBS grainlab::shape)
+  SOURCES geometry_test.cpp segment_test.cpp pipeline_test.cpp png_variants_test.cpp
+  LIBS grainlab::shape PNG::PNG)
 # Not a test: writes synthetic grain images (for trying the command and timing it, docs/shape.md).
 add_executable(shape_make_grains make_grains.cpp)
 target_link_libraries(shape_make_grains PRIVATE grainlab_flags grainlab::shape)

@@ -1,0 +1,89 @@
+// PNG variants written with libpng directly: interlaced (Adam7) RGBA, 2-bit palette, 16-bit
+// grey + alpha; each read back as the grey value the reader promises.
+#include <cstdio>
+#include <vector>
+
+#include <gtest/gtest.h>
+#include <png.h>
+
+#include "shape/image.hpp"
+#include "synth.hpp"
+
+using namespace grainlab::shape;
+
+namespace {
+// Writes raw rows (already in PNG byte order) with the given header.
+void write_raw_png(const std::filesystem::path& path, int w, int h, int depth, int ctype, int interlace,
+                   const std::vector<unsigned char>& data, std::size_t rowbytes,
+                   const std::vector<png_color>& palette = {}) {
+  FILE* f = std::fopen(path.c_str(), "wb");
+  ASSERT_NE(f, nullptr);
+  png_structp p = png_create_write_struct(PNG_LIBPNG_VER_STRING, nullptr, nullptr, nullptr);
+  png_infop i = png_create_info_struct(p);
+  png_init_io(p, f);
+  png_set_IHDR(p, i, w, h, depth, ctype, interlace, PNG_COMPRESSION_TYPE_DEFAULT, PNG_FILTER_TYPE_DEFAULT);
+  if (!palette.empty()) png_set_PLTE(p, i, palette.data(), static_cast<int>(palette.size()));
+  png_write_info(p, i);
+  std::vector<png_bytep> rows(h);
+  for (int y = 0; y < h; ++y) rows[y] = const_cast<png_bytep>(&data[y * rowbytes]);
+  png_write_image(p, rows.data());
+  png_write_end(p, nullptr);
+  png_destroy_write_struct(&p, &i);
+  std::fclose(f);
+}
+unsigned luma(unsigned r, unsigned g, unsigned b) { return (299u * r + 587u * g + 114u * b + 500u) / 1000u; }
+}  // namespace
+
+TEST(ShapeImage, ReadsInterlacedRgbaPaletteAndGreyAlpha) {
+  auto dir = test::temp_dir("pngvar");
+  const int w = 37, h = 23;
+  {  // Adam7-interlaced RGBA: alpha ignored, luma of RGB
+    std::vector<unsigned char> d(w * h * 4);
+    for (int y = 0; y < h; ++y)
+      for (int x = 0; x < w; ++x) {
+        auto* q = &d[(y * w + x) * 4];
+        q[0] = static_cast<unsigned char>(x * 6), q[1] = static_cast<unsigned char>(y * 10);
+        q[2] = static_cast<unsigned char>((x * y) % 256), q[3] = 128;
+      }
+    write_raw_png(dir / "rgba_adam7.png", w, h, 8, PNG_COLOR_TYPE_RGB_ALPHA, PNG_INTERLACE_ADAM7, d, w * 4);
+    auto r = read_image(dir / "rgba_adam7.png");
+    ASSERT_TRUE(r) << r.error().message;
+    int bad = 0;
+    for (int y = 0; y < h; ++y)
+      for (int x = 0; x < w; ++x) {
+        const auto* q = &d[(y * w + x) * 4];
+        bad += r->at(x, y) != luma(q[0], q[1], q[2]);
+      }
+    EXPECT_EQ(bad, 0);
+  }
+  {  // 2-bit palette
+    const std::vector<png_color> pal{{0, 0, 0}, {255, 0, 0}, {0, 255, 0}, {10, 20, 250}};
+    const std::size_t rowbytes = (w * 2 + 7) / 8;
+    std::vector<unsigned char> d(rowbytes * h, 0);
+    for (int y = 0; y < h; ++y)
+      for (int x = 0; x < w; ++x) d[y * rowbytes + x / 4] |= static_cast<unsigned char>(((x + y) % 4) << (6 - 2 * (x % 4)));
+    write_raw_png(dir / "pal2.png", w, h, 2, PNG_COLOR_TYPE_PALETTE, PNG_INTERLACE_NONE, d, rowbytes, pal);
+    auto r = read_image(dir / "pal2.png");
+    ASSERT_TRUE(r) << r.error().message;
+    EXPECT_EQ(r->bit_depth, 8);
+    for (int y = 0; y < h; ++y)
+      for (int x = 0; x < w; ++x) {
+        const auto& c = pal[(x + y) % 4];
+        ASSERT_EQ(r->at(x, y), luma(c.red, c.green, c.blue)) << x << "," << y;
+      }
+  }
+  {  // 16-bit grey + alpha (big-endian samples)
+    std::vector<unsigned char> d(w * h * 4);
+    for (int i = 0; i < w * h; ++i) {
+      const unsigned v = static_cast<unsigned>(i * 997) % 65536;
+      d[4 * i] = static_cast<unsigned char>(v >> 8), d[4 * i + 1] = static_cast<unsigned char>(v & 255);
+      d[4 * i + 2] = 0x12, d[4 * i + 3] = 0x34;
+    }
+    write_raw_png(dir / "ga16.png", w, h, 16, PNG_COLOR_TYPE_GRAY_ALPHA, PNG_INTERLACE_NONE, d, w * 4);
+    auto r = read_image(dir / "ga16.png");
+    ASSERT_TRUE(r) << r.error().message;
+    EXPECT_EQ(r->bit_depth, 16);
+    for (int i = 0; i < w * h; ++i) ASSERT_EQ(r->pixels[i], static_cast<unsigned>(i * 997) % 65536);
+  }
+  std::filesystem::remove_all(dir);
+}
