@@ -1,6 +1,6 @@
 # libFuzzer targets for the lab-file readers (docs/analysis.md, "Fuzzing"). Clang only:
 #   CXX=clang++ CC=clang cmake -S . -B build-fuzz -G Ninja -DGRAINLAB_FUZZ=ON -DGRAINLAB_BUILD_TESTS=OFF -DGRAINLAB_BUILD_BENCH=OFF
-#   cmake --build build-fuzz --target fuzz_lab_csv fuzz_gdslab
+#   cmake --build build-fuzz --target fuzz_lab_csv fuzz_gdslab fuzz_mapping_toml
 option(GRAINLAB_FUZZ "Build the libFuzzer targets of the lab-file readers (needs clang)" OFF)
 if(NOT GRAINLAB_FUZZ)
   return()
@@ -13,7 +13,7 @@ endif()
 foreach(lib grainlab_core grainlab_analysis grainlab_labdata)
   target_compile_options(${lib} PRIVATE -fsanitize=fuzzer-no-link,address,undefined -fno-omit-frame-pointer)
 endforeach()
-foreach(name fuzz_lab_csv fuzz_gdslab)
+foreach(name fuzz_lab_csv fuzz_gdslab fuzz_mapping_toml)
   add_executable(${name} ${name}.cpp)
   target_link_libraries(${name} PRIVATE grainlab_flags grainlab::labdata grainlab::analysis)
   target_compile_options(${name} PRIVATE -fsanitize=fuzzer,address,undefined -fno-omit-frame-pointer)

@@ -92,9 +92,16 @@ Expected<void> apply_mapping(ColumnMap& m, std::string_view kv) {
 }
 
 Expected<ColumnMap> read_mapping_file(const std::filesystem::path& path) {
+  auto text = read_text(path);
+  if (!text) return text.error();
+  return parse_mapping_toml(*text, path.string());
+}
+
+Expected<ColumnMap> parse_mapping_toml(std::string_view text, const std::string& file) {
+  const std::filesystem::path path(file);
   toml::table tbl;
   try {
-    tbl = toml::parse_file(path.string());
+    tbl = toml::parse(text, file);
   } catch (const toml::parse_error& e) {
     return make_error("{}:{}:{}: {}", path.string(), e.source().begin.line, e.source().begin.column,
                       std::string(e.description()));

@@ -54,6 +54,8 @@ Expected<void> apply_mapping(ColumnMap& m, std::string_view key_eq_value);
 /// Reads a TOML mapping file (flat keys as above, or in [columns]/[units]/[specimen] tables).
 /// Unknown keys are errors naming file, line and key.
 Expected<ColumnMap> read_mapping_file(const std::filesystem::path& path);
+/// The same from TOML text in memory (file_name used in messages); the fuzz target calls this.
+Expected<ColumnMap> parse_mapping_toml(std::string_view text, const std::string& file_name);
 
 /// Reads a lab CSV/TSV with a mapping.
 Expected<LabRead> read_lab_csv(const std::filesystem::path& path, const ColumnMap& map);
