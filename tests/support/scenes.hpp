@@ -45,15 +45,27 @@ inline std::vector<dem::SphereInit> random_cloud(std::size_t n, double r_min, do
 }
 
 /// A dense, contact-rich assembly: a random cloud whose radii grow by `growth_per_step` each
-/// step (with damping) until they are `factor` times larger, then relaxes for `relax` steps.
+/// step (with damping) until the solid fraction is `solid_fraction`, then relaxes `relax` steps.
 inline dem::World grown_assembly(dem::WorldDef def, std::vector<dem::SphereInit> cloud,
-                                 const dem::WallBox& box, double factor, double growth_per_step = 2e-5,
-                                 int relax = 500) {
+                                 const dem::WallBox& box, double solid_fraction,
+                                 double growth_per_step = 2e-5, int relax = 500,
+                                 double stop_mean_force = 0.0) {
   auto w = dem::World::create(def, cloud, box);
   if (!w) throw std::runtime_error(w.error().message);
+  const dem::Measures m0 = w->measure();
+  const double factor = std::cbrt(solid_fraction * m0.box_volume / m0.solid_volume);
   double grown = 1.0;
-  while (grown < factor) {
-    const double g = std::min(1.0 + growth_per_step, factor / grown);
+  // Optionally stop earlier, once the mean contact force reaches `stop_mean_force` [N] in a
+  // connected network (Z > 4): a jammed state at a chosen stress level. Growth slows 25-fold
+  // once contacts appear, so that the stop is not overshot.
+  double rate = growth_per_step;
+  for (std::uint64_t k = 0; grown < factor; ++k) {
+    if (stop_mean_force > 0 && k % 10 == 0) {
+      const dem::Measures m = w->measure();
+      if (m.mean_contact_force > stop_mean_force && m.coordination > 4) break;
+      if (m.coordination > 1) rate = growth_per_step / 25;
+    }
+    const double g = std::min(1.0 + rate, factor / grown);
     (void)w->scale_radii(g);
     grown *= g;
     if (!w->step()) throw std::runtime_error("growth failed");

@@ -15,7 +15,7 @@ TEST(Balance, ParticleForcesAndMomentsBalanceWallForces) {
   def.particle_law = LinearSpringCoulomb{.k_n = 3e7, .k_s = 1e7, .mu = 0.453, .damping_normal = 0.1};
   def.wall_law = LinearSpringCoulomb{.k_n = 3e7, .k_s = 1e7, .mu = 0.3};
   def.threads = 2;
-  auto w = std::optional<World>(test::grown_assembly(def, s, box, 1.36, 5e-5, 200));
+  auto w = std::optional<World>(test::grown_assembly(def, s, box, 0.62, 5e-5, 200));
   for (int fc = 0; fc < face_count; ++fc)
     w->walls().velocity[fc] = is_plus(static_cast<Face>(fc)) ? -0.2 : 0.2;
   ASSERT_TRUE(w->step(2000));

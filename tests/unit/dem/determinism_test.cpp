@@ -23,7 +23,7 @@ World squeezed_assembly(int threads, bool deterministic) {
   def.threads = threads;
   def.deterministic = deterministic;
   def.resort_every = 2;
-  World w = test::grown_assembly(def, s, box, 1.36, 5e-5, 200);
+  World w = test::grown_assembly(def, s, box, 0.62, 5e-5, 200);
   for (int fc = 0; fc < face_count; ++fc)
     w.walls().velocity[fc] = is_plus(static_cast<Face>(fc)) ? -0.2 : 0.2;
   return w;

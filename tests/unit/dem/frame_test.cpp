@@ -95,7 +95,7 @@ TEST(FrameIndependence, ConfinedAssemblyUnderCubeSymmetry) {
   def.particle_law = LinearSpringCoulomb{.k_n = 3e7, .k_s = 1e7, .mu = 0.453};
   def.wall_law = LinearSpringCoulomb{.k_n = 3e7, .k_s = 1e7, .mu = 0.2};
   def.local_damping = 0.3;
-  World grown = test::grown_assembly(def, test::random_cloud(250, 0.25e-3, 0.4e-3, box, 4), box, 1.36, 5e-5, 0);
+  World grown = test::grown_assembly(def, test::random_cloud(250, 0.25e-3, 0.4e-3, box, 4), box, 0.62, 5e-5, 0);
   const Mat3 Rz{{{0, -1, 0}, {1, 0, 0}, {0, 0, 1}}}, Rx{{{1, 0, 0}, {0, 0, -1}, {0, 1, 0}}};
   const Mat3 R = Rx * Rz;
   std::vector<SphereInit> s, s_rot;
