@@ -2,6 +2,7 @@
 
 #include <algorithm>
 #include <cmath>
+#include <limits>
 #include <map>
 #include <set>
 
@@ -121,11 +122,12 @@ Expected<ReportSummary> write_report(const ReportOptions& o) {
                                 : fmt::format("{} ({})", r.res.name, analysis::to_string(r.res.loading));
     runs.push_back(std::move(r));
   }
-  std::stable_sort(runs.begin(), runs.end(), [](const Run& a, const Run& b) {
-    const double ia = num_at(a.data.summary, "/test/index"), ib = num_at(b.data.summary, "/test/index");
-    if (std::isfinite(ia) && std::isfinite(ib) && ia != ib) return ia < ib;
-    return false;
-  });
+  // By /test/index (runs without one last), then by folder name (find_runs sorted them).
+  auto key = [](const Run& r) {
+    const double i = num_at(r.data.summary, "/test/index");
+    return std::isfinite(i) ? i : std::numeric_limits<double>::infinity();
+  };
+  std::stable_sort(runs.begin(), runs.end(), [&](const Run& a, const Run& b) { return key(a) < key(b); });
 
   std::vector<Figure> figs;
   auto add = [&](const char* file, const plot::Figure& f) { figs.push_back({file, f.title, plot::render_svg(f)}); };
@@ -189,7 +191,15 @@ Expected<ReportSummary> write_report(const ReportOptions& o) {
     f.title = "Second-order work (smoothed) versus axial strain";
     f.x.label = "axial strain ε_a [%]";
     f.y.label = "d²W/dε_a² [MPa]";
-    double lo = 0, hi = 0;
+    double lo = 0, hi = 0, wmin = 0;
+    for (const auto& r : runs)
+      for (double w : r.res.d2w.smoothed) wmin = std::min(wmin, w * 1e-6);
+    // The initial stiffness dwarfs the part that matters (the sign change): when some test goes
+    // negative, show a range around zero scaled on the most negative value (the rest is clipped).
+    if (wmin < 0) {
+      f.y.min = 1.5 * wmin;
+      f.y.max = -4.0 * wmin;
+    }
     for (const auto& r : runs) {
       f.series.push_back({r.label, scaled(r.data.read.curve.eps_a, 100), scaled(r.res.d2w.smoothed, 1e-6)});
       lo = std::min(lo, r.data.read.curve.eps_a.front() * 100);
