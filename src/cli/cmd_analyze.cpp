@@ -193,7 +193,7 @@ int run_analyze(const AnalyzeArgs& a) {
     std::set<std::string> used;
     std::vector<std::string> d2w_names;
     for (std::size_t i = 0; i < results.size(); ++i) {
-      std::string n = "d2w_" + safe_name(fs::path(results[i].name).filename().string());
+      std::string n = "d2w_" + safe_name(fs::path(results[i].name).stem().string());
       std::string cand = n + ".csv";
       for (int k = 2; used.count(cand); ++k) cand = fmt::format("{}-{}.csv", n, k);
       used.insert(cand);
