@@ -157,15 +157,17 @@ RgbImage overlay_image(const GreyImage& image, const ImageShapes& shapes) {
     }
   }
   Canvas cv{out};
-  const int t = std::max(1, static_cast<int>(std::lround(std::min(image.width, image.height) / 700.0)));
+  const int t = std::max(1, static_cast<int>(std::lround(std::min(image.width, image.height) / 1500.0)));
   const std::uint8_t green[3] = {40, 220, 60}, red[3] = {235, 40, 40}, yellow[3] = {255, 230, 0},
                      black[3] = {0, 0, 0};
-  for (const auto& g : shapes.grains)
-    for (const auto& p : g.outline) cv.dot(p.x, p.y, t, green);
+  // Rectangles first, outlines over them: on a rectangular grain the two coincide, and the
+  // outline (the grain's own pixels) stays visible.
   for (const auto& g : shapes.grains) {
     const auto& c = g.rectangle.corners;
     for (int k = 0; k < 4; ++k) cv.line(c[k].x, c[k].y, c[(k + 1) % 4].x, c[(k + 1) % 4].y, t, red);
   }
+  for (const auto& g : shapes.grains)
+    for (const auto& p : g.outline) cv.put(p.x, p.y, green);
   for (const auto& g : shapes.grains) {
     const int scale = std::clamp(static_cast<int>(g.length_minor_px / 12.0), 1, 4 * t);
     draw_number(cv, g.id, static_cast<int>(std::lround(g.centroid_x)), static_cast<int>(std::lround(g.centroid_y)),

@@ -21,8 +21,8 @@ std::string histogram_csv(const BetaHistogram& h);
 /// Bars of frequency (%) per beta bin and the cumulative frequency (%) on the right axis.
 plot::Figure beta_figure(const BetaHistogram& h, int grain_count);
 
-/// The input (grey) with each measured grain's traced outline (green), its minimum-area
-/// rectangle (red) and its number (yellow, as in the CSV); grains dropped because they touch the
+/// The input (grey) with each measured grain's traced outline (green, its boundary pixels), its
+/// minimum-area rectangle (red, drawn under the outline) and its number (yellow, as in the CSV); grains dropped because they touch the
 /// border are tinted blue.
 RgbImage overlay_image(const GreyImage& image, const ImageShapes& shapes);
 

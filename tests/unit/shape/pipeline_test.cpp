@@ -311,7 +311,7 @@ TEST(ShapeReport, OverlayDrawsOutlinesRectanglesAndExcludedGrains) {
     const auto* c = ov.at(p.x, p.y);
     green += c[1] > 200 && c[0] < 100;
   }
-  EXPECT_GT(green, int(g.outline.size()) / 2);  // most outline pixels stay green under the red box
+  EXPECT_EQ(green, int(g.outline.size()));  // the outline is drawn over the rectangle
   const auto& k = g.rectangle.corners[0];
   const auto* c = ov.at(int(std::lround(k.x)), int(std::lround(k.y)));
   EXPECT_GT(c[0], 200);
