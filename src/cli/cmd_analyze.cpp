@@ -13,6 +13,7 @@
 #include "core/output_dir.hpp"
 #include "labdata/history.hpp"
 #include "labdata/index_table.hpp"
+#include "report/report.hpp"
 
 namespace grainlab::cli {
 namespace {
@@ -94,16 +95,31 @@ int run_analyze(const AnalyzeArgs& a) {
     }
     in.map.loading = in.gds.loading = l;
   }
-  if (!a.cu.empty() && a.cu.size() != a.files.size()) {
-    fmt::print(stderr, "grainlab analyze: --cu given {} times for {} files (give one per file, in order)\n", a.cu.size(),
-               a.files.size());
+
+  // A study folder (no history.csv of its own) stands for the runs below it.
+  std::vector<std::string> files;
+  for (const auto& f : a.files) {
+    if (fs::is_directory(f) && !fs::exists(fs::path(f) / "history.csv")) {
+      auto runs = report::find_runs(f);
+      if (!runs) {
+        fmt::print(stderr, "grainlab analyze: {}\n", runs.error().message);
+        return exit_bad_input;
+      }
+      for (const auto& r : *runs) files.push_back(r.string());
+    } else {
+      files.push_back(f);
+    }
+  }
+  if (!a.cu.empty() && a.cu.size() != files.size()) {
+    fmt::print(stderr, "grainlab analyze: --cu given {} times for {} tests (give one per test, in order)\n",
+               a.cu.size(), files.size());
     return exit_bad_input;
   }
 
   std::vector<analysis::TestResults> results;
   json out = {{"schema", "grainlab.analyze/1"}, {"tests", json::array()}, {"warnings", json::array()}};
-  for (std::size_t i = 0; i < a.files.size(); ++i) {
-    auto run = labdata::read_test(a.files[i], in);
+  for (std::size_t i = 0; i < files.size(); ++i) {
+    auto run = labdata::read_test(files[i], in);
     if (!run) {
       fmt::print(stderr, "grainlab analyze: {}\n", run.error().message);
       return exit_bad_input;
@@ -118,11 +134,11 @@ int run_analyze(const AnalyzeArgs& a) {
     if (std::isfinite(in.map.e0) && !std::isfinite(c.e0)) c.e0 = in.map.e0;
     auto r = analysis::analyze(c, a.opt);
     if (!r) {
-      fmt::print(stderr, "grainlab analyze: {}: {}\n", a.files[i], r.error().message);
+      fmt::print(stderr, "grainlab analyze: {}: {}\n", files[i], r.error().message);
       return exit_failure;
     }
     json tj = analysis::to_json(*r);
-    tj["file"] = a.files[i];
+    tj["file"] = files[i];
     tj["format"] = run->read.format;
     out["tests"].push_back(tj);
     results.push_back(std::move(*r));
@@ -233,7 +249,7 @@ void add_analyze_command(CLI::App& app) {
   auto args = std::make_shared<AnalyzeArgs>();
   auto* sub = app.add_subcommand("analyze", "Results of triaxial tests (SPEC §8) and fits across gradings (§9)");
   sub->add_option("FILE", args->files,
-                  "history.csv or run folder, GDSLAB export, or lab CSV/TSV (with --map/--mapping)")
+                  "history.csv, run or study folder, GDSLAB export, or lab CSV/TSV (with --map/--mapping)")
       ->required();
   sub->add_option("--stage", args->stage, "GDSLAB: stage number to read (default: the last stage)");
   sub->add_flag("--raw", args->raw, "raw readings: load, displacement, cell and pore pressure (area-corrected)");
