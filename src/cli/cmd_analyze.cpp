@@ -148,7 +148,8 @@ int run_analyze(const AnalyzeArgs& a) {
   std::vector<double> xs, ys, xp, yp;
   std::vector<std::string> ns, np;
   for (const auto& r : results) {
-    if (!std::isfinite(r.cu)) continue;
+    // q_s is the undrained shear strength: drained tests stay out of the fits.
+    if (!std::isfinite(r.cu) || r.loading == analysis::Loading::Drained) continue;
     if (r.q_s.reached) xs.push_back(r.cu), ys.push_back(r.q_s.q / 1e3), ns.push_back(r.name);
     if (r.pt.kind == analysis::PtKind::Found || r.pt.kind == analysis::PtKind::Liquefied)
       xp.push_back(r.cu), yp.push_back(r.pt.point.q / 1e3), np.push_back(r.name);
