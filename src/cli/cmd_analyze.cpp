@@ -206,7 +206,7 @@ int run_analyze(const AnalyzeArgs& a) {
   for (const auto& r : results) csv += analysis::results_csv_row(r);
 
   if (!a.out_dir.empty()) {
-    std::vector<std::string> files = {"results.csv", "results.json", "results.txt"};
+    std::vector<std::string> outputs = {"results.csv", "results.json", "results.txt"};
     std::set<std::string> used;
     std::vector<std::string> d2w_names;
     for (std::size_t i = 0; i < results.size(); ++i) {
@@ -215,9 +215,9 @@ int run_analyze(const AnalyzeArgs& a) {
       for (int k = 2; used.count(cand); ++k) cand = fmt::format("{}-{}.csv", n, k);
       used.insert(cand);
       d2w_names.push_back(cand);
-      files.push_back(cand);
+      outputs.push_back(cand);
     }
-    auto dir = prepare_output_dir(a.out_dir, files);
+    auto dir = prepare_output_dir(a.out_dir, outputs);
     if (!dir) {
       fmt::print(stderr, "grainlab analyze: {}\n", dir.error().message);
       return exit_bad_input;

@@ -47,6 +47,16 @@ std::string fnum(double v, const char* spec) {
   return std::isfinite(v) ? fmt::format(fmt::runtime(spec), v) : std::string("–");
 }
 
+plot::Series line_of(std::string name, std::vector<double> x, std::vector<double> y,
+                     plot::SeriesStyle style = plot::SeriesStyle::Line) {
+  plot::Series s;
+  s.name = std::move(name);
+  s.x = std::move(x);
+  s.y = std::move(y);
+  s.style = style;
+  return s;
+}
+
 std::vector<double> scaled(const std::vector<double>& v, double f) {
   std::vector<double> r(v.size());
   for (std::size_t i = 0; i < v.size(); ++i) r[i] = v[i] * f;
@@ -123,11 +133,11 @@ Expected<ReportSummary> write_report(const ReportOptions& o) {
     runs.push_back(std::move(r));
   }
   // By /test/index (runs without one last), then by folder name (find_runs sorted them).
-  auto key = [](const Run& r) {
+  auto order = [](const Run& r) {
     const double i = num_at(r.data.summary, "/test/index");
     return std::isfinite(i) ? i : std::numeric_limits<double>::infinity();
   };
-  std::stable_sort(runs.begin(), runs.end(), [&](const Run& a, const Run& b) { return key(a) < key(b); });
+  std::stable_sort(runs.begin(), runs.end(), [&](const Run& a, const Run& b) { return order(a) < order(b); });
 
   std::vector<Figure> figs;
   auto add = [&](const char* file, const plot::Figure& f) { figs.push_back({file, f.title, plot::render_svg(f)}); };
@@ -139,7 +149,7 @@ Expected<ReportSummary> write_report(const ReportOptions& o) {
     f.y.label = "deviator stress q [kPa]";
     f.x.min = 0;
     for (const auto& r : runs)
-      f.series.push_back({r.label, scaled(r.data.read.curve.eps_a, 100), scaled(r.data.read.curve.q, 1e-3)});
+      f.series.push_back(line_of(r.label, scaled(r.data.read.curve.eps_a, 100), scaled(r.data.read.curve.q, 1e-3)));
     add("q_eps.svg", f);
   }
   {  // q–p' (Figs. 5b, 6b, 12b)
@@ -149,10 +159,10 @@ Expected<ReportSummary> write_report(const ReportOptions& o) {
     f.y.label = "deviator stress q [kPa]";
     f.x.min = 0;
     for (const auto& r : runs)
-      f.series.push_back({r.label, scaled(r.data.read.curve.p, 1e-3), scaled(r.data.read.curve.q, 1e-3)});
+      f.series.push_back(line_of(r.label, scaled(r.data.read.curve.p, 1e-3), scaled(r.data.read.curve.q, 1e-3)));
     for (const auto& r : runs)
       if (r.res.pt.kind == analysis::PtKind::Found) {
-        plot::Series m{"", {r.res.pt.point.p / 1e3}, {r.res.pt.point.q / 1e3}, plot::SeriesStyle::Markers};
+        plot::Series m = line_of("", {r.res.pt.point.p / 1e3}, {r.res.pt.point.q / 1e3}, plot::SeriesStyle::Markers);
         m.color = "#000000";
         f.series.push_back(m);
       }
@@ -170,7 +180,7 @@ Expected<ReportSummary> write_report(const ReportOptions& o) {
       if (!c.du.empty()) du = scaled(c.du, 1e-3);
       else  // Δu = p'0 − σ3' with σ3' = p' − q/3 (constant total cell pressure)
         for (std::size_t i = 0; i < c.size(); ++i) du.push_back((c.initial_p() - (c.p[i] - c.q[i] / 3)) / 1e3);
-      f.series.push_back({r.label, scaled(c.eps_a, 100), du});
+      f.series.push_back(line_of(r.label, scaled(c.eps_a, 100), du));
     }
     if (f.series.empty()) out.skipped.push_back("du_eps.svg: no undrained test");
     else add("du_eps.svg", f);
@@ -182,7 +192,7 @@ Expected<ReportSummary> write_report(const ReportOptions& o) {
     f.y.label = "volumetric strain ε_v [%] (compression +)";
     for (const auto& r : runs)
       if (r.res.loading == analysis::Loading::Drained)
-        f.series.push_back({r.label, scaled(r.data.read.curve.eps_a, 100), scaled(r.data.read.curve.eps_v, 100)});
+        f.series.push_back(line_of(r.label, scaled(r.data.read.curve.eps_a, 100), scaled(r.data.read.curve.eps_v, 100)));
     if (f.series.empty()) out.skipped.push_back("ev_eps.svg: no drained test");
     else add("ev_eps.svg", f);
   }
@@ -201,18 +211,18 @@ Expected<ReportSummary> write_report(const ReportOptions& o) {
       f.y.max = -4.0 * wmin;
     }
     for (const auto& r : runs) {
-      f.series.push_back({r.label, scaled(r.data.read.curve.eps_a, 100), scaled(r.res.d2w.smoothed, 1e-6)});
+      f.series.push_back(line_of(r.label, scaled(r.data.read.curve.eps_a, 100), scaled(r.res.d2w.smoothed, 1e-6)));
       lo = std::min(lo, r.data.read.curve.eps_a.front() * 100);
       hi = std::max(hi, r.res.eps_a_max * 100);
     }
-    plot::Series zero{"", {lo, hi}, {0, 0}};
+    plot::Series zero = line_of("", {lo, hi}, {0, 0});
     zero.color = "#888888";
     zero.dashed = true;
     zero.width = 1;
     f.series.push_back(zero);
     for (const auto& r : runs)
       if (r.res.onset.found) {
-        plot::Series m{"", {r.res.onset.eps_a * 100}, {0.0}, plot::SeriesStyle::Markers};
+        plot::Series m = line_of("", {r.res.onset.eps_a * 100}, {0.0}, plot::SeriesStyle::Markers);
         m.color = "#d62728";
         f.series.push_back(m);
       }

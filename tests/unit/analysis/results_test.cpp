@@ -126,8 +126,12 @@ TEST(SecondOrderWork, DrainedSofteningIsNegativeAfterThePeak) {
                   1e-4, Loading::Drained);
   const auto w = second_order_work(c);
   for (std::size_t k = 0; k < w.d2w.size(); ++k) {
-    if (w.eps_a[k] < eps_p - 1e-4) EXPECT_GT(w.d2w[k], 0) << k;
-    if (w.eps_a[k] > eps_p + 1e-4) EXPECT_LT(w.d2w[k], 0) << k;
+    if (w.eps_a[k] < eps_p - 1e-4) {
+      EXPECT_GT(w.d2w[k], 0) << k;
+    }
+    if (w.eps_a[k] > eps_p + 1e-4) {
+      EXPECT_LT(w.d2w[k], 0) << k;
+    }
   }
 }
 
