@@ -9,7 +9,7 @@ cd "$(dirname "$0")/.."
 packages=(g++ cmake ninja-build pkg-config ccache
   libcli11-dev libtomlplusplus-dev nlohmann-json3-dev libfmt-dev
   libeigen3-dev libnlopt-cxx-dev libpng-dev libjpeg-dev
-  libgtest-dev libgmock-dev libbenchmark-dev gnuplot-nox chromium)
+  libgtest-dev libgmock-dev libbenchmark-dev gnuplot-nox chromium librsvg2-bin)
 
 missing=()
 for p in "${packages[@]}"; do

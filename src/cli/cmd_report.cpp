@@ -16,6 +16,7 @@ void add_report_command(CLI::App& app) {
   sub->add_option("RUN_OR_STUDY_DIR", *input, "a run folder (history.csv + summary.json) or a folder of runs")->required();
   sub->add_option("-o,--output", *out, "where to write (default: RUN_OR_STUDY_DIR/report, never overwritten)");
   sub->add_option("--window", opt->analysis.smoothing_window, "smoothing window in axial strain [-]")->capture_default_str();
+  sub->add_flag("--png", opt->png, "also write each figure as PNG (needs rsvg-convert, Debian librsvg2-bin)");
   sub->add_flag("--json", *json_out, "print what was written as one JSON document");
   register_command(app, sub, [=] {
     opt->input = *input;

@@ -2,6 +2,7 @@
 
 #include <algorithm>
 #include <cmath>
+#include <cstdlib>
 #include <limits>
 #include <map>
 #include <set>
@@ -396,6 +397,11 @@ Expected<ReportSummary> write_report(const ReportOptions& o) {
   fs::path dir = o.out_dir.empty() ? unused_path(o.input / "report") : o.out_dir;
   std::vector<std::string> files = {"report.html", "results.json", "results.csv"};
   for (const auto& f : figs) files.push_back(f.file);
+  if (o.png) {
+    if (std::system("command -v rsvg-convert >/dev/null 2>&1") != 0)
+      return make_error("PNG figures need rsvg-convert (Debian package librsvg2-bin); it is not installed");
+    for (const auto& f : figs) files.push_back(fs::path(f.file).replace_extension(".png").string());
+  }
   auto prepared = prepare_output_dir(dir, files);
   if (!prepared) return prepared.error();
   json rj = {{"schema", "grainlab.report/1"}, {"tests", json::array()}, {"fits", fits}};
@@ -405,9 +411,22 @@ Expected<ReportSummary> write_report(const ReportOptions& o) {
     csv += analysis::results_csv_row(r.res);
     out.runs.push_back(r.dir.string());
   }
+  auto quoted = [](const fs::path& p) {
+    std::string q = "'";
+    for (char c : p.string()) q += c == '\'' ? std::string("'\\''") : std::string(1, c);
+    return q + "'";
+  };
   for (const auto& f : figs) {
     if (auto w = write_text_file_atomic(dir / f.file, f.svg); !w) return w.error();
     out.figures.push_back(f.file);
+    if (o.png) {
+      const fs::path png = dir / fs::path(f.file).replace_extension(".png");
+      const std::string cmd =
+          fmt::format("rsvg-convert -f png -b white -o {} {} 2>&1", quoted(png), quoted(dir / f.file));
+      if (std::system(cmd.c_str()) != 0 || !fs::exists(png))
+        return make_error("rsvg-convert failed to write '{}'", png.string());
+      out.figures.push_back(png.filename().string());
+    }
   }
   if (auto w = write_text_file_atomic(dir / "results.json", rj.dump(2) + "\n"); !w) return w.error();
   if (auto w = write_text_file_atomic(dir / "results.csv", csv); !w) return w.error();

@@ -16,6 +16,7 @@ struct ReportOptions {
   std::filesystem::path input;    ///< a run folder (history.csv + summary.json) or a study folder of runs
   std::filesystem::path out_dir;  ///< empty: <input>/report (or report-2, ... if it exists)
   analysis::AnalysisOptions analysis;
+  bool png = false;               ///< also write <figure>.png beside each SVG (needs rsvg-convert, Debian librsvg2-bin)
 };
 
 struct Figure {

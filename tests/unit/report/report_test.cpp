@@ -113,6 +113,27 @@ TEST(Report, SingleRunFolder) {
   EXPECT_EQ(r->dir, o.input / "report");
 }
 
+TEST(Report, PngFiguresWhenAsked) {
+  if (std::system("command -v rsvg-convert >/dev/null 2>&1") != 0)
+    GTEST_SKIP() << "rsvg-convert is not installed (Debian package 'librsvg2-bin'): PNG check skipped";
+  study_report();
+  ReportOptions o;
+  o.input = temp_root() / "study" / "test5";
+  o.out_dir = temp_root() / "png-report";
+  o.png = true;
+  auto r = write_report(o);
+  ASSERT_TRUE(r) << r.error().message;
+  std::size_t pngs = 0;
+  for (const auto& f : r->figures) {
+    if (fs::path(f).extension() != ".png") continue;
+    ++pngs;
+    const std::string head = slurp(r->dir / f).substr(0, 8);
+    EXPECT_EQ(head, std::string("\x89PNG\r\n\x1a\n", 8)) << f;
+    EXPECT_TRUE(fs::exists(r->dir / fs::path(f).replace_extension(".svg"))) << f;
+  }
+  EXPECT_GE(pngs, 4u);
+}
+
 std::string find_chromium() {
   for (const char* name : {"chromium", "chromium-browser", "google-chrome"}) {
     const std::string cmd = fmt::format("command -v {} >/dev/null 2>&1", name);
