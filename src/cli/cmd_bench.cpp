@@ -1,7 +1,177 @@
+// grainlab bench: times the step loop on a dense assembly confined at 400 kPa (the study's
+// k_n, k_s, μ; ρ = 2500 kg/m³; d50 = 0.9 mm). The assembly is built once per case and seed and
+// cached as a checkpoint, so repeated runs time the same state.
+#include <chrono>
+#include <cstdio>
+#include <filesystem>
+
+#include <fmt/core.h>
+#include <nlohmann/json.hpp>
+
 #include "cli/command.hpp"
+#include "cli/provenance.hpp"
+#include "dem/wall_servo.hpp"
+#include "packing/servo_compaction.hpp"
+#include "packing/text_packing.hpp"
+
 namespace grainlab::cli {
-void add_bench_command(CLI::App& app) {
-  auto* sub = app.add_subcommand("bench", "(in progress)");
-  register_command(app, sub, [] { return exit_failure; });
+namespace {
+
+struct BenchCase {
+  const char* name;
+  double cu;
+  std::size_t spheres;
+};
+constexpr BenchCase bench_cases[] = {
+    {"cu1.1-2429", 1.1, 2429},
+    {"cu1.1-18k", 1.1, 18000},
+    {"cu5-16k", 5.0, 16417},
+};
+
+struct BenchOptions {
+  std::string case_name = "cu1.1-2429";
+  int threads = 1;
+  std::uint64_t steps = 20000;
+  bool json = false;
+  bool nondeterministic = false;
+  std::uint64_t seed = 1;
+  std::string cache_dir = "build/bench-cache";
+  std::string export_packing;
+};
+
+packing::DenseAssemblyDef assembly_def(const BenchCase& c, std::uint64_t seed) {
+  packing::DenseAssemblyDef def;
+  def.grading.d50_m = 0.9e-3;
+  def.grading.cu = c.cu;
+  def.spheres = c.spheres;
+  def.seed = seed;
+  def.world.particle_law = dem::LinearSpringCoulomb{.k_n = 3.0e7, .k_s = 1.0e7, .mu = 0.453};
+  def.world.wall_law = dem::LinearSpringCoulomb{.k_n = 3.0e7, .k_s = 1.0e7, .mu = 0.0};
+  def.world.local_damping = 0.628;
+  def.world.threads = 2;
+  def.compaction.target_stress = 400e3;
+  def.compaction.stress_tolerance = 0.01;
+  def.compaction.unbalanced_tolerance = 2e-2;
+  def.prep_friction = 0.1;  // denser than μ = 0.453 throughout (e ≈ 0.81), and settles faster
+  return def;
 }
+
+int run_bench(const BenchOptions& o) {
+  const BenchCase* bc = nullptr;
+  for (const auto& c : bench_cases)
+    if (o.case_name == c.name) bc = &c;
+  if (!bc) {
+    fmt::print(stderr, "grainlab bench: unknown case '{}' (known: cu1.1-2429, cu1.1-18k, cu5-16k)\n", o.case_name);
+    return exit_bad_input;
+  }
+  namespace fs = std::filesystem;
+  fs::create_directories(o.cache_dir);
+  const fs::path cache = fs::path(o.cache_dir) / fmt::format("{}-seed{}.ckpt", bc->name, o.seed);
+  double prep_seconds = 0;
+  std::optional<dem::World> world;
+  if (fs::exists(cache)) {
+    auto w = dem::World::load_checkpoint(cache);
+    if (!w) {
+      fmt::print(stderr, "grainlab bench: {}\n", w.error().message);
+      return exit_failure;
+    }
+    world.emplace(std::move(w.value()));
+  } else {
+    fmt::print(stderr, "bench: building the {} assembly (cached in {})...\n", bc->name, cache.string());
+    const auto t0 = std::chrono::steady_clock::now();
+    auto a = packing::build_dense_assembly(assembly_def(*bc, o.seed), [](std::uint64_t s, const dem::Measures& m) {
+      if (s % 20000 == 0)
+        fmt::print(stderr, "  step {:>8}  sigma = {:.0f} {:.0f} {:.0f} kPa  e = {:.3f}  unbalanced = {:.2e}\n", s,
+                   m.wall_stress.x / 1e3, m.wall_stress.y / 1e3, m.wall_stress.z / 1e3, m.void_ratio,
+                   m.unbalanced_max_ratio);
+    });
+    if (!a) {
+      fmt::print(stderr, "grainlab bench: {}\n", a.error().message);
+      return exit_failure;
+    }
+    prep_seconds = std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count();
+    if (auto r = a->world.save_checkpoint(cache); !r) fmt::print(stderr, "bench: warning: {}\n", r.error().message);
+    world.emplace(std::move(a->world));
+  }
+  dem::World& w = *world;
+  if (!o.export_packing.empty()) {
+    if (auto r = packing::write_text_packing(w, o.export_packing); !r) {
+      fmt::print(stderr, "grainlab bench: {}\n", r.error().message);
+      return exit_failure;
+    }
+  }
+  w.set_threads(o.threads);
+  w.set_deterministic(!o.nondeterministic);
+  dem::WallServoDef sd;
+  sd.target_stress = {400e3, 400e3, 400e3};
+  sd.contact_stiffness = 3.0e7;
+  dem::WallServo servo(sd);
+  w.clear_hooks();
+  w.add_end_of_step_hook([servo](dem::World& wd) { servo.apply(wd); });
+  // Warm-up (first rebuild after the thread change, caches), then the timed loop.
+  if (auto r = w.step(200); !r) {
+    fmt::print(stderr, "grainlab bench: {}\n", r.error().message);
+    return exit_failure;
+  }
+  w.reset_profile();
+  const auto t0 = std::chrono::steady_clock::now();
+  if (auto r = w.step(o.steps); !r) {
+    fmt::print(stderr, "grainlab bench: {}\n", r.error().message);
+    return exit_failure;
+  }
+  const double secs = std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count();
+  const dem::Measures m = w.measure();
+  const double n = static_cast<double>(w.particles().size());
+  nlohmann::json j = {{"case", bc->name},
+                      {"particles", w.particles().size()},
+                      {"steps", o.steps},
+                      {"threads", o.threads},
+                      {"deterministic", w.def().deterministic},
+                      {"contacts", m.contacts},
+                      {"wall_contacts", m.wall_contacts},
+                      {"neighbour_pairs", w.neighbour_pairs()},
+                      {"dt_s", w.time_step()},
+                      {"wall_s", secs},
+                      {"particle_steps_per_s", n * static_cast<double>(o.steps) / secs},
+                      {"pair_rebuilds", w.profile().pair_rebuilds},
+                      {"void_ratio", m.void_ratio},
+                      {"coordination", m.coordination},
+                      {"wall_stress_kPa", {m.wall_stress.x / 1e3, m.wall_stress.y / 1e3, m.wall_stress.z / 1e3}},
+                      {"preparation_s", prep_seconds},
+                      {"provenance", provenance_json("grainlab bench")}};
+  nlohmann::json stages;
+  for (int s = 0; s < static_cast<int>(dem::Stage::Count); ++s)
+    stages[dem::stage_name(static_cast<dem::Stage>(s))] = w.profile().seconds[s];
+  j["stage_seconds"] = stages;
+  if (o.json) {
+    fmt::print("{}\n", j.dump(2));
+  } else {
+    fmt::print("case {}: {} spheres, {} contacts + {} wall contacts, dt = {:.3g} s, {} threads{}\n", bc->name,
+               w.particles().size(), m.contacts, m.wall_contacts, w.time_step(), o.threads,
+               w.def().deterministic ? " (deterministic)" : "");
+    fmt::print("{} steps in {:.3f} s: {:.3g} particle-steps/s\n", o.steps, secs, n * static_cast<double>(o.steps) / secs);
+    for (int s = 0; s < static_cast<int>(dem::Stage::Count); ++s)
+      fmt::print("  {:<12} {:6.1f} %\n", dem::stage_name(static_cast<dem::Stage>(s)),
+                 100.0 * w.profile().seconds[s] / secs);
+  }
+  return exit_ok;
+}
+
+}  // namespace
+
+void add_bench_command(CLI::App& app) {
+  auto opts = std::make_shared<BenchOptions>();
+  auto* sub = app.add_subcommand("bench", "Time the DEM step loop on a dense assembly confined at 400 kPa");
+  sub->add_option("--case", opts->case_name, "cu1.1-2429 | cu1.1-18k | cu5-16k")->capture_default_str();
+  sub->add_option("--threads", opts->threads, "OpenMP threads")->check(CLI::PositiveNumber)->capture_default_str();
+  sub->add_option("--steps", opts->steps, "timed steps")->check(CLI::PositiveNumber)->capture_default_str();
+  sub->add_option("--seed", opts->seed, "seed of the assembly")->capture_default_str();
+  sub->add_flag("--json", opts->json, "print the results as one JSON document");
+  sub->add_flag("--nondeterministic", opts->nondeterministic,
+                "block-scatter force accumulation: reproducible only at a fixed thread count");
+  sub->add_option("--cache", opts->cache_dir, "folder for the cached assemblies")->capture_default_str();
+  sub->add_option("--export-packing", opts->export_packing, "also write the assembly as a text packing (x y z r)");
+  register_command(app, sub, [opts] { return run_bench(*opts); });
+}
+
 }  // namespace grainlab::cli

@@ -172,6 +172,10 @@ Expected<void> World::set_local_damping(double alpha) {
   def_.local_damping = alpha;
   return {};
 }
+void World::set_deterministic(bool on) {
+  def_.deterministic = on;
+  force_rebuild_ = true;
+}
 void World::set_threads(int threads) {
   def_.threads = std::max(1, threads);
   force_rebuild_ = true;  // thread blocks (and the gather lists) follow the thread count

@@ -144,6 +144,10 @@ class World {
   Expected<void> set_local_damping(double alpha);
   /// Changes the thread count (results stay identical in deterministic mode).
   void set_threads(int threads);
+  /// Switches between deterministic (any thread count) and block-scatter accumulation.
+  void set_deterministic(bool on);
+  /// Candidate pairs in the Verlet list (touching or within the skin).
+  std::size_t neighbour_pairs() const { return pair_j_.size(); }
 
   void add_end_of_step_hook(EndOfStepHook hook) { hooks_.push_back(std::move(hook)); }
   void clear_hooks() { hooks_.clear(); }

@@ -1,1 +1,3 @@
-grainlab_add_module(NAME packing SOURCES packing.cpp PUBLIC_DEPS grainlab::dem)
+grainlab_add_module(NAME packing
+  SOURCES random_placement.cpp servo_compaction.cpp text_packing.cpp
+  PUBLIC_DEPS grainlab::dem grainlab::grading)

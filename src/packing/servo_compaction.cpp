@@ -1,0 +1,93 @@
+#include "packing/servo_compaction.hpp"
+
+#include <chrono>
+#include <cmath>
+#include <numbers>
+
+#include "grading/sampler.hpp"
+#include "packing/random_placement.hpp"
+
+namespace grainlab::packing {
+
+Expected<CompactionReport> compact_isotropically(
+    dem::World& world, const CompactionDef& def,
+    const std::function<void(std::uint64_t, const dem::Measures&)>& progress) {
+  if (!(def.target_stress > 0)) return make_error("target stress must be > 0 Pa, got {}", def.target_stress);
+  const auto t0 = std::chrono::steady_clock::now();
+  dem::WallServoDef sd;
+  sd.target_stress = {def.target_stress, def.target_stress, def.target_stress};
+  sd.relaxation = def.relaxation;
+  sd.max_speed = def.max_wall_speed;
+  sd.contact_stiffness = dem::max_normal_stiffness(world.def().wall_law);
+  dem::WallServo servo(sd);
+  CompactionReport rep;
+  while (rep.steps < def.max_steps) {
+    for (std::uint64_t k = 0; k < def.check_every; ++k) {
+      if (auto r = world.step(); !r) return r.error();
+      servo.apply(world);
+    }
+    rep.steps += def.check_every;
+    const dem::Measures m = world.measure();
+    if (progress) progress(rep.steps, m);
+    if (servo.max_relative_error(world.walls()) < def.stress_tolerance &&
+        m.unbalanced_max_ratio < def.unbalanced_tolerance && m.contacts > 0) {
+      rep.converged = true;
+      break;
+    }
+  }
+  world.walls().velocity = {};
+  rep.final = world.measure();
+  rep.wall_seconds = std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count();
+  return rep;
+}
+
+Expected<std::uint64_t> grow_to_stress(dem::World& world, const GrowthDef& def) {
+  std::uint64_t steps = 0;
+  for (; steps < def.max_steps; ++steps) {
+    const auto& b = world.walls();
+    const double sigma = (b.normal_stress(0) + b.normal_stress(1) + b.normal_stress(2)) / 3.0;
+    const double err = (def.target_stress - sigma) / def.target_stress;
+    if (std::abs(err) < def.tolerance && steps > 0) break;
+    const double rate = std::clamp(def.max_rate * err, -def.max_rate, def.max_rate);
+    if (auto r = world.scale_radii(1.0 + rate); !r) return r.error();
+    if (auto r = world.step(); !r) return r.error();
+  }
+  return steps;
+}
+
+Expected<DenseAssembly> build_dense_assembly(
+    const DenseAssemblyDef& def, const std::function<void(std::uint64_t, const dem::Measures&)>& progress) {
+  auto curve = grading::make_grading(def.grading);
+  if (!curve) return curve.error();
+  const auto sample = grading::sample_specimen(*curve, def.spheres, def.seed);
+  double vs = 0;
+  std::vector<double> radii(sample.diameters_m.size());
+  for (std::size_t k = 0; k < radii.size(); ++k) {
+    radii[k] = 0.5 * sample.diameters_m[k];
+    vs += 4.0 / 3.0 * std::numbers::pi * radii[k] * radii[k] * radii[k];
+  }
+  const double L = std::cbrt(vs / def.initial_solid_fraction);
+  dem::WallBox box;
+  box.lo = {0, 0, 0};
+  box.hi = {L, L, L};
+  auto centres = place_randomly(radii, box, PlacementDef{.seed = def.seed});
+  if (!centres) return centres.error();
+  std::vector<dem::SphereInit> spheres(radii.size());
+  for (std::size_t k = 0; k < radii.size(); ++k) spheres[k] = {(*centres)[k], radii[k], def.density};
+  dem::WorldDef wdef = def.world;
+  const dem::ContactLaw test_law = def.world.particle_law;
+  if (def.prep_friction >= 0)
+    std::visit([&](auto& l) { l.mu = def.prep_friction; }, wdef.particle_law);
+  auto world = dem::World::create(wdef, spheres, box);
+  if (!world) return world.error();
+  GrowthDef g;
+  g.target_stress = def.compaction.target_stress;
+  auto grown = grow_to_stress(*world, g);
+  if (!grown) return grown.error();
+  if (auto r = world->set_particle_law(test_law); !r) return r.error();
+  auto rep = compact_isotropically(*world, def.compaction, progress);
+  if (!rep) return rep.error();
+  return DenseAssembly{std::move(world.value()), *rep};
+}
+
+}  // namespace grainlab::packing

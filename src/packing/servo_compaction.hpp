@@ -1,0 +1,74 @@
+#pragma once
+// Compress a sphere cloud with the six walls to an isotropic target stress (servo-controlled
+// walls, dem::WallServo), and build a dense confined assembly from a grading for the demo and
+// the benchmark. The study's full preparation (radius expansion to a target void ratio, then
+// consolidation) builds on the same pieces.
+#include <cstdint>
+#include <functional>
+#include <string>
+
+#include "core/expected.hpp"
+#include "dem/wall_servo.hpp"
+#include "dem/world.hpp"
+#include "grading/grading.hpp"
+
+namespace grainlab::packing {
+
+struct CompactionDef {
+  double target_stress = 400e3;      ///< isotropic target [Pa]
+  double stress_tolerance = 0.005;   ///< done when every axis is within this relative error
+  double unbalanced_tolerance = 1e-3;  ///< ... and the max/mean unbalanced ratio is below this
+  double relaxation = 0.5;           ///< servo relaxation factor [-] in (0, 1]
+  double max_wall_speed = 0.5;       ///< servo speed cap [m/s]
+  std::uint64_t max_steps = 5'000'000;
+  std::uint64_t check_every = 200;   ///< steps between convergence checks
+};
+
+struct CompactionReport {
+  bool converged = false;
+  std::uint64_t steps = 0;
+  double wall_seconds = 0;
+  dem::Measures final;
+};
+
+/// Runs the servo until converged or max_steps; progress(steps, measures) is called at checks.
+Expected<CompactionReport> compact_isotropically(
+    dem::World& world, const CompactionDef& def,
+    const std::function<void(std::uint64_t, const dem::Measures&)>& progress = {});
+
+/// Grows all radii by one common factor per step, with fixed walls, driven by the stress error
+/// (YADE's "internal compaction"): factor = 1 + rate·(σ_target − σ_walls)/σ_target, the
+/// relative rate capped at max_rate. Stops when the mean wall stress is within `tolerance` of
+/// the target. Much faster than moving the walls across a loose cloud.
+struct GrowthDef {
+  double target_stress = 400e3;  ///< [Pa]
+  double max_rate = 2e-5;        ///< largest relative radius change per step [-]
+  double tolerance = 0.05;       ///< stop when |σ_mean − σ_target| < tolerance·σ_target
+  std::uint64_t max_steps = 2'000'000;
+};
+Expected<std::uint64_t> grow_to_stress(dem::World& world, const GrowthDef& def);
+
+/// A dense, confined assembly: N spheres drawn from a grading, placed at random at a low solid
+/// fraction in a cube, grown to near the target stress, then brought to it by the wall servo.
+/// With prep_friction < the law's μ the assembly is compacted with that friction and the law's μ
+/// is restored before the final servo phase (friction-adjusted compaction, denser).
+struct DenseAssemblyDef {
+  grading::FamilyDef grading;        ///< e.g. log-linear d50 = 0.9 mm, Cu = 1.1
+  std::size_t spheres = 2429;
+  double initial_solid_fraction = 0.30;
+  double density = 2500.0;           ///< [kg/m³]
+  dem::WorldDef world;               ///< contact laws, damping, threads, ...
+  CompactionDef compaction;
+  double prep_friction = -1;         ///< μ during growth; < 0 = the particle law's own μ
+  std::uint64_t seed = 1;
+};
+
+struct DenseAssembly {
+  dem::World world;
+  CompactionReport compaction;
+};
+
+Expected<DenseAssembly> build_dense_assembly(const DenseAssemblyDef& def,
+    const std::function<void(std::uint64_t, const dem::Measures&)>& progress = {});
+
+}  // namespace grainlab::packing
