@@ -201,6 +201,17 @@ TEST(InstabilityOnset, MonotoneCurveIsNeverUnstableEvenWithNoise) {
   }
 }
 
+TEST(InstabilityOnset, FlatCriticalStatePlateauWithNoiseIsNotAnOnset) {
+  // q rises linearly to 1000 kPa at 5 % and stays exactly flat to 20 %; 1 % noise on q and p'.
+  auto q = [](double e) { return 1000 * kPa * std::min(1.0, e / 0.05); };
+  auto clean = sample(q, [&](double e) { return p0 + 0.3 * q(e); }, zero, 0.2, 1e-4, Loading::Undrained);
+  for (std::uint64_t seed = 1; seed <= 8; ++seed) {
+    auto rn = analyze(with_noise(clean, 10 * kPa, 10 * kPa, seed));
+    ASSERT_TRUE(rn);
+    EXPECT_FALSE(rn->onset.found) << "seed " << seed << " at " << rn->onset.eps_a;
+  }
+}
+
 TEST(CharacteristicState, DrainedMaximumOfVolumetricStrain) {
   // ε_v = 0.01·hump(ε/0.04): contraction up to 4 %, dilation after.
   auto q = [](double e) { return 800 * kPa * (1 - std::exp(-e / 0.02)); };
