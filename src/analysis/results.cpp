@@ -72,19 +72,57 @@ LocalFit local_linear_fit(const std::vector<double>& x, const std::vector<double
   f.value.resize(n);
   f.slope.resize(n);
   f.slope_se.resize(n);
+  if (n == 0) return f;
+  // O(n): window sums from prefix sums (long double, centred on the means so that the
+  // differences of large sums keep their digits), window ends by two pointers when x is sorted.
+  long double xm = 0, ym = 0;
+  for (std::size_t i = 0; i < n; ++i) xm += x[i], ym += y[i];
+  xm /= static_cast<long double>(n);
+  ym /= static_cast<long double>(n);
+  std::vector<long double> Sx(n + 1, 0), Sy(n + 1, 0), Sxx(n + 1, 0), Sxy(n + 1, 0), Syy(n + 1, 0);
+  for (std::size_t i = 0; i < n; ++i) {
+    const long double dx = x[i] - xm, dy = y[i] - ym;
+    Sx[i + 1] = Sx[i] + dx;
+    Sy[i + 1] = Sy[i] + dy;
+    Sxx[i + 1] = Sxx[i] + dx * dx;
+    Sxy[i + 1] = Sxy[i] + dx * dy;
+    Syy[i + 1] = Syy[i] + dy * dy;
+  }
+  const bool sorted = std::is_sorted(x.begin(), x.end());
+  std::size_t plo = 0, phi = 0;
   for (std::size_t i = 0; i < n; ++i) {
     std::size_t lo = i, hi = i;
-    while (lo > 0 && std::abs(x[lo - 1] - x[i]) <= half_width) --lo;
-    while (hi + 1 < n && std::abs(x[hi + 1] - x[i]) <= half_width) ++hi;
+    if (sorted) {
+      while (x[i] - x[plo] > half_width) ++plo;
+      if (phi < i) phi = i;
+      while (phi + 1 < n && x[phi + 1] - x[i] <= half_width) ++phi;
+      lo = plo;
+      hi = phi;
+    } else {
+      while (lo > 0 && std::abs(x[lo - 1] - x[i]) <= half_width) --lo;
+      while (hi + 1 < n && std::abs(x[hi + 1] - x[i]) <= half_width) ++hi;
+    }
     while (hi - lo + 1 < 3 && (lo > 0 || hi + 1 < n)) {
       if (lo > 0) --lo;
       if (hi - lo + 1 < 3 && hi + 1 < n) ++hi;
     }
-    double xbar = 0;
-    const Line l = fit_line(x, y, lo, hi, xbar);
-    f.value[i] = l.intercept + l.slope * (x[i] - xbar);
-    f.slope[i] = l.slope;
-    f.slope_se[i] = l.slope_se;
+    const long double m = static_cast<long double>(hi - lo + 1);
+    const long double sx = Sx[hi + 1] - Sx[lo], sy = Sy[hi + 1] - Sy[lo];
+    const long double sxx = (Sxx[hi + 1] - Sxx[lo]) - sx * sx / m;
+    const long double sxy = (Sxy[hi + 1] - Sxy[lo]) - sx * sy / m;
+    const long double syy = (Syy[hi + 1] - Syy[lo]) - sy * sy / m;
+    const long double xbar = sx / m + xm, ybar = sy / m + ym;
+    long double slope = 0, se = std::numeric_limits<long double>::infinity();
+    if (sxx > 0) {
+      slope = sxy / sxx;
+      if (m > 2) {
+        const long double rss = std::max<long double>(0, syy - slope * sxy);
+        se = std::sqrt(rss / (m - 2) / sxx);
+      }
+    }
+    f.value[i] = static_cast<double>(ybar + slope * (x[i] - xbar));
+    f.slope[i] = static_cast<double>(slope);
+    f.slope_se[i] = static_cast<double>(se);
   }
   return f;
 }

@@ -212,6 +212,39 @@ TEST(InstabilityOnset, FlatCriticalStatePlateauWithNoiseIsNotAnOnset) {
   }
 }
 
+TEST(LocalLinearFit, MatchesBruteForceRegression) {
+  // Oracle: the least-squares line over the same window, computed directly (two passes).
+  Rng rng(3);
+  for (bool sorted : {true, false}) {
+    std::vector<double> x, y;
+    double e = 0;
+    for (int i = 0; i < 400; ++i) {
+      e += sorted ? 1e-4 * (0.5 + rng.uniform()) : 1e-4 * (rng.uniform() - 0.2);
+      x.push_back(e);
+      y.push_back(4e5 + 3e6 * e - 2e7 * e * e + 2e3 * rng.normal());
+    }
+    const double h = 0.0025;
+    const LocalFit f = local_linear_fit(x, y, h);
+    for (std::size_t i = 0; i < x.size(); ++i) {
+      std::size_t lo = i, hi = i;
+      while (lo > 0 && std::abs(x[lo - 1] - x[i]) <= h) --lo;
+      while (hi + 1 < x.size() && std::abs(x[hi + 1] - x[i]) <= h) ++hi;
+      ASSERT_GE(hi - lo + 1, 3u);
+      double mx = 0, my = 0;
+      const double m = static_cast<double>(hi - lo + 1);
+      for (std::size_t j = lo; j <= hi; ++j) mx += x[j] / m, my += y[j] / m;
+      double sxx = 0, sxy = 0;
+      for (std::size_t j = lo; j <= hi; ++j) sxx += (x[j] - mx) * (x[j] - mx), sxy += (x[j] - mx) * (y[j] - my);
+      const double b = sxy / sxx;
+      double rss = 0;
+      for (std::size_t j = lo; j <= hi; ++j) rss += std::pow(y[j] - my - b * (x[j] - mx), 2);
+      EXPECT_NEAR(f.slope[i], b, 1e-9 * std::abs(b) + 1e-6) << i;
+      EXPECT_NEAR(f.value[i], my + b * (x[i] - mx), 1e-6) << i;
+      EXPECT_NEAR(f.slope_se[i], std::sqrt(rss / (m - 2) / sxx), 1e-6 * std::sqrt(rss / (m - 2) / sxx)) << i;
+    }
+  }
+}
+
 TEST(CharacteristicState, DrainedMaximumOfVolumetricStrain) {
   // ε_v = 0.01·hump(ε/0.04): contraction up to 4 %, dilation after.
   auto q = [](double e) { return 800 * kPa * (1 - std::exp(-e / 0.02)); };
