@@ -36,6 +36,7 @@ add_subdirectory(src/labdata)
 add_subdirectory(src/shape)
 add_subdirectory(src/report)
 add_subdirectory(fuzz)
+add_subdirectory(src/config)
 add_subdirectory(src/cli)
 
 if(GRAINLAB_BUILD_TESTS)
