@@ -25,6 +25,17 @@ fs::path temp_dir() {
   return d;
 }
 
+// Remove the temporary folder when the test program ends (the report test keeps its browser
+// artifacts in the build folder, not here).
+class TempCleanup : public ::testing::Environment {
+ public:
+  void TearDown() override {
+    std::error_code ec;
+    fs::remove_all(temp_dir(), ec);
+  }
+};
+[[maybe_unused]] ::testing::Environment* const temp_cleanup = ::testing::AddGlobalTestEnvironment(new TempCleanup);
+
 fs::path write(const std::string& name, const std::string& text) {
   const fs::path p = temp_dir() / name;
   fs::create_directories(p.parent_path());

@@ -24,6 +24,17 @@ fs::path temp_root() {
   return d;
 }
 
+// Remove the temporary folder when the test program ends (the report test keeps its browser
+// artifacts in the build folder, not here).
+class TempCleanup : public ::testing::Environment {
+ public:
+  void TearDown() override {
+    std::error_code ec;
+    fs::remove_all(temp_root(), ec);
+  }
+};
+[[maybe_unused]] ::testing::Environment* const temp_cleanup = ::testing::AddGlobalTestEnvironment(new TempCleanup);
+
 std::string slurp(const fs::path& p) {
   std::ifstream in(p, std::ios::binary);
   std::ostringstream s;
