@@ -1,0 +1,415 @@
+#include "study/run_test.hpp"
+
+#include <chrono>
+#include <cmath>
+#include <fstream>
+#include <sstream>
+
+#include <fmt/core.h>
+
+#include "analysis/results_json.hpp"
+#include "core/output_dir.hpp"
+#include "io/provenance.hpp"
+#include "io/vtk_writer.hpp"
+#include "packing/servo_compaction.hpp"
+#include "packing/text_packing.hpp"
+
+namespace grainlab::study {
+namespace fs = std::filesystem;
+using Clock = std::chrono::steady_clock;
+using nlohmann::json;
+
+namespace {
+
+double seconds_since(Clock::time_point t) { return std::chrono::duration<double>(Clock::now() - t).count(); }
+
+Expected<json> read_json(const fs::path& p) {
+  std::ifstream i(p);
+  if (!i) return make_error("cannot read '{}'", p.string());
+  try {
+    return json::parse(i);
+  } catch (const std::exception& e) {
+    return make_error("{}: {}", p.string(), e.what());
+  }
+}
+
+std::string consolidation_csv(const triaxial::ConsolidationReport& r) {
+  std::string s = "step,sigma_x_kPa,sigma_y_kPa,sigma_z_kPa,unbalanced_max,e_void\n";
+  for (const auto& p : r.trace)
+    s += fmt::format("{},{},{},{},{},{}\n", p.step, p.sigma[0] / 1e3, p.sigma[1] / 1e3, p.sigma[2] / 1e3,
+                     p.unbalanced, p.void_ratio);
+  return s;
+}
+
+json consolidation_json(const triaxial::ConsolidationReport& r, const triaxial::ConsolidationDef& d) {
+  return {{"p0_kPa", d.p0 / 1e3},
+          {"converged", r.converged},
+          {"steps", r.steps},
+          {"max_stress_error", r.max_stress_error},
+          {"unbalanced_max", r.unbalanced},
+          {"stress_tolerance", d.stress_tolerance},
+          {"unbalanced_tolerance", d.unbalanced_tolerance},
+          {"servo_relaxation", d.servo.relaxation},
+          {"servo_max_wall_speed_m_per_s", d.servo.max_wall_speed},
+          {"wall_time_s", r.wall_seconds}};
+}
+
+}  // namespace
+
+bool is_finished(const fs::path& dir) { return fs::exists(dir / "summary.json"); }
+bool is_interrupted(const fs::path& dir) { return !is_finished(dir) && fs::exists(dir / "shear.state"); }
+
+json specimen_facts(const dem::World& w) {
+  const auto& p = w.particles();
+  std::vector<double> d(p.size());
+  for (std::size_t k = 0; k < p.size(); ++k) d[k] = 2.0 * p.r[k];
+  const auto ch = grading::realised_characteristics(d);
+  const auto curve = grading::realised_curve(d);
+  json dm = json::array(), pass = json::array();
+  const std::size_t stride = std::max<std::size_t>(1, curve.d_m.size() / 200);
+  for (std::size_t k = 0; k < curve.d_m.size(); k += stride) {
+    dm.push_back(curve.d_m[k] * 1e3);
+    pass.push_back(curve.passing[k]);
+  }
+  if (!curve.d_m.empty() && (curve.d_m.size() - 1) % stride != 0) {
+    dm.push_back(curve.d_m.back() * 1e3);
+    pass.push_back(curve.passing.back());
+  }
+  const dem::Measures m = w.measure();
+  const auto& b = w.walls();
+  return {{"n_spheres", p.size()},
+          {"box_mm", {b.length(0) * 1e3, b.length(1) * 1e3, b.length(2) * 1e3}},
+          {"e0", m.void_ratio},
+          {"z0", m.coordination},
+          {"z0_no_rattlers", m.coordination_no_rattlers},
+          {"density_kg_per_m3", triaxial::mean_density(w)},
+          {"grading",
+           {{"cu", ch.cu}, {"cc", ch.cc}, {"d10_mm", ch.d10 * 1e3}, {"d30_mm", ch.d30 * 1e3},
+            {"d50_mm", ch.d50 * 1e3}, {"d60_mm", ch.d60 * 1e3}, {"d_min_mm", ch.d_min * 1e3},
+            {"d_max_mm", ch.d_max * 1e3}, {"curve", {{"d_mm", dm}, {"passing", pass}}}}}};
+}
+
+Expected<Specimen> prepare_specimen(const SpecimenSpec& s, const triaxial::ConsolidationDef& c,
+                                    const ProgressFn& progress, const std::string& name) {
+  std::optional<dem::World> world;
+  json source;
+  const auto t0 = Clock::now();
+  auto tell = [&](const std::string& phase, const dem::Measures* m) {
+    if (!progress) return;
+    Progress pr{name, phase, 0, 0, 0, -1};
+    if (m) {
+      const double s3 = 0.5 * (m->wall_stress.x + m->wall_stress.y);
+      pr.q = m->wall_stress.z - s3;
+      pr.p = (m->wall_stress.z + 2 * s3) / 3;
+    }
+    progress(pr);
+  };
+  switch (s.source) {
+    case SpecimenSource::Build: {
+      packing::DenseAssemblyDef d;
+      d.grading = s.grading;
+      d.spheres = s.spheres;
+      d.initial_solid_fraction = s.initial_solid_fraction;
+      d.density = s.density;
+      d.world = s.world;
+      d.compaction.target_stress = c.p0;
+      d.compaction.stress_tolerance = std::max(0.01, c.stress_tolerance);
+      d.compaction.unbalanced_tolerance = std::max(1e-2, c.unbalanced_tolerance);
+      d.compaction.relaxation = c.servo.relaxation;
+      d.compaction.max_wall_speed = c.servo.max_wall_speed;
+      d.prep_friction = s.prep_friction;
+      d.seed = s.seed;
+      tell("specimen", nullptr);
+      std::uint64_t last = 0;
+      auto a = packing::build_dense_assembly(d, [&](std::uint64_t step, const dem::Measures& m) {
+        if (step - last >= 20000) {
+          last = step;
+          tell("specimen", &m);
+        }
+      });
+      if (!a) return make_error("building the specimen: {}", a.error().message);
+      world.emplace(std::move(a->world));
+      source = {{"source", "built"},
+                {"family", grading::family_name(s.grading.family)},
+                {"target_cu", s.grading.cu},
+                {"target_d50_mm", s.grading.d50_m * 1e3},
+                {"seed", s.seed},
+                {"prep_friction", s.prep_friction},
+                {"initial_solid_fraction", s.initial_solid_fraction},
+                {"compaction_steps", a->compaction.steps}};
+      break;
+    }
+    case SpecimenSource::Checkpoint: {
+      auto w = dem::World::load_checkpoint(s.path);
+      if (!w) return w.error();
+      world.emplace(std::move(w.value()));
+      source = {{"source", "checkpoint"}, {"file", s.path.string()}};
+      break;
+    }
+    case SpecimenSource::Packing: {
+      auto tp = packing::read_text_packing(s.path);
+      if (!tp) return tp.error();
+      std::vector<dem::SphereInit> sp(tp->centres.size());
+      for (std::size_t k = 0; k < sp.size(); ++k) sp[k] = {tp->centres[k], tp->radii[k], s.density};
+      auto w = dem::World::create(s.world, sp, tp->box);
+      if (!w) return make_error("{}: {}", s.path.string(), w.error().message);
+      world.emplace(std::move(w.value()));
+      source = {{"source", "packing"}, {"file", s.path.string()}};
+      break;
+    }
+  }
+  dem::World& w = *world;
+  w.clear_hooks();
+  w.walls().velocity = {};
+  std::uint64_t n_checks = 0;
+  auto rep = triaxial::consolidate(w, c, [&](const triaxial::ConsolidationPoint& pt) {
+    if (++n_checks % 40 == 0 && progress) {
+      Progress pr{name, "consolidation", 0, pt.sigma[2] - 0.5 * (pt.sigma[0] + pt.sigma[1]),
+                  (pt.sigma[0] + pt.sigma[1] + pt.sigma[2]) / 3, -1};
+      progress(pr);
+    }
+  });
+  if (!rep) return make_error("consolidation: {}", rep.error().message);
+  json facts = specimen_facts(w);
+  facts["preparation"] = source;
+  facts["preparation"]["wall_time_s"] = seconds_since(t0);
+  if (s.target_e0 > 0) facts["target_e0"] = s.target_e0;
+  facts["consolidation"] = consolidation_json(*rep, c);
+  facts["consolidation_csv"] = consolidation_csv(*rep);
+  return Specimen{std::move(w), std::move(facts)};
+}
+
+namespace {
+
+json test_json(const TestSpec& spec, double rate) {
+  json t = {{"name", spec.name},
+            {"index", spec.index},
+            {"loading", std::string(triaxial::to_string(spec.shear.drainage))},
+            {"p0_kPa", spec.shear.p0 / 1e3},
+            {"eps_a_final", spec.shear.final_strain},
+            {"strain_rate_per_s", rate},
+            {"output_interval", spec.shear.output_interval}};
+  if (spec.shear.inertial_number > 0) t["inertial_number_target"] = spec.shear.inertial_number;
+  return t;
+}
+
+analysis::TestCurve curve_of(const std::vector<triaxial::HistoryRow>& rows, const TestSpec& spec, double e0,
+                             double cu) {
+  analysis::TestCurve c;
+  c.name = spec.name;
+  c.loading = spec.shear.drainage == triaxial::Drainage::Drained ? analysis::Loading::Drained
+                                                                 : analysis::Loading::Undrained;
+  for (const auto& r : rows) {
+    c.eps_a.push_back(r.eps_a);
+    c.eps_v.push_back(r.eps_v);
+    c.q.push_back(r.q);
+    c.p.push_back(r.p);
+    c.du.push_back(r.du);
+    c.e.push_back(r.e);
+  }
+  c.p0 = spec.shear.p0;
+  c.e0 = e0;
+  c.cu = cu;
+  return c;
+}
+
+struct Snapshotter {
+  fs::path dir;
+  std::vector<double> strains;
+  bool contacts = false;
+
+  std::string stem(double eps) const { return fmt::format("eps_{:06.3f}", eps * 100); }
+  bool written(double eps) const { return fs::exists(dir / (stem(eps) + "_spheres.vtp")); }
+  /// Next snapshot strain not yet written above `eps` (or +inf).
+  double next(double eps) const {
+    for (double s : strains)
+      if (s >= eps - 1e-12 && !written(s)) return s;
+    return 1e300;
+  }
+  Expected<void> write_due(const dem::World& w, double eps) const {
+    for (double s : strains)
+      if (eps >= s - 1e-12 && !written(s))
+        if (auto r = io::write_snapshot(w, dir, stem(s), contacts); !r) return r.error();
+    return {};
+  }
+  Expected<void> write_pvd() const {
+    std::vector<std::pair<double, std::string>> sp, wl, ct;
+    for (double s : strains)
+      if (written(s)) {
+        sp.emplace_back(s, stem(s) + "_spheres.vtp");
+        wl.emplace_back(s, stem(s) + "_walls.vtp");
+        if (contacts) ct.emplace_back(s, stem(s) + "_contacts.vtp");
+      }
+    if (sp.empty()) return {};
+    if (auto r = io::write_pvd(dir / "spheres.pvd", sp); !r) return r;
+    if (auto r = io::write_pvd(dir / "walls.pvd", wl); !r) return r;
+    if (contacts)
+      if (auto r = io::write_pvd(dir / "contacts.pvd", ct); !r) return r;
+    return {};
+  }
+};
+
+}  // namespace
+
+Expected<RunOutcome> run_test(const TestSpec& spec, const fs::path& dir, const RunOptions& o) {
+  RunOutcome out;
+  out.dir = dir;
+  if (is_finished(dir)) {
+    auto s = read_json(dir / "summary.json");
+    if (!s) return s.error();
+    out.status = RunOutcome::Status::AlreadyDone;
+    out.summary = *s;
+    return out;
+  }
+  const auto t_start = Clock::now();
+  std::optional<dem::World> world;
+  std::optional<triaxial::ShearTest> test;
+  json run;  // run.json: what is known before the shear ends (specimen, consolidation, wall time)
+  if (is_interrupted(dir)) {
+    if (!o.resume)
+      return make_error("'{}' holds an interrupted test: pass --resume to continue it, or choose another -o DIR",
+                        dir.string());
+    auto w = dem::World::load_checkpoint(dir / "shear.ckpt");
+    if (!w) return w.error();
+    world.emplace(std::move(w.value()));
+    auto t = triaxial::ShearTest::resume(*world, dir / "shear.state");
+    if (!t) return t.error();
+    test.emplace(std::move(t.value()));
+    auto r = read_json(dir / "run.json");
+    if (!r) return r.error();
+    run = *r;
+  } else {
+    auto d = prepare_output_dir(dir, {"history.csv", "summary.json", "specimen.ckpt", "run.json"});
+    if (!d) return d.error();
+    auto sp = prepare_specimen(spec.specimen, spec.consolidation, o.progress, spec.name);
+    if (!sp) return make_error("{}: {}", spec.name, sp.error().message);
+    world.emplace(std::move(sp->world));
+    if (auto r = world->save_checkpoint(dir / "specimen.ckpt"); !r) return r.error();
+    const std::string csv = sp->facts["consolidation_csv"].get<std::string>();
+    sp->facts.erase("consolidation_csv");
+    if (auto r = write_text_file_atomic(dir / "consolidation.csv", csv); !r) return r.error();
+    run["specimen"] = sp->facts;
+    run["provenance"] = io::provenance_json(spec.command_line);
+    run["wall_time_s"] = seconds_since(t_start);
+    if (world->def().threads != spec.threads) world->set_threads(spec.threads);
+    auto t = triaxial::ShearTest::start(*world, spec.shear);
+    if (!t) return make_error("{}: {}", spec.name, t.error().message);
+    test.emplace(std::move(t.value()));
+  }
+  dem::World& w = *world;
+  triaxial::ShearTest& st = *test;
+  // set_threads forces a neighbour rebuild (and re-sort): only when the count changes, so that
+  // a resumed test continues exactly as the uninterrupted one would.
+  if (w.def().threads != spec.threads) w.set_threads(spec.threads);
+  const double wall_before = run.value("wall_time_s", 0.0);
+  const auto t_shear = Clock::now();
+  Snapshotter snaps{dir / "snapshots", spec.snapshot_strains, spec.contact_network};
+  if (auto r = snaps.write_due(w, st.eps_a(w)); !r) return r.error();
+
+  auto checkpoint = [&]() -> Expected<void> {
+    // World first, then the state: a state file always belongs to the checkpoint beside it.
+    if (auto r = w.save_checkpoint(dir / "shear.ckpt"); !r) return r;
+    if (auto r = st.save(dir / "shear.state"); !r) return r;
+    run["wall_time_s"] = wall_before + seconds_since(t_shear);
+    if (auto r = write_text_file_atomic(dir / "run.json", run.dump(1)); !r) return r;
+    return write_text_file_atomic(dir / "history.csv", triaxial::history_csv(st.history()));
+  };
+  if (!fs::exists(dir / "shear.state"))
+    if (auto r = checkpoint(); !r) return r.error();
+
+  auto last_ckpt = Clock::now(), last_progress = Clock::now();
+  std::uint64_t chunk = 2000;
+  const std::uint64_t step_at_start = w.step_count();
+  bool done = st.done(w) && !st.history().empty() && st.history().back().eps_a >= st.state().final_strain;
+  while (!done) {
+    double stop = snaps.next(st.eps_a(w));
+    if (o.interrupt_at_strain > 0 && st.eps_a(w) < o.interrupt_at_strain) stop = std::min(stop, o.interrupt_at_strain);
+    const auto tc = Clock::now();
+    auto r = st.advance(w, stop, chunk);
+    if (!r) return make_error("{}: {}", spec.name, r.error().message);
+    done = *r;
+    // Chunks of about half a second keep the stop flag and progress responsive.
+    const double dtc = seconds_since(tc);
+    if (dtc > 0) chunk = std::clamp<std::uint64_t>(static_cast<std::uint64_t>(chunk * 0.5 / dtc), 100, 200000);
+    if (auto s = snaps.write_due(w, st.eps_a(w)); !s) return s.error();
+    const bool stop_now = (o.stop && o.stop->load()) ||
+                          (o.interrupt_at_strain > 0 && st.eps_a(w) >= o.interrupt_at_strain && !done);
+    if (o.progress && (seconds_since(last_progress) >= o.progress_every_s || done)) {
+      last_progress = Clock::now();
+      const auto& row = st.history().back();
+      const double steps_done = static_cast<double>(w.step_count() - step_at_start);
+      const double rate = steps_done > 0 ? seconds_since(t_shear) / steps_done : 0;
+      o.progress({spec.name, done ? "done" : "shear", st.eps_a(w), row.q, row.p,
+                  rate > 0 ? rate * static_cast<double>(st.remaining_steps(w)) : -1});
+    }
+    if (stop_now) {
+      if (auto c = checkpoint(); !c) return c.error();
+      out.status = RunOutcome::Status::Interrupted;
+      out.final_state_hash = w.state_hash();
+      return out;
+    }
+    if (!done && seconds_since(last_ckpt) >= spec.checkpoint_every_s) {
+      if (auto c = checkpoint(); !c) return c.error();
+      last_ckpt = Clock::now();
+    }
+  }
+  out.final_state_hash = w.state_hash();
+
+  // Results.
+  const triaxial::ShearSummary sh = st.summary(w);
+  const json& spf = run["specimen"];
+  json summary;
+  summary["schema"] = "grainlab.summary/1";
+  summary["test"] = test_json(spec, sh.strain_rate);
+  summary["specimen"] = spf;
+  const auto& ld = w.def().particle_law;
+  const auto& lw = w.def().wall_law;
+  json numerics = {{"dt_s", w.time_step()},
+                   {"damping", w.def().local_damping},
+                   {"density_scaling", w.def().density_scale},
+                   {"mass_scaling", false},
+                   {"max_inertial_number", sh.max_inertial},
+                   {"world", io::numerics_json(w)},
+                   {"servo_relaxation", spec.shear.servo.relaxation},
+                   {"servo_max_wall_speed_m_per_s", spec.shear.servo.max_wall_speed},
+                   {"shear_steps", sh.steps}};
+  std::visit([&](const auto& l) {
+    numerics["kn_N_per_m"] = l.k_n;
+    numerics["ks_N_per_m"] = l.k_s;
+    numerics["mu"] = l.mu;
+  }, ld);
+  std::visit([&](const auto& l) { numerics["mu_wall"] = l.mu; }, lw);
+  if (spec.specimen.source == SpecimenSource::Build) numerics["seed"] = spec.specimen.seed;
+  summary["numerics"] = numerics;
+  summary["checks"] = {{"max_abs_eps_v", sh.max_abs_eps_v},
+                       {"max_sigma3_error", sh.max_sigma3_error},
+                       {"mean_sigma3_error", sh.mean_sigma3_error},
+                       {"max_love_weber_p_deviation", sh.max_lw_deviation}};
+  json warnings = json::array();
+  if (sh.max_inertial > 1e-3)
+    warnings.push_back(fmt::format("max inertial number {:.3g} > 1e-3: the shear may not be quasi-static", sh.max_inertial));
+  if (spf.contains("consolidation") && !spf["consolidation"].value("converged", true))
+    warnings.push_back("consolidation did not converge within its step limit");
+  if (spec.shear.drainage == triaxial::Drainage::Undrained && sh.max_abs_eps_v >= 1e-6)
+    warnings.push_back(fmt::format("max |eps_v| = {:.3g} >= 1e-6 in a constant-volume test", sh.max_abs_eps_v));
+  summary["warnings"] = warnings;
+  summary["provenance"] = run.value("provenance", json::object());
+  summary["wall_time_s"] = wall_before + seconds_since(t_shear);
+  if (!spec.extra.is_null()) summary["study"] = spec.extra;
+  const double e0 = spf.value("e0", analysis::nan);
+  const double cu = spf.contains("grading") ? spf["grading"].value("cu", analysis::nan) : analysis::nan;
+  auto res = analysis::results_json(curve_of(st.history(), spec, e0, cu));
+  if (res) summary["results"] = *res;
+  else summary["results"] = {{"status", "failed"}, {"error", res.error().message}};
+  if (auto r = snaps.write_pvd(); !r) return r.error();
+  if (auto r = write_text_file_atomic(dir / "history.csv", triaxial::history_csv(st.history())); !r) return r.error();
+  if (auto r = write_text_file_atomic(dir / "summary.json", summary.dump(2)); !r) return r.error();
+  std::error_code ec;
+  fs::remove(dir / "shear.ckpt", ec);
+  fs::remove(dir / "shear.state", ec);
+  out.status = RunOutcome::Status::Finished;
+  out.summary = std::move(summary);
+  return out;
+}
+
+}  // namespace grainlab::study

@@ -1,0 +1,111 @@
+#pragma once
+// One triaxial test from specimen to results, in a run folder of its own:
+//
+//   <run>/specimen.ckpt        the consolidated specimen (World checkpoint; reusable by other tests)
+//   <run>/consolidation.csv    the consolidation trace (step, σ_x, σ_y, σ_z, unbalanced, e)
+//   <run>/shear.ckpt + shear.state   the latest shear checkpoint (removed when the test is done)
+//   <run>/history.csv          one row per output interval (docs/analysis.md); rewritten at every
+//                              checkpoint, final when summary.json exists
+//   <run>/summary.json         specimen facts, numerics, provenance, wall time, SPEC §8 results
+//   <run>/snapshots/           ParaView files (eps_XXXX_spheres.vtp, ..., spheres.pvd, walls.pvd)
+//
+// A folder with summary.json holds a finished test and is never recomputed or overwritten. A
+// folder with shear.state is an interrupted test: resume = true continues it bit-identically
+// (the World checkpoint and the controller state are saved together, between two steps).
+#include <atomic>
+#include <cstdint>
+#include <filesystem>
+#include <functional>
+#include <optional>
+#include <string>
+#include <vector>
+
+#include <nlohmann/json.hpp>
+
+#include "core/expected.hpp"
+#include "dem/world.hpp"
+#include "grading/grading.hpp"
+#include "triaxial/protocol.hpp"
+
+namespace grainlab::study {
+
+/// Where the specimen comes from.
+enum class SpecimenSource {
+  Build,       ///< built on the fly from a grading (packing::build_dense_assembly), then consolidated
+  Checkpoint,  ///< a saved World (normally a consolidated specimen.ckpt): used as it is
+  Packing,     ///< an imported "x y z r" text packing (packing/text_packing.hpp), re-consolidated
+};
+
+struct SpecimenSpec {
+  SpecimenSource source = SpecimenSource::Build;
+  std::filesystem::path path;          ///< checkpoint or packing file
+  grading::FamilyDef grading;          ///< Build: the grading (d50, Cu, family)
+  std::size_t spheres = 2429;          ///< Build: number of spheres
+  std::uint64_t seed = 1;              ///< Build: placement and sampling seed
+  double density = 2500.0;             ///< solid density [kg/m³] (Build, Packing)
+  double initial_solid_fraction = 0.30;  ///< Build: random placement density
+  /// Build: friction during radius growth (< 0: the law's μ). Lower friction packs denser, so
+  /// this is the knob for e0 until the study's own preparation (issue 3) lands.
+  double prep_friction = -1;
+  double target_e0 = -1;               ///< the study's e0, reported beside the realised one (< 0: none)
+  dem::WorldDef world;                 ///< laws, damping, density scale, threads (Build, Packing)
+};
+
+struct TestSpec {
+  std::string name = "test";
+  int index = 0;                       ///< the study's test number
+  SpecimenSpec specimen;
+  triaxial::ConsolidationDef consolidation;
+  triaxial::ShearDef shear;
+  std::vector<double> snapshot_strains{0.0, 0.05, 0.10, 0.20};  ///< ε_a of the VTP snapshots
+  bool contact_network = false;        ///< also write the contact force network
+  double checkpoint_every_s = 60;      ///< wall-clock seconds between shear checkpoints
+  int threads = 1;                     ///< threads for this test's World (shear)
+  std::string command_line;            ///< for provenance
+  nlohmann::json extra;                ///< more facts for summary.json ("study": fidelity, ...)
+};
+
+struct Progress {
+  std::string name, phase;             ///< phase: "specimen", "consolidation", "shear", "done"
+  double eps_a = 0, q = 0, p = 0;      ///< current state [-], [Pa], [Pa]
+  double eta_s = -1;                   ///< estimated seconds left in this phase (< 0: unknown)
+};
+using ProgressFn = std::function<void(const Progress&)>;
+
+struct RunOptions {
+  bool resume = false;                 ///< continue an interrupted test in the folder
+  const std::atomic<bool>* stop = nullptr;  ///< set (e.g. by SIGINT): checkpoint and return
+  ProgressFn progress;
+  double progress_every_s = 5;
+  /// Tests only: stop (after a checkpoint, as if interrupted) once ε_a reaches this.
+  double interrupt_at_strain = -1;
+};
+
+struct RunOutcome {
+  enum class Status { Finished, AlreadyDone, Interrupted } status = Status::Finished;
+  std::filesystem::path dir;
+  nlohmann::json summary;              ///< summary.json (Finished / AlreadyDone)
+  std::uint64_t final_state_hash = 0;  ///< World::state_hash at the end (or at the interruption)
+};
+
+/// A consolidated specimen ready for shear, with its facts for summary.json.
+struct Specimen {
+  dem::World world;
+  nlohmann::json facts;                ///< "specimen" object (+ "consolidation")
+};
+
+/// Builds/loads and consolidates a specimen (no files written).
+Expected<Specimen> prepare_specimen(const SpecimenSpec& s, const triaxial::ConsolidationDef& c,
+                                    const ProgressFn& progress = {}, const std::string& name = {});
+
+/// Specimen facts of a world (realised grading, N, box, e, Z).
+nlohmann::json specimen_facts(const dem::World& w);
+
+/// Runs (or resumes, or skips) one test in `dir`.
+Expected<RunOutcome> run_test(const TestSpec& spec, const std::filesystem::path& dir, const RunOptions& o);
+
+/// True when `dir` holds a finished test (summary.json) / an interrupted one (shear.state).
+bool is_finished(const std::filesystem::path& dir);
+bool is_interrupted(const std::filesystem::path& dir);
+
+}  // namespace grainlab::study

@@ -1,0 +1,1 @@
+# study tests: see tests/unit/triaxial for the runner checks

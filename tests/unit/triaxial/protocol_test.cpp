@@ -1,0 +1,267 @@
+// CI-sized checks of the triaxial protocol (SPEC §7) on a few hundred spheres: consolidation
+// reaches p0' monotonically, CIUC keeps the volume exact, CIDC holds σ3 at p0', wall and
+// Love–Weber stresses agree, the history has the documented columns, and an interrupted test
+// resumes bit-identically.
+#include <gtest/gtest.h>
+
+#include <chrono>
+#include <cmath>
+#include <cstdlib>
+#include <iostream>
+
+#include <unistd.h>
+#include <filesystem>
+#include <fstream>
+#include <sstream>
+
+#include "labdata/history.hpp"
+#include "packing/servo_compaction.hpp"
+#include "study/run_test.hpp"
+#include "triaxial/protocol.hpp"
+
+namespace grainlab::triaxial {
+namespace {
+namespace fs = std::filesystem;
+
+constexpr double p0 = 400e3;
+
+dem::WorldDef study_world() {
+  dem::WorldDef w;
+  w.particle_law = dem::LinearSpringCoulomb{.k_n = 3.0e7, .k_s = 1.0e7, .mu = 0.453};
+  w.wall_law = dem::LinearSpringCoulomb{.k_n = 3.0e7, .k_s = 1.0e7, .mu = 0.0};
+  w.local_damping = 0.628;
+  return w;
+}
+
+fs::path temp_dir() {
+  static const fs::path d = [] {
+    fs::path p = fs::temp_directory_path() / ("grainlab-triaxial-test-" + std::to_string(::getpid()));
+    fs::remove_all(p);
+    fs::create_directories(p);
+    return p;
+  }();
+  return d;
+}
+
+struct Cleanup {
+  fs::path dir = temp_dir();  // a copy: the function's static may be gone at exit
+  ~Cleanup() {
+    std::error_code ec;
+    fs::remove_all(dir, ec);
+  }
+} cleanup;
+
+// A 300-sphere specimen (Cu = 1.5, d50 = 0.9 mm) compacted to 100 kPa, saved once.
+const fs::path& loose_specimen() {
+  static const fs::path path = [] {
+    packing::DenseAssemblyDef d;
+    d.grading.d50_m = 0.9e-3;
+    d.grading.cu = 1.5;
+    d.spheres = 300;
+    d.seed = 7;
+    d.world = study_world();
+    d.compaction.target_stress = 100e3;
+    d.compaction.stress_tolerance = 0.05;
+    d.compaction.unbalanced_tolerance = 0.1;
+    d.compaction.max_steps = 20000;  // a loose start: consolidate() below does the real work
+    const auto t0 = std::chrono::steady_clock::now();
+    std::uint64_t last = 0;
+    auto a = packing::build_dense_assembly(d, [&](std::uint64_t st, const dem::Measures& m) { last = st; (void)m; });
+    std::cout << "build " << last << " compaction steps " << std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count() << " s e=" << a->world.measure().void_ratio << "\n";
+    EXPECT_TRUE(a) << (a ? "" : a.error().message);
+    fs::path p = temp_dir() / "loose.ckpt";
+    EXPECT_TRUE(a->world.save_checkpoint(p));
+    return p;
+  }();
+  return path;
+}
+
+// The same specimen consolidated to p0' = 400 kPa, saved once.
+struct Consolidated {
+  fs::path path;
+  ConsolidationReport report;
+};
+const Consolidated& consolidated() {
+  static const Consolidated c = [] {
+    auto w = dem::World::load_checkpoint(loose_specimen());
+    EXPECT_TRUE(w);
+    ConsolidationDef def;
+    def.p0 = p0;
+    def.unbalanced_tolerance = 1e-2;  // CI size; the default 1e-3 takes ~0.5 M steps here
+    const auto t0 = std::chrono::steady_clock::now();
+    auto rep = consolidate(*w, def);
+    std::cout << "consolidation " << rep->steps << " steps " << std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count() << " s\n";
+    EXPECT_TRUE(rep) << (rep ? "" : rep.error().message);
+    Consolidated out{temp_dir() / "consolidated.ckpt", *rep};
+    EXPECT_TRUE(w->save_checkpoint(out.path));
+    return out;
+  }();
+  return c;
+}
+
+TEST(Consolidation, ReachesP0MonotonicallyWithinTolerances) {
+  const auto& c = consolidated();
+  const ConsolidationReport& r = c.report;
+  ASSERT_TRUE(r.converged) << "steps " << r.steps;
+  EXPECT_LT(r.max_stress_error, 0.005);
+  EXPECT_LT(r.unbalanced, 1e-2);
+  ASSERT_GE(r.trace.size(), 3u);
+  // Monotone: the specimen only compacts (e never rises by more than 1e-4 between checks) and
+  // no axis stress overshoots p0' by more than 6 % (an axis of this loose 300-sphere specimen
+  // carries ~50 wall contacts; measured overshoots during local collapses reach 5.4 %).
+  double e_prev = 1e9;
+  for (const auto& pt : r.trace) {
+    for (double s : pt.sigma) EXPECT_LT(s, p0 * 1.06) << "overshoot at step " << pt.step;
+    EXPECT_LT(pt.void_ratio, e_prev + 1e-4) << "not monotone at step " << pt.step;
+    e_prev = pt.void_ratio;
+  }
+  // The check it claims: the final state, measured afresh.
+  auto w = dem::World::load_checkpoint(c.path);
+  ASSERT_TRUE(w);
+  const auto m = w->measure();
+  for (int a = 0; a < 3; ++a) EXPECT_NEAR(m.wall_stress[a], p0, 0.005 * p0);
+  // Static state: Love–Weber mean stress equals the wall mean stress within 2 %.
+  EXPECT_NEAR(m.love_weber_stress.trace() / 3, (m.wall_stress.x + m.wall_stress.y + m.wall_stress.z) / 3, 0.02 * p0);
+}
+
+ShearTest shear(dem::World& w, Drainage d, double final_strain, double rate = 10.0) {
+  ShearDef def;
+  def.drainage = d;
+  def.p0 = p0;
+  def.strain_rate = rate;
+  def.final_strain = final_strain;
+  def.output_interval = 1e-3;
+  auto t = ShearTest::start(w, def);
+  EXPECT_TRUE(t) << (t ? "" : t.error().message);
+  auto r = t->advance(w, 1.0, 100'000'000);
+  EXPECT_TRUE(r && *r);
+  return std::move(t.value());
+}
+
+TEST(Ciuc, ConstantVolumeIsExactAndPorePressureFollows) {
+  auto w = dem::World::load_checkpoint(consolidated().path);
+  ASSERT_TRUE(w);
+  const double v0 = w->walls().volume();
+  auto t = shear(*w, Drainage::Undrained, 0.03);
+  const auto& h = t.history();
+  ASSERT_EQ(h.size(), 31u);  // rows at 0, 0.1 %, ..., 3 %
+  EXPECT_GE(h.back().eps_a, 0.03);
+  EXPECT_LT(t.summary(*w).max_abs_eps_v, 1e-12);  // round-off only (must be < 1e-6)
+  EXPECT_LT(std::abs(w->walls().volume() - v0) / v0, 1e-12);
+  // Equal lateral strains.
+  const auto& s = t.state();
+  EXPECT_NEAR(w->walls().length(0) / s.lx0, w->walls().length(1) / s.ly0, 1e-12);
+  for (const auto& r : h) {
+    EXPECT_NEAR(r.eps_v, 0.0, 1e-12);
+    EXPECT_DOUBLE_EQ(r.du, p0 - 0.5 * (r.sigma2 + r.sigma3));
+    EXPECT_NEAR(r.q, r.sigma1 - 0.5 * (r.sigma2 + r.sigma3), 1e-9 * p0);
+  }
+  // The platens moved by the imposed strain rate: ε_a = ε̇·t.
+  EXPECT_NEAR(h.back().eps_a, 10.0 * h.back().t, 1e-9);
+  // Undrained shear of a medium-dense specimen: q grows from 0 to a clear deviator.
+  EXPECT_NEAR(h.front().q, 0.0, 0.02 * p0);
+  EXPECT_GT(h.back().q, 0.1 * p0);
+}
+
+TEST(Cidc, LateralStressHeldAtP0AndWallsAgreeWithLoveWeber) {
+  auto w = dem::World::load_checkpoint(consolidated().path);
+  ASSERT_TRUE(w);
+  const double rate = 2.5;  // at 10 /s q_LW differs from q_walls by up to 8 % of p0' (not quasi-static)
+  auto t = shear(*w, Drainage::Drained, 0.015, rate);
+  const auto sm = t.summary(*w);
+  double dq = 0;
+  for (const auto& r : t.history()) dq = std::max(dq, std::abs(r.q_lw - r.q) / p0);
+  std::cout << "rate " << rate << " max |q_lw - q|/p0 = " << dq << " max p dev " << sm.max_lw_deviation << " s3err " << sm.max_sigma3_error << " " << sm.mean_sigma3_error << " maxI " << sm.max_inertial << "\n";
+  EXPECT_LT(sm.mean_sigma3_error, 0.01);
+  EXPECT_LT(sm.max_sigma3_error, 0.03);
+  for (const auto& r : t.history()) {
+    EXPECT_DOUBLE_EQ(r.du, 0.0);
+    EXPECT_NEAR(r.eps_d, r.eps_a - r.eps_v / 3, 1e-15);
+    // Wall and Love–Weber stresses: p' within 3 %, q within 3 % of p0' (measured: 0.4 %, 2.8 %).
+    EXPECT_NEAR(r.p_lw, r.p, 0.03 * r.p) << "eps_a " << r.eps_a;
+    EXPECT_NEAR(r.q_lw, r.q, 0.03 * p0) << "eps_a " << r.eps_a;
+  }
+  EXPECT_GT(t.history().back().q, 0.3 * p0);  // drained: q rises towards ~ p0'·(M·...)
+  EXPECT_GT(sm.max_inertial, 0.0);
+  // I = ε̇·d50·√(ρ/p'): check the first row by hand.
+  const auto& s = t.state();
+  EXPECT_NEAR(t.history().front().inertial, rate * s.d50 * std::sqrt(s.density / t.history().front().p), 1e-15);
+}
+
+TEST(History, ColumnsAreTheAnalysisContractAndReadBack) {
+  EXPECT_EQ(history_columns(), labdata::history_columns());
+  auto w = dem::World::load_checkpoint(consolidated().path);
+  ASSERT_TRUE(w);
+  auto t = shear(*w, Drainage::Undrained, 0.005);
+  const std::string csv = history_csv(t.history());
+  EXPECT_EQ(csv.find("nan"), std::string::npos);
+  auto run = labdata::parse_history(csv, "history.csv");
+  ASSERT_TRUE(run) << run.error().message;
+  ASSERT_EQ(run->read.curve.size(), t.history().size());
+  for (std::size_t k = 0; k < t.history().size(); ++k) {
+    EXPECT_DOUBLE_EQ(run->read.curve.q[k], t.history()[k].q);  // shortest round-trip text, kPa → Pa
+  }
+}
+
+study::TestSpec small_spec(Drainage d, double final_strain) {
+  study::TestSpec s;
+  s.name = "small";
+  s.index = 1;
+  s.specimen.source = study::SpecimenSource::Checkpoint;
+  s.specimen.path = consolidated().path;
+  s.consolidation.p0 = p0;
+  s.shear.drainage = d;
+  s.shear.p0 = p0;
+  s.shear.strain_rate = 10.0;
+  s.shear.final_strain = final_strain;
+  s.snapshot_strains = {0.0, 0.01};
+  s.contact_network = true;
+  return s;
+}
+
+TEST(Runner, InterruptedTestResumesBitIdentically) {
+  for (Drainage d : {Drainage::Undrained, Drainage::Drained}) {
+    const auto spec = small_spec(d, 0.015);
+    const fs::path a = temp_dir() / (std::string("straight-") + std::string(to_string(d)));
+    const fs::path b = temp_dir() / (std::string("resumed-") + std::string(to_string(d)));
+    auto ra = study::run_test(spec, a, {});
+    ASSERT_TRUE(ra) << ra.error().message;
+    ASSERT_EQ(ra->status, study::RunOutcome::Status::Finished);
+    study::RunOptions stop_early;
+    stop_early.interrupt_at_strain = 0.0065;
+    auto rb1 = study::run_test(spec, b, stop_early);
+    ASSERT_TRUE(rb1) << rb1.error().message;
+    ASSERT_EQ(rb1->status, study::RunOutcome::Status::Interrupted);
+    // Without --resume the folder is refused; with it the test continues.
+    EXPECT_FALSE(study::run_test(spec, b, {}));
+    study::RunOptions resume;
+    resume.resume = true;
+    auto rb2 = study::run_test(spec, b, resume);
+    ASSERT_TRUE(rb2) << rb2.error().message;
+    ASSERT_EQ(rb2->status, study::RunOutcome::Status::Finished);
+    EXPECT_EQ(ra->final_state_hash, rb2->final_state_hash);
+    auto read = [](const fs::path& p) {
+      std::ifstream i(p);
+      std::stringstream s;
+      s << i.rdbuf();
+      return s.str();
+    };
+    EXPECT_EQ(read(a / "history.csv"), read(b / "history.csv"));
+    EXPECT_FALSE(fs::exists(b / "shear.state"));
+    for (const char* f : {"summary.json", "specimen.ckpt", "consolidation.csv", "snapshots/eps_00.000_spheres.vtp",
+                          "snapshots/eps_01.000_walls.vtp", "snapshots/eps_01.000_contacts.vtp", "snapshots/spheres.pvd"})
+      EXPECT_TRUE(fs::exists(b / f)) << f;
+    // A finished test is not recomputed.
+    auto again = study::run_test(spec, a, {});
+    ASSERT_TRUE(again);
+    EXPECT_EQ(again->status, study::RunOutcome::Status::AlreadyDone);
+    // The summary carries the analysis results and the checks.
+    EXPECT_EQ(ra->summary["results"]["schema"], "grainlab.results/1");
+    EXPECT_EQ(ra->summary["test"]["loading"], std::string(to_string(d)));
+    auto back = labdata::read_run(a);
+    EXPECT_TRUE(back) << (back ? "" : back.error().message);
+  }
+}
+
+}  // namespace
+}  // namespace grainlab::triaxial
