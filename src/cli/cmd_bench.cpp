@@ -66,7 +66,7 @@ int run_bench(const BenchOptions& o) {
   }
   namespace fs = std::filesystem;
   fs::create_directories(o.cache_dir);
-  const fs::path cache = fs::path(o.cache_dir) / fmt::format("{}-seed{}.ckpt", bc->name, o.seed);
+  const fs::path cache = fs::path(o.cache_dir) / fmt::format("{}-seed{}-v{}.ckpt", bc->name, o.seed, dem::checkpoint_format_version());
   double prep_seconds = 0;
   std::optional<dem::World> world;
   if (fs::exists(cache)) {

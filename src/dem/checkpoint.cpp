@@ -11,7 +11,7 @@ namespace grainlab::dem {
 namespace {
 
 constexpr char magic[16] = "GRAINLAB-CKPT";
-constexpr std::uint32_t format_version = 1;
+constexpr std::uint32_t format_version = 2;
 
 class Writer {
  public:
@@ -69,6 +69,8 @@ bool read_law(Reader& r, ContactLaw& law) {
 
 }  // namespace
 
+std::uint32_t checkpoint_format_version() { return format_version; }
+
 Expected<void> World::save_checkpoint(const std::filesystem::path& path) const {
   std::filesystem::path tmp = path;
   tmp += ".tmp";
@@ -94,7 +96,7 @@ Expected<void> World::save_checkpoint(const std::filesystem::path& path) const {
     w.vec(density_);
     w.pod(walls_);
     w.pod(dt_); w.pod(time_); w.pod(skin_); w.pod(steps_);
-    w.vec(pair_start_); w.vec(pair_j_); w.vec(shear_); w.vec(fn_);
+    w.vec(pair_start_); w.vec(pair_j_); w.vec(shear_); w.vec(fn_); w.vec(touching_);
     w.vec(wall_start_); w.vec(wc_face_); w.vec(wc_shear_); w.vec(wc_force_); w.vec(wc_torque_); w.vec(wc_fn_);
     w.vec(x_ref_);
     w.pod(wall_lo_ref_); w.pod(wall_hi_ref_);
@@ -128,7 +130,7 @@ Expected<World> World::load_checkpoint(const std::filesystem::path& path) {
   ok = ok && r.vec(w.p_.x) && r.vec(w.p_.v) && r.vec(w.p_.w) && r.vec(w.p_.f) && r.vec(w.p_.t) &&
        r.vec(w.p_.r) && r.vec(w.p_.inv_m) && r.vec(w.p_.inv_I) && r.vec(w.p_.id) && r.vec(w.density_);
   ok = ok && r.pod(w.walls_) && r.pod(w.dt_) && r.pod(w.time_) && r.pod(w.skin_) && r.pod(w.steps_);
-  ok = ok && r.vec(w.pair_start_) && r.vec(w.pair_j_) && r.vec(w.shear_) && r.vec(w.fn_);
+  ok = ok && r.vec(w.pair_start_) && r.vec(w.pair_j_) && r.vec(w.shear_) && r.vec(w.fn_) && r.vec(w.touching_);
   ok = ok && r.vec(w.wall_start_) && r.vec(w.wc_face_) && r.vec(w.wc_shear_) && r.vec(w.wc_force_) &&
        r.vec(w.wc_torque_) && r.vec(w.wc_fn_) && r.vec(w.x_ref_);
   ok = ok && r.pod(w.wall_lo_ref_) && r.pod(w.wall_hi_ref_) && r.pod(w.max_disp_) && r.pod(w.growth_) &&
@@ -139,6 +141,10 @@ Expected<World> World::load_checkpoint(const std::filesystem::path& path) {
       (!w.pair_start_.empty() && w.pair_start_.size() != n + 1))
     return make_error("checkpoint '{}' is inconsistent (array sizes differ)", path.string());
   if (auto v = w.def_.validate(); !v) return make_error("checkpoint '{}': {}", path.string(), v.error().message);
+  if (w.touching_.size() != w.pair_j_.size())
+    return make_error("checkpoint '{}' is inconsistent (contact flags)", path.string());
+  // The per-pair reactions are recomputed for touching pairs at the next step; for the others
+  // they must be zero, as after a rebuild.
   w.pf_.assign(w.pair_j_.size(), Vec3{});
   w.pt_.assign(w.pair_j_.size(), Vec3{});
   w.partition_blocks();

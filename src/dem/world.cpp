@@ -312,6 +312,11 @@ void World::rebuild_pairs() {
   fn_.swap(new_fn);
   pf_.assign(pair_j_.size(), Vec3{});
   pt_.assign(pair_j_.size(), Vec3{});
+  // "Touching" = history or force may be non-zero; pf/pt start at zero, so a touching pair
+  // rewrites them on its next evaluation and an open pair clears its history once.
+  touching_.assign(pair_j_.size(), 0);
+  for (std::size_t q = 0; q < pair_j_.size(); ++q)
+    touching_[q] = (fn_[q] != 0.0 || norm2(shear_[q]) != 0.0) ? 1 : 0;
 
   x_ref_ = p_.x;
   max_disp_ = 0;
@@ -415,6 +420,7 @@ void World::pair_forces(const Law& law) {
   double* __restrict fn_out = fn_.data();
   Vec3* __restrict pf = pf_.data();
   Vec3* __restrict pt = pt_.data();
+  std::uint8_t* __restrict touching = touching_.data();
   const int nt = def_.threads;
 #pragma omp parallel num_threads(nt)
   {
@@ -433,7 +439,7 @@ void World::pair_forces(const Law& law) {
         const Vec3 d = x[j] - xi;
         const double rsum = ri + r[j];
         const double dist2 = norm2(d);
-        Vec3 fj{}, tj{};
+        Vec3 fj, tj;
         if (dist2 < rsum * rsum) {
           const double dist = std::sqrt(dist2);
           const Vec3 n = d * (1.0 / dist);
@@ -455,9 +461,20 @@ void World::pair_forces(const Law& law) {
           fi -= fj;
           ti -= arm_i * nxf;
           tj = -arm_j * nxf;
-        } else {
+          touching[q] = 1;
+        } else if (touching[q]) {
+          // The contact has just opened: clear its history and reaction once; a pair that
+          // stays apart then costs no writes at all.
+          touching[q] = 0;
           shear[q] = Vec3{};
           fn_out[q] = 0.0;
+          if (GatherAll || j >= i1) {
+            pf[q] = Vec3{};
+            pt[q] = Vec3{};
+          }
+          continue;
+        } else {
+          continue;
         }
         if (GatherAll || j >= i1) {
           pf[q] = fj;

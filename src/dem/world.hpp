@@ -101,6 +101,9 @@ struct ContactView {
   Vec3 branch;         ///< x_b − x_a (sphere pair) or contact point − x_a (wall) [m]
 };
 
+/// Version of the checkpoint format this build writes and reads.
+std::uint32_t checkpoint_format_version();
+
 /// A callback run at the end of every step (servo controllers, recorders).
 using EndOfStepHook = std::function<void(class World&)>;
 
@@ -191,6 +194,7 @@ class World {
   std::vector<std::uint32_t> pair_j_;
   std::vector<Vec3> shear_;                // shear spring force on j from i [N] (history)
   std::vector<double> fn_;                 // normal force magnitude at t [N]
+  std::vector<std::uint8_t> touching_;     // 1 while a pair's history/reaction may be non-zero
   std::vector<Vec3> pf_, pt_;              // per-pair force / moment on j, for the gather
   std::vector<std::uint32_t> rev_start_, rev_pair_;  // pairs gathered by each sphere j
   std::vector<std::uint32_t> block_start_; // thread blocks of spheres, size threads + 1
