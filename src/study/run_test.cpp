@@ -3,6 +3,7 @@
 #include <chrono>
 #include <cmath>
 #include <fstream>
+#include <numbers>
 #include <sstream>
 
 #include <fmt/core.h>
@@ -11,6 +12,8 @@
 #include "core/output_dir.hpp"
 #include "io/provenance.hpp"
 #include "io/vtk_writer.hpp"
+#include "grading/sampler.hpp"
+#include "packing/random_placement.hpp"
 #include "packing/servo_compaction.hpp"
 #include "packing/text_packing.hpp"
 
@@ -106,29 +109,45 @@ Expected<Specimen> prepare_specimen(const SpecimenSpec& s, const triaxial::Conso
   };
   switch (s.source) {
     case SpecimenSource::Build: {
-      packing::DenseAssemblyDef d;
-      d.grading = s.grading;
-      d.spheres = s.spheres;
-      d.initial_solid_fraction = s.initial_solid_fraction;
-      d.density = s.density;
-      d.world = s.world;
-      d.compaction.target_stress = c.p0;
-      d.compaction.stress_tolerance = std::max(0.01, c.stress_tolerance);
-      d.compaction.unbalanced_tolerance = std::max(1e-2, c.unbalanced_tolerance);
-      d.compaction.relaxation = c.servo.relaxation;
-      d.compaction.max_wall_speed = c.servo.max_wall_speed;
-      d.prep_friction = s.prep_friction;
-      d.seed = s.seed;
+      // As packing::build_dense_assembly (sample by number, random placement at a low solid
+      // fraction, radius growth to near p0', compaction by the wall servo), with per-sphere
+      // density for the optional mass scaling of the fines.
+      auto curve = grading::make_grading(s.grading);
+      if (!curve) return curve.error();
+      const auto sample = grading::sample_specimen(*curve, s.spheres, s.seed);
+      std::vector<double> radii(sample.diameters_m.size());
+      double vs = 0;
+      for (std::size_t k = 0; k < radii.size(); ++k) {
+        radii[k] = 0.5 * sample.diameters_m[k];
+        vs += 4.0 / 3.0 * std::numbers::pi * radii[k] * radii[k] * radii[k];
+      }
+      const double L = std::cbrt(vs / s.initial_solid_fraction);
+      dem::WallBox box;
+      box.lo = {0, 0, 0};
+      box.hi = {L, L, L};
       tell("specimen", nullptr);
-      std::uint64_t last = 0;
-      auto a = packing::build_dense_assembly(d, [&](std::uint64_t step, const dem::Measures& m) {
-        if (step - last >= 20000) {
-          last = step;
-          tell("specimen", &m);
+      auto centres = packing::place_randomly(radii, box, packing::PlacementDef{.seed = s.seed});
+      if (!centres) return centres.error();
+      std::vector<dem::SphereInit> spheres(radii.size());
+      std::size_t scaled = 0;
+      for (std::size_t k = 0; k < radii.size(); ++k) {
+        double rho = s.density;
+        if (s.mass_scaling_d_m > 0 && 2 * radii[k] < s.mass_scaling_d_m) {
+          rho *= std::pow(s.mass_scaling_d_m / (2 * radii[k]), 3);
+          ++scaled;
         }
-      });
-      if (!a) return make_error("building the specimen: {}", a.error().message);
-      world.emplace(std::move(a->world));
+        spheres[k] = {(*centres)[k], radii[k], rho};
+      }
+      dem::WorldDef wdef = s.world;
+      if (s.prep_friction >= 0) std::visit([&](auto& l) { l.mu = s.prep_friction; }, wdef.particle_law);
+      auto wr = dem::World::create(wdef, spheres, box);
+      if (!wr) return wr.error();
+      world.emplace(std::move(wr.value()));
+      packing::GrowthDef g;
+      g.target_stress = c.p0;
+      auto grown = packing::grow_to_stress(*world, g);
+      if (!grown) return make_error("radius growth: {}", grown.error().message);
+      if (auto r = world->set_particle_law(s.world.particle_law); !r) return r.error();
       source = {{"source", "built"},
                 {"family", grading::family_name(s.grading.family)},
                 {"target_cu", s.grading.cu},
@@ -136,7 +155,10 @@ Expected<Specimen> prepare_specimen(const SpecimenSpec& s, const triaxial::Conso
                 {"seed", s.seed},
                 {"prep_friction", s.prep_friction},
                 {"initial_solid_fraction", s.initial_solid_fraction},
-                {"compaction_steps", a->compaction.steps}};
+                {"growth_steps", *grown},
+                {"mass_scaling_d_mm", s.mass_scaling_d_m * 1e3},
+                {"mass_scaled_spheres", scaled},
+                {"sampling_max_passing_error", sample.max_passing_error}};
       break;
     }
     case SpecimenSource::Checkpoint: {
@@ -367,7 +389,8 @@ Expected<RunOutcome> run_test(const TestSpec& spec, const fs::path& dir, const R
   json numerics = {{"dt_s", w.time_step()},
                    {"damping", w.def().local_damping},
                    {"density_scaling", w.def().density_scale},
-                   {"mass_scaling", false},
+                   {"mass_scaling", spec.specimen.mass_scaling_d_m > 0},
+                   {"mass_scaling_d_mm", spec.specimen.mass_scaling_d_m * 1e3},
                    {"max_inertial_number", sh.max_inertial},
                    {"world", io::numerics_json(w)},
                    {"servo_relaxation", spec.shear.servo.relaxation},

@@ -47,6 +47,10 @@ struct SpecimenSpec {
   /// Build: friction during radius growth (< 0: the law's μ). Lower friction packs denser, so
   /// this is the knob for e0 until the study's own preparation (issue 3) lands.
   double prep_friction = -1;
+  /// Per-particle mass scaling (explicit option, recorded): spheres smaller than this diameter
+  /// get the mass of a sphere of this diameter (density ρ·(d_ref/d)³), which raises the
+  /// critical time step of wide gradings to that of d_ref. 0 = off.
+  double mass_scaling_d_m = 0;
   double target_e0 = -1;               ///< the study's e0, reported beside the realised one (< 0: none)
   dem::WorldDef world;                 ///< laws, damping, density scale, threads (Build, Packing)
 };

@@ -1,0 +1,181 @@
+// grainlab triaxial: one CIDC or CIUC test, on a saved specimen (--specimen CKPT), an imported
+// "x y z r" packing (--packing FILE, re-consolidated to p0' first), or a specimen built on the fly
+// from a grading. The options become a one-test study file (docs/triaxial.md), so every key can
+// also be given with --set, e.g. --set materials.m.mu=0.3 --set tests.triaxial.final_strain=0.1.
+#include <cstdio>
+#include <filesystem>
+
+#include <fmt/core.h>
+#include <nlohmann/json.hpp>
+
+#include "cli/command.hpp"
+#include "config/config.hpp"
+#include "core/output_dir.hpp"
+#include "study/interrupt.hpp"
+#include "study/study.hpp"
+
+namespace grainlab::cli {
+namespace {
+
+struct TriaxialArgs {
+  std::string specimen, packing;
+  double cu = 1.1, d50_mm = 0.9;
+  long spheres = 500;
+  long seed = 1;
+  double prep_friction = -1, mass_scaling_d_mm = 0;
+  std::string type = "CIUC";
+  double p0_kpa = 400, rate = 0, inertial = 0, final_strain = 0.20, output_interval = 0.002;
+  double kn = 3.0e7, ks = 1.0e7, mu = 0.453, mu_wall = 0.0, damping = 0.628, density = 2500, density_scale = 1;
+  double unbalanced_tolerance = 1e-3;
+  std::vector<double> snapshots{0.0, 0.05, 0.10, 0.20};
+  bool contacts = false;
+  int threads = 1;
+  std::vector<std::string> sets;
+  std::string out = "triaxial-run";
+  bool resume = false, force = false, json = false;
+};
+
+std::string toml_string(const std::string& s) {
+  std::string r = "\"";
+  for (char c : s) {
+    if (c == '"' || c == '\\') r += '\\';
+    r += c;
+  }
+  return r + "\"";
+}
+
+std::string as_study(const TriaxialArgs& a) {
+  std::string s = "[study]\nname = \"triaxial\"\njobs = 1\n\n[materials.m]\n";
+  s += fmt::format("density_kg_per_m3 = {}\nkn_N_per_m = {}\nks_N_per_m = {}\nmu = {}\nmu_wall = {}\ndamping = {}\n"
+                   "density_scale = {}\n\n",
+                   a.density, a.kn, a.ks, a.mu, a.mu_wall, a.damping, a.density_scale);
+  s += fmt::format("[gradings.g]\ncu = {}\nd50_mm = {}\n\n[specimens.s]\ngrading = \"g\"\nmaterial = \"m\"\n", a.cu,
+                   a.d50_mm);
+  s += fmt::format("spheres = {}\nseed = {}\nprep_friction = {}\nmass_scaling_d_mm = {}\n", a.spheres, a.seed,
+                   a.prep_friction, a.mass_scaling_d_mm);
+  if (!a.specimen.empty()) s += "checkpoint = " + toml_string(a.specimen) + "\n";
+  if (!a.packing.empty()) s += "packing = " + toml_string(a.packing) + "\n";
+  s += fmt::format("\n[consolidation]\nunbalanced_tolerance = {}\n\n[shear]\np0_kPa = {}\nfinal_strain = {}\n"
+                   "output_interval = {}\n",
+                   a.unbalanced_tolerance, a.p0_kpa, a.final_strain, a.output_interval);
+  if (a.inertial > 0) s += fmt::format("inertial_number = {}\n", a.inertial);
+  else s += fmt::format("strain_rate_per_s = {}\n", a.rate > 0 ? a.rate : 1.0);
+  s += "\n[outputs]\nsnapshots = [";
+  for (std::size_t k = 0; k < a.snapshots.size(); ++k) s += fmt::format("{}{}", k ? ", " : "", a.snapshots[k]);
+  s += fmt::format("]\ncontact_network = {}\n\n[tests.triaxial]\nindex = 1\nspecimen = \"s\"\nloading = \"{}\"\n",
+                   a.contacts ? "true" : "false", a.type);
+  return s;
+}
+
+int run_triaxial(const TriaxialArgs& a) {
+  if (!a.specimen.empty() && !a.packing.empty()) {
+    fmt::print(stderr, "grainlab triaxial: give --specimen or --packing, not both\n");
+    return exit_bad_input;
+  }
+  if (a.rate > 0 && a.inertial > 0) {
+    fmt::print(stderr, "grainlab triaxial: give --rate or --inertial-number, not both\n");
+    return exit_bad_input;
+  }
+  auto cfg = config::Config::parse(as_study(a), "<grainlab triaxial options>");
+  if (!cfg) {
+    fmt::print(stderr, "grainlab triaxial: {}\n", cfg.error().message);
+    return exit_bad_input;
+  }
+  if (auto r = cfg->apply_overrides(a.sets); !r) {
+    fmt::print(stderr, "grainlab triaxial: {}\n", r.error().message);
+    return exit_bad_input;
+  }
+  auto def = study::parse_study(*cfg);
+  if (!def) {
+    fmt::print(stderr, "grainlab triaxial: {}\n", def.error().message);
+    return exit_bad_input;
+  }
+  study::TestSpec spec = def->tests.front();
+  spec.threads = a.threads;
+  spec.command_line = "grainlab triaxial";
+  std::filesystem::path dir = a.out;
+  if (a.force && std::filesystem::exists(dir)) dir = unused_path(dir);
+  if (study::is_finished(dir)) {
+    fmt::print(stderr, "grainlab triaxial: {} holds a finished test (not recomputed; --force runs it again in a new folder)\n",
+               dir.string());
+  }
+  study::RunOptions o;
+  o.resume = a.resume;
+  o.stop = study::install_stop_handler();
+  o.progress = [](const study::Progress& p) {
+    std::string eta = p.eta_s >= 0 ? fmt::format("{:.0f} s", p.eta_s) : "?";
+    fmt::print(stderr, "[{}] {:<13} eps_a = {:6.2f} %  q = {:8.1f} kPa  p' = {:8.1f} kPa  ETA {}\n", p.name, p.phase,
+               100 * p.eps_a, p.q / 1e3, p.p / 1e3, eta);
+  };
+  auto r = study::run_test(spec, dir, o);
+  if (!r) {
+    fmt::print(stderr, "grainlab triaxial: {}\n", r.error().message);
+    return exit_failure;
+  }
+  if (r->status == study::RunOutcome::Status::Interrupted) {
+    fmt::print(stderr, "grainlab triaxial: interrupted; checkpoint in {}: continue with --resume -o {}\n", dir.string(),
+               dir.string());
+    return exit_failure;
+  }
+  const auto& s = r->summary;
+  for (const auto& w : s.value("warnings", nlohmann::json::array())) fmt::print(stderr, "warning: {}\n", w.get<std::string>());
+  if (a.json) {
+    fmt::print("{}\n", s.dump(2));
+  } else {
+    const auto& res = s["results"];
+    fmt::print("{} {}: N = {}, e0 = {:.4f}, rate = {:.3g} /s, max I = {:.2e}, wall time {:.0f} s\n",
+               s["test"]["name"].get<std::string>(), s["test"]["loading"].get<std::string>(),
+               s["specimen"]["n_spheres"].get<int>(), s["specimen"]["e0"].get<double>(),
+               s["test"]["strain_rate_per_s"].get<double>(), s["numerics"]["max_inertial_number"].get<double>(),
+               s.value("wall_time_s", 0.0));
+    fmt::print("checks: max |eps_v| = {:.2e}, sigma3 error max {:.2f} % mean {:.2f} %, Love-Weber p' deviation max {:.2f} %\n",
+               s["checks"]["max_abs_eps_v"].get<double>(), 100 * s["checks"]["max_sigma3_error"].get<double>(),
+               100 * s["checks"]["mean_sigma3_error"].get<double>(),
+               100 * s["checks"]["max_love_weber_p_deviation"].get<double>());
+    if (res.contains("q_s")) fmt::print("q_s: {}\n", res["q_s"].dump());
+    if (res.contains("phase_transformation")) fmt::print("phase transformation: {}\n", res["phase_transformation"].dump());
+    if (res.contains("critical_state")) fmt::print("critical state: {}\n", res["critical_state"].dump());
+    fmt::print("folder: {}\n", dir.string());
+  }
+  return exit_ok;
+}
+
+}  // namespace
+
+void add_triaxial_command(CLI::App& app) {
+  auto a = std::make_shared<TriaxialArgs>();
+  auto* sub = app.add_subcommand("triaxial", "Run one triaxial test (CIDC or CIUC)");
+  sub->add_option("--specimen", a->specimen, "A saved specimen (World checkpoint, e.g. a run's specimen.ckpt)");
+  sub->add_option("--packing", a->packing, "An 'x y z r' text packing (re-consolidated to p0' first)");
+  sub->add_option("--cu", a->cu, "Built specimen: Cu of the log-linear grading");
+  sub->add_option("--d50-mm", a->d50_mm, "Built specimen: d50 [mm]");
+  sub->add_option("--spheres", a->spheres, "Built specimen: number of spheres");
+  sub->add_option("--seed", a->seed, "Built specimen: seed");
+  sub->add_option("--prep-friction", a->prep_friction, "Built specimen: friction during radius growth (< 0: mu)");
+  sub->add_option("--mass-scaling-d-mm", a->mass_scaling_d_mm, "Spheres below this diameter get its mass (0 = off)");
+  sub->add_option("--type", a->type, "CIDC or CIUC")->check(CLI::IsMember({"CIDC", "CIUC"}));
+  sub->add_option("--p0-kPa", a->p0_kpa, "Isotropic consolidation stress p0' [kPa]");
+  sub->add_option("--rate", a->rate, "Axial strain rate [1/s] (default 1)");
+  sub->add_option("--inertial-number", a->inertial, "Target inertial number at p0' (instead of --rate)");
+  sub->add_option("--final-strain", a->final_strain, "Final axial strain [-]");
+  sub->add_option("--output-interval", a->output_interval, "Axial strain between history rows [-]");
+  sub->add_option("--kn", a->kn, "Normal contact stiffness [N/m]");
+  sub->add_option("--ks", a->ks, "Tangential contact stiffness [N/m]");
+  sub->add_option("--mu", a->mu, "Sphere friction coefficient");
+  sub->add_option("--mu-wall", a->mu_wall, "Wall friction coefficient");
+  sub->add_option("--damping", a->damping, "Local damping coefficient");
+  sub->add_option("--density", a->density, "Solid density [kg/m3]");
+  sub->add_option("--density-scale", a->density_scale, "Uniform density scaling factor (recorded)");
+  sub->add_option("--unbalanced-tolerance", a->unbalanced_tolerance, "Consolidation: unbalanced ratio tolerance");
+  sub->add_option("--snapshots", a->snapshots, "Axial strains of the VTP snapshots");
+  sub->add_flag("--contacts", a->contacts, "Also write the contact force network");
+  sub->add_option("--threads", a->threads, "Threads for this test");
+  sub->add_option("--set", a->sets, "Override a key of the one-test study file (repeatable)");
+  sub->add_option("-o,--output", a->out, "Run folder (default triaxial-run)");
+  sub->add_flag("--resume", a->resume, "Continue an interrupted test in the folder");
+  sub->add_flag("--force", a->force, "Run again in a new folder even if the folder holds a finished test");
+  sub->add_flag("--json", a->json, "Print summary.json on stdout");
+  register_command(app, sub, [a] { return run_triaxial(*a); });
+}
+
+}  // namespace grainlab::cli

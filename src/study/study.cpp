@@ -1,0 +1,422 @@
+#include "study/study.hpp"
+
+#include <algorithm>
+#include <chrono>
+#include <map>
+#include <mutex>
+#include <set>
+#include <thread>
+
+#include <fmt/core.h>
+
+#include "analysis/fit.hpp"
+#include "analysis/results_json.hpp"
+#include "core/output_dir.hpp"
+
+namespace grainlab::study {
+namespace fs = std::filesystem;
+using nlohmann::json;
+
+std::string default_study_toml(Fidelity f) {
+  // The paper's Table 2 (SPEC §11): p0' = 400 kPa, μ = 0.453, k_n = 3e7, k_s = 1e7 N/m, local
+  // damping 0.628, glass (2500 kg/m³), d50 = 0.9 mm, log-linear gradings. The quick fidelity
+  // keeps every test, its Cu, loading and p0', with fewer spheres and a faster (still
+  // quasi-static-checked) strain rate; docs/triaxial.md gives the reasons and the evidence.
+  const bool quick = f == Fidelity::Quick;
+  std::string s = fmt::format(R"(# grainlab default study: the paper's Table 2 at "{0}" fidelity.
+[study]
+name = "table2-{0}"
+fidelity = "{0}"
+jobs = 0
+
+[materials.glass]
+density_kg_per_m3 = 2500.0
+kn_N_per_m = 3.0e7
+ks_N_per_m = 1.0e7
+mu = 0.453
+mu_wall = 0.0
+damping = 0.628
+
+[gradings.cu1_1]
+cu = 1.1
+d50_mm = 0.9
+[gradings.cu1_4]
+cu = 1.4
+d50_mm = 0.9
+[gradings.cu2_5]
+cu = 2.5
+d50_mm = 0.9
+[gradings.cu5]
+cu = 5.0
+d50_mm = 0.9
+
+[consolidation]
+stress_tolerance = 0.005
+unbalanced_tolerance = {1}
+
+[shear]
+p0_kPa = 400.0
+final_strain = 0.20
+strain_rate_per_s = {2}
+output_interval = {3}
+
+[outputs]
+snapshots = [0.0, 0.05, 0.10, 0.20]
+contact_network = false
+checkpoint_every_s = 60.0
+)",
+                              quick ? "quick" : "paper", quick ? "5e-3" : "1e-3", quick ? "2.0" : "0.5",
+                              quick ? "0.002" : "0.001");
+  struct Row {
+    int index;
+    const char* grading;
+    std::size_t paper_spheres, quick_spheres;
+    double e0;
+    const char* loading;
+    double prep_friction;  // denser for the wider gradings (their e0 is lower)
+    double quick_mass_scaling_mm;
+  };
+  // prep_friction: μ during radius growth, the knob for e0 until the study's preparation (issue 3)
+  // lands (μ = 0.453 throughout gave e0 = 0.90 for Cu = 1.1; lower μ packs denser).
+  const Row rows[] = {{1, "cu1_1", 2429, 500, 0.691, "CIDC", 0.05, 0.0},
+                      {2, "cu1_1", 2429, 500, 0.660, "CIUC", 0.02, 0.0},
+                      {3, "cu1_4", 10364, 600, 0.635, "CIUC", 0.02, 0.0},
+                      {4, "cu2_5", 18122, 800, 0.539, "CIUC", 0.0, 0.5},
+                      {5, "cu5", 16417, 1000, 0.443, "CIUC", 0.0, 0.5}};
+  for (const Row& r : rows) {
+    s += fmt::format("\n[specimens.s{}]\ngrading = \"{}\"\nmaterial = \"glass\"\nspheres = {}\nseed = {}\n"
+                     "e0 = {}\nprep_friction = {}\n",
+                     r.index, r.grading, quick ? r.quick_spheres : r.paper_spheres, r.index, r.e0, r.prep_friction);
+    if (quick && r.quick_mass_scaling_mm > 0) s += fmt::format("mass_scaling_d_mm = {}\n", r.quick_mass_scaling_mm);
+    s += fmt::format("\n[tests.test{0}]\nindex = {0}\nspecimen = \"s{0}\"\nloading = \"{1}\"\n", r.index, r.loading);
+  }
+  return s;
+}
+
+namespace {
+
+/// Names of the sub-tables of `table` ("tests" → {"test1", ...}) in file order, from the keys
+/// present in the file (unknown_keys() lists every key not read yet).
+std::vector<std::string> subtables(const config::Config& cfg, const std::string& table) {
+  std::vector<std::string> names;
+  const std::string prefix = table + ".";
+  for (const std::string& k : cfg.unknown_keys()) {
+    if (k.rfind(prefix, 0) != 0) continue;
+    const std::string rest = k.substr(prefix.size());
+    const auto dot = rest.find('.');
+    if (dot == std::string::npos) continue;
+    const std::string name = rest.substr(0, dot);
+    if (std::find(names.begin(), names.end(), name) == names.end()) names.push_back(name);
+  }
+  return names;
+}
+
+#define TRY_ASSIGN(var, expr)                 \
+  auto var##_r = (expr);                      \
+  if (!var##_r) return var##_r.error();       \
+  auto var = *var##_r;
+
+struct ShearKeys {
+  // Reads the [shear]-style keys under `prefix` with defaults `d`.
+  static Expected<triaxial::ShearDef> read(config::Config& c, const std::string& prefix, triaxial::ShearDef d) {
+    using config::Range;
+    TRY_ASSIGN(p0, c.number(prefix + "p0_kPa", d.p0 / 1e3, Range::positive()));
+    d.p0 = p0 * 1e3;
+    TRY_ASSIGN(fs_, c.number(prefix + "final_strain", d.final_strain, Range::open(0, 0.9)));
+    d.final_strain = fs_;
+    const bool has_rate = c.has(prefix + "strain_rate_per_s"), has_i = c.has(prefix + "inertial_number");
+    if (has_rate && has_i)
+      return make_error("{}: give strain_rate_per_s or inertial_number, not both", c.origin(prefix + "inertial_number"));
+    if (has_rate || has_i) {
+      d.strain_rate = 0;
+      d.inertial_number = 0;
+    }
+    TRY_ASSIGN(rate, c.number(prefix + "strain_rate_per_s", d.strain_rate, Range::non_negative()));
+    d.strain_rate = rate;
+    TRY_ASSIGN(in, c.number(prefix + "inertial_number", d.inertial_number, Range::non_negative()));
+    d.inertial_number = in;
+    TRY_ASSIGN(oi, c.number(prefix + "output_interval", d.output_interval, Range::open_closed(0, 0.9)));
+    d.output_interval = oi;
+    TRY_ASSIGN(rel, c.number(prefix + "servo_relaxation", d.servo.relaxation, Range::open_closed(0, 1)));
+    d.servo.relaxation = rel;
+    TRY_ASSIGN(vm, c.number(prefix + "servo_max_wall_speed", d.servo.max_wall_speed, Range::positive()));
+    d.servo.max_wall_speed = vm;
+    TRY_ASSIGN(is, c.number(prefix + "servo_integral_steps", d.servo.integral_steps, Range::non_negative()));
+    d.servo.integral_steps = is;
+    return d;
+  }
+};
+
+}  // namespace
+
+Expected<StudyDef> parse_study(config::Config& c) {
+  using config::Range;
+  StudyDef def;
+  const auto materials = subtables(c, "materials");
+  const auto gradings = subtables(c, "gradings");
+  const auto specimens = subtables(c, "specimens");
+  const auto tests = subtables(c, "tests");
+  TRY_ASSIGN(name, c.string("study.name", "study"));
+  def.name = name;
+  TRY_ASSIGN(jobs, c.integer("study.jobs", 0, Range::closed(0, 256)));
+  def.jobs = static_cast<int>(jobs);
+  TRY_ASSIGN(fidelity, c.string("study.fidelity", "custom"));
+
+  // Consolidation, shear defaults, outputs.
+  triaxial::ConsolidationDef cons;
+  TRY_ASSIGN(st, c.number("consolidation.stress_tolerance", cons.stress_tolerance, Range::open(0, 1)));
+  cons.stress_tolerance = st;
+  TRY_ASSIGN(ut, c.number("consolidation.unbalanced_tolerance", cons.unbalanced_tolerance, Range::positive()));
+  cons.unbalanced_tolerance = ut;
+  TRY_ASSIGN(cr, c.number("consolidation.relaxation", cons.servo.relaxation, Range::open_closed(0, 1)));
+  cons.servo.relaxation = cr;
+  TRY_ASSIGN(cv, c.number("consolidation.max_wall_speed", cons.servo.max_wall_speed, Range::positive()));
+  cons.servo.max_wall_speed = cv;
+  TRY_ASSIGN(ci, c.number("consolidation.integral_steps", cons.servo.integral_steps, Range::non_negative()));
+  cons.servo.integral_steps = ci;
+  TRY_ASSIGN(cm, c.integer("consolidation.max_steps", static_cast<std::int64_t>(cons.max_steps), Range::closed(1, 1e12)));
+  cons.max_steps = static_cast<std::uint64_t>(cm);
+  triaxial::ShearDef shear_default;
+  shear_default.strain_rate = 1.0;
+  TRY_ASSIGN(shear, ShearKeys::read(c, "shear.", shear_default));
+  TRY_ASSIGN(snaps, c.numbers("outputs.snapshots", {0.0, 0.05, 0.10, 0.20}, Range::closed(0, 0.9)));
+  TRY_ASSIGN(contacts, c.boolean("outputs.contact_network", false));
+  TRY_ASSIGN(ckpt, c.number("outputs.checkpoint_every_s", 60.0, Range::positive()));
+
+  if (tests.empty()) return make_error("{}: the study has no [tests.NAME] table", c.source_name());
+  int auto_index = 0;
+  for (const std::string& t : tests) {
+    const std::string tp = "tests." + t + ".";
+    TestSpec spec;
+    spec.name = t;
+    TRY_ASSIGN(index, c.integer(tp + "index", ++auto_index, Range::closed(0, 1e6)));
+    spec.index = static_cast<int>(index);
+    auto_index = spec.index;
+    if (!c.has(tp + "specimen")) return make_error("{}: test '{}' needs 'specimen'", c.source_name(), t);
+    TRY_ASSIGN(sname, c.string(tp + "specimen", ""));
+    if (std::find(specimens.begin(), specimens.end(), sname) == specimens.end())
+      return make_error("{}: {}specimen: no [specimens.{}] table", c.origin(tp + "specimen"), tp, sname);
+    if (!c.has(tp + "loading")) return make_error("{}: test '{}' needs 'loading' (CIDC or CIUC)", c.source_name(), t);
+    TRY_ASSIGN(loading, c.choice(tp + "loading", "CIUC", {"CIDC", "CIUC"}));
+    TRY_ASSIGN(sh, ShearKeys::read(c, tp, shear));
+    spec.shear = sh;
+    spec.shear.drainage = loading == "CIDC" ? triaxial::Drainage::Drained : triaxial::Drainage::Undrained;
+    spec.consolidation = cons;
+    spec.consolidation.p0 = spec.shear.p0;
+    spec.snapshot_strains = snaps;
+    spec.contact_network = contacts;
+    spec.checkpoint_every_s = ckpt;
+
+    // Specimen → grading and material.
+    const std::string sp = "specimens." + sname + ".";
+    SpecimenSpec& s = spec.specimen;
+    s.source = SpecimenSource::Build;
+    TRY_ASSIGN(ckpt_path, c.optional_string(sp + "checkpoint"));
+    TRY_ASSIGN(pack_path, c.optional_string(sp + "packing"));
+    if (ckpt_path && pack_path)
+      return make_error("{}: specimen '{}': give checkpoint or packing, not both", c.source_name(), sname);
+    if (ckpt_path) {
+      s.source = SpecimenSource::Checkpoint;
+      s.path = *ckpt_path;
+    } else if (pack_path) {
+      s.source = SpecimenSource::Packing;
+      s.path = *pack_path;
+    }
+    if (s.source != SpecimenSource::Build && !c.has(sp + "grading")) c.mark_used(sp + "grading");
+    if (s.source == SpecimenSource::Build && !c.has(sp + "grading")) return make_error("{}: specimen '{}' needs 'grading'", c.source_name(), sname);
+    if (!c.has(sp + "material")) return make_error("{}: specimen '{}' needs 'material'", c.source_name(), sname);
+    TRY_ASSIGN(gname, c.string(sp + "grading", ""));
+    TRY_ASSIGN(mname, c.string(sp + "material", ""));
+    if (s.source == SpecimenSource::Build && std::find(gradings.begin(), gradings.end(), gname) == gradings.end())
+      return make_error("{}: {}grading: no [gradings.{}] table", c.origin(sp + "grading"), sp, gname);
+    if (std::find(materials.begin(), materials.end(), mname) == materials.end())
+      return make_error("{}: {}material: no [materials.{}] table", c.origin(sp + "material"), sp, mname);
+    TRY_ASSIGN(n, c.integer(sp + "spheres", 2429, Range::closed(2, 1e8)));
+    s.spheres = static_cast<std::size_t>(n);
+    TRY_ASSIGN(seed, c.integer(sp + "seed", 1, Range::closed(0, 9e15)));
+    s.seed = static_cast<std::uint64_t>(seed);
+    TRY_ASSIGN(pf, c.number(sp + "prep_friction", -1.0));
+    s.prep_friction = pf;
+    TRY_ASSIGN(isf, c.number(sp + "initial_solid_fraction", 0.30, Range::open(0, 0.6)));
+    s.initial_solid_fraction = isf;
+    TRY_ASSIGN(e0, c.number(sp + "e0", -1.0));
+    s.target_e0 = e0;
+    TRY_ASSIGN(ms, c.number(sp + "mass_scaling_d_mm", 0.0, Range::non_negative()));
+    s.mass_scaling_d_m = ms * 1e-3;
+    const std::string gp = "gradings." + gname + ".";
+    TRY_ASSIGN(family, c.choice(gp + "family", "log-linear", {"log-linear", "lognormal"}));
+    auto fam = grading::parse_family(family);
+    if (!fam) return fam.error();
+    s.grading.family = *fam;
+    TRY_ASSIGN(d50, c.number(gp + "d50_mm", 0.9, Range::positive()));
+    s.grading.d50_m = d50 * 1e-3;
+    TRY_ASSIGN(cu, c.number(gp + "cu", 1.1, Range::closed(1, 100)));
+    s.grading.cu = cu;
+    const std::string mp = "materials." + mname + ".";
+    TRY_ASSIGN(rho, c.number(mp + "density_kg_per_m3", 2500.0, Range::positive()));
+    s.density = rho;
+    TRY_ASSIGN(kn, c.number(mp + "kn_N_per_m", 3.0e7, Range::positive()));
+    TRY_ASSIGN(ks, c.number(mp + "ks_N_per_m", 1.0e7, Range::positive()));
+    TRY_ASSIGN(mu, c.number(mp + "mu", 0.453, Range::non_negative()));
+    TRY_ASSIGN(muw, c.number(mp + "mu_wall", 0.0, Range::non_negative()));
+    TRY_ASSIGN(damp, c.number(mp + "damping", 0.628, Range::closed_open(0, 1)));
+    TRY_ASSIGN(dsc, c.number(mp + "density_scale", 1.0, Range::positive()));
+    TRY_ASSIGN(tss, c.number(mp + "time_step_safety", 0.6, Range::open_closed(0, 1)));
+    s.world.particle_law = dem::LinearSpringCoulomb{.k_n = kn, .k_s = ks, .mu = mu};
+    s.world.wall_law = dem::LinearSpringCoulomb{.k_n = kn, .k_s = ks, .mu = muw};
+    s.world.local_damping = damp;
+    s.world.density_scale = dsc;
+    s.world.time_step_safety = tss;
+    s.world.threads = 1;
+    spec.extra = {{"study", def.name}, {"fidelity", fidelity}, {"specimen", sname}, {"grading", gname},
+                  {"material", mname}};
+    def.tests.push_back(std::move(spec));
+  }
+  if (auto r = c.check_unknown(); !r) return r.error();
+  std::sort(def.tests.begin(), def.tests.end(), [](const TestSpec& a, const TestSpec& b) {
+    return a.index != b.index ? a.index < b.index : a.name < b.name;
+  });
+  def.resolved_toml = c.resolved_toml();
+  return def;
+}
+
+#undef TRY_ASSIGN
+
+namespace {
+
+std::string opt(const json& j, const char* fmtstr, double scale = 1.0) {
+  if (!j.is_number()) return "-";
+  return fmt::format(fmt::runtime(fmtstr), j.get<double>() * scale);
+}
+
+}  // namespace
+
+Expected<StudyOutcome> run_study(const StudyDef& def, const fs::path& dir, const StudyOptions& o) {
+  const auto t0 = std::chrono::steady_clock::now();
+  std::error_code ec;
+  fs::create_directories(dir, ec);
+  if (ec) return make_error("cannot create '{}': {}", dir.string(), ec.message());
+  if (!fs::exists(dir / "config.resolved.toml"))
+    if (auto r = write_text_file_atomic(dir / "config.resolved.toml", def.resolved_toml); !r) return r.error();
+  int jobs = def.jobs > 0 ? def.jobs : static_cast<int>(std::max(1u, std::thread::hardware_concurrency()));
+  jobs = std::min<int>(jobs, static_cast<int>(def.tests.size()));
+  StudyOutcome out;
+  out.runs.resize(def.tests.size());
+  std::vector<std::optional<Error>> errors(def.tests.size());
+  std::mutex m;
+  // Longest tests first (cost grows with the sphere count and, through the time step of the
+  // fines, with Cu), so that the last test to finish starts early.
+  std::vector<std::size_t> order(def.tests.size());
+  for (std::size_t k = 0; k < order.size(); ++k) order[k] = k;
+  auto cost = [&](std::size_t k) {
+    const auto& s = def.tests[k].specimen;
+    return static_cast<double>(s.spheres) * (1.0 + s.grading.cu);
+  };
+  std::stable_sort(order.begin(), order.end(), [&](std::size_t a, std::size_t b) { return cost(a) > cost(b); });
+  std::size_t next = 0;
+  auto worker = [&] {
+    for (;;) {
+      std::size_t k;
+      {
+        std::lock_guard<std::mutex> lock(m);
+        if (next >= def.tests.size() || (o.stop && o.stop->load())) return;
+        k = order[next++];
+      }
+      TestSpec spec = def.tests[k];
+      spec.command_line = o.command_line;
+      spec.threads = 1;
+      if (jobs == 1) spec.threads = static_cast<int>(std::max(1u, std::thread::hardware_concurrency()));
+      RunOptions ro;
+      ro.resume = o.resume;
+      ro.stop = o.stop;
+      ro.progress = o.progress;
+      auto r = run_test(spec, dir / spec.name, ro);
+      std::lock_guard<std::mutex> lock(m);
+      if (r) out.runs[k] = *r;
+      else errors[k] = r.error();
+    }
+  };
+  std::vector<std::thread> pool;
+  for (int j = 0; j < jobs; ++j) pool.emplace_back(worker);
+  for (auto& t : pool) t.join();
+  for (std::size_t k = 0; k < errors.size(); ++k)
+    if (errors[k]) return make_error("test {}: {}", def.tests[k].name, errors[k]->message);
+  for (const auto& r : out.runs)
+    if (r.status == RunOutcome::Status::Interrupted || r.summary.is_null()) out.interrupted = true;
+  out.wall_time_s = std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count();
+  if (out.interrupted) return out;
+
+  // The study table: Table 2 as run, with the SPEC §8 results.
+  std::string t = fmt::format("Study '{}' ({} tests; p0' in kPa, q in kPa, strains in %)\n", def.name, def.tests.size());
+  t += fmt::format("{:<8} {:>4} {:>5} {:>16} {:>6} {:>6} {:>6} {:>5} {:>7} {:>8} {:>8} {:>8} {:>12} {:>8} {:>8}\n", "test",
+                   "type", "Cu", "box (mm)", "N", "e0*", "e0", "Z0", "rate/s", "max I", "q_s", "q_pt", "d2W<0 at %",
+                   "phi_cs", "wall s");
+  std::vector<double> cu_u, qs_u, cu_pt, qpt_u;
+  json tests = json::array();
+  std::string csv = analysis::results_csv_header();
+  for (std::size_t k = 0; k < out.runs.size(); ++k) {
+    const json& s = out.runs[k].summary;
+    const json& sp = s["specimen"];
+    const json& res = s.value("results", json::object());
+    const auto& box = sp["box_mm"];
+    const double cu = sp["grading"].value("cu", 0.0);
+    const json qs = res.contains("q_s") ? res["q_s"].value("q_kPa", json()) : json();
+    json qpt = json();
+    if (res.contains("phase_transformation") &&
+        (res["phase_transformation"].value("status", "") == "found" ||
+         res["phase_transformation"].value("status", "") == "liquefied"))
+      qpt = res["phase_transformation"].value("q_kPa", json());
+    std::string onset = "-";
+    if (res.contains("instability_onset"))
+      onset = res["instability_onset"].value("status", "") == "found"
+                  ? opt(res["instability_onset"]["eps_a"], "{:.2f}", 100)
+                  : res["instability_onset"].value("status", "-");
+    const std::string phi = res.contains("critical_state") ? opt(res["critical_state"]["phi_cs_deg"], "{:.1f}") : "-";
+    t += fmt::format("{:<8} {:>4} {:>5.2f} {:>16} {:>6} {:>6} {:>6.3f} {:>5.2f} {:>7.3g} {:>8.2e} {:>8} {:>8} {:>12} {:>8} {:>8.0f}\n",
+                     def.tests[k].name, s["test"].value("loading", ""), cu,
+                     fmt::format("{:.1f}x{:.1f}x{:.1f}", box[0].get<double>(), box[1].get<double>(), box[2].get<double>()),
+                     sp.value("n_spheres", 0), sp.contains("target_e0") ? opt(sp["target_e0"], "{:.3f}") : "-",
+                     sp.value("e0", 0.0), sp.value("z0", 0.0), s["test"].value("strain_rate_per_s", 0.0),
+                     s["numerics"].value("max_inertial_number", 0.0), opt(qs, "{:.1f}"), opt(qpt, "{:.1f}"), onset, phi,
+                     s.value("wall_time_s", 0.0));
+    if (s["test"].value("loading", "") == "CIUC") {
+      if (qs.is_number()) {
+        cu_u.push_back(cu);
+        qs_u.push_back(qs.get<double>());
+      }
+      if (qpt.is_number()) {
+        cu_pt.push_back(cu);
+        qpt_u.push_back(qpt.get<double>());
+      }
+    }
+    tests.push_back({{"name", def.tests[k].name}, {"dir", out.runs[k].dir.string()}, {"summary", s}});
+  }
+  t += "e0* = the study's Table 2 value; e0 = realised at p0' (the specimen preparation of issue 3 targets e0*).\n";
+  json fits = json::object();
+  auto fit = [&](const char* name, const std::vector<double>& x, const std::vector<double>& y) {
+    auto f = analysis::fit_exponential(x, y);
+    if (f) {
+      t += fmt::format("fit {} (undrained) = a + b·exp(−c·Cu): a = {:.4g} kPa, b = {:.4g} kPa, c = {:.4g}, R² = {:.4f} (n = {})\n",
+                       name, f->a, f->b, f->c, f->r2, f->n);
+      fits[name] = analysis::to_json(*f);
+    } else {
+      t += fmt::format("fit {}: not possible ({})\n", name, f.error().message);
+      fits[name] = {{"status", f.error().message}};
+    }
+  };
+  fit("q_s", cu_u, qs_u);
+  fit("q_pt", cu_pt, qpt_u);
+  t += fmt::format("study wall time {:.0f} s (this invocation)\n", out.wall_time_s);
+  out.table = t;
+  out.json = {{"schema", "grainlab.study/1"}, {"name", def.name}, {"tests", tests}, {"fits", fits},
+              {"wall_time_s", out.wall_time_s}};
+  // The table files are rewritten from the tests' summaries (the tests themselves never are).
+  if (auto r = write_text_file_atomic(dir / "study_table.txt", t); !r) return r.error();
+  json slim = out.json;
+  for (auto& x : slim["tests"]) x.erase("summary");
+  if (auto r = write_text_file_atomic(dir / "study.json", out.json.dump(1)); !r) return r.error();
+  (void)csv;
+  return out;
+}
+
+}  // namespace grainlab::study
