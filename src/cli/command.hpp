@@ -29,5 +29,7 @@ void add_demo_command(CLI::App& app);
 void add_report_command(CLI::App& app);
 void add_grading_command(CLI::App& app);
 void add_shape_command(CLI::App& app);
+void add_triaxial_command(CLI::App& app);
+void add_study_command(CLI::App& app);
 
 }  // namespace grainlab::cli

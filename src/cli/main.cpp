@@ -32,6 +32,8 @@ int main(int argc, char** argv) {
   add_shape_command(app);
   add_analyze_command(app);
   add_report_command(app);
+  add_triaxial_command(app);
+  add_study_command(app);
   try {
     app.parse(argc, argv);
   } catch (const CLI::ParseError& e) {
