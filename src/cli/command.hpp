@@ -31,5 +31,6 @@ void add_grading_command(CLI::App& app);
 void add_shape_command(CLI::App& app);
 void add_triaxial_command(CLI::App& app);
 void add_study_command(CLI::App& app);
+void add_prepare_command(CLI::App& app);
 
 }  // namespace grainlab::cli

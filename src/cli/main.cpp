@@ -30,6 +30,7 @@ int main(int argc, char** argv) {
   add_bench_command(app);
   add_grading_command(app);
   add_shape_command(app);
+  add_prepare_command(app);
   add_analyze_command(app);
   add_report_command(app);
   add_triaxial_command(app);

@@ -1,2 +1,138 @@
+// Unit tests of src/packing (CI-sized: a few hundred spheres at most, seconds each).
+#include <cmath>
+#include <filesystem>
+#include <numbers>
+
+#include <unistd.h>
+
 #include <gtest/gtest.h>
-TEST(PackingPlaceholder, Builds) { SUCCEED(); }
+
+#include "packing/random_placement.hpp"
+#include "packing/specimen.hpp"
+#include "packing/text_packing.hpp"
+
+namespace gp = grainlab::packing;
+namespace gd = grainlab::dem;
+namespace fs = std::filesystem;
+
+namespace {
+
+fs::path fresh_dir(const std::string& name) {
+  const fs::path d = fs::temp_directory_path() / ("grainlab_packing_test_" + name + "_" + std::to_string(::getpid()));
+  fs::remove_all(d);
+  fs::create_directories(d);
+  return d;
+}
+
+// A small loose cloud in a cube, as a World (study parameters, damping 0.628).
+gd::World small_world(std::size_t n, std::uint64_t seed) {
+  std::vector<double> radii(n);
+  for (std::size_t k = 0; k < n; ++k) radii[k] = 0.45e-3 * (0.9 + 0.2 * static_cast<double>(k % 7) / 6.0);
+  double vs = 0;
+  for (double r : radii) vs += 4.0 / 3.0 * std::numbers::pi * r * r * r;
+  const double L = std::cbrt(vs / 0.25);
+  gd::WallBox box;
+  box.lo = {0, 0, 0};
+  box.hi = {L, L, L};
+  auto c = gp::place_randomly(radii, box, {.seed = seed});
+  EXPECT_TRUE(c);
+  std::vector<gd::SphereInit> s(n);
+  for (std::size_t k = 0; k < n; ++k) s[k] = {(*c)[k], radii[k], 2500.0};
+  gd::WorldDef def;
+  def.local_damping = 0.628;
+  auto w = gd::World::create(def, s, box);
+  EXPECT_TRUE(w) << (w ? "" : w.error().message);
+  return std::move(w).value();
+}
+
+}  // namespace
+
+TEST(Expansion, EndsExactlyAtTheTargetVoidRatio) {
+  gd::World w = small_world(120, 3);
+  const double e_target = 1.2;
+  auto steps = gp::expand_to_void_ratio(w, e_target, 1e-3);
+  ASSERT_TRUE(steps) << steps.error().message;
+  const auto m = w.measure();
+  EXPECT_NEAR(m.void_ratio, e_target, 1e-10);
+  // Steps: ln((1 + e_place)/(1 + e_target))/(3 ln(1 + rate)), rounded up (the last step exact).
+  const double e_place = 1.0 / 0.25 - 1.0;
+  const double expected = std::log((1 + e_place) / (1 + e_target)) / (3 * std::log(1 + 1e-3));
+  EXPECT_EQ(*steps, static_cast<std::uint64_t>(std::ceil(expected)));
+  EXPECT_FALSE(gp::expand_to_void_ratio(w, 2.0, 1e-3));  // already denser: an error
+}
+
+TEST(RelativeDensity, Definition) {
+  EXPECT_DOUBLE_EQ(gp::relative_density(0.9, 0.9, 0.5), 0.0);
+  EXPECT_DOUBLE_EQ(gp::relative_density(0.5, 0.9, 0.5), 1.0);
+  EXPECT_DOUBLE_EQ(gp::relative_density(0.8, 1.0, 0.6), 0.5);
+}
+
+TEST(TextPacking, RoundTripIsExact) {
+  gd::World w = small_world(80, 5);
+  ASSERT_TRUE(w.step(50));
+  const fs::path d = fresh_dir("text");
+  ASSERT_TRUE(gp::write_text_packing(w, d / "p.txt"));
+  EXPECT_FALSE(gp::write_text_packing(w, d / "p.txt"));  // never overwrites
+  auto t = gp::read_text_packing(d / "p.txt");
+  ASSERT_TRUE(t) << t.error().message;
+  const auto& p = w.particles();
+  ASSERT_EQ(t->radii.size(), p.size());
+  for (std::size_t k = 0; k < p.size(); ++k) {
+    const std::size_t id = p.id[k];
+    EXPECT_EQ(t->radii[id], p.r[k]);
+    EXPECT_EQ(t->centres[id].x, p.x[k].x);
+    EXPECT_EQ(t->centres[id].y, p.x[k].y);
+    EXPECT_EQ(t->centres[id].z, p.x[k].z);
+  }
+  EXPECT_EQ(t->box.hi.x, w.walls().hi.x);
+  EXPECT_EQ(t->box.lo.z, w.walls().lo.z);
+  fs::remove_all(d);
+}
+
+TEST(Specimen, SaveAndReloadGiveTheSameStateHash) {
+  gd::World w = small_world(100, 7);
+  ASSERT_TRUE(gp::expand_to_void_ratio(w, 1.0, 1e-3));
+  ASSERT_TRUE(w.step(200));  // contacts with history
+  gp::SpecimenFacts f;
+  f.method = "study";
+  f.seed = 7;
+  f.e0 = w.measure().void_ratio;
+  f.iterations.push_back({0.7, 0.71, 1234, true, 5e-4, 100});
+  gp::Specimen s{std::move(w), f};
+  const fs::path d = fresh_dir("save");
+  ASSERT_TRUE(gp::save_specimen(s, d));
+  EXPECT_FALSE(gp::save_specimen(s, d));  // never overwrites
+  auto back = gp::load_specimen(d);
+  ASSERT_TRUE(back) << back.error().message;
+  EXPECT_EQ(back->world.state_hash(), s.world.state_hash());
+  EXPECT_EQ(back->facts.e0, f.e0);
+  ASSERT_EQ(back->facts.iterations.size(), 1u);
+  EXPECT_EQ(back->facts.iterations[0].steps, 1234u);
+  // Continuing both gives the same state (the contact history came back).
+  ASSERT_TRUE(s.world.step(100));
+  ASSERT_TRUE(back->world.step(100));
+  EXPECT_EQ(back->world.state_hash(), s.world.state_hash());
+  fs::remove_all(d);
+}
+
+TEST(Specimen, FactsJsonRejectsOtherFiles) {
+  EXPECT_FALSE(gp::parse_facts_json("{\"a\": 1}", "x.json"));
+  auto bad = gp::parse_facts_json("{", "y.json");
+  ASSERT_FALSE(bad);
+  EXPECT_NE(bad.error().message.find("y.json"), std::string::npos);
+}
+
+TEST(Specimen, BadInputIsRejected) {
+  gp::SpecimenDef def;
+  auto g = grainlab::grading::GradingCurve::from_points({0.8e-3, 1.0e-3}, {0, 1});
+  ASSERT_TRUE(g);
+  def.grading = *g;
+  def.spheres = 50;
+  def.e0 = 3.5;
+  auto s = gp::prepare_specimen(def);
+  ASSERT_FALSE(s);
+  EXPECT_NE(s.error().message.find("e0"), std::string::npos);
+  def.e0 = 0.7;
+  def.placement_solid_fraction = 0.7;
+  EXPECT_FALSE(gp::prepare_specimen(def));
+}

@@ -1,0 +1,272 @@
+// grainlab prepare CONFIG [--set key=value]... [--json] [-o DIR]: builds a specimen (SPEC §6) from
+// a TOML configuration, saves it (specimen.ckpt, specimen.json, config.resolved.toml,
+// packing.txt) and prints its facts. Keys: docs/specimens.md.
+#include <cmath>
+#include <filesystem>
+
+#include <fmt/core.h>
+#include <nlohmann/json.hpp>
+
+#include "cli/command.hpp"
+#include "cli/provenance.hpp"
+#include "config/config.hpp"
+#include "core/output_dir.hpp"
+#include "grading/grading.hpp"
+#include "packing/specimen.hpp"
+#include "packing/text_packing.hpp"
+
+namespace grainlab::cli {
+namespace {
+
+namespace fs = std::filesystem;
+using config::Range;
+
+struct PrepareOptions {
+  std::string config;
+  std::vector<std::string> sets;
+  bool json = false;
+  std::string out;
+};
+
+struct Loaded {
+  packing::SpecimenDef def;
+  bool index = false;
+  packing::IndexVoidRatioDef index_def;
+  std::optional<double> lab_e_max, lab_e_min;
+  std::string name;
+};
+
+// Reads every key (docs/specimens.md); errors name the file, line and key.
+Expected<Loaded> read_config(config::Config& c, const fs::path& config_path) {
+  Loaded L;
+  auto& d = L.def;
+#define GET(var, expr)             \
+  {                                \
+    auto v_ = (expr);              \
+    if (!v_) return v_.error();    \
+    var = *v_;                     \
+  }
+  GET(L.name, c.string("specimen.name", config_path.stem().string()));
+  std::string method;
+  GET(method, c.choice("specimen.method", "study", {"study", "friction"}));
+  d.method = packing::parse_prep_method(method).value();
+  std::int64_t n, seed;
+  GET(n, c.integer("specimen.spheres", 2429, Range::closed(2, 5e7)));
+  d.spheres = static_cast<std::size_t>(n);
+  GET(d.e0, c.number("specimen.e0", 0.66, Range::open(0, 3)));
+  GET(seed, c.integer("specimen.seed", 1, Range::closed(0, 9e15)));
+  d.seed = static_cast<std::uint64_t>(seed);
+  double p0_kPa, box_mm;
+  GET(p0_kPa, c.number("specimen.p0_kPa", 400, Range::positive()));
+  d.p0 = p0_kPa * 1e3;
+  GET(d.density, c.number("specimen.density_kg_m3", 2500, Range::positive()));
+  std::string sizing;
+  GET(sizing, c.choice("specimen.sizing", c.has("specimen.box_mm") ? "box" : "grading", {"box", "grading"}));
+  d.sizing = sizing == "box" ? packing::Sizing::Box : packing::Sizing::Grading;
+  if (d.sizing == packing::Sizing::Box) {
+    GET(box_mm, c.number("specimen.box_mm", 12, Range::positive()));
+    d.box_length = box_mm * 1e-3;
+  }
+
+  // Grading: a sieve CSV (path relative to the config file) or a family.
+  std::optional<std::string> file;
+  GET(file, c.optional_string("grading.file"));
+  if (file) {
+    fs::path p = *file;
+    if (p.is_relative()) p = config_path.parent_path() / p;
+    auto g = grading::read_sieve_csv(p);
+    if (!g) return make_error("{}: grading.file: {}", c.origin("grading.file"), g.error().message);
+    d.grading = *g;
+  } else {
+    grading::FamilyDef fd;
+    std::string fam;
+    GET(fam, c.choice("grading.family", "log-linear", {"log-linear", "lognormal"}));
+    fd.family = grading::parse_family(fam).value();
+    double d50_mm;
+    GET(d50_mm, c.number("grading.d50_mm", 0.9, Range::positive()));
+    fd.d50_m = d50_mm * 1e-3;
+    GET(fd.cu, c.number("grading.cu", 1.1, Range::closed(1, 1e3)));
+    std::optional<double> dmin, dmax;
+    GET(dmin, c.optional_number("grading.dmin_mm", Range::positive()));
+    GET(dmax, c.optional_number("grading.dmax_mm", Range::positive()));
+    if (dmin) fd.d_min_m = *dmin * 1e-3;
+    if (dmax) fd.d_max_m = *dmax * 1e-3;
+    auto g = grading::make_grading(fd);
+    if (!g) return make_error("{}: grading: {}", c.origin("grading.cu"), g.error().message);
+    d.grading = *g;
+  }
+
+  dem::LinearSpringCoulomb law, wall;
+  GET(law.k_n, c.number("contact.k_n_N_per_m", 3e7, Range::positive()));
+  GET(law.k_s, c.number("contact.k_s_N_per_m", 1e7, Range::positive()));
+  GET(law.mu, c.number("contact.mu", 0.453, Range::non_negative()));
+  wall.k_n = law.k_n;
+  wall.k_s = law.k_s;
+  GET(wall.mu, c.number("contact.wall_mu", 0.0, Range::non_negative()));
+  d.world.particle_law = law;
+  d.world.wall_law = wall;
+  std::int64_t threads;
+  GET(d.world.local_damping, c.number("numerics.local_damping", 0.628, Range::closed_open(0, 1)));
+  GET(d.world.time_step_safety, c.number("numerics.time_step_safety", 0.6, Range::open_closed(0, 1)));
+  GET(d.world.density_scale, c.number("numerics.density_scale", 1.0, Range::positive()));
+  GET(threads, c.integer("numerics.threads", 2, Range::closed(1, 256)));
+  d.world.threads = static_cast<int>(threads);
+
+  std::int64_t iters, relax_max, check, servo_max;
+  GET(d.e_tolerance, c.number("preparation.e_tolerance", 0.003, Range::positive()));
+  GET(iters, c.integer("preparation.max_iterations", 12, Range::closed(1, 100)));
+  d.max_iterations = static_cast<int>(iters);
+  GET(d.placement_solid_fraction, c.number("preparation.placement_solid_fraction", 0.30, Range::open(0.01, 0.45)));
+  GET(d.expansion_rate, c.number("preparation.expansion_rate", 5e-5, Range::open(0, 0.1)));
+  GET(d.relax_unbalanced, c.number("preparation.relax_unbalanced", 1e-3, Range::positive()));
+  GET(relax_max, c.integer("preparation.relax_max_steps", 200000, Range::closed(1, 1e10)));
+  d.relax_max_steps = static_cast<std::uint64_t>(relax_max);
+  GET(check, c.integer("preparation.check_every", 100, Range::closed(1, 1e6)));
+  d.check_every = static_cast<std::uint64_t>(check);
+  GET(d.first_pre_offset, c.number("preparation.first_pre_offset", 0.0, Range::open(-0.5, 0.5)));
+  GET(d.friction_loose_offset, c.number("preparation.friction_loose_offset", 0.35, Range::open(0, 3)));
+  GET(d.growth.max_rate, c.number("preparation.growth_max_rate", 2e-5, Range::open(0, 0.1)));
+  GET(d.compaction.stress_tolerance, c.number("servo.stress_tolerance", 0.005, Range::open(0, 1)));
+  GET(d.compaction.unbalanced_tolerance, c.number("servo.unbalanced_tolerance", 1e-3, Range::positive()));
+  GET(d.compaction.relaxation, c.number("servo.relaxation", 0.5, Range::open_closed(0, 1)));
+  GET(d.compaction.max_wall_speed, c.number("servo.max_wall_speed_m_s", 0.5, Range::positive()));
+  GET(servo_max, c.integer("servo.max_steps", 5000000, Range::closed(1, 1e11)));
+  d.compaction.max_steps = static_cast<std::uint64_t>(servo_max);
+  d.compaction.check_every = d.check_every;
+
+  GET(L.index, c.boolean("index.compute", false));
+  GET(L.lab_e_max, c.optional_number("index.lab_e_max", Range::positive()));
+  GET(L.lab_e_min, c.optional_number("index.lab_e_min", Range::positive()));
+  if (L.index) {
+    std::int64_t in;
+    GET(in, c.integer("index.spheres", std::min<std::int64_t>(n, 2000), Range::closed(10, 5e7)));
+    L.index_def.spheres = static_cast<std::size_t>(in);
+    double s_kPa;
+    GET(s_kPa, c.number("index.stress_kPa", 10, Range::positive()));
+    L.index_def.stress = s_kPa * 1e3;
+    GET(L.index_def.mu_high, c.number("index.mu_high", 1.0, Range::positive()));
+    L.index_def.density = d.density;
+    L.index_def.seed = d.seed;
+    L.index_def.world = d.world;
+  }
+#undef GET
+  if (L.lab_e_max.has_value() != L.lab_e_min.has_value())
+    return make_error("{}: index.lab_e_max and index.lab_e_min go together", c.source_name());
+  if (L.lab_e_max && !(*L.lab_e_max > *L.lab_e_min))
+    return make_error("{}: index.lab_e_max: expected a number > index.lab_e_min", c.origin("index.lab_e_max"));
+  if (auto r = c.check_unknown(); !r) return r.error();
+  return L;
+}
+
+int run_prepare(const PrepareOptions& o, const std::string& command_line) {
+  auto fail = [](const std::string& m, int code) {
+    fmt::print(stderr, "grainlab prepare: {}\n", m);
+    return code;
+  };
+  auto cfg = config::Config::load(o.config);
+  if (!cfg) return fail(cfg.error().message, exit_bad_input);
+  if (auto r = cfg->apply_overrides(o.sets); !r) return fail(r.error().message, exit_bad_input);
+  auto loaded = read_config(*cfg, o.config);
+  if (!loaded) return fail(loaded.error().message, exit_bad_input);
+  const fs::path dir = o.out.empty() ? unused_path(fs::path("runs") / ("specimen-" + loaded->name)) : fs::path(o.out);
+  const std::vector<std::string> files = {"specimen.ckpt", "specimen.json", "config.resolved.toml", "packing.txt"};
+  auto made = prepare_output_dir(dir, files);
+  if (!made) return fail(made.error().message, exit_bad_input);
+
+  auto log = [](const std::string& s) { fmt::print(stderr, "{}\n", s); };
+  auto spec = packing::prepare_specimen(loaded->def, log);
+  if (!spec) return fail(spec.error().message, exit_failure);
+  const auto& f = spec->facts;
+  nlohmann::json j = nlohmann::json::parse(packing::facts_json(f));
+  j["name"] = loaded->name;
+  if (loaded->index) {
+    auto idef = loaded->index_def;
+    // The index void ratios of the specimen's own (scaled) sizes.
+    std::vector<double> d, p;
+    for (std::size_t k = 0; k < loaded->def.grading.diameters().size(); ++k) {
+      d.push_back(loaded->def.grading.diameters()[k] * f.size_scale);
+      p.push_back(loaded->def.grading.passing()[k]);
+    }
+    auto g = grading::GradingCurve::from_points(d, p);
+    if (!g) return fail(g.error().message, exit_failure);
+    idef.grading = *g;
+    auto iv = packing::index_void_ratios(idef, log);
+    if (!iv) return fail(iv.error().message, exit_failure);
+    j["index_void_ratios"] = {{"e_min", iv->e_min}, {"e_max", iv->e_max}, {"stress_kPa", idef.stress / 1e3},
+                              {"mu_high", idef.mu_high}, {"spheres", idef.spheres},
+                              {"D_r", packing::relative_density(f.e0, iv->e_max, iv->e_min)},
+                              {"wall_s", iv->wall_seconds}, {"steps", iv->steps}};
+  }
+  if (loaded->lab_e_max)
+    j["lab_index"] = {{"e_max", *loaded->lab_e_max}, {"e_min", *loaded->lab_e_min},
+                      {"D_r", packing::relative_density(f.e0, *loaded->lab_e_max, *loaded->lab_e_min)}};
+  j["numerics"] = numerics_json(spec->world);
+  j["provenance"] = provenance_json(command_line);
+  j["files"] = files;
+  j["output_dir"] = dir.string();
+
+  if (auto r = packing::save_specimen(*spec, dir); !r) return fail(r.error().message, exit_failure);
+  // specimen.json gets the full record (facts + index + provenance): replace the facts-only file.
+  std::error_code ec;
+  fs::remove(dir / "specimen.json", ec);
+  if (auto r = write_text_file_atomic(dir / "specimen.json", j.dump(2) + "\n"); !r)
+    return fail(r.error().message, exit_failure);
+  const std::string resolved = fmt::format("# grainlab prepare: resolved configuration ({})\n# command: {}\n{}",
+                                           version_string, command_line, cfg->resolved_toml());
+  if (auto r = write_text_file_atomic(dir / "config.resolved.toml", resolved); !r)
+    return fail(r.error().message, exit_failure);
+  if (auto r = packing::write_text_packing(spec->world, dir / "packing.txt"); !r)
+    return fail(r.error().message, exit_failure);
+
+  if (o.json) {
+    fmt::print("{}\n", j.dump(2));
+  } else {
+    fmt::print("specimen '{}' ({} method, seed {}): {} spheres in {:.4g} x {:.4g} x {:.4g} mm\n", loaded->name,
+               f.method, f.seed, f.spheres, f.box_lengths.x * 1e3, f.box_lengths.y * 1e3, f.box_lengths.z * 1e3);
+    fmt::print("  e0 = {:.4f} (target {:.4f}, {:+.4f}{})\n", f.e0, f.e0_target, f.e0 - f.e0_target,
+               f.e0_within_tolerance ? ", within tolerance" : ", NOT within tolerance");
+    if (!f.limit_note.empty()) fmt::print("  {}\n", f.limit_note);
+    fmt::print("  grading: d50 = {:.4f} mm (target {:.4f}), Cu = {:.3f} (target {:.3f}), d10 = {:.4f}, d60 = {:.4f}, "
+               "size range {:.4f}-{:.4f} mm\n", f.realised.d50 * 1e3, f.target_d50 * 1e3, f.realised.cu, f.target_cu,
+               f.realised.d10 * 1e3, f.realised.d60 * 1e3, f.realised.d_min * 1e3, f.realised.d_max * 1e3);
+    fmt::print("  wall stress {:.1f} {:.1f} {:.1f} kPa; Love-Weber {:.1f} {:.1f} {:.1f} kPa\n", f.wall_stress.x / 1e3,
+               f.wall_stress.y / 1e3, f.wall_stress.z / 1e3, f.love_weber_diagonal.x / 1e3,
+               f.love_weber_diagonal.y / 1e3, f.love_weber_diagonal.z / 1e3);
+    fmt::print("  Z = {:.3f}, without rattlers {:.3f} ({} rattlers); unbalanced max/mean {:.2e}, mean/mean {:.2e}\n",
+               f.coordination, f.coordination_no_rattlers, f.rattlers, f.unbalanced_max_ratio, f.unbalanced_mean_ratio);
+    fmt::print("  friction: test {:.3f}, preparation {:.4f}{}\n", f.mu_test, f.mu_prep,
+               f.method == "study" ? fmt::format("; e_pre = {:.5f}", f.e_pre) : "");
+    fmt::print("  {} preparations, {} steps (dt = {:.3g} s), {:.1f} s wall, {} threads\n", f.iterations.size(),
+               f.steps, f.time_step, f.wall_seconds, f.threads);
+    if (j.contains("index_void_ratios"))
+      fmt::print("  index void ratios (DEM, {:.0f} kPa): e_min = {:.4f}, e_max = {:.4f}, D_r = {:.3f}\n",
+                 j["index_void_ratios"]["stress_kPa"].get<double>(), j["index_void_ratios"]["e_min"].get<double>(),
+                 j["index_void_ratios"]["e_max"].get<double>(), j["index_void_ratios"]["D_r"].get<double>());
+    if (j.contains("lab_index"))
+      fmt::print("  D_r from the lab e_max/e_min: {:.3f}\n", j["lab_index"]["D_r"].get<double>());
+    fmt::print("results in {}\n", dir.string());
+  }
+  return f.e0_within_tolerance ? exit_ok : exit_failure;
+}
+
+}  // namespace
+
+void add_prepare_command(CLI::App& app) {
+  auto opts = std::make_shared<PrepareOptions>();
+  auto* sub = app.add_subcommand("prepare", "Build a specimen at a target e0 and p0' from a TOML config and save it");
+  sub->add_option("config", opts->config, "specimen configuration (TOML, see docs/specimens.md)")
+      ->required()
+      ->check(CLI::ExistingFile);
+  sub->add_option("--set", opts->sets, "override a key: --set specimen.e0=0.66 (repeatable)");
+  sub->add_flag("--json", opts->json, "print the facts as one JSON document");
+  sub->add_option("-o", opts->out, "result folder (default runs/specimen-NAME, a new one if it exists)");
+  register_command(app, sub, [opts] {
+    std::string cl = "grainlab prepare " + opts->config;
+    for (const auto& s : opts->sets) cl += " --set " + s;
+    if (opts->json) cl += " --json";
+    if (!opts->out.empty()) cl += " -o " + opts->out;
+    return run_prepare(*opts, cl);
+  });
+}
+
+}  // namespace grainlab::cli

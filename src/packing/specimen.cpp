@@ -1,0 +1,609 @@
+#include "packing/specimen.hpp"
+
+#include <algorithm>
+#include <atomic>
+#include <chrono>
+#include <cmath>
+#include <fstream>
+#include <numbers>
+#include <sstream>
+
+#include <unistd.h>
+
+#include <fmt/format.h>
+#include <nlohmann/json.hpp>
+
+#include "core/output_dir.hpp"
+#include "grading/sampler.hpp"
+#include "packing/random_placement.hpp"
+
+namespace grainlab::packing {
+
+namespace {
+
+using Clock = std::chrono::steady_clock;
+double seconds_since(Clock::time_point t0) {
+  return std::chrono::duration<double>(Clock::now() - t0).count();
+}
+
+void say(const Logger& log, const std::string& s) {
+  if (log) log(s);
+}
+
+double sphere_volume(double r) { return 4.0 / 3.0 * std::numbers::pi * r * r * r; }
+
+// The placed cloud every preparation of one specimen starts from.
+struct Cloud {
+  std::vector<dem::SphereInit> spheres;  // placement radii
+  dem::WallBox box;
+  double size_scale = 1;                 // drawn sizes → final sizes (sizing a)
+  grading::SampleReport sample;          // drawn diameters (before the size scale)
+};
+
+Expected<Cloud> make_cloud(const grading::GradingCurve& curve, std::size_t n, double e0, Sizing sizing,
+                           double box_length, double phi_place, double density, std::uint64_t seed) {
+  if (n < 2) return make_error("spheres: expected at least 2, got {}", n);
+  if (!(e0 > 0 && e0 < 3)) return make_error("e0: expected a number in (0, 3), got {}", e0);
+  if (!(phi_place > 0.01 && phi_place < 0.45))
+    return make_error("placement solid fraction: expected a number in (0.01, 0.45), got {}", phi_place);
+  if (1.0 / (1.0 + e0) <= phi_place)
+    return make_error("placement solid fraction {} is not below the target's {:.4f}", phi_place, 1.0 / (1.0 + e0));
+  Cloud c;
+  c.sample = grading::sample_specimen(curve, n, seed);
+  double vs = 0;
+  for (double d : c.sample.diameters_m) vs += sphere_volume(0.5 * d);
+  double L;
+  if (sizing == Sizing::Box) {
+    if (!(box_length > 0)) return make_error("box length: expected a number > 0, got {}", box_length);
+    L = box_length;
+    c.size_scale = std::cbrt(L * L * L / (1.0 + e0) / vs);
+  } else {
+    L = std::cbrt(vs * (1.0 + e0));
+    c.size_scale = 1;
+  }
+  c.box.lo = {0, 0, 0};
+  c.box.hi = {L, L, L};
+  // Placement radii: final radii × k, k³ = φ_place (1 + e0).
+  const double k = c.size_scale * std::cbrt(phi_place * (1.0 + e0));
+  std::vector<double> radii(n);
+  for (std::size_t i = 0; i < n; ++i) radii[i] = 0.5 * c.sample.diameters_m[i] * k;
+  auto centres = place_randomly(radii, c.box, PlacementDef{.seed = seed});
+  if (!centres) return centres.error();
+  c.spheres.resize(n);
+  for (std::size_t i = 0; i < n; ++i) c.spheres[i] = {(*centres)[i], radii[i], density};
+  return c;
+}
+
+dem::ContactLaw with_mu(dem::ContactLaw law, double mu) {
+  std::visit([&](auto& l) { l.mu = mu; }, law);
+  return law;
+}
+double mu_of(const dem::ContactLaw& law) {
+  return std::visit([](const auto& l) { return l.mu; }, law);
+}
+
+// Bracketed secant (Illinois) on g(x) = e0(x) − target, g increasing in x.
+struct RootState {
+  bool have_lo = false, have_hi = false;
+  double x_lo = 0, g_lo = 0, x_hi = 0, g_hi = 0;
+  int side = 0;  // Illinois: which end was kept last
+  void add(double x, double g) {
+    if (g < 0) {
+      if (!have_lo || x > x_lo) {
+        if (have_lo && side == -1) g_hi *= 0.5;  // lo replaced twice: halve the kept end
+        x_lo = x, g_lo = g, have_lo = true, side = -1;
+      }
+    } else {
+      if (!have_hi || x < x_hi) {
+        if (have_hi && side == +1) g_lo *= 0.5;
+        x_hi = x, g_hi = g, have_hi = true, side = +1;
+      }
+    }
+  }
+  bool bracketed() const { return have_lo && have_hi; }
+  double next() const {
+    const double x = x_lo - g_lo * (x_hi - x_lo) / (g_hi - g_lo);
+    const double lo = std::min(x_lo, x_hi), hi = std::max(x_lo, x_hi);
+    if (!(x > lo && x < hi)) return 0.5 * (x_lo + x_hi);
+    return x;
+  }
+};
+
+std::string temp_checkpoint_path() {
+  static std::atomic<int> counter{0};
+  return (std::filesystem::temp_directory_path() /
+          fmt::format("grainlab_prep_{}_{}_{}.ckpt", static_cast<long>(::getpid()),
+                      Clock::now().time_since_epoch().count(), counter++))
+      .string();
+}
+
+void fill_facts(SpecimenFacts& f, const dem::World& w, const SpecimenDef& def, const Cloud& c) {
+  const dem::Measures m = w.measure();
+  std::vector<double> d(w.particles().size());
+  for (std::size_t k = 0; k < d.size(); ++k) d[k] = 2.0 * w.particles().r[k];
+  f.realised = grading::realised_characteristics(d);
+  const auto tc = def.grading.characteristics();
+  f.target_d50 = tc.d50 * c.size_scale;
+  f.target_cu = tc.cu;
+  f.max_passing_error = c.sample.max_passing_error;
+  f.size_scale = c.size_scale;
+  const auto& b = w.walls();
+  f.box_lengths = {b.length(0), b.length(1), b.length(2)};
+  f.wall_stress = m.wall_stress;
+  f.love_weber_diagonal = {m.love_weber_stress(0, 0), m.love_weber_stress(1, 1), m.love_weber_stress(2, 2)};
+  f.p = (m.wall_stress.x + m.wall_stress.y + m.wall_stress.z) / 3.0;
+  f.coordination = m.coordination;
+  f.coordination_no_rattlers = m.coordination_no_rattlers;
+  f.rattlers = m.rattlers;
+  f.unbalanced_max_ratio = m.unbalanced_max_ratio;
+  f.unbalanced_mean_ratio = m.unbalanced_mean_ratio;
+  f.e0 = m.void_ratio;
+  f.time_step = w.time_step();
+  f.threads = w.def().threads;
+  f.spheres = w.particles().size();
+}
+
+}  // namespace
+
+Expected<PrepMethod> parse_prep_method(std::string_view name) {
+  if (name == "study") return PrepMethod::Study;
+  if (name == "friction" || name == "friction-adjusted") return PrepMethod::FrictionAdjusted;
+  return make_error("unknown preparation method '{}' (expected \"study\" or \"friction\")", name);
+}
+std::string_view prep_method_name(PrepMethod m) {
+  return m == PrepMethod::Study ? "study" : "friction";
+}
+
+double relative_density(double e, double e_max, double e_min) { return (e_max - e) / (e_max - e_min); }
+
+Expected<std::uint64_t> expand_to_void_ratio(dem::World& world, double e_target, double rate,
+                                             std::optional<double> snapshot_at,
+                                             const std::function<Expected<void>(dem::World&)>& on_snapshot) {
+  if (!(rate > 0 && rate < 0.1)) return make_error("expansion rate: expected a number in (0, 0.1), got {}", rate);
+  const double V = world.walls().volume();
+  double vs = world.measure().solid_volume;
+  const double vs_target = V / (1.0 + e_target);
+  if (vs_target < vs * (1 - 1e-12))
+    return make_error("expansion: the cloud (e = {:.4f}) is already denser than e_pre = {:.4f}", V / vs - 1, e_target);
+  bool snapped = false;
+  std::uint64_t steps = 0;
+  const double g3 = std::pow(1.0 + rate, 3);
+  while (vs < vs_target * (1 - 1e-15)) {
+    if (snapshot_at && !snapped && V / vs - 1 <= *snapshot_at) {
+      snapped = true;
+      if (on_snapshot)
+        if (auto r = on_snapshot(world); !r) return r.error();
+    }
+    const double factor = vs * g3 >= vs_target ? std::cbrt(vs_target / vs) : 1.0 + rate;
+    if (auto r = world.scale_radii(factor); !r) return r.error();
+    vs *= factor * factor * factor;
+    if (auto r = world.step(); !r) return r.error();
+    ++steps;
+  }
+  return steps;
+}
+
+Expected<RelaxReport> relax_fixed_walls(dem::World& world, double tolerance, std::uint64_t max_steps,
+                                        std::uint64_t check_every) {
+  RelaxReport rep;
+  world.walls().velocity = {};
+  while (rep.steps < max_steps) {
+    if (auto r = world.step(check_every); !r) return r.error();
+    rep.steps += check_every;
+    const auto m = world.measure();
+    rep.unbalanced = m.unbalanced_max_ratio;
+    if (m.contacts > 0 && m.unbalanced_max_ratio < tolerance) {
+      rep.converged = true;
+      break;
+    }
+    // No load-bearing network (e_pre looser than jamming): nothing to equilibrate with the
+    // walls fixed; the servo will close the box.
+    if (rep.steps >= 2000 && m.coordination_no_rattlers < 1.0) break;
+  }
+  return rep;
+}
+
+Expected<CompactionReport> compact_with_friction(dem::World& world, double mu_prep, double stress,
+                                                 const GrowthDef& growth, const CompactionDef& compaction) {
+  const dem::ContactLaw test_law = world.def().particle_law;
+  if (auto r = world.set_particle_law(with_mu(test_law, mu_prep)); !r) return r.error();
+  GrowthDef g = growth;
+  g.target_stress = stress;
+  auto grown = grow_to_stress(world, g);
+  if (!grown) return grown.error();
+  CompactionDef c = compaction;
+  c.target_stress = stress;
+  auto first = compact_isotropically(world, c);
+  if (!first) return first.error();
+  if (auto r = world.set_particle_law(test_law); !r) return r.error();
+  auto second = compact_isotropically(world, c);
+  if (!second) return second.error();
+  second->steps += first->steps + *grown;
+  second->wall_seconds += first->wall_seconds;
+  return second;
+}
+
+Expected<Specimen> prepare_specimen(const SpecimenDef& def, const Logger& log) {
+  const auto t0 = Clock::now();
+  if (auto r = def.world.validate(); !r) return r.error();
+  if (!(def.p0 > 0)) return make_error("p0: expected a number > 0 Pa, got {}", def.p0);
+  if (!(def.e_tolerance > 0)) return make_error("e tolerance: expected a number > 0, got {}", def.e_tolerance);
+  if (def.max_iterations < 1) return make_error("max iterations: expected ≥ 1, got {}", def.max_iterations);
+  auto cloud = make_cloud(def.grading, def.spheres, def.e0, def.sizing, def.box_length,
+                          def.placement_solid_fraction, def.density, def.seed);
+  if (!cloud) return cloud.error();
+  const double L = cloud->box.length(0);
+  say(log, fmt::format("{} spheres placed in a {:.4g} mm cube (size scale {:.4f}), target e0 = {:.4f} at {:.0f} kPa, "
+                       "method {}", def.spheres, L * 1e3, cloud->size_scale, def.e0, def.p0 / 1e3,
+                       prep_method_name(def.method)));
+  CompactionDef comp = def.compaction;
+  comp.target_stress = def.p0;
+  const double mu_test = mu_of(def.world.particle_law);
+
+  SpecimenFacts facts;
+  facts.method = std::string(prep_method_name(def.method));
+  facts.seed = def.seed;
+  facts.e0_target = def.e0;
+  facts.e_tolerance = def.e_tolerance;
+  facts.mu_test = mu_test;
+  facts.mu_prep = mu_test;
+
+  std::optional<dem::World> best;
+  double best_err = 1e300;
+  PrepIteration best_it;
+  RootState root;
+  std::uint64_t total_steps = 0;
+  const std::string ckpt = temp_checkpoint_path();
+  bool have_ckpt = false;
+  double ckpt_e = 0;
+  struct CkptGuard {
+    std::string path;
+    ~CkptGuard() { std::error_code ec; std::filesystem::remove(path, ec); }
+  } guard{ckpt};
+
+  auto evaluate = [&](double x) -> Expected<std::pair<PrepIteration, dem::World>> {
+    PrepIteration it;
+    it.parameter = x;
+    if (def.method == PrepMethod::Study) {
+      const double snap_e = def.e0 + 0.15;
+      std::optional<dem::World> w;
+      if (have_ckpt && ckpt_e >= x) {
+        auto loaded = dem::World::load_checkpoint(ckpt);
+        if (!loaded) return loaded.error();
+        w.emplace(std::move(loaded.value()));
+      } else {
+        auto created = dem::World::create(def.world, cloud->spheres, cloud->box);
+        if (!created) return created.error();
+        w.emplace(std::move(created.value()));
+      }
+      const std::uint64_t s0 = w->step_count();
+      auto on_snap = [&](dem::World& sw) -> Expected<void> {
+        std::error_code ec;
+        std::filesystem::remove(ckpt, ec);
+        if (auto r = sw.save_checkpoint(ckpt); !r) return r;
+        have_ckpt = true;
+        ckpt_e = sw.walls().volume() / sw.measure().solid_volume - 1;
+        return {};
+      };
+      auto ex = expand_to_void_ratio(*w, x, def.expansion_rate,
+                                     have_ckpt ? std::optional<double>{} : std::optional<double>{snap_e}, on_snap);
+      if (!ex) return ex.error();
+      auto rel = relax_fixed_walls(*w, def.relax_unbalanced, def.relax_max_steps, def.check_every);
+      if (!rel) return rel.error();
+      it.relax_steps = rel->steps;
+      it.relax_unbalanced = rel->unbalanced;
+      say(log, fmt::format("    expanded to e_pre = {:.5f} in {} steps; fixed-wall cycling: {} steps, unbalanced {:.2e}, "
+                           "wall stress {:.0f} kPa", x, *ex, rel->steps, rel->unbalanced,
+                           w->measure().wall_stress.x / 1e3));
+      auto c = compact_isotropically(*w, comp, [&](std::uint64_t s, const dem::Measures& m) {
+        if (s % 20000 == 0)
+          say(log, fmt::format("    servo step {}: sigma {:.1f} {:.1f} {:.1f} kPa, e = {:.5f}, unbalanced {:.2e}", s,
+                               m.wall_stress.x / 1e3, m.wall_stress.y / 1e3, m.wall_stress.z / 1e3, m.void_ratio,
+                               m.unbalanced_max_ratio));
+      });
+      if (!c) return c.error();
+      it.converged = c->converged;
+      it.e0 = c->final.void_ratio;
+      it.steps = w->step_count() - s0;
+      return std::pair{it, std::move(*w)};
+    }
+    // Friction-adjusted: shared loose start, then growth with μ_prep.
+    const double e_loose = def.e0 + def.friction_loose_offset;
+    std::optional<dem::World> w;
+    if (have_ckpt) {
+      auto loaded = dem::World::load_checkpoint(ckpt);
+      if (!loaded) return loaded.error();
+      w.emplace(std::move(loaded.value()));
+    } else {
+      auto created = dem::World::create(def.world, cloud->spheres, cloud->box);
+      if (!created) return created.error();
+      w.emplace(std::move(created.value()));
+      const double e_place = 1.0 / def.placement_solid_fraction - 1.0;
+      if (e_loose < e_place) {
+        auto ex = expand_to_void_ratio(*w, e_loose, def.expansion_rate);
+        if (!ex) return ex.error();
+      }
+      if (auto r = w->save_checkpoint(ckpt); !r) return r.error();
+      have_ckpt = true;
+    }
+    const std::uint64_t s0 = w->step_count();
+    auto c = compact_with_friction(*w, x, def.p0, def.growth, comp);
+    if (!c) return c.error();
+    it.converged = c->converged;
+    it.e0 = c->final.void_ratio;
+    it.steps = w->step_count() - s0;
+    return std::pair{it, std::move(*w)};
+  };
+
+  auto record = [&](std::pair<PrepIteration, dem::World>&& r) {
+    PrepIteration it = r.first;
+    total_steps += it.steps;
+    facts.iterations.push_back(it);
+    say(log, fmt::format("  preparation {}: {} = {:.5f} -> e0 = {:.5f} ({:+.5f}), {} steps{}{}",
+                         facts.iterations.size(), def.method == PrepMethod::Study ? "e_pre" : "mu_prep",
+                         it.parameter, it.e0, it.e0 - def.e0, it.steps,
+                         it.converged ? "" : " (servo not converged)",
+                         def.method == PrepMethod::Study && it.relax_unbalanced >= def.relax_unbalanced
+                             ? fmt::format(" (fixed-wall cycling ended at unbalanced {:.2e})", it.relax_unbalanced)
+                             : ""));
+    const double err = std::abs(it.e0 - def.e0);
+    if (err < best_err) {
+      best_err = err;
+      best_it = it;
+      best.reset();
+      best.emplace(std::move(r.second));
+    }
+    root.add(it.parameter, it.e0 - def.e0);
+    return err <= def.e_tolerance;
+  };
+
+  bool done = false, insensitive = false;
+  if (def.method == PrepMethod::Study) {
+    double x = def.e0 + def.first_pre_offset;
+    for (int k = 0; k < def.max_iterations && !done; ++k) {
+      auto r = evaluate(x);
+      if (!r) return r.error();
+      const double g = r->first.e0 - def.e0;
+      done = record(std::move(r.value()));
+      if (done) break;
+      // e0 insensitive to e_pre (the expansion jams at one structure whatever e_pre, and the
+      // servo unloads it back there): further iterations cannot help.
+      if (const auto& its = facts.iterations; its.size() >= 2) {
+        const auto& a = its[its.size() - 2];
+        const auto& b = its.back();
+        if (std::abs(b.e0 - a.e0) < 0.2 * std::abs(b.parameter - a.parameter) &&
+            std::abs(b.e0 - def.e0) > 2 * std::abs(b.e0 - a.e0) + def.e_tolerance) {
+          insensitive = true;
+          break;
+        }
+      }
+      if (root.bracketed()) {
+        x = root.next();
+      } else {
+        // Not bracketed yet: a secant on the last two points when its slope is sane, else the
+        // unit-slope step (e0 ≈ e_pre + rebound); at most 0.05 per step.
+        double step = -g;
+        const auto& its = facts.iterations;
+        if (its.size() >= 2) {
+          const auto& a = its[its.size() - 2];
+          const auto& b = its.back();
+          const double slope = (b.e0 - a.e0) / (b.parameter - a.parameter);
+          if (std::isfinite(slope) && slope > 0.2) step = -g / slope;
+        }
+        x += std::clamp(step, -0.05, 0.05);
+      }
+    }
+  } else {
+    // Ends of the bracket first: μ_test (loosest) and 0 (densest), then Illinois steps.
+    std::vector<double> first = {mu_test, 0.0};
+    for (int k = 0; k < def.max_iterations && !done; ++k) {
+      double x;
+      if (k < 2) {
+        x = first[k];
+      } else if (root.bracketed()) {
+        x = root.next();
+      } else {
+        break;  // both ends on one side: unreachable
+      }
+      auto r = evaluate(x);
+      if (!r) return r.error();
+      done = record(std::move(r.value()));
+      if (k == 0 && facts.iterations[0].e0 < def.e0 - def.e_tolerance) break;  // too dense even at μ_test
+    }
+  }
+
+  // Limits: what the method reached and by how much the target is missed.
+  if (!done) {
+    double lo = 1e300, hi = -1e300;
+    for (const auto& it : facts.iterations) lo = std::min(lo, it.e0), hi = std::max(hi, it.e0);
+    facts.limit_note = fmt::format(
+        "target e0 = {:.4f} not reached within ±{:.4f} in {} preparations; closest e0 = {:.4f} ({:+.4f}); "
+        "e0 reached by this method ranged over [{:.4f}, {:.4f}]{}{}",
+        def.e0, def.e_tolerance, facts.iterations.size(), best_it.e0, best_it.e0 - def.e0, lo, hi,
+        def.e0 < lo ? fmt::format(": the target is {:.4f} denser than the densest state reached", lo - def.e0)
+        : def.e0 > hi ? fmt::format(": the target is {:.4f} looser than the loosest state reached", def.e0 - hi)
+                      : "",
+        insensitive ? "; e0 at p0' hardly depends on e_pre with this friction (the expansion jams at one "
+                      "structure and the servo unloads it back there), so no e_pre reaches the target"
+                    : "");
+    say(log, facts.limit_note);
+  }
+  fill_facts(facts, *best, def, *cloud);
+  facts.e0_within_tolerance = std::abs(facts.e0 - def.e0) <= def.e_tolerance;
+  if (def.method == PrepMethod::Study)
+    facts.e_pre = best_it.parameter;
+  else
+    facts.mu_prep = best_it.parameter;
+  facts.steps = total_steps;
+  facts.wall_seconds = seconds_since(t0);
+  return Specimen{std::move(*best), facts};
+}
+
+Expected<IndexVoidRatios> index_void_ratios(const IndexVoidRatioDef& def, const Logger& log) {
+  const auto t0 = Clock::now();
+  // Sizes as the grading gives them; a box for a nominal e = 0.6 (the box is only the start).
+  auto cloud = make_cloud(def.grading, def.spheres, 0.6, Sizing::Grading, 0, 0.30, def.density, def.seed);
+  if (!cloud) return cloud.error();
+  auto created = dem::World::create(def.world, cloud->spheres, cloud->box);
+  if (!created) return created.error();
+  dem::World w0 = std::move(created.value());
+  // Placement e = 1/0.3 − 1 ≈ 2.33 (relative to e = 0.6 sizes); expand to the loose start.
+  auto ex = expand_to_void_ratio(w0, def.loose_void_ratio, 5e-5);
+  if (!ex) return ex.error();
+  const std::string ckpt = temp_checkpoint_path();
+  if (auto r = w0.save_checkpoint(ckpt); !r) return r.error();
+  IndexVoidRatios out;
+  out.steps = *ex;
+  CompactionDef comp;
+  GrowthDef growth;
+  for (int pass = 0; pass < (def.with_e_max ? 2 : 1); ++pass) {
+    auto loaded = dem::World::load_checkpoint(ckpt);
+    if (!loaded) return loaded.error();
+    dem::World w = std::move(loaded.value());
+    const double mu = pass == 0 ? 0.0 : def.mu_high;
+    // The law's μ is the one restored at the end: keep the compaction friction throughout.
+    if (auto r = w.set_particle_law(with_mu(w.def().particle_law, mu)); !r) return r.error();
+    auto c = compact_with_friction(w, mu, def.stress, growth, comp);
+    if (!c) return c.error();
+    out.steps += c->steps;
+    const double e = c->final.void_ratio;
+    (pass == 0 ? out.e_min : out.e_max) = e;
+    say(log, fmt::format("  {} with mu = {}: e = {:.4f} at {:.1f} kPa ({} steps{})", pass == 0 ? "e_min" : "e_max",
+                         mu, e, def.stress / 1e3, c->steps, c->converged ? "" : ", servo not converged"));
+  }
+  std::error_code ec;
+  std::filesystem::remove(ckpt, ec);
+  out.phi_max = 1.0 / (1.0 + out.e_min);
+  out.phi_min = def.with_e_max ? 1.0 / (1.0 + out.e_max) : 0.0;
+  out.wall_seconds = seconds_since(t0);
+  return out;
+}
+
+// ---- Saving -------------------------------------------------------------------------------
+
+namespace {
+nlohmann::json vec_json(const Vec3& v, double scale) { return {v.x * scale, v.y * scale, v.z * scale}; }
+}  // namespace
+
+std::string facts_json(const SpecimenFacts& f, int indent) {
+  nlohmann::json its = nlohmann::json::array();
+  for (const auto& it : f.iterations)
+    its.push_back({{"parameter", it.parameter}, {"e0", it.e0}, {"steps", it.steps}, {"servo_converged", it.converged},
+                   {"relax_unbalanced_max_ratio", it.relax_unbalanced}, {"relax_steps", it.relax_steps}});
+  nlohmann::json j = {
+      {"method", f.method},
+      {"seed", f.seed},
+      {"spheres", f.spheres},
+      {"e0_target", f.e0_target},
+      {"e0", f.e0},
+      {"e_tolerance", f.e_tolerance},
+      {"e0_within_tolerance", f.e0_within_tolerance},
+      {"limit_note", f.limit_note},
+      {"size_scale", f.size_scale},
+      {"grading_target", {{"d50_mm", f.target_d50 * 1e3}, {"cu", f.target_cu}}},
+      {"grading_realised",
+       {{"d10_mm", f.realised.d10 * 1e3}, {"d30_mm", f.realised.d30 * 1e3}, {"d50_mm", f.realised.d50 * 1e3},
+        {"d60_mm", f.realised.d60 * 1e3}, {"cu", f.realised.cu}, {"cc", f.realised.cc},
+        {"d_min_mm", f.realised.d_min * 1e3}, {"d_max_mm", f.realised.d_max * 1e3},
+        {"max_passing_error", f.max_passing_error}}},
+      {"box_mm", vec_json(f.box_lengths, 1e3)},
+      {"wall_stress_kPa", vec_json(f.wall_stress, 1e-3)},
+      {"love_weber_stress_kPa", vec_json(f.love_weber_diagonal, 1e-3)},
+      {"p_kPa", f.p * 1e-3},
+      {"coordination", f.coordination},
+      {"coordination_no_rattlers", f.coordination_no_rattlers},
+      {"rattlers", f.rattlers},
+      {"unbalanced_max_ratio", f.unbalanced_max_ratio},
+      {"unbalanced_mean_ratio", f.unbalanced_mean_ratio},
+      {"mu_test", f.mu_test},
+      {"mu_prep", f.mu_prep},
+      {"e_pre", f.e_pre},
+      {"iterations", its},
+      {"steps", f.steps},
+      {"wall_s", f.wall_seconds},
+      {"time_step_s", f.time_step},
+      {"threads", f.threads}};
+  return j.dump(indent);
+}
+
+Expected<SpecimenFacts> parse_facts_json(std::string_view text, std::string_view source) {
+  nlohmann::json j;
+  try {
+    j = nlohmann::json::parse(text);
+  } catch (const nlohmann::json::parse_error& e) {
+    return make_error("{}: invalid JSON: {}", source, e.what());
+  }
+  SpecimenFacts f;
+  try {
+    auto v3 = [&](const char* k, double s) {
+      const auto& a = j.at(k);
+      return Vec3{a.at(0).get<double>() * s, a.at(1).get<double>() * s, a.at(2).get<double>() * s};
+    };
+    f.method = j.at("method").get<std::string>();
+    f.seed = j.at("seed").get<std::uint64_t>();
+    f.spheres = j.at("spheres").get<std::size_t>();
+    f.e0_target = j.at("e0_target").get<double>();
+    f.e0 = j.at("e0").get<double>();
+    f.e_tolerance = j.at("e_tolerance").get<double>();
+    f.e0_within_tolerance = j.at("e0_within_tolerance").get<bool>();
+    f.limit_note = j.at("limit_note").get<std::string>();
+    f.size_scale = j.at("size_scale").get<double>();
+    f.target_d50 = j.at("grading_target").at("d50_mm").get<double>() * 1e-3;
+    f.target_cu = j.at("grading_target").at("cu").get<double>();
+    const auto& g = j.at("grading_realised");
+    f.realised = {g.at("d10_mm").get<double>() * 1e-3, g.at("d30_mm").get<double>() * 1e-3,
+                  g.at("d50_mm").get<double>() * 1e-3, g.at("d60_mm").get<double>() * 1e-3,
+                  g.at("cu").get<double>(), g.at("cc").get<double>(), g.at("d_min_mm").get<double>() * 1e-3,
+                  g.at("d_max_mm").get<double>() * 1e-3};
+    f.max_passing_error = g.at("max_passing_error").get<double>();
+    f.box_lengths = v3("box_mm", 1e-3);
+    f.wall_stress = v3("wall_stress_kPa", 1e3);
+    f.love_weber_diagonal = v3("love_weber_stress_kPa", 1e3);
+    f.p = j.at("p_kPa").get<double>() * 1e3;
+    f.coordination = j.at("coordination").get<double>();
+    f.coordination_no_rattlers = j.at("coordination_no_rattlers").get<double>();
+    f.rattlers = j.at("rattlers").get<std::size_t>();
+    f.unbalanced_max_ratio = j.at("unbalanced_max_ratio").get<double>();
+    f.unbalanced_mean_ratio = j.at("unbalanced_mean_ratio").get<double>();
+    f.mu_test = j.at("mu_test").get<double>();
+    f.mu_prep = j.at("mu_prep").get<double>();
+    f.e_pre = j.at("e_pre").get<double>();
+    for (const auto& it : j.at("iterations"))
+      f.iterations.push_back({it.at("parameter").get<double>(), it.at("e0").get<double>(),
+                              it.at("steps").get<std::uint64_t>(), it.at("servo_converged").get<bool>(),
+                              it.at("relax_unbalanced_max_ratio").get<double>(),
+                              it.at("relax_steps").get<std::uint64_t>()});
+    f.steps = j.at("steps").get<std::uint64_t>();
+    f.wall_seconds = j.at("wall_s").get<double>();
+    f.time_step = j.at("time_step_s").get<double>();
+    f.threads = j.at("threads").get<int>();
+  } catch (const nlohmann::json::exception& e) {
+    return make_error("{}: not a specimen facts file: {}", source, e.what());
+  }
+  return f;
+}
+
+Expected<void> save_specimen(const Specimen& s, const std::filesystem::path& dir) {
+  const auto ck = dir / "specimen.ckpt";
+  const auto js = dir / "specimen.json";
+  for (const auto& p : {ck, js})
+    if (std::filesystem::exists(p))
+      return make_error("'{}' already exists: grainlab never overwrites results", p.string());
+  if (auto r = s.world.save_checkpoint(ck); !r) return r;
+  return write_text_file_atomic(js, facts_json(s.facts) + "\n");
+}
+
+Expected<Specimen> load_specimen(const std::filesystem::path& dir) {
+  auto w = dem::World::load_checkpoint(dir / "specimen.ckpt");
+  if (!w) return w.error();
+  const auto js = dir / "specimen.json";
+  std::ifstream in(js, std::ios::binary);
+  if (!in) return make_error("{}: cannot open the file", js.string());
+  std::ostringstream ss;
+  ss << in.rdbuf();
+  auto f = parse_facts_json(ss.str(), js.string());
+  if (!f) return f.error();
+  return Specimen{std::move(w.value()), std::move(f.value())};
+}
+
+}  // namespace grainlab::packing

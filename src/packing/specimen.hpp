@@ -1,0 +1,181 @@
+#pragma once
+// Specimen preparation (SPEC §6, docs/specimens.md): from a grading, a sphere count and a target
+// void ratio e0 to a sample in equilibrium at an isotropic stress p0' in the wall box.
+//
+// Methods (PrepMethod):
+//   Study            the study's method: random placement at a low density (seeded); radius
+//                    expansion by one common factor (a constant relative rate per step) to a
+//                    pre-servo void ratio e_pre with the walls fixed; cycling with fixed walls
+//                    until the unbalanced ratio (max/mean, Measures::unbalanced_max_ratio) is
+//                    below its tolerance; then the wall servo to p0' (stress tolerance and
+//                    unbalanced tolerance). e_pre is chosen by a bracketed secant iteration so
+//                    that e0 at p0' hits the target; every iteration restarts from a checkpoint
+//                    of the expanding cloud taken before the loosest e_pre tried.
+//   FrictionAdjusted the preparation friction μ_prep ∈ [0, μ_test] is found by bisection
+//                    (bracketed secant) so that e0 hits the target: expansion to a loose state,
+//                    μ := μ_prep, growth to p0' (grow_to_stress), servo to p0', then μ := μ_test
+//                    and servo again to p0' (the test friction is restored before shearing).
+//
+// Sizing (Sizing): (a) Box: cube side L, N and e0 given; the spheres drawn from the grading are
+// scaled by one factor so that V_s = L³/(1 + e0) (the realised d50 is reported). (b) Grading:
+// the grading's own sizes; the box follows, L = (V_s (1 + e0))^(1/3).
+#include <cstdint>
+#include <filesystem>
+#include <functional>
+#include <optional>
+#include <string>
+#include <vector>
+
+#include "core/expected.hpp"
+#include "dem/world.hpp"
+#include "grading/grading.hpp"
+#include "packing/servo_compaction.hpp"
+
+namespace grainlab::packing {
+
+enum class PrepMethod { Study, FrictionAdjusted };
+Expected<PrepMethod> parse_prep_method(std::string_view name);  ///< "study" | "friction"
+std::string_view prep_method_name(PrepMethod m);
+
+enum class Sizing { Box, Grading };
+
+/// Progress messages (one line each, no newline), e.g. for stderr.
+using Logger = std::function<void(const std::string&)>;
+
+struct SpecimenDef {
+  grading::GradingCurve grading;       ///< target grading (sizes [m])
+  std::size_t spheres = 2429;
+  double e0 = 0.66;                    ///< target void ratio at p0' [-]
+  Sizing sizing = Sizing::Box;
+  double box_length = 12e-3;           ///< (a) cube side [m]
+  double density = 2500.0;             ///< solid density [kg/m³]
+  double p0 = 400e3;                   ///< isotropic consolidation stress [Pa]
+  std::uint64_t seed = 1;              ///< drawing of the sizes and the placement
+  PrepMethod method = PrepMethod::Study;
+  dem::WorldDef world;                 ///< contact laws (μ of particle_law = test friction), damping, threads
+
+  double e_tolerance = 0.003;          ///< |e0 − target| accepted [-]
+  int max_iterations = 12;             ///< preparations tried per specimen
+  double placement_solid_fraction = 0.30;  ///< solid fraction of the random cloud
+  double expansion_rate = 5e-5;        ///< relative radius growth per step during expansion [-]
+  double relax_unbalanced = 1e-3;      ///< fixed-wall cycling ends below this max/mean ratio
+  std::uint64_t relax_max_steps = 200'000;
+  std::uint64_t check_every = 100;     ///< steps between equilibrium checks
+  CompactionDef compaction;            ///< servo to p0' (target_stress is set from p0)
+  /// FrictionAdjusted: the void ratio of the loose state the growth starts from (relative to
+  /// e0: e0 + this).
+  double friction_loose_offset = 0.35;
+  GrowthDef growth;                    ///< FrictionAdjusted: stress-driven growth (target set from p0)
+  /// Study: first guess of e_pre − e0 (the elastic rebound from e_pre to e0 is small).
+  double first_pre_offset = 0.0;
+};
+
+/// One preparation tried during the iteration.
+struct PrepIteration {
+  double parameter = 0;   ///< e_pre (Study) or μ_prep (FrictionAdjusted)
+  double e0 = 0;          ///< void ratio reached at p0'
+  std::uint64_t steps = 0;
+  bool converged = false; ///< the servo met its tolerances
+  double relax_unbalanced = 0;  ///< Study: max/mean ratio when the fixed-wall cycling ended
+  std::uint64_t relax_steps = 0;
+};
+
+/// Everything reported about a specimen (SPEC §2, §5, §6).
+struct SpecimenFacts {
+  std::string method;
+  std::uint64_t seed = 0;
+  std::size_t spheres = 0;
+  double e0_target = 0, e0 = 0;
+  bool e0_within_tolerance = false;
+  double e_tolerance = 0;
+  std::string limit_note;          ///< when the target cannot be reached: why and by how much
+  double size_scale = 1;           ///< factor applied to the drawn sizes (sizing a)
+  grading::Characteristics realised;  ///< realised grading of the spheres [m]
+  double target_d50 = 0, target_cu = 0;  ///< of the target curve (after the size scale)
+  double max_passing_error = 0;
+  Vec3 box_lengths;                ///< [m]
+  Vec3 wall_stress;                ///< [Pa] per axis, compression positive
+  Vec3 love_weber_diagonal;        ///< [Pa]
+  double p = 0;                    ///< mean wall stress [Pa]
+  double coordination = 0, coordination_no_rattlers = 0;
+  std::size_t rattlers = 0;
+  double unbalanced_max_ratio = 0, unbalanced_mean_ratio = 0;
+  double mu_test = 0, mu_prep = 0;
+  double e_pre = 0;                ///< Study: pre-servo void ratio of the accepted preparation
+  std::vector<PrepIteration> iterations;
+  std::uint64_t steps = 0;         ///< all steps of all iterations
+  double wall_seconds = 0;
+  double time_step = 0;
+  int threads = 1;
+};
+
+struct Specimen {
+  dem::World world;
+  SpecimenFacts facts;
+};
+
+/// Builds the specimen; fails on bad input or a numerical failure. A target that the method
+/// cannot reach is not an error: the closest preparation is returned with limit_note set.
+Expected<Specimen> prepare_specimen(const SpecimenDef& def, const Logger& log = {});
+
+/// Radius expansion with fixed walls at a constant relative rate per step, ending exactly at
+/// void ratio `e_target` (the last step takes the exact remaining factor). If `snapshot_at` is
+/// given and the void ratio passes below it, `on_snapshot` is called once at that step.
+Expected<std::uint64_t> expand_to_void_ratio(dem::World& world, double e_target, double rate,
+                                             std::optional<double> snapshot_at = {},
+                                             const std::function<Expected<void>(dem::World&)>& on_snapshot = {});
+
+/// Cycles with fixed walls until unbalanced_max_ratio < tolerance (with contacts present) or
+/// max_steps. Returns the steps taken and the last ratio.
+struct RelaxReport {
+  std::uint64_t steps = 0;
+  double unbalanced = 0;
+  bool converged = false;
+};
+Expected<RelaxReport> relax_fixed_walls(dem::World& world, double tolerance, std::uint64_t max_steps,
+                                        std::uint64_t check_every);
+
+/// Numerical index void ratios of a grading (SPEC §9, docs/specimens.md §index): e_min by
+/// frictionless isotropic compression, e_max by compression with a high friction from a loose
+/// state, both to a low stress.
+struct IndexVoidRatioDef {
+  grading::GradingCurve grading;
+  std::size_t spheres = 2000;
+  double stress = 10e3;           ///< [Pa]
+  double mu_high = 1.0;           ///< friction for e_max
+  double density = 2500.0;
+  std::uint64_t seed = 1;
+  dem::WorldDef world;            ///< stiffness, damping, threads (μ replaced)
+  double loose_void_ratio = 1.5;  ///< the expansion's end state, before the growth [-]
+  bool with_e_max = true;         ///< false: e_min only
+};
+struct IndexVoidRatios {
+  double e_min = 0, e_max = 0;
+  double phi_max = 0, phi_min = 0;   ///< solid fractions 1/(1+e)
+  std::uint64_t steps = 0;
+  double wall_seconds = 0;
+};
+Expected<IndexVoidRatios> index_void_ratios(const IndexVoidRatioDef& def, const Logger& log = {});
+
+/// Compacts a prepared cloud with friction μ during growth to `stress`, then servo (SPEC §7
+/// tolerances from `compaction`), then the law's μ restored and servo again. Used by
+/// FrictionAdjusted and by index_void_ratios.
+Expected<CompactionReport> compact_with_friction(dem::World& world, double mu_prep, double stress,
+                                                 const GrowthDef& growth, const CompactionDef& compaction);
+
+/// D_r = (e_max − e)/(e_max − e_min).
+double relative_density(double e, double e_max, double e_min);
+
+// ---- Saving -------------------------------------------------------------------------------
+
+/// JSON of the facts (SI units with unit suffixes in the names, compression positive).
+std::string facts_json(const SpecimenFacts& f, int indent = 2);
+/// Reads the facts back from JSON text (as written by facts_json).
+Expected<SpecimenFacts> parse_facts_json(std::string_view text, std::string_view source);
+
+/// Writes DIR/specimen.ckpt (World checkpoint, contact history included) and
+/// DIR/specimen.json (facts). DIR must exist; existing files are not overwritten.
+Expected<void> save_specimen(const Specimen& s, const std::filesystem::path& dir);
+Expected<Specimen> load_specimen(const std::filesystem::path& dir);
+
+}  // namespace grainlab::packing
