@@ -1,2 +1,6 @@
 grainlab_add_test(NAME packing_tests SOURCES packing_test.cpp LIBS grainlab::packing)
 grainlab_add_test(NAME packing_long_tests SOURCES packing_long_test.cpp LIBS grainlab::packing LABELS long)
+if(TARGET grainlab)
+  add_test(NAME PrepareCli.BadConfigs COMMAND sh ${CMAKE_CURRENT_SOURCE_DIR}/prepare_cli_test.sh $<TARGET_FILE:grainlab>)
+  set_tests_properties(PrepareCli.BadConfigs PROPERTIES LABELS unit)
+endif()

@@ -1,0 +1,29 @@
+#!/bin/sh
+# grainlab prepare: bad configurations are refused with exit code 2 and a message naming the
+# file, line and key (no preparation is run). Usage: prepare_cli_test.sh GRAINLAB
+set -u
+G="$1"
+T=$(mktemp -d)
+trap 'rm -rf "$T"' EXIT
+fail() { echo "FAIL: $*"; exit 1; }
+
+printf '[specimen]\nspheres = 100\neo = 0.7\n' > "$T/unknown.toml"
+"$G" prepare "$T/unknown.toml" -o "$T/out1" 2> "$T/err1"; rc=$?
+[ $rc -eq 2 ] || fail "unknown key: exit $rc"
+grep -q "unknown.toml:3: unknown key 'specimen.eo'" "$T/err1" || fail "unknown key message: $(cat "$T/err1")"
+
+printf '[specimen]\nspheres = 100\ne0 = 4.0\n' > "$T/range.toml"
+"$G" prepare "$T/range.toml" -o "$T/out2" 2> "$T/err2"; rc=$?
+[ $rc -eq 2 ] || fail "range: exit $rc"
+grep -q "range.toml:3: specimen.e0: expected a number in (0, 3), got 4" "$T/err2" || fail "range message: $(cat "$T/err2")"
+
+printf '[specimen]\nspheres = 100\n' > "$T/ok.toml"
+"$G" prepare "$T/ok.toml" --set specimen.e0=abc -o "$T/out3" 2> "$T/err3"; rc=$?
+[ $rc -eq 2 ] || fail "override: exit $rc"
+grep -q -- "--set specimen.e0=abc: specimen.e0: expected a number" "$T/err3" || fail "override message: $(cat "$T/err3")"
+
+printf '[specimen\n' > "$T/syntax.toml"
+"$G" prepare "$T/syntax.toml" -o "$T/out4" 2> "$T/err4"; rc=$?
+[ $rc -eq 2 ] || fail "syntax: exit $rc"
+grep -q "syntax.toml:1:" "$T/err4" || fail "syntax message: $(cat "$T/err4")"
+echo "prepare CLI: all checks passed"
