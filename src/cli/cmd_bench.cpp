@@ -39,7 +39,7 @@ struct BenchOptions {
   std::string export_packing;
 };
 
-packing::DenseAssemblyDef assembly_def(const BenchCase& c, std::uint64_t seed) {
+packing::DenseAssemblyDef assembly_def(const BenchCase& c, std::uint64_t seed, int threads) {
   packing::DenseAssemblyDef def;
   def.grading.d50_m = 0.9e-3;
   def.grading.cu = c.cu;
@@ -48,7 +48,7 @@ packing::DenseAssemblyDef assembly_def(const BenchCase& c, std::uint64_t seed) {
   def.world.particle_law = dem::LinearSpringCoulomb{.k_n = 3.0e7, .k_s = 1.0e7, .mu = 0.453};
   def.world.wall_law = dem::LinearSpringCoulomb{.k_n = 3.0e7, .k_s = 1.0e7, .mu = 0.0};
   def.world.local_damping = 0.628;
-  def.world.threads = 2;
+  def.world.threads = threads;
   def.compaction.target_stress = 400e3;
   def.compaction.stress_tolerance = 0.01;
   def.compaction.unbalanced_tolerance = 2e-2;
@@ -79,7 +79,7 @@ int run_bench(const BenchOptions& o) {
   } else {
     fmt::print(stderr, "bench: building the {} assembly (cached in {})...\n", bc->name, cache.string());
     const auto t0 = std::chrono::steady_clock::now();
-    auto a = packing::build_dense_assembly(assembly_def(*bc, o.seed), [](std::uint64_t s, const dem::Measures& m) {
+    auto a = packing::build_dense_assembly(assembly_def(*bc, o.seed, o.threads), [](std::uint64_t s, const dem::Measures& m) {
       if (s % 20000 == 0)
         fmt::print(stderr, "  step {:>8}  sigma = {:.0f} {:.0f} {:.0f} kPa  e = {:.3f}  unbalanced = {:.2e}\n", s,
                    m.wall_stress.x / 1e3, m.wall_stress.y / 1e3, m.wall_stress.z / 1e3, m.void_ratio,

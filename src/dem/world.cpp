@@ -347,7 +347,7 @@ void World::partition_blocks() {
   rev_start_.assign(n + 1, 0);
   rev_pair_.clear();
   if (pair_start_.size() != n + 1) return;
-  const bool all = def_.deterministic;
+  const bool all = gather_all();
   std::vector<std::uint32_t> count(n + 1, 0);
   for (int b = 0; b < nt; ++b)
     for (std::uint32_t i = block_start_[b]; i < block_start_[b + 1]; ++i)
@@ -552,11 +552,14 @@ void World::integrate() {
     const int b = omp_get_thread_num();
     const std::uint32_t i0 = block_start_[b], i1 = block_start_[b + 1];
     for (std::uint32_t k = i0; k < i1; ++k) {
-      Vec3 fk = f[k], tk = t[k];
+      // Reactions of pairs (i, k) in ascending i, then k's own pairs: in deterministic mode this
+      // is exactly the association of the one-thread direct scatter, ((0 + b1) + b2 ...) + A_k.
+      Vec3 fb{}, tb{};
       for (std::uint32_t q = rev_start_[k]; q < rev_start_[k + 1]; ++q) {
-        fk += pf_[rev_pair_[q]];
-        tk += pt_[rev_pair_[q]];
+        fb += pf_[rev_pair_[q]];
+        tb += pt_[rev_pair_[q]];
       }
+      Vec3 fk = fb + f[k], tk = tb + t[k];
       for (std::uint32_t q = wall_start_[k]; q < wall_start_[k + 1]; ++q) {
         fk -= wc_force_[q];
         tk += wc_torque_[q];
@@ -601,7 +604,7 @@ Expected<void> World::step(std::uint64_t nsteps) {
     profile_.seconds[static_cast<int>(Stage::Neighbours)] += std::chrono::duration<double>(t1 - t0).count();
     std::visit(
         [&](const auto& law) {
-          if (def_.deterministic) pair_forces<std::decay_t<decltype(law)>, true>(law);
+          if (gather_all()) pair_forces<std::decay_t<decltype(law)>, true>(law);
           else pair_forces<std::decay_t<decltype(law)>, false>(law);
         },
         def_.particle_law);

@@ -12,9 +12,11 @@
 //   5. Walls        wall positions advance by their velocities; end-of-step hooks run.
 //
 // Determinism. Every sum over contacts has a fixed order. In deterministic mode (default) the
-// force on sphere k is always (Σ over its own pairs (k, j), in j order) + (Σ over pairs (i, k), in
-// i order) + (its wall contacts, in face order), whatever the number of threads: pair forces are
-// written per pair and gathered per sphere, so results are bit-identical at any thread count.
+// force on sphere k is always ((Σ over pairs (i, k), in i order) + (Σ over its own pairs (k, j),
+// in j order)) + (its wall contacts, in face order), whatever the number of threads. On one
+// thread that is what a direct scatter in pair order computes, at no extra cost; on several,
+// pair reactions are written per pair and gathered per sphere in the same order, inside the
+// integration pass. Results are bit-identical at any thread count.
 // With deterministic = false a thread adds a pair's reaction directly into spheres of its own
 // block and gathers only the pairs that cross blocks: cheaper, and bit-identical for a fixed
 // thread count, but not across thread counts.
@@ -180,6 +182,9 @@ class World {
   void wall_forces(const Law& law);
   void integrate();
   Expected<void> check_finite() const;
+  /// Per-pair reactions gathered per sphere: deterministic mode with more than one thread.
+  /// Deterministic mode on one thread scatters directly, which gives the same bits.
+  bool gather_all() const { return def_.deterministic && def_.threads > 1; }
   void recompute_masses();
 
   WorldDef def_;
