@@ -157,6 +157,24 @@ Expected<void> World::scale_radii(double factor) {
   return {};
 }
 
+Expected<void> World::scale_scene(double factor) {
+  if (!(factor > 0) || !std::isfinite(factor)) return make_error("scene factor must be > 0, got {}", factor);
+  for (std::size_t k = 0; k < p_.size(); ++k) {
+    p_.x[k] *= factor;
+    p_.v[k] *= factor;
+    p_.r[k] *= factor;
+  }
+  for (Vec3& s : shear_) s *= factor;
+  for (double& f : fn_) f *= factor;
+  for (Vec3& s : wc_shear_) s *= factor;
+  walls_.lo *= factor;
+  walls_.hi *= factor;
+  for (double& v : walls_.velocity) v *= factor;
+  recompute_masses();
+  force_rebuild_ = true;
+  return {};
+}
+
 Expected<void> World::set_particle_law(const ContactLaw& law) {
   if (auto r = dem::validate(law); !r) return r.error();
   def_.particle_law = law;
@@ -173,11 +191,14 @@ Expected<void> World::set_local_damping(double alpha) {
   return {};
 }
 void World::set_deterministic(bool on) {
+  if (def_.deterministic == on) return;  // no-op: a resumed run must not rebuild (bit-identity)
   def_.deterministic = on;
   force_rebuild_ = true;
 }
 void World::set_threads(int threads) {
-  def_.threads = std::max(1, threads);
+  threads = std::max(1, threads);
+  if (threads == def_.threads) return;
+  def_.threads = threads;
   force_rebuild_ = true;  // thread blocks (and the gather lists) follow the thread count
 }
 

@@ -142,6 +142,10 @@ class World {
 
   /// Multiplies every radius by `factor` (radius expansion); masses follow at fixed density.
   Expected<void> scale_radii(double factor);
+  /// Scales the whole scene about the origin by `factor`: positions, radii, walls, velocities,
+  /// and the shear springs and normal forces (forces of a linear law scale with length), so
+  /// that the contact network is kept. Masses follow at fixed density.
+  Expected<void> scale_scene(double factor);
   /// Replaces the contact laws (e.g. friction changed between preparation and shearing).
   Expected<void> set_particle_law(const ContactLaw& law);
   Expected<void> set_wall_law(const ContactLaw& law);

@@ -82,8 +82,17 @@ Expected<DenseAssembly> build_dense_assembly(
   if (!world) return world.error();
   GrowthDef g;
   g.target_stress = def.compaction.target_stress;
+  auto radius_sum = [](const dem::World& w) {
+    double s = 0;
+    for (double r : w.particles().r) s += r;  // invariant under the engine's slot re-sorting
+    return s;
+  };
+  const double r_before = radius_sum(*world);
   auto grown = grow_to_stress(*world, g);
   if (!grown) return grown.error();
+  // Growth changed the sphere sizes; scale the jammed scene back so that the assembly has the
+  // drawn grading (d50), then let the servo restore the stress.
+  if (auto r = world->scale_scene(r_before / radius_sum(*world)); !r) return r.error();
   if (auto r = world->set_particle_law(test_law); !r) return r.error();
   auto rep = compact_isotropically(*world, def.compaction, progress);
   if (!rep) return rep.error();
