@@ -53,6 +53,9 @@ packing::DenseAssemblyDef assembly_def(const BenchCase& c, std::uint64_t seed, i
   def.compaction.stress_tolerance = 0.01;
   def.compaction.unbalanced_tolerance = 2e-2;
   def.prep_friction = 0.1;  // denser than μ = 0.453 throughout (e ≈ 0.81), and settles faster
+  // The benchmark needs a dense state held by the servo, not a specimen in equilibrium: wide
+  // gradings keep a high max/mean unbalanced ratio (few-contact fines) for a long time.
+  def.compaction.max_steps = 150000;
   return def;
 }
 
