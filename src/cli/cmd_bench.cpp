@@ -37,7 +37,47 @@ struct BenchOptions {
   std::uint64_t seed = 1;
   std::string cache_dir = "build/bench-cache";
   std::string export_packing;
+  std::string from_packing;
 };
+
+// The peer-comparison protocol (bench/peers): a text packing, zero velocities, no history, no
+// damping, fixed walls, the study's contact law; exactly what bench/peers/liggghts_bench.in runs.
+int run_peer_protocol(const BenchOptions& o) {
+  auto tp = packing::read_text_packing(o.from_packing);
+  if (!tp) {
+    fmt::print(stderr, "grainlab bench: {}\n", tp.error().message);
+    return exit_bad_input;
+  }
+  std::vector<dem::SphereInit> s(tp->radii.size());
+  for (std::size_t k = 0; k < s.size(); ++k) s[k] = {tp->centres[k], tp->radii[k], 2500.0};
+  dem::WorldDef def;
+  def.particle_law = dem::LinearSpringCoulomb{.k_n = 3.0e7, .k_s = 1.0e7, .mu = 0.453};
+  def.wall_law = dem::LinearSpringCoulomb{.k_n = 3.0e7, .k_s = 1.0e7, .mu = 0.0};
+  def.time_step = 8.26e-8;
+  def.threads = o.threads;
+  def.deterministic = !o.nondeterministic;
+  auto w = dem::World::create(def, s, tp->box);
+  if (!w) {
+    fmt::print(stderr, "grainlab bench: {}\n", w.error().message);
+    return exit_bad_input;
+  }
+  const std::size_t contacts_start = w->measure().contacts;
+  const auto t0 = std::chrono::steady_clock::now();
+  if (auto r = w->step(o.steps); !r) {
+    fmt::print(stderr, "grainlab bench: {}\n", r.error().message);
+    return exit_failure;
+  }
+  const double secs = std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count();
+  const dem::Measures m = w->measure();
+  nlohmann::json j = {{"code", "grainlab"}, {"particles", s.size()}, {"steps", o.steps}, {"threads", o.threads},
+                      {"wall_s", secs},
+                      {"particle_steps_per_s", static_cast<double>(s.size()) * static_cast<double>(o.steps) / secs},
+                      {"contacts_start", contacts_start}, {"contacts", m.contacts}, {"wall_contacts", m.wall_contacts},
+                      {"neighbor_pairs", w->neighbour_pairs()}, {"neighbor_builds", w->profile().pair_rebuilds},
+                      {"dt_s", w->time_step()}, {"skin_m", w->skin()}};
+  fmt::print("{}\n", j.dump());
+  return exit_ok;
+}
 
 packing::DenseAssemblyDef assembly_def(const BenchCase& c, std::uint64_t seed, int threads) {
   packing::DenseAssemblyDef def;
@@ -60,6 +100,7 @@ packing::DenseAssemblyDef assembly_def(const BenchCase& c, std::uint64_t seed, i
 }
 
 int run_bench(const BenchOptions& o) {
+  if (!o.from_packing.empty()) return run_peer_protocol(o);
   const BenchCase* bc = nullptr;
   for (const auto& c : bench_cases)
     if (o.case_name == c.name) bc = &c;
@@ -174,6 +215,10 @@ void add_bench_command(CLI::App& app) {
                 "block-scatter force accumulation: reproducible only at a fixed thread count");
   sub->add_option("--cache", opts->cache_dir, "folder for the cached assemblies")->capture_default_str();
   sub->add_option("--export-packing", opts->export_packing, "also write the assembly as a text packing (x y z r)");
+  sub->add_option("--from-packing", opts->from_packing,
+                  "peer protocol: time this text packing from rest, undamped, fixed walls, dt = 8.26e-8 s "
+                  "(what bench/peers/liggghts_bench.sh runs); prints one JSON line")
+      ->check(CLI::ExistingFile);
   register_command(app, sub, [opts] { return run_bench(*opts); });
 }
 
