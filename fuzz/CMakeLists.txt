@@ -1,6 +1,6 @@
 # libFuzzer targets for the lab-file readers (docs/analysis.md, "Fuzzing"). Clang only:
 #   CXX=clang++ CC=clang cmake -S . -B build-fuzz -G Ninja -DGRAINLAB_FUZZ=ON -DGRAINLAB_BUILD_TESTS=OFF -DGRAINLAB_BUILD_BENCH=OFF
-#   cmake --build build-fuzz --target fuzz_lab_csv fuzz_gdslab fuzz_mapping_toml
+#   cmake --build build-fuzz --target fuzz_lab_csv fuzz_gdslab fuzz_mapping_toml fuzz_config
 option(GRAINLAB_FUZZ "Build the libFuzzer targets of the lab-file readers (needs clang)" OFF)
 if(NOT GRAINLAB_FUZZ)
   return()
@@ -10,7 +10,7 @@ if(NOT CMAKE_CXX_COMPILER_ID MATCHES "Clang")
   return()
 endif()
 # Coverage and sanitizers in the code under test, libFuzzer's main in the targets.
-foreach(lib grainlab_core grainlab_analysis grainlab_labdata)
+foreach(lib grainlab_core grainlab_analysis grainlab_labdata grainlab_config)
   target_compile_options(${lib} PRIVATE -fsanitize=fuzzer-no-link,address,undefined -fno-omit-frame-pointer)
 endforeach()
 foreach(name fuzz_lab_csv fuzz_gdslab fuzz_mapping_toml)
@@ -19,3 +19,8 @@ foreach(name fuzz_lab_csv fuzz_gdslab fuzz_mapping_toml)
   target_compile_options(${name} PRIVATE -fsanitize=fuzzer,address,undefined -fno-omit-frame-pointer)
   target_link_options(${name} PRIVATE -fsanitize=fuzzer,address,undefined)
 endforeach()
+# The study/specimen config reader (src/config).
+add_executable(fuzz_config fuzz_config.cpp)
+target_link_libraries(fuzz_config PRIVATE grainlab_flags grainlab::config)
+target_compile_options(fuzz_config PRIVATE -fsanitize=fuzzer,address,undefined -fno-omit-frame-pointer)
+target_link_options(fuzz_config PRIVATE -fsanitize=fuzzer,address,undefined)

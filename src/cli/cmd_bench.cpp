@@ -96,6 +96,7 @@ packing::DenseAssemblyDef assembly_def(const BenchCase& c, std::uint64_t seed, i
   // The benchmark needs a dense state held by the servo, not a specimen in equilibrium: wide
   // gradings keep a high max/mean unbalanced ratio (few-contact fines) for a long time.
   def.compaction.max_steps = 150000;
+  def.restore_drawn_sizes = true;  // the benchmark's d50 is 0.9 mm
   return def;
 }
 

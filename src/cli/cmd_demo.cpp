@@ -44,6 +44,7 @@ int run_demo(const DemoOptions& o) {
   def.compaction.stress_tolerance = 0.01;
   def.compaction.unbalanced_tolerance = 2e-2;
   def.prep_friction = 0.1;
+  def.restore_drawn_sizes = true;
   fmt::print(stderr, "demo: {} spheres (log-linear grading, d50 = 0.9 mm, Cu = {}), compressed to 400 kPa, "
                      "{} threads -> {}\n", o.spheres, o.cu, o.threads, dir.string());
   const auto t0 = std::chrono::steady_clock::now();

@@ -92,7 +92,8 @@ Expected<DenseAssembly> build_dense_assembly(
   if (!grown) return grown.error();
   // Growth changed the sphere sizes; scale the jammed scene back so that the assembly has the
   // drawn grading (d50), then let the servo restore the stress.
-  if (auto r = world->scale_scene(r_before / radius_sum(*world)); !r) return r.error();
+  if (def.restore_drawn_sizes)
+    if (auto r = world->scale_scene(r_before / radius_sum(*world)); !r) return r.error();
   if (auto r = world->set_particle_law(test_law); !r) return r.error();
   auto rep = compact_isotropically(*world, def.compaction, progress);
   if (!rep) return rep.error();

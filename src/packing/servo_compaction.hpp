@@ -60,6 +60,9 @@ struct DenseAssemblyDef {
   dem::WorldDef world;               ///< contact laws, damping, threads, ...
   CompactionDef compaction;
   double prep_friction = -1;         ///< μ during growth; < 0 = the particle law's own μ
+  /// Scale the jammed scene back after growth so that the spheres have the drawn sizes (d50).
+  /// Without it, growth leaves d50 larger than drawn (by ≈ 1.3 from a solid fraction of 0.3).
+  bool restore_drawn_sizes = false;
   std::uint64_t seed = 1;
 };
 
