@@ -9,7 +9,7 @@
 #include <nlohmann/json.hpp>
 
 #include "cli/command.hpp"
-#include "cli/provenance.hpp"
+#include "io/provenance.hpp"
 #include "dem/wall_servo.hpp"
 #include "packing/servo_compaction.hpp"
 #include "packing/text_packing.hpp"
@@ -183,7 +183,7 @@ int run_bench(const BenchOptions& o) {
                       {"coordination", m.coordination},
                       {"wall_stress_kPa", {m.wall_stress.x / 1e3, m.wall_stress.y / 1e3, m.wall_stress.z / 1e3}},
                       {"preparation_s", prep_seconds},
-                      {"provenance", provenance_json("grainlab bench")}};
+                      {"provenance", io::provenance_json("grainlab bench")}};
   nlohmann::json stages;
   for (int s = 0; s < static_cast<int>(dem::Stage::Count); ++s)
     stages[dem::stage_name(static_cast<dem::Stage>(s))] = w.profile().seconds[s];

@@ -8,7 +8,7 @@
 #include <nlohmann/json.hpp>
 
 #include "cli/command.hpp"
-#include "cli/provenance.hpp"
+#include "io/provenance.hpp"
 #include "core/output_dir.hpp"
 #include "packing/servo_compaction.hpp"
 #include "packing/text_packing.hpp"
@@ -86,8 +86,8 @@ int run_demo(const DemoOptions& o) {
       {"love_weber_stress_kPa", {m.love_weber_stress(0, 0) / 1e3, m.love_weber_stress(1, 1) / 1e3,
                                  m.love_weber_stress(2, 2) / 1e3}},
       {"seed", o.seed},
-      {"numerics", numerics_json(w)},
-      {"provenance", provenance_json("grainlab demo")}};
+      {"numerics", io::numerics_json(w)},
+      {"provenance", io::provenance_json("grainlab demo")}};
   if (auto r = write_text_file_atomic(dir / "demo.json", j.dump(2) + "\n"); !r) {
     fmt::print(stderr, "grainlab demo: {}\n", r.error().message);
     return exit_failure;

@@ -8,7 +8,8 @@
 #include <nlohmann/json.hpp>
 
 #include "cli/command.hpp"
-#include "cli/provenance.hpp"
+#include "core/version.hpp"
+#include "io/provenance.hpp"
 #include "config/config.hpp"
 #include "core/output_dir.hpp"
 #include "grading/grading.hpp"
@@ -200,8 +201,8 @@ int run_prepare(const PrepareOptions& o, const std::string& command_line) {
   if (loaded->lab_e_max)
     j["lab_index"] = {{"e_max", *loaded->lab_e_max}, {"e_min", *loaded->lab_e_min},
                       {"D_r", packing::relative_density(f.e0, *loaded->lab_e_max, *loaded->lab_e_min)}};
-  j["numerics"] = numerics_json(spec->world);
-  j["provenance"] = provenance_json(command_line);
+  j["numerics"] = io::numerics_json(spec->world);
+  j["provenance"] = io::provenance_json(command_line);
   j["files"] = files;
   j["output_dir"] = dir.string();
 

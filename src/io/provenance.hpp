@@ -1,6 +1,6 @@
 #pragma once
-// Provenance and numerical settings of a run as JSON, for summary.json. The same content as
-// cli/provenance.hpp (which a library may not include); the CLI can switch to this header.
+// Provenance and numerical settings of a run as JSON, for summary.json and the result files of
+// every grainlab command that writes results.
 #include <string>
 
 #include <nlohmann/json.hpp>
