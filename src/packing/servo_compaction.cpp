@@ -41,6 +41,28 @@ Expected<CompactionReport> compact_isotropically(
   return rep;
 }
 
+Expected<RandomCloud> random_cloud(const grading::FamilyDef& grading, std::size_t spheres,
+                                   std::uint64_t seed, double solid_fraction) {
+  auto curve = grading::make_grading(grading);
+  if (!curve) return curve.error();
+  const auto sample = grading::sample_specimen(*curve, spheres, seed);
+  RandomCloud c;
+  c.max_passing_error = sample.max_passing_error;
+  double vs = 0;
+  c.radii.resize(sample.diameters_m.size());
+  for (std::size_t k = 0; k < c.radii.size(); ++k) {
+    c.radii[k] = 0.5 * sample.diameters_m[k];
+    vs += 4.0 / 3.0 * std::numbers::pi * c.radii[k] * c.radii[k] * c.radii[k];
+  }
+  const double L = std::cbrt(vs / solid_fraction);
+  c.box.lo = {0, 0, 0};
+  c.box.hi = {L, L, L};
+  auto centres = place_randomly(c.radii, c.box, PlacementDef{.seed = seed});
+  if (!centres) return centres.error();
+  c.centres = std::move(*centres);
+  return c;
+}
+
 Expected<std::uint64_t> grow_to_stress(dem::World& world, const GrowthDef& def) {
   std::uint64_t steps = 0;
   for (; steps < def.max_steps; ++steps) {
@@ -57,23 +79,12 @@ Expected<std::uint64_t> grow_to_stress(dem::World& world, const GrowthDef& def) 
 
 Expected<DenseAssembly> build_dense_assembly(
     const DenseAssemblyDef& def, const std::function<void(std::uint64_t, const dem::Measures&)>& progress) {
-  auto curve = grading::make_grading(def.grading);
-  if (!curve) return curve.error();
-  const auto sample = grading::sample_specimen(*curve, def.spheres, def.seed);
-  double vs = 0;
-  std::vector<double> radii(sample.diameters_m.size());
-  for (std::size_t k = 0; k < radii.size(); ++k) {
-    radii[k] = 0.5 * sample.diameters_m[k];
-    vs += 4.0 / 3.0 * std::numbers::pi * radii[k] * radii[k] * radii[k];
-  }
-  const double L = std::cbrt(vs / def.initial_solid_fraction);
-  dem::WallBox box;
-  box.lo = {0, 0, 0};
-  box.hi = {L, L, L};
-  auto centres = place_randomly(radii, box, PlacementDef{.seed = def.seed});
-  if (!centres) return centres.error();
+  auto cloud = random_cloud(def.grading, def.spheres, def.seed, def.initial_solid_fraction);
+  if (!cloud) return cloud.error();
+  const auto& radii = cloud->radii;
+  const dem::WallBox& box = cloud->box;
   std::vector<dem::SphereInit> spheres(radii.size());
-  for (std::size_t k = 0; k < radii.size(); ++k) spheres[k] = {(*centres)[k], radii[k], def.density};
+  for (std::size_t k = 0; k < radii.size(); ++k) spheres[k] = {cloud->centres[k], radii[k], def.density};
   dem::WorldDef wdef = def.world;
   const dem::ContactLaw test_law = def.world.particle_law;
   if (def.prep_friction >= 0)

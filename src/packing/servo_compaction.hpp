@@ -36,6 +36,17 @@ Expected<CompactionReport> compact_isotropically(
     dem::World& world, const CompactionDef& def,
     const std::function<void(std::uint64_t, const dem::Measures&)>& progress = {});
 
+/// N spheres drawn from a grading (by number, seeded), placed at random without overlap in a
+/// cube [0, L]³ whose size gives the requested solid fraction.
+struct RandomCloud {
+  std::vector<double> radii;    ///< [m]
+  std::vector<Vec3> centres;    ///< [m]
+  dem::WallBox box;
+  double max_passing_error = 0;  ///< of the drawn set against the grading (fraction)
+};
+Expected<RandomCloud> random_cloud(const grading::FamilyDef& grading, std::size_t spheres,
+                                   std::uint64_t seed, double solid_fraction);
+
 /// Grows all radii by one common factor per step, with fixed walls, driven by the stress error
 /// (YADE's "internal compaction"): factor = 1 + rate·(σ_target − σ_walls)/σ_target, the
 /// relative rate capped at max_rate. Stops when the mean wall stress is within `tolerance` of

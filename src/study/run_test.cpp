@@ -112,22 +112,11 @@ Expected<Specimen> prepare_specimen(const SpecimenSpec& s, const triaxial::Conso
       // As packing::build_dense_assembly (sample by number, random placement at a low solid
       // fraction, radius growth to near p0', compaction by the wall servo), with per-sphere
       // density for the optional mass scaling of the fines.
-      auto curve = grading::make_grading(s.grading);
-      if (!curve) return curve.error();
-      const auto sample = grading::sample_specimen(*curve, s.spheres, s.seed);
-      std::vector<double> radii(sample.diameters_m.size());
-      double vs = 0;
-      for (std::size_t k = 0; k < radii.size(); ++k) {
-        radii[k] = 0.5 * sample.diameters_m[k];
-        vs += 4.0 / 3.0 * std::numbers::pi * radii[k] * radii[k] * radii[k];
-      }
-      const double L = std::cbrt(vs / s.initial_solid_fraction);
-      dem::WallBox box;
-      box.lo = {0, 0, 0};
-      box.hi = {L, L, L};
       tell("specimen", nullptr);
-      auto centres = packing::place_randomly(radii, box, packing::PlacementDef{.seed = s.seed});
-      if (!centres) return centres.error();
+      auto cloud = packing::random_cloud(s.grading, s.spheres, s.seed, s.initial_solid_fraction);
+      if (!cloud) return cloud.error();
+      const auto& radii = cloud->radii;
+      const dem::WallBox& box = cloud->box;
       std::vector<dem::SphereInit> spheres(radii.size());
       std::size_t scaled = 0;
       for (std::size_t k = 0; k < radii.size(); ++k) {
@@ -136,7 +125,7 @@ Expected<Specimen> prepare_specimen(const SpecimenSpec& s, const triaxial::Conso
           rho *= std::pow(s.mass_scaling_d_m / (2 * radii[k]), 3);
           ++scaled;
         }
-        spheres[k] = {(*centres)[k], radii[k], rho};
+        spheres[k] = {cloud->centres[k], radii[k], rho};
       }
       dem::WorldDef wdef = s.world;
       if (s.prep_friction >= 0) std::visit([&](auto& l) { l.mu = s.prep_friction; }, wdef.particle_law);
@@ -158,7 +147,7 @@ Expected<Specimen> prepare_specimen(const SpecimenSpec& s, const triaxial::Conso
                 {"growth_steps", *grown},
                 {"mass_scaling_d_mm", s.mass_scaling_d_m * 1e3},
                 {"mass_scaled_spheres", scaled},
-                {"sampling_max_passing_error", sample.max_passing_error}};
+                {"sampling_max_passing_error", cloud->max_passing_error}};
       break;
     }
     case SpecimenSource::Checkpoint: {
