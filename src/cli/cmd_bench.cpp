@@ -179,6 +179,7 @@ int run_bench(const BenchOptions& o) {
                       {"wall_s", secs},
                       {"particle_steps_per_s", n * static_cast<double>(o.steps) / secs},
                       {"pair_rebuilds", w.profile().pair_rebuilds},
+                      {"state_hash", fmt::format("{:016x}", w.state_hash())},  // same input, same bits
                       {"void_ratio", m.void_ratio},
                       {"coordination", m.coordination},
                       {"wall_stress_kPa", {m.wall_stress.x / 1e3, m.wall_stress.y / 1e3, m.wall_stress.z / 1e3}},
@@ -196,7 +197,7 @@ int run_bench(const BenchOptions& o) {
                w.def().deterministic ? " (deterministic)" : "");
     fmt::print("{} steps in {:.3f} s: {:.3g} particle-steps/s\n", o.steps, secs, n * static_cast<double>(o.steps) / secs);
     for (int s = 0; s < static_cast<int>(dem::Stage::Count); ++s)
-      fmt::print("  {:<12} {:6.1f} %\n", dem::stage_name(static_cast<dem::Stage>(s)),
+      fmt::print("  {:<18} {:6.1f} %\n", dem::stage_name(static_cast<dem::Stage>(s)),
                  100.0 * w.profile().seconds[s] / secs);
   }
   return exit_ok;

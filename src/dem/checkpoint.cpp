@@ -147,6 +147,7 @@ Expected<World> World::load_checkpoint(const std::filesystem::path& path) {
   // they must be zero, as after a rebuild.
   w.pf_.assign(w.pair_j_.size(), Vec3{});
   w.pt_.assign(w.pair_j_.size(), Vec3{});
+  w.wc_active_.assign(w.wc_face_.size(), 0);
   w.partition_blocks();
   return w;
 }

@@ -44,9 +44,8 @@ inline void rotate_shear(Vec3& fs, const Vec3& n, double spin_n_dt) {
 const char* stage_name(Stage s) {
   switch (s) {
     case Stage::Neighbours: return "neighbours";
-    case Stage::PairForces: return "pair_forces";
-    case Stage::WallForces: return "wall_forces";
-    case Stage::Integrate: return "integrate";
+    case Stage::ForcesAndMotion: return "forces_and_motion";
+    case Stage::WallTotals: return "wall_totals";
     case Stage::Hooks: return "hooks";
     default: return "?";
   }
@@ -367,7 +366,13 @@ void World::partition_blocks() {
   // pairs whose j lies outside the block of i otherwise), in ascending pair order.
   rev_start_.assign(n + 1, 0);
   rev_pair_.clear();
+  boundary_.assign(n, 0);
   if (pair_start_.size() != n + 1) return;
+  // Boundary spheres: a pair with a sphere of another block (moved after the barrier).
+  for (int b = 0; b < nt; ++b)
+    for (std::uint32_t i = block_start_[b]; i < block_start_[b + 1]; ++i)
+      for (std::uint32_t q = pair_start_[i]; q < pair_start_[i + 1]; ++q)
+        if (pair_j_[q] >= block_start_[b + 1]) boundary_[i] = boundary_[pair_j_[q]] = 1;
   const bool all = gather_all();
   std::vector<std::uint32_t> count(n + 1, 0);
   for (int b = 0; b < nt; ++b)
@@ -418,15 +423,90 @@ void World::rebuild_walls() {
   wc_force_.swap(force);
   wc_fn_.swap(fn);
   wc_torque_.assign(wc_face_.size(), Vec3{});
+  wc_active_.assign(wc_face_.size(), 0);
   wall_lo_ref_ = walls_.lo;
   wall_hi_ref_ = walls_.hi;
 }
 
 // ---------------------------------------------------------------------------------------------
-// Stage 2: pair forces.
+// Stage 2: forces and motion, one pass per thread block.
+//
+// Pairs are stored at their lower index i (j > i), so in block order a sphere's force is complete
+// as soon as its own pairs are done: every pair (k, i), k < i, came earlier. Such a sphere is
+// moved right away, while its data is still in cache, instead of in a second pass over all
+// spheres (that pass was memory-bound and did not scale with threads). This is valid for an
+// "interior" sphere, all of whose pairs lie inside its thread block: no other thread reads or
+// writes it. "Boundary" spheres (a pair across blocks) are moved after a barrier, when the
+// reactions of the other blocks are in. The arithmetic and its order are those of the separate
+// passes, so results are unchanged (and bit-identical across thread counts in deterministic mode).
 
-template <class Law, bool GatherAll>
-void World::pair_forces(const Law& law) {
+template <class WallLaw>
+void World::sphere_wall_contacts(std::uint32_t i, const WallLaw& law) {
+  for (std::uint32_t q = wall_start_[i]; q < wall_start_[i + 1]; ++q) {
+    const Face fc = static_cast<Face>(wc_face_[q]);
+    const int a = axis_of(fc);
+    const double dist = is_plus(fc) ? walls_.hi[a] - p_.x[i][a] : p_.x[i][a] - walls_.lo[a];
+    const double delta = p_.r[i] - dist;
+    if (delta <= 0) {
+      wc_shear_[q] = Vec3{};
+      wc_force_[q] = Vec3{};
+      wc_torque_[q] = Vec3{};
+      wc_fn_[q] = 0;
+      wc_active_[q] = 0;
+      continue;
+    }
+    Vec3 n{};
+    n[a] = is_plus(fc) ? 1.0 : -1.0;  // from the sphere to the wall
+    Vec3 v_wall{};
+    v_wall[a] = walls_.velocity[static_cast<int>(fc)];
+    const double arm = p_.r[i] - 0.5 * delta;
+    const Vec3 vrel = v_wall - (p_.v[i] + cross(p_.w[i], arm * n));
+    const double vn = dot(vrel, n);
+    ContactGeom g{delta, n, vn, vrel - vn * n, p_.inv_m[i] > 0 ? 1.0 / p_.inv_m[i] : 0.0, dt_};
+    Vec3 fs = wc_shear_[q];
+    rotate_shear(fs, n, 0.5 * dot(p_.w[i], n) * dt_);
+    const ContactForce cf = law.force(g, fs);
+    wc_shear_[q] = fs;
+    wc_fn_[q] = cf.fn;
+    wc_force_[q] = cf.fn * n + cf.fs;        // on the wall
+    wc_torque_[q] = -arm * cross(n, cf.fs);  // on the sphere: (arm·n) × (−F)
+    wc_active_[q] = 1;
+  }
+}
+
+double World::move_sphere(std::uint32_t k) {
+  // Reactions of pairs (i, k) in ascending i, then k's own pairs: in deterministic mode this is
+  // exactly the association of the one-thread direct scatter, ((0 + b1) + b2 ...) + A_k.
+  Vec3 fb{}, tb{};
+  for (std::uint32_t q = rev_start_[k]; q < rev_start_[k + 1]; ++q) {
+    fb += pf_[rev_pair_[q]];
+    tb += pt_[rev_pair_[q]];
+  }
+  Vec3 fk = fb + p_.f[k], tk = tb + p_.t[k];
+  for (std::uint32_t q = wall_start_[k]; q < wall_start_[k + 1]; ++q) {
+    fk -= wc_force_[q];
+    tk += wc_torque_[q];
+  }
+  p_.f[k] = fk;
+  p_.t[k] = tk;
+  const double dt = dt_, alpha = def_.local_damping;
+  Vec3 vk = p_.v[k], wk = p_.w[k];
+  for (int c = 0; c < 3; ++c) {
+    // Local non-viscous damping per degree of freedom (SPEC §4), using v(t − Δt/2).
+    const double fd = fk[c] - alpha * std::abs(fk[c]) * ((vk[c] > 0) - (vk[c] < 0));
+    const double td = tk[c] - alpha * std::abs(tk[c]) * ((wk[c] > 0) - (wk[c] < 0));
+    vk[c] += dt * fd * p_.inv_m[k];
+    wk[c] += dt * td * p_.inv_I[k];
+  }
+  p_.v[k] = vk;
+  p_.w[k] = wk;
+  const Vec3 xn = p_.x[k] + dt * vk;
+  p_.x[k] = xn;
+  return norm2(xn - x_ref_[k]);
+}
+
+template <class Law, class WallLaw, bool GatherAll>
+void World::forces_and_motion(const Law& law, const WallLaw& wall_law) {
   const double dt = dt_;
   const Vec3* __restrict x = p_.x.data();
   const Vec3* __restrict v = p_.v.data();
@@ -442,8 +522,10 @@ void World::pair_forces(const Law& law) {
   Vec3* __restrict pf = pf_.data();
   Vec3* __restrict pt = pt_.data();
   std::uint8_t* __restrict touching = touching_.data();
+  const std::uint8_t* __restrict boundary = boundary_.data();
   const int nt = def_.threads;
-#pragma omp parallel num_threads(nt)
+  double max_d2 = 0;
+#pragma omp parallel num_threads(nt) reduction(max : max_d2)
   {
     const int b = omp_get_thread_num();
     const std::uint32_t i0 = block_start_[b], i1 = block_start_[b + 1];
@@ -507,103 +589,30 @@ void World::pair_forces(const Law& law) {
       }
       f[i] += fi;
       t[i] += ti;
+      sphere_wall_contacts(i, wall_law);
+      if (!boundary[i]) max_d2 = std::max(max_d2, move_sphere(i));
     }
-  }
-}
-
-// ---------------------------------------------------------------------------------------------
-// Stage 3: wall forces (serial; a particle's wall contacts are summed in face order).
-
-template <class Law>
-void World::wall_forces(const Law& law) {
-  walls_.force = {};
-  walls_.contacts = {};
-  const std::size_t count = p_.size();
-  for (std::uint32_t i = 0; i < count; ++i) {
-    for (std::uint32_t q = wall_start_[i]; q < wall_start_[i + 1]; ++q) {
-      const Face fc = static_cast<Face>(wc_face_[q]);
-      const int a = axis_of(fc);
-      const double dist = is_plus(fc) ? walls_.hi[a] - p_.x[i][a] : p_.x[i][a] - walls_.lo[a];
-      const double delta = p_.r[i] - dist;
-      if (delta <= 0) {
-        wc_shear_[q] = Vec3{};
-        wc_force_[q] = Vec3{};
-        wc_torque_[q] = Vec3{};
-        wc_fn_[q] = 0;
-        continue;
-      }
-      Vec3 n{};
-      n[a] = is_plus(fc) ? 1.0 : -1.0;  // from the sphere to the wall
-      Vec3 v_wall{};
-      v_wall[a] = walls_.velocity[static_cast<int>(fc)];
-      const double arm = p_.r[i] - 0.5 * delta;
-      const Vec3 vrel = v_wall - (p_.v[i] + cross(p_.w[i], arm * n));
-      const double vn = dot(vrel, n);
-      ContactGeom g{delta, n, vn, vrel - vn * n, p_.inv_m[i] > 0 ? 1.0 / p_.inv_m[i] : 0.0, dt_};
-      Vec3 fs = wc_shear_[q];
-      rotate_shear(fs, n, 0.5 * dot(p_.w[i], n) * dt_);
-      const ContactForce cf = law.force(g, fs);
-      wc_shear_[q] = fs;
-      wc_fn_[q] = cf.fn;
-      wc_force_[q] = cf.fn * n + cf.fs;  // on the wall
-      wc_torque_[q] = -arm * cross(n, cf.fs);  // on the sphere: (arm·n) × (−F)
-      walls_.force[static_cast<int>(fc)] += wc_force_[q];
-      ++walls_.contacts[static_cast<int>(fc)];
-    }
-  }
-}
-
-// ---------------------------------------------------------------------------------------------
-// Stage 4: gather, damping, leapfrog.
-
-void World::integrate() {
-  const double dt = dt_, alpha = def_.local_damping;
-  const int nt = def_.threads;
-  double max_d2 = 0;
-  Vec3* __restrict x = p_.x.data();
-  Vec3* __restrict v = p_.v.data();
-  Vec3* __restrict w = p_.w.data();
-  Vec3* __restrict f = p_.f.data();
-  Vec3* __restrict t = p_.t.data();
-  const double* __restrict inv_m = p_.inv_m.data();
-  const double* __restrict inv_I = p_.inv_I.data();
-  const Vec3* __restrict xr = x_ref_.data();
-#pragma omp parallel num_threads(nt) reduction(max : max_d2)
-  {
-    const int b = omp_get_thread_num();
-    const std::uint32_t i0 = block_start_[b], i1 = block_start_[b + 1];
-    for (std::uint32_t k = i0; k < i1; ++k) {
-      // Reactions of pairs (i, k) in ascending i, then k's own pairs: in deterministic mode this
-      // is exactly the association of the one-thread direct scatter, ((0 + b1) + b2 ...) + A_k.
-      Vec3 fb{}, tb{};
-      for (std::uint32_t q = rev_start_[k]; q < rev_start_[k + 1]; ++q) {
-        fb += pf_[rev_pair_[q]];
-        tb += pt_[rev_pair_[q]];
-      }
-      Vec3 fk = fb + f[k], tk = tb + t[k];
-      for (std::uint32_t q = wall_start_[k]; q < wall_start_[k + 1]; ++q) {
-        fk -= wc_force_[q];
-        tk += wc_torque_[q];
-      }
-      f[k] = fk;
-      t[k] = tk;
-      Vec3 vk = v[k], wk = w[k];
-      for (int c = 0; c < 3; ++c) {
-        // Local non-viscous damping per degree of freedom (SPEC §4), using v(t − Δt/2).
-        const double fd = fk[c] - alpha * std::abs(fk[c]) * ((vk[c] > 0) - (vk[c] < 0));
-        const double td = tk[c] - alpha * std::abs(tk[c]) * ((wk[c] > 0) - (wk[c] < 0));
-        vk[c] += dt * fd * inv_m[k];
-        wk[c] += dt * td * inv_I[k];
-      }
-      v[k] = vk;
-      w[k] = wk;
-      const Vec3 xn = x[k] + dt * vk;
-      x[k] = xn;
-      max_d2 = std::max(max_d2, norm2(xn - xr[k]));
+    if (nt > 1) {
+#pragma omp barrier
+      for (std::uint32_t i = i0; i < i1; ++i)
+        if (boundary[i]) max_d2 = std::max(max_d2, move_sphere(i));
     }
   }
   max_disp_ = std::max(max_disp_, std::sqrt(max_d2));
 }
+
+void World::sum_wall_forces() {
+  // Serial, in sphere then face order: the same sums at any thread count.
+  walls_.force = {};
+  walls_.contacts = {};
+  for (std::size_t q = 0; q < wc_face_.size(); ++q) {
+    if (!wc_active_[q]) continue;
+    walls_.force[wc_face_[q]] += wc_force_[q];
+    ++walls_.contacts[wc_face_[q]];
+  }
+}
+
+// ---------------------------------------------------------------------------------------------
 
 Expected<void> World::check_finite() const {
   for (std::size_t k = 0; k < p_.size(); ++k)
@@ -624,17 +633,16 @@ Expected<void> World::step(std::uint64_t nsteps) {
     auto t1 = Clock::now();
     profile_.seconds[static_cast<int>(Stage::Neighbours)] += std::chrono::duration<double>(t1 - t0).count();
     std::visit(
-        [&](const auto& law) {
-          if (gather_all()) pair_forces<std::decay_t<decltype(law)>, true>(law);
-          else pair_forces<std::decay_t<decltype(law)>, false>(law);
+        [&](const auto& law, const auto& wall_law) {
+          using L = std::decay_t<decltype(law)>;
+          using WL = std::decay_t<decltype(wall_law)>;
+          if (gather_all()) forces_and_motion<L, WL, true>(law, wall_law);
+          else forces_and_motion<L, WL, false>(law, wall_law);
         },
-        def_.particle_law);
+        def_.particle_law, def_.wall_law);
     auto t2 = Clock::now();
-    profile_.seconds[static_cast<int>(Stage::PairForces)] += std::chrono::duration<double>(t2 - t1).count();
-    std::visit([&](const auto& law) { wall_forces(law); }, def_.wall_law);
-    auto t3 = Clock::now();
-    profile_.seconds[static_cast<int>(Stage::WallForces)] += std::chrono::duration<double>(t3 - t2).count();
-    integrate();
+    profile_.seconds[static_cast<int>(Stage::ForcesAndMotion)] += std::chrono::duration<double>(t2 - t1).count();
+    sum_wall_forces();
     for (int fc = 0; fc < face_count; ++fc) {
       const Face f = static_cast<Face>(fc);
       walls_.set_position(f, walls_.position(f) + walls_.velocity[fc] * dt_);
@@ -643,7 +651,7 @@ Expected<void> World::step(std::uint64_t nsteps) {
     ++steps_;
     ++profile_.steps;
     auto t4 = Clock::now();
-    profile_.seconds[static_cast<int>(Stage::Integrate)] += std::chrono::duration<double>(t4 - t3).count();
+    profile_.seconds[static_cast<int>(Stage::WallTotals)] += std::chrono::duration<double>(t4 - t2).count();
     for (auto& hook : hooks_) hook(*this);
     profile_.seconds[static_cast<int>(Stage::Hooks)] += seconds_since(t4);
     if (steps_ % static_cast<std::uint64_t>(def_.finite_check_every) == 0 || s + 1 == nsteps)

@@ -4,19 +4,22 @@
 // One step (World::step), stage by stage (docs/architecture.md has the read/write table):
 //   1. Neighbours   rebuild the Verlet pair list and the wall candidates when some sphere moved
 //                   more than half the skin (or the walls/radii moved enough); spatial re-sort.
-//   2. PairForces   contact law on every candidate pair (parallel over spheres, blocks of
-//                   spheres balanced by pair count): history rotation, shear increment, forces.
-//   3. WallForces   sphere–wall contacts with the wall law (serial: a few % of contacts).
-//   4. Integrate    gather forces that were not added directly, local damping, leapfrog update
-//                   of velocities and positions, displacement tracking (parallel over spheres).
-//   5. Walls        wall positions advance by their velocities; end-of-step hooks run.
+//   2. ForcesAndMotion  one pass per thread block (blocks of spheres balanced by pair count):
+//                   for each sphere in order, the contact law on its candidate pairs (history
+//                   rotation, shear increment, forces), its wall contacts with the wall law,
+//                   then, if all its pairs lie inside the block, its motion: gather of the
+//                   reactions not added directly, local damping, leapfrog update of velocities
+//                   and positions, displacement tracking. Spheres with a pair across blocks
+//                   are moved after a barrier (dem/world.cpp, "Stage 2", says why this is valid).
+//   3. WallTotals   wall forces summed over the wall contacts (serial, fixed order).
+//   4. Walls        wall positions advance by their velocities; end-of-step hooks run.
 //
 // Determinism. Every sum over contacts has a fixed order. In deterministic mode (default) the
 // force on sphere k is always ((Σ over pairs (i, k), in i order) + (Σ over its own pairs (k, j),
 // in j order)) + (its wall contacts, in face order), whatever the number of threads. On one
 // thread that is what a direct scatter in pair order computes, at no extra cost; on several,
-// pair reactions are written per pair and gathered per sphere in the same order, inside the
-// integration pass. Results are bit-identical at any thread count.
+// pair reactions are written per pair and gathered per sphere in the same order when the
+// sphere is moved. Results are bit-identical at any thread count.
 // With deterministic = false a thread adds a pair's reaction directly into spheres of its own
 // block and gathers only the pairs that cross blocks: cheaper, and bit-identical for a fixed
 // thread count, but not across thread counts.
@@ -62,7 +65,9 @@ struct SphereInit {
 };
 
 /// Step stages, in pipeline order, each timed in StepProfile.
-enum class Stage : int { Neighbours = 0, PairForces, WallForces, Integrate, Hooks, Count };
+/// Stages of a step: the neighbour update; one fused pass of pair forces, wall contacts and
+/// motion (dem/world.cpp, "Stage 2"); the wall force totals and wall motion; the hooks.
+enum class Stage : int { Neighbours = 0, ForcesAndMotion, WallTotals, Hooks, Count };
 const char* stage_name(Stage s);
 
 struct StepProfile {
@@ -180,11 +185,13 @@ class World {
   void rebuild_walls();
   void resort_particles();
   void partition_blocks();
-  template <class Law, bool GatherAll>
-  void pair_forces(const Law& law);
-  template <class Law>
-  void wall_forces(const Law& law);
-  void integrate();
+  template <class Law, class WallLaw, bool GatherAll>
+  void forces_and_motion(const Law& law, const WallLaw& wall_law);
+  template <class WallLaw>
+  void sphere_wall_contacts(std::uint32_t i, const WallLaw& law);
+  /// Gathers sphere k's force and moment, applies damping, advances v, w, x; returns |x − x_ref|².
+  double move_sphere(std::uint32_t k);
+  void sum_wall_forces();
   Expected<void> check_finite() const;
   /// Per-pair reactions gathered per sphere: deterministic mode with more than one thread.
   /// Deterministic mode on one thread scatters directly, which gives the same bits.
@@ -207,6 +214,7 @@ class World {
   std::vector<Vec3> pf_, pt_;              // per-pair force / moment on j, for the gather
   std::vector<std::uint32_t> rev_start_, rev_pair_;  // pairs gathered by each sphere j
   std::vector<std::uint32_t> block_start_; // thread blocks of spheres, size threads + 1
+  std::vector<std::uint8_t> boundary_;     // 1: the sphere has a pair across thread blocks
 
   // Sphere–wall candidates (sorted by particle, then face) with their history.
   std::vector<std::uint32_t> wall_start_;  // size N + 1
@@ -214,6 +222,7 @@ class World {
   std::vector<Vec3> wc_shear_, wc_force_;  // history; force on the wall from the sphere [N]
   std::vector<Vec3> wc_torque_;            // moment on the sphere from the wall [N·m]
   std::vector<double> wc_fn_;
+  std::vector<std::uint8_t> wc_active_;    // 1 while the wall contact is closed
 
   // Rebuild bookkeeping.
   std::vector<Vec3> x_ref_;                // positions at the last pair rebuild
