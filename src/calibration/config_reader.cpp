@@ -1,0 +1,431 @@
+// parse_calibration: the calibration config (keys: docs/calibration.md §config).
+#include <algorithm>
+#include <cmath>
+#include <set>
+#include <sstream>
+
+#include <fmt/core.h>
+
+#include "calibration/calibration.hpp"
+#include "core/hash.hpp"
+#include "io/provenance.hpp"
+#include "labdata/history.hpp"
+#include "labdata/lab_csv.hpp"
+#include "labdata/table.hpp"
+
+namespace grainlab::calibration {
+namespace fs = std::filesystem;
+using config::Range;
+using nlohmann::json;
+
+const std::vector<std::string>& parameter_names() {
+  static const std::vector<std::string> n = {"mu", "k_n", "k_s"};
+  return n;
+}
+
+namespace {
+
+#define TRY_ASSIGN(var, expr)           \
+  auto var##_r = (expr);                \
+  if (!var##_r) return var##_r.error(); \
+  auto var = *var##_r;
+
+/// Sub-table names of `table` present in the file, in file order.
+std::vector<std::string> subtables(const config::Config& cfg, const std::string& table) {
+  std::vector<std::string> names;
+  const std::string prefix = table + ".";
+  for (const std::string& k : cfg.unknown_keys()) {
+    if (k.rfind(prefix, 0) != 0) continue;
+    const std::string rest = k.substr(prefix.size());
+    const auto dot = rest.find('.');
+    const std::string name = dot == std::string::npos ? rest : rest.substr(0, dot);
+    if (std::find(names.begin(), names.end(), name) == names.end()) names.push_back(name);
+  }
+  return names;
+}
+
+/// A key of a test table ("drained.shear.x") that falls back to the shared one ("shear.x").
+std::string pick(const config::Config& c, const std::string& test, const std::string& table, const std::string& key) {
+  const std::string own = test + "." + table + "." + key;
+  return c.has(own) ? own : table + "." + key;
+}
+
+fs::path resolve(const fs::path& base, const std::string& p) {
+  fs::path f = p;
+  return f.is_relative() ? base / f : f;
+}
+
+Expected<triaxial::ShearDef> read_shear(config::Config& c, const std::string& test, triaxial::ShearDef d,
+                                        double default_p0, double default_final) {
+  auto k = [&](const char* key) { return pick(c, test, "shear", key); };
+  TRY_ASSIGN(p0, c.number(k("p0_kPa"), default_p0 / 1e3, Range::positive()));
+  d.p0 = p0 * 1e3;
+  TRY_ASSIGN(fs_, c.number(k("final_strain"), default_final, Range::open(0, 0.9)));
+  d.final_strain = fs_;
+  const bool has_rate = c.has(k("strain_rate_per_s")), has_i = c.has(k("inertial_number"));
+  if (has_rate && has_i)
+    return make_error("{}: give strain_rate_per_s or inertial_number, not both", c.origin(k("inertial_number")));
+  if (has_i) d.strain_rate = 0;
+  TRY_ASSIGN(rate, c.number(k("strain_rate_per_s"), d.strain_rate, Range::non_negative()));
+  d.strain_rate = rate;
+  TRY_ASSIGN(in, c.number(k("inertial_number"), d.inertial_number, Range::non_negative()));
+  d.inertial_number = in;
+  if (!(d.strain_rate > 0) && !(d.inertial_number > 0))
+    return make_error("{}: shear needs strain_rate_per_s > 0 or inertial_number > 0", c.origin(k("strain_rate_per_s")));
+  TRY_ASSIGN(oi, c.number(k("output_interval"), d.output_interval, Range::open_closed(0, 0.9)));
+  d.output_interval = oi;
+  TRY_ASSIGN(rel, c.number(k("servo_relaxation"), d.servo.relaxation, Range::open_closed(0, 1)));
+  d.servo.relaxation = rel;
+  TRY_ASSIGN(vm, c.number(k("servo_max_wall_speed"), d.servo.max_wall_speed, Range::positive()));
+  d.servo.max_wall_speed = vm;
+  TRY_ASSIGN(is, c.number(k("servo_integral_steps"), d.servo.integral_steps, Range::non_negative()));
+  d.servo.integral_steps = is;
+  return d;
+}
+
+Expected<study::SpecimenSpec> read_specimen(config::Config& c, const std::string& test, const fs::path& base) {
+  study::SpecimenSpec s;
+  auto k = [&](const char* key) { return pick(c, test, "specimen", key); };
+  TRY_ASSIGN(pack, c.optional_string(k("packing")));
+  TRY_ASSIGN(ckpt, c.optional_string(k("checkpoint")));
+  if (pack && ckpt) return make_error("{}: give specimen packing or checkpoint, not both", c.origin(k("checkpoint")));
+  if (pack || ckpt) {
+    s.source = pack ? study::SpecimenSource::Packing : study::SpecimenSource::Checkpoint;
+    const std::string key = pack ? k("packing") : k("checkpoint");
+    s.path = resolve(base, pack ? *pack : *ckpt);
+    if (!fs::is_regular_file(s.path))
+      return make_error("{}: {}: cannot read '{}' (expected a {} file)", c.origin(key), key, s.path.string(),
+                        pack ? "text packing" : "World checkpoint");
+  }
+  TRY_ASSIGN(family, c.choice(k("family"), "log-linear", {"log-linear", "lognormal"}));
+  auto fam = grading::parse_family(family);
+  if (!fam) return fam.error();
+  s.grading.family = *fam;
+  TRY_ASSIGN(d50, c.number(k("d50_mm"), 0.9, Range::positive()));
+  s.grading.d50_m = d50 * 1e-3;
+  TRY_ASSIGN(cu, c.number(k("cu"), 1.1, Range::closed(1, 100)));
+  s.grading.cu = cu;
+  TRY_ASSIGN(n, c.integer(k("spheres"), 300, Range::closed(2, 1e8)));
+  s.spheres = static_cast<std::size_t>(n);
+  TRY_ASSIGN(seed, c.integer(k("seed"), 1, Range::closed(0, 9e15)));
+  s.seed = static_cast<std::uint64_t>(seed);
+  TRY_ASSIGN(pf, c.number(k("prep_friction"), -1.0));
+  s.prep_friction = pf;
+  TRY_ASSIGN(isf, c.number(k("initial_solid_fraction"), 0.30, Range::open(0, 0.6)));
+  s.initial_solid_fraction = isf;
+  return s;
+}
+
+/// Friction of the base specimen's consolidation (fixed-fabric mode); < 0: the material's μ.
+Expected<double> read_fabric_friction(config::Config& c, const std::string& test) {
+  return c.number(pick(c, test, "specimen", "fabric_friction"), -1.0);
+}
+
+Expected<LabInput> read_lab(config::Config& c, const std::string& test, const fs::path& base, const StrainGrid& grid) {
+  LabInput L;
+  const std::string key = test + ".lab";
+  if (!c.has(key)) return make_error("{}: missing key '{}' (the {} lab test: a history.csv, run folder, GDSLAB export or lab CSV)",
+                                     c.source_name(), key, test);
+  TRY_ASSIGN(file, c.string(key, ""));
+  L.origin = c.origin(key);
+  L.file = resolve(base, file);
+  if (!fs::exists(L.file)) return make_error("{}: {}: cannot read '{}': no such file or folder", L.origin, key, L.file.string());
+  labdata::InputOptions in;
+  TRY_ASSIGN(mapping, c.optional_string(test + ".mapping"));
+  if (mapping) {
+    const fs::path mp = resolve(base, *mapping);
+    auto m = labdata::read_mapping_file(mp);
+    if (!m) return make_error("{}: {}.mapping: {}", c.origin(test + ".mapping"), test, m.error().message);
+    in.map = *m;
+    in.have_map = true;
+  }
+  TRY_ASSIGN(stage, c.integer(test + ".gds_stage", -1, Range::closed(-1, 1e6)));
+  in.gds.stage = static_cast<int>(stage);
+  auto run = labdata::read_test(L.file, in);
+  if (!run) return make_error("{}: {}: {}", L.origin, key, run.error().message);
+  L.curve = run->read.curve;
+  L.warnings = run->read.warnings;
+  L.format = run->read.format;
+  const bool want_drained = test == "drained";
+  if (L.curve.loading == (want_drained ? analysis::Loading::Undrained : analysis::Loading::Drained))
+    return make_error("{}: {}: '{}' is a {} test, expected a {} one", L.origin, key, L.file.string(),
+                      analysis::to_string(L.curve.loading), want_drained ? "drained (CIDC)" : "undrained (CIUC)");
+  auto g = resample(L.curve, grid, fmt::format("{}: {}: '{}'", L.origin, key, L.file.string()));
+  if (!g) return g.error();
+  L.grid = *g;
+  return L;
+}
+
+json spec_json(const study::SpecimenSpec& s) {
+  json j = {{"source", s.source == study::SpecimenSource::Build ? "build"
+                       : s.source == study::SpecimenSource::Packing ? "packing" : "checkpoint"}};
+  if (s.source != study::SpecimenSource::Build) {
+    j["file"] = s.path.string();
+    auto text = labdata::read_text(s.path);  // content, not just the name
+    if (text) {
+      StateHasher h;
+      h.add_bytes(text->data(), text->size());
+      j["file_hash"] = fmt::format("{:016x}", h.value());
+    }
+    return j;
+  }
+  j["family"] = std::string(grading::family_name(s.grading.family));
+  j["d50_mm"] = s.grading.d50_m * 1e3;
+  j["cu"] = s.grading.cu;
+  j["spheres"] = s.spheres;
+  j["seed"] = s.seed;
+  j["prep_friction"] = s.prep_friction;
+  j["initial_solid_fraction"] = s.initial_solid_fraction;
+  j["fabric_law"] = io::law_json(s.world.particle_law);  // the law the base specimen is consolidated with
+  return j;
+}
+
+json shear_json(const triaxial::ShearDef& d) {
+  return {{"p0_Pa", d.p0}, {"final_strain", d.final_strain}, {"strain_rate_per_s", d.strain_rate},
+          {"inertial_number", d.inertial_number}, {"output_interval", d.output_interval},
+          {"servo_relaxation", d.servo.relaxation}, {"servo_max_wall_speed", d.servo.max_wall_speed},
+          {"servo_integral_steps", d.servo.integral_steps}};
+}
+
+json consolidation_json(const triaxial::ConsolidationDef& d) {
+  return {{"p0_Pa", d.p0}, {"stress_tolerance", d.stress_tolerance}, {"unbalanced_tolerance", d.unbalanced_tolerance},
+          {"relaxation", d.servo.relaxation}, {"max_wall_speed", d.servo.max_wall_speed},
+          {"integral_steps", d.servo.integral_steps}, {"max_steps", d.max_steps}};
+}
+
+json curve_hash(const analysis::TestCurve& c) {
+  StateHasher h;
+  for (const auto* v : {&c.eps_a, &c.eps_v, &c.q, &c.p}) h.add(std::span<const double>(*v));
+  return fmt::format("{:016x}", h.value());
+}
+
+}  // namespace
+
+json CalibrationDef::objective_json() const {
+  json j = {{"mode", mode == SpecimenMode::FixedFabric ? "fixed-fabric" : "rebuild"},
+            {"law", io::law_json(dem::ContactLaw{law})},
+            {"mu_wall", mu_wall},
+            {"grid", {{"start", grid.start}, {"end", grid.end}, {"points", grid.points}}},
+            {"weights", {{"drained_q", weights.drained_q}, {"drained_eps_v", weights.drained_eps_v},
+                         {"undrained_q", weights.undrained_q}, {"undrained_path", weights.undrained_path}}}};
+  for (const auto* t : {&drained, &undrained}) {
+    if (!*t) continue;
+    const auto& s = (*t)->spec;
+    j[(*t)->name] = {{"lab_curve", curve_hash((*t)->lab.curve)},
+                     {"specimen", spec_json(s.specimen)},
+                     {"density", s.specimen.density},
+                     {"damping", s.specimen.world.local_damping},
+                     {"density_scale", s.specimen.world.density_scale},
+                     {"time_step_safety", s.specimen.world.time_step_safety},
+                     {"consolidation", consolidation_json(s.consolidation)},
+                     {"shear", shear_json(s.shear)}};
+  }
+  return j;
+}
+
+std::string CalibrationDef::fingerprint() const {
+  const std::string s = objective_json().dump();
+  StateHasher h;
+  h.add_bytes(s.data(), s.size());
+  return fmt::format("{:016x}", h.value());
+}
+
+Expected<std::map<std::string, double>> parse_assignments(std::string_view text) {
+  std::map<std::string, double> out;
+  std::string s(text);
+  std::stringstream ss(s);
+  std::string item;
+  while (std::getline(ss, item, ',')) {
+    item = labdata::trim(item);
+    if (item.empty()) continue;
+    const auto eq = item.find('=');
+    if (eq == std::string::npos) return make_error("'{}': expected NAME=VALUE (e.g. mu=0.45,k_n=3e7)", item);
+    const std::string name = labdata::trim(item.substr(0, eq)), value = labdata::trim(item.substr(eq + 1));
+    const auto& names = parameter_names();
+    if (std::find(names.begin(), names.end(), name) == names.end())
+      return make_error("'{}': unknown parameter '{}' (expected one of mu, k_n, k_s)", item, name);
+    char* end = nullptr;
+    const double v = std::strtod(value.c_str(), &end);
+    if (value.empty() || end != value.c_str() + value.size() || !std::isfinite(v))
+      return make_error("'{}': expected a number for {}, got '{}'", item, name, value);
+    if (out.count(name)) return make_error("'{}': {} given twice", item, name);
+    out[name] = v;
+  }
+  if (out.empty()) return make_error("no parameter values given (expected e.g. mu=0.45,k_n=3e7,k_s=1e7)");
+  return out;
+}
+
+Expected<dem::LinearSpringCoulomb> law_with(const dem::LinearSpringCoulomb& base, const std::map<std::string, double>& v) {
+  dem::LinearSpringCoulomb l = base;
+  for (const auto& [name, value] : v) {
+    if (name == "mu") l.mu = value;
+    else if (name == "k_n") l.k_n = value;
+    else if (name == "k_s") l.k_s = value;
+    else return make_error("unknown parameter '{}' (expected one of mu, k_n, k_s)", name);
+  }
+  if (auto r = l.validate(); !r) return r.error();
+  return l;
+}
+
+Expected<CalibrationDef> parse_calibration(config::Config& c, const fs::path& base) {
+  CalibrationDef def;
+  TRY_ASSIGN(name, c.string("calibration.name", "calibration"));
+  def.name = name;
+  TRY_ASSIGN(mode, c.choice("calibration.specimen_mode", "fixed-fabric", {"fixed-fabric", "rebuild"}));
+  def.mode = mode == "rebuild" ? SpecimenMode::Rebuild : SpecimenMode::FixedFabric;
+  TRY_ASSIGN(par, c.boolean("calibration.parallel", true));
+  def.parallel = par;
+
+  // Strain grid and weights first: the lab curves are checked against them.
+  TRY_ASSIGN(g0, c.number("misfit.eps_start", 0.0, Range::closed_open(0, 0.9)));
+  TRY_ASSIGN(g1, c.number("misfit.eps_end", 0.05, Range::open_closed(0, 0.9)));
+  TRY_ASSIGN(gn, c.integer("misfit.points", 51, Range::closed(2, 100000)));
+  def.grid = {g0, g1, static_cast<int>(gn)};
+  if (auto r = def.grid.validate(); !r) return make_error("{}: {}", c.origin("misfit.eps_end"), r.error().message);
+  TRY_ASSIGN(wdq, c.number("misfit.weights.drained_q", 1.0, Range::non_negative()));
+  TRY_ASSIGN(wdv, c.number("misfit.weights.drained_eps_v", 1.0, Range::non_negative()));
+  TRY_ASSIGN(wuq, c.number("misfit.weights.undrained_q", 1.0, Range::non_negative()));
+  TRY_ASSIGN(wup, c.number("misfit.weights.undrained_path", 1.0, Range::non_negative()));
+  def.weights = {wdq, wdv, wuq, wup};
+  if (auto r = def.weights.validate(); !r) return make_error("{}: {}", c.source_name(), r.error().message);
+
+  // Material (the values that are not fitted; the study's by default).
+  TRY_ASSIGN(rho, c.number("material.density_kg_per_m3", 2500.0, Range::positive()));
+  TRY_ASSIGN(kn, c.number("material.kn_N_per_m", 3.0e7, Range::positive()));
+  TRY_ASSIGN(ks, c.number("material.ks_N_per_m", 1.0e7, Range::positive()));
+  TRY_ASSIGN(mu, c.number("material.mu", 0.453, Range::non_negative()));
+  TRY_ASSIGN(muw, c.number("material.mu_wall", 0.0, Range::non_negative()));
+  TRY_ASSIGN(damp, c.number("material.damping", 0.628, Range::closed_open(0, 1)));
+  TRY_ASSIGN(dsc, c.number("material.density_scale", 1.0, Range::positive()));
+  TRY_ASSIGN(tss, c.number("material.time_step_safety", 0.6, Range::open_closed(0, 1)));
+  def.law = dem::LinearSpringCoulomb{.k_n = kn, .k_s = ks, .mu = mu};
+  def.mu_wall = muw;
+
+  // Parameters.
+  const auto& allowed = parameter_names();
+  for (const std::string& p : subtables(c, "parameters")) {
+    const std::string pp = "parameters." + p;
+    if (std::find(allowed.begin(), allowed.end(), p) == allowed.end()) {
+      std::string where = c.origin(pp + ".lo");
+      for (const std::string& k : c.unknown_keys())
+        if (k.rfind(pp + ".", 0) == 0 || k == pp) { where = c.origin(k); break; }
+      return make_error("{}: {}: unknown parameter '{}' (expected one of mu, k_n, k_s)", where, pp, p);
+    }
+    if (!c.has(pp + ".lo") || !c.has(pp + ".hi"))
+      return make_error("{}: {}: expected both lo and hi (the bounds)", c.origin(c.has(pp + ".lo") ? pp + ".lo" : pp + ".hi"), pp);
+    ParameterDef d;
+    d.name = p;
+    d.origin = c.origin(pp + ".lo");
+    TRY_ASSIGN(lo, c.number(pp + ".lo", 0.0));
+    TRY_ASSIGN(hi, c.number(pp + ".hi", 1.0));
+    TRY_ASSIGN(lg, c.boolean(pp + ".log", false));
+    TRY_ASSIGN(st, c.optional_number(pp + ".start"));
+    d.lo = lo;
+    d.hi = hi;
+    d.log = lg;
+    d.start = st;
+    if (!(lo < hi))
+      return make_error("{}: {}: expected lo < hi, got lo = {} >= hi = {} (bounds inverted or empty)", c.origin(pp + ".hi"),
+                        pp, lo, hi);
+    if (lg && !(lo > 0))
+      return make_error("{}: {}: log = true needs lo > 0, got lo = {}", c.origin(pp + ".lo"), pp, lo);
+    if ((p == "k_n" || p == "k_s") && !(lo > 0))
+      return make_error("{}: {}.lo: a stiffness must be > 0 N/m, got {}", c.origin(pp + ".lo"), pp, lo);
+    if (p == "mu" && !(lo >= 0))
+      return make_error("{}: {}.lo: friction must be >= 0, got {}", c.origin(pp + ".lo"), pp, lo);
+    if (st && !(*st >= lo && *st <= hi))
+      return make_error("{}: {}.start: expected a value in [{}, {}], got {}", c.origin(pp + ".start"), pp, lo, hi, *st);
+    def.space.params.push_back(d);
+  }
+  if (auto r = def.space.validate(); !r) return make_error("{}: {}", c.source_name(), r.error().message);
+
+  // Optimiser.
+  TRY_ASSIGN(alg, c.choice("optimiser.algorithm", "bobyqa", algorithm_names()));
+  def.optimiser.algorithm = parse_algorithm(alg).value();
+  TRY_ASSIGN(me, c.integer("optimiser.max_evaluations", 40, Range::closed(1, 100000)));
+  def.optimiser.max_evaluations = static_cast<int>(me);
+  TRY_ASSIGN(xt, c.number("optimiser.xtol", def.optimiser.xtol, Range::non_negative()));
+  def.optimiser.xtol = xt;
+  TRY_ASSIGN(fa, c.number("optimiser.ftol_abs", 0.0, Range::non_negative()));
+  def.optimiser.ftol_abs = fa;
+  TRY_ASSIGN(fr, c.number("optimiser.ftol_rel", 0.0, Range::non_negative()));
+  def.optimiser.ftol_rel = fr;
+  TRY_ASSIGN(is, c.number("optimiser.initial_step", def.optimiser.initial_step, Range::open_closed(0, 0.5)));
+  def.optimiser.initial_step = is;
+  TRY_ASSIGN(sv, c.number("optimiser.stop_value", -1.0));
+  def.optimiser.stop_value = sv;
+
+  // Consolidation (shared).
+  triaxial::ConsolidationDef cons;
+  TRY_ASSIGN(cst, c.number("consolidation.stress_tolerance", cons.stress_tolerance, Range::open(0, 1)));
+  cons.stress_tolerance = cst;
+  TRY_ASSIGN(cut, c.number("consolidation.unbalanced_tolerance", cons.unbalanced_tolerance, Range::positive()));
+  cons.unbalanced_tolerance = cut;
+  TRY_ASSIGN(crl, c.number("consolidation.relaxation", cons.servo.relaxation, Range::open_closed(0, 1)));
+  cons.servo.relaxation = crl;
+  TRY_ASSIGN(cvm, c.number("consolidation.max_wall_speed", cons.servo.max_wall_speed, Range::positive()));
+  cons.servo.max_wall_speed = cvm;
+  TRY_ASSIGN(cis, c.number("consolidation.integral_steps", cons.servo.integral_steps, Range::non_negative()));
+  cons.servo.integral_steps = cis;
+  TRY_ASSIGN(cms, c.integer("consolidation.max_steps", 5'000'000, Range::closed(1, 1e12)));
+  cons.max_steps = static_cast<std::uint64_t>(cms);
+
+  // The two tests: lab curve, specimen, shear.
+  for (const std::string test : {"drained", "undrained"}) {
+    const bool present = c.has(test + ".lab") || !subtables(c, test).empty();
+    if (!present) continue;
+    TestSetup t;
+    t.name = test;
+    TRY_ASSIGN(lab, read_lab(c, test, base, def.grid));
+    t.lab = std::move(lab);
+    TRY_ASSIGN(spec, read_specimen(c, test, base));
+    t.spec.specimen = spec;
+    t.spec.specimen.density = rho;
+    t.spec.specimen.world.particle_law = def.law;
+    TRY_ASSIGN(ff, read_fabric_friction(c, test));
+    if (ff >= 0) std::get<dem::LinearSpringCoulomb>(t.spec.specimen.world.particle_law).mu = ff;
+    t.spec.specimen.world.wall_law = dem::LinearSpringCoulomb{.k_n = kn, .k_s = ks, .mu = muw};
+    t.spec.specimen.world.local_damping = damp;
+    t.spec.specimen.world.density_scale = dsc;
+    t.spec.specimen.world.time_step_safety = tss;
+    t.spec.specimen.world.threads = 1;
+    triaxial::ShearDef sd;
+    sd.strain_rate = 1.0;
+    sd.output_interval = 1e-3;
+    const double lab_p0 = t.lab.curve.initial_p();
+    TRY_ASSIGN(shear, read_shear(c, test, sd, lab_p0, def.grid.end));
+    t.spec.shear = shear;
+    if (!c.has(pick(c, test, "shear", "final_strain")))  // default: a little past the grid's end
+      t.spec.shear.final_strain = def.grid.end + 2 * t.spec.shear.output_interval;
+    t.spec.shear.drainage = test == "drained" ? triaxial::Drainage::Drained : triaxial::Drainage::Undrained;
+    if (t.spec.shear.final_strain < def.grid.end)
+      return make_error("{}: shear.final_strain = {} of the {} test is shorter than the strain grid (misfit.eps_end = {})",
+                        c.origin(pick(c, test, "shear", "final_strain")), t.spec.shear.final_strain, test, def.grid.end);
+    t.spec.consolidation = cons;
+    t.spec.consolidation.p0 = t.spec.shear.p0;
+    t.spec.name = test;
+    t.spec.index = test == "drained" ? 1 : 2;
+    t.spec.snapshot_strains = {};
+    t.spec.checkpoint_every_s = 120;
+    t.spec.threads = 1;
+    if (std::abs(lab_p0 - t.spec.shear.p0) > 0.05 * t.spec.shear.p0)
+      t.lab.warnings.push_back(fmt::format("the lab p'0 ({:.1f} kPa) differs from the DEM p0' ({:.1f} kPa) by more than 5 %",
+                                           lab_p0 / 1e3, t.spec.shear.p0 / 1e3));
+    (test == "drained" ? def.drained : def.undrained) = std::move(t);
+  }
+  if (!def.drained && !def.undrained)
+    return make_error("{}: no lab test: give [drained] lab = FILE and/or [undrained] lab = FILE", c.source_name());
+  if (auto r = check_lab_curves(def.drained ? &def.drained->lab.grid : nullptr,
+                                def.undrained ? &def.undrained->lab.grid : nullptr, def.weights,
+                                def.drained ? def.drained->lab.file.string() : "",
+                                def.undrained ? def.undrained->lab.file.string() : "");
+      !r)
+    return r.error();
+  if (auto r = c.check_unknown(); !r) return r.error();
+  def.resolved_toml = c.resolved_toml();
+  return def;
+}
+
+#undef TRY_ASSIGN
+
+}  // namespace grainlab::calibration

@@ -1,0 +1,223 @@
+// grainlab calibrate CONFIG [--set key=value]... [-o DIR] [--json] [--resume]
+// grainlab calibrate CONFIG --evaluate mu=0.45,k_n=3e7,k_s=1e7 [--json] [-o DIR]
+//
+// Fits μ, k_n, k_s (docs/calibration.md) to one drained and one undrained lab test: bounded
+// derivative-free NLopt optimiser, every evaluation appended to DIR/evaluations.jsonl and
+// replayed by --resume, results in DIR (best.json, misfit_history.svg, fit_*.svg). With
+// --evaluate the objective alone: the misfit and its terms for the given values, for external
+// calibration tools (the DEM runs are kept under DIR/evals/<key>/ and reused by later calls).
+#include <chrono>
+#include <cstdio>
+#include <filesystem>
+#include <thread>
+
+#include <fmt/core.h>
+#include <fmt/ranges.h>
+#include <nlohmann/json.hpp>
+
+#include "calibration/calibration.hpp"
+#include "cli/command.hpp"
+#include "config/config.hpp"
+#include "core/output_dir.hpp"
+#include "io/provenance.hpp"
+#include "study/interrupt.hpp"
+
+namespace grainlab::cli {
+namespace {
+
+namespace fs = std::filesystem;
+using nlohmann::json;
+
+struct CalibrateArgs {
+  std::string config;
+  std::vector<std::string> sets;
+  std::string out;
+  std::string evaluate;
+  bool json = false, resume = false;
+  std::string command_line;
+};
+
+void log_line(const std::string& s) { fmt::print(stderr, "grainlab calibrate: {}\n", s); }
+
+std::string describe(const std::vector<std::string>& names, const std::vector<double>& x) {
+  std::string s;
+  for (std::size_t k = 0; k < names.size(); ++k) s += fmt::format("{}{} = {:.6g}", k ? ", " : "", names[k], x[k]);
+  return s;
+}
+
+std::string terms_text(const std::map<std::string, double>& t) {
+  std::string s;
+  for (const auto& [k, v] : t) s += fmt::format("{}{} {:.4g}", s.empty() ? "" : ", ", k, v);
+  return s;
+}
+
+int run_calibrate(const CalibrateArgs& a) {
+  auto cfg = config::Config::load(a.config);
+  if (!cfg) {
+    fmt::print(stderr, "grainlab calibrate: {}\n", cfg.error().message);
+    return exit_bad_input;
+  }
+  if (auto r = cfg->apply_overrides(a.sets); !r) {
+    fmt::print(stderr, "grainlab calibrate: {}\n", r.error().message);
+    return exit_bad_input;
+  }
+  const fs::path base = fs::path(a.config).parent_path();
+  auto def = calibration::parse_calibration(*cfg, base.empty() ? fs::path(".") : base);
+  if (!def) {
+    fmt::print(stderr, "grainlab calibrate: {}\n", def.error().message);
+    return exit_bad_input;
+  }
+  for (const auto* t : {&def->drained, &def->undrained})
+    if (*t)
+      for (const auto& w : (*t)->lab.warnings) log_line(fmt::format("{} lab curve: {}", (*t)->name, w));
+  std::optional<std::map<std::string, double>> eval_values;
+  if (!a.evaluate.empty()) {
+    auto v = calibration::parse_assignments(a.evaluate);
+    if (!v) {
+      fmt::print(stderr, "grainlab calibrate: --evaluate: {}\n", v.error().message);
+      return exit_bad_input;
+    }
+    if (auto l = calibration::law_with(def->law, *v); !l) {
+      fmt::print(stderr, "grainlab calibrate: --evaluate {}: {}\n", a.evaluate, l.error().message);
+      return exit_bad_input;
+    }
+    eval_values = *v;
+  }
+  const fs::path dir = a.out.empty() ? fs::path("grainlab-runs") / ("calibrate-" + def->name) : fs::path(a.out);
+  const fs::path log_path = dir / "evaluations.jsonl";
+  const std::atomic<bool>* stop = study::install_stop_handler();
+
+  // ---- The objective alone ------------------------------------------------------------------
+  if (eval_values) {
+    std::error_code ec;
+    fs::create_directories(dir, ec);
+    if (ec) {
+      fmt::print(stderr, "grainlab calibrate: cannot create '{}': {}\n", dir.string(), ec.message());
+      return exit_failure;
+    }
+    auto obj = calibration::DemObjective::create(*def, dir, log_line, stop);
+    if (!obj) {
+      fmt::print(stderr, "grainlab calibrate: {}\n", obj.error().message);
+      return exit_failure;
+    }
+    const auto t0 = std::chrono::steady_clock::now();
+    auto v = obj->evaluate(*eval_values);
+    const double wall = std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count();
+    if (!v) {
+      fmt::print(stderr, "grainlab calibrate: {}\n", v.error().message);
+      return exit_failure;
+    }
+    json params = json::object();
+    for (const auto& [k, x] : *eval_values) params[k] = x;
+    json out = {{"params", params}, {"misfit", v->total}, {"terms", v->terms},
+                {"folder", (dir / v->folder).string()}, {"wall_time_s", wall},
+                {"objective_fingerprint", def->fingerprint()}};
+    if (a.json) fmt::print("{}\n", out.dump(2));
+    else fmt::print("misfit J = {:.6g} ({}); runs in {}\n", v->total, terms_text(v->terms), (dir / v->folder).string());
+    return exit_ok;
+  }
+
+  // ---- The calibration ----------------------------------------------------------------------
+  const bool have_log = fs::exists(log_path);
+  if (have_log && !a.resume) {
+    fmt::print(stderr, "grainlab calibrate: '{}' holds a calibration (evaluations.jsonl): pass --resume to continue it, "
+                       "or choose another -o DIR\n", dir.string());
+    return exit_bad_input;
+  }
+  // Results of a first run go into DIR; a resumed run that finds them there writes its own
+  // results into DIR/continued, DIR/continued-2, ... (never overwritten).
+  const fs::path result_dir = fs::exists(dir / "best.json") ? unused_path(dir / "continued") : dir;
+  {
+    auto d = prepare_output_dir(result_dir, {"config.resolved.toml", "provenance.json", "best.json"});
+    if (!d) {
+      fmt::print(stderr, "grainlab calibrate: {}\n", d.error().message);
+      return exit_bad_input;
+    }
+  }
+  if (auto r = write_text_file_atomic(result_dir / "config.resolved.toml", def->resolved_toml); !r) {
+    fmt::print(stderr, "grainlab calibrate: {}\n", r.error().message);
+    return exit_failure;
+  }
+  const json prov = io::provenance_json(a.command_line);
+  if (auto r = write_text_file_atomic(result_dir / "provenance.json", prov.dump(2)); !r) {
+    fmt::print(stderr, "grainlab calibrate: {}\n", r.error().message);
+    return exit_failure;
+  }
+  auto log = calibration::EvaluationLog::open(log_path, def->space.names(), def->fingerprint());
+  if (!log) {
+    fmt::print(stderr, "grainlab calibrate: {}\n", log.error().message);
+    return exit_bad_input;
+  }
+  for (const auto& w : log->warnings()) log_line(w);
+  if (have_log) log_line(fmt::format("resuming: {} evaluations in {}", log->entries().size(), log_path.string()));
+  const auto t0 = std::chrono::steady_clock::now();
+  auto obj = calibration::DemObjective::create(*def, dir, log_line, stop);
+  if (!obj) {
+    fmt::print(stderr, "grainlab calibrate: {}\n", obj.error().message);
+    return exit_failure;
+  }
+  const auto names = def->space.names();
+  const bool two = def->parallel && def->drained && def->undrained && std::thread::hardware_concurrency() >= 2;
+  log_line(fmt::format("{} parameter(s) [{}], {} (max {} evaluations), tests {}", names.size(),
+                       fmt::join(names, ", "), calibration::algorithm_name(def->optimiser.algorithm),
+                       def->optimiser.max_evaluations, two ? "in parallel (2 threads)" : "one after the other"));
+  std::size_t n_seen = 0;
+  auto r = calibration::optimise(def->space, def->optimiser, *log, obj->objective(),
+                                 [&](const calibration::Evaluation& e, const calibration::Evaluation& best) {
+                                   ++n_seen;
+                                   log_line(fmt::format("eval {:3d}: {}  J = {:.5g} ({})  [{}]  best J = {:.5g}", n_seen,
+                                                        describe(names, e.x), e.total, terms_text(e.terms),
+                                                        e.replayed ? "from the log" : fmt::format("{:.1f} s", e.wall_time_s),
+                                                        best.total));
+                                 });
+  if (!r) {
+    if (obj->interrupted()) {
+      log_line(fmt::format("interrupted; the evaluations so far are in {}: continue with --resume -o {}",
+                           log_path.string(), dir.string()));
+      return exit_failure;
+    }
+    fmt::print(stderr, "grainlab calibrate: {}\n", r.error().message);
+    return exit_failure;
+  }
+  const double wall = std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count();
+  json extra = {{"wall_time_s_this_run", wall},
+                {"tests_in_parallel", two},
+                {"evaluation_log", log_path.string()},
+                {"provenance", prov}};
+  auto res = calibration::write_results(*def, *obj, *r, *log, result_dir, extra);
+  if (!res) {
+    fmt::print(stderr, "grainlab calibrate: {}\n", res.error().message);
+    return exit_failure;
+  }
+  log_line(fmt::format("best: {}  J = {:.6g}  after {} evaluations ({} computed, {} replayed; {}); results in {}",
+                       describe(names, r->best_x), r->best_total, r->evaluations, r->computed, r->replayed,
+                       r->stop_reason, result_dir.string()));
+  if (a.json) fmt::print("{}\n", res->best.dump(2));
+  else fmt::print("best {}: J = {:.6g} ({})\n", describe(names, r->best_x), r->best_total,
+                  terms_text(res->best["best"]["terms"].get<std::map<std::string, double>>()));
+  return exit_ok;
+}
+
+}  // namespace
+
+void add_calibrate_command(CLI::App& app) {
+  auto a = std::make_shared<CalibrateArgs>();
+  auto* sub = app.add_subcommand("calibrate", "Fit mu, k_n, k_s to a drained and an undrained lab test (docs/calibration.md)");
+  sub->add_option("config", a->config, "Calibration file (TOML)")->required();
+  sub->add_option("--set", a->sets, "Override a key: --set optimiser.max_evaluations=20 (repeatable)");
+  sub->add_option("-o,--output", a->out, "Calibration folder (default grainlab-runs/calibrate-<name>)");
+  sub->add_flag("--resume", a->resume, "Continue a stopped calibration: logged evaluations are replayed, not recomputed");
+  sub->add_option("--evaluate", a->evaluate,
+                  "Only evaluate the objective for these values (mu=0.45,k_n=3e7,k_s=1e7) and print the misfit");
+  sub->add_flag("--json", a->json, "Print the result as one JSON document");
+  register_command(app, sub, [a] {
+    a->command_line = "grainlab calibrate " + a->config;
+    for (const auto& s : a->sets) a->command_line += " --set " + s;
+    if (!a->evaluate.empty()) a->command_line += " --evaluate " + a->evaluate;
+    if (a->resume) a->command_line += " --resume";
+    if (!a->out.empty()) a->command_line += " -o " + a->out;
+    return run_calibrate(*a);
+  });
+}
+
+}  // namespace grainlab::cli
