@@ -40,6 +40,7 @@ add_subdirectory(src/triaxial)
 add_subdirectory(src/io)
 add_subdirectory(src/study)
 add_subdirectory(fuzz)
+add_subdirectory(src/calibration)
 add_subdirectory(src/cli)
 
 if(GRAINLAB_BUILD_TESTS)

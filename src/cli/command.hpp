@@ -32,5 +32,6 @@ void add_shape_command(CLI::App& app);
 void add_triaxial_command(CLI::App& app);
 void add_study_command(CLI::App& app);
 void add_prepare_command(CLI::App& app);
+void add_calibrate_command(CLI::App& app);
 
 }  // namespace grainlab::cli

@@ -35,6 +35,7 @@ int main(int argc, char** argv) {
   add_report_command(app);
   add_triaxial_command(app);
   add_study_command(app);
+  add_calibrate_command(app);
   try {
     app.parse(argc, argv);
   } catch (const CLI::ParseError& e) {
