@@ -148,8 +148,8 @@ Expected<LabInput> read_lab(config::Config& c, const std::string& test, const fs
   L.format = run->read.format;
   const bool want_drained = test == "drained";
   if (L.curve.loading == (want_drained ? analysis::Loading::Undrained : analysis::Loading::Drained))
-    return make_error("{}: {}: '{}' is a {} test, expected a {} one", L.origin, key, L.file.string(),
-                      analysis::to_string(L.curve.loading), want_drained ? "drained (CIDC)" : "undrained (CIUC)");
+    return make_error("{}: {}: '{}' is a {} test, expected {}", L.origin, key, L.file.string(),
+                      analysis::to_string(L.curve.loading), want_drained ? "a drained (CIDC) test" : "an undrained (CIUC) test");
   auto g = resample(L.curve, grid, fmt::format("{}: {}: '{}'", L.origin, key, L.file.string()));
   if (!g) return g.error();
   L.grid = *g;

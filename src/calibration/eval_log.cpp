@@ -52,7 +52,8 @@ Expected<Evaluation> from_json(const json& j, const std::vector<std::string>& na
     e.ok = j.at("ok").get<bool>();
     if (e.ok) e.total = j.at("total").get<double>();
     else e.error = j.value("error", "");
-    for (const auto& [k, v] : j.value("terms", json::object()).items()) e.terms[k] = v.get<double>();
+    const json terms = j.value("terms", json::object());  // a named copy: items() must not outlive it
+    for (const auto& [k, v] : terms.items()) e.terms[k] = v.get<double>();
     e.wall_time_s = j.value("wall_time_s", 0.0);
     e.folder = j.value("folder", "");
     e.utc = j.value("utc", "");

@@ -89,10 +89,7 @@ Expected<OptimiseResult> optimise(const ParameterSpace& space, const OptimiserDe
   };
 
   OptimiseResult out;
-  // NLopt's BOBYQA needs n >= 2; a one-parameter problem runs Sbplx's 1-D case instead unless
-  // another method is asked for (both are bounded and derivative-free).
-  Algorithm alg = def.algorithm;
-  if (n == 1 && alg == Algorithm::Bobyqa) alg = Algorithm::Sbplx;
+  const Algorithm alg = def.algorithm;
   nlopt::opt opt(to_nlopt(alg), n);
   opt.set_lower_bounds(std::vector<double>(n, 0.0));
   opt.set_upper_bounds(std::vector<double>(n, 1.0));

@@ -1,0 +1,158 @@
+// The calibration config: a good file parses (lab curves read and resampled, defaults filled);
+// bad input is refused before any DEM run with FILE:LINE, the key and what was expected.
+#include <gtest/gtest.h>
+
+#include "calibration/calibration.hpp"
+#include "config/config.hpp"
+#include "support.hpp"
+
+namespace grainlab::calibration {
+namespace {
+namespace fs = std::filesystem;
+using testing::temp_dir;
+using testing::write_file;
+
+struct Fixture {
+  fs::path dir;
+  Fixture() : dir(temp_dir("config")) {
+    // Drained lab curve to 3 %, undrained to 1.5 %.
+    write_file(dir / "lab_d.csv", testing::synthetic_history(
+        0.03, 0.001, [](double e) { return 4e5 * (1 - std::exp(-e / 0.004)); }, [](double e) { return 0.2 * e - 20 * e * e; },
+        [](double e) { return 4e5 + 4e5 * (1 - std::exp(-e / 0.004)) / 3; }));
+    write_file(dir / "lab_u.csv", testing::synthetic_history(
+        0.015, 0.001, [](double e) { return 2e7 * e; }, [](double) { return 0.0; },
+        [](double e) { return 4e5 - 2e6 * e; }));
+  }
+  static std::string base() {
+    return "[calibration]\n"                 // 1
+           "name = \"t\"\n"                  // 2
+           "[drained]\n"                     // 3
+           "lab = \"lab_d.csv\"\n"           // 4
+           "[undrained]\n"                   // 5
+           "lab = \"lab_u.csv\"\n"           // 6
+           "[shear]\n"                       // 7
+           "strain_rate_per_s = 5.0\n"       // 8
+           "[misfit]\n"                      // 9
+           "eps_end = 0.01\n"                // 10
+           "points = 11\n";                  // 11
+  }
+  Expected<CalibrationDef> parse(const std::string& text, const std::vector<std::string>& sets = {}) {
+    write_file(dir / "calib.toml", text);
+    auto c = config::Config::load(dir / "calib.toml");
+    if (!c) return c.error();
+    if (auto r = c->apply_overrides(sets); !r) return r.error();
+    return parse_calibration(*c, dir);
+  }
+};
+
+void expect_error(const Expected<CalibrationDef>& r, const std::vector<std::string>& parts) {
+  ASSERT_FALSE(r) << "expected an error containing " << parts.front();
+  for (const auto& p : parts) EXPECT_NE(r.error().message.find(p), std::string::npos) << "'" << p << "' not in: " << r.error().message;
+}
+
+TEST(CalibrationConfig, AGoodFileParses) {
+  Fixture f;
+  auto d = f.parse(Fixture::base() +
+                   "[parameters.mu]\nlo = 0.2\nhi = 0.8\n[parameters.k_n]\nlo = 1e7\nhi = 1e8\nlog = true\nstart = 3e7\n"
+                   "[optimiser]\nalgorithm = \"neldermead\"\nmax_evaluations = 7\n");
+  ASSERT_TRUE(d) << d.error().message;
+  ASSERT_EQ(d->space.size(), 2u);
+  EXPECT_EQ(d->space.params[1].name, "k_n");
+  EXPECT_TRUE(d->space.params[1].log);
+  EXPECT_EQ(d->optimiser.algorithm, Algorithm::NelderMead);
+  EXPECT_EQ(d->optimiser.max_evaluations, 7);
+  ASSERT_TRUE(d->drained && d->undrained);
+  EXPECT_EQ(d->drained->lab.grid.q.size(), 11u);
+  EXPECT_EQ(d->drained->spec.shear.drainage, triaxial::Drainage::Drained);
+  EXPECT_EQ(d->undrained->spec.shear.drainage, triaxial::Drainage::Undrained);
+  // Default final strain: a little past the grid's end; default p0': the lab curve's.
+  EXPECT_GE(d->drained->spec.shear.final_strain, 0.01);
+  EXPECT_NEAR(d->drained->spec.shear.p0, 4e5, 1e-6);
+  EXPECT_NE(d->resolved_toml.find("max_evaluations = 7"), std::string::npos);
+  // The fingerprint follows what defines the objective, not the optimiser settings.
+  auto d2 = f.parse(Fixture::base() +
+                    "[parameters.mu]\nlo = 0.2\nhi = 0.8\n[parameters.k_n]\nlo = 1e7\nhi = 1e8\nlog = true\nstart = 3e7\n",
+                    {"optimiser.max_evaluations=99"});
+  ASSERT_TRUE(d2);
+  EXPECT_EQ(d->fingerprint(), d2->fingerprint());
+  auto d3 = f.parse(Fixture::base() + "[parameters.mu]\nlo = 0.2\nhi = 0.8\n", {"misfit.weights.undrained_path=2"});
+  ASSERT_TRUE(d3);
+  EXPECT_NE(d->fingerprint(), d3->fingerprint());
+}
+
+TEST(CalibrationConfig, InvertedBounds) {
+  Fixture f;
+  expect_error(f.parse(Fixture::base() + "[parameters.mu]\nlo = 0.8\nhi = 0.2\n"),
+               {"calib.toml:14", "parameters.mu", "expected lo < hi", "lo = 0.8"});
+}
+
+TEST(CalibrationConfig, UnknownParameter) {
+  Fixture f;
+  expect_error(f.parse(Fixture::base() + "[parameters.phi]\nlo = 0.2\nhi = 0.8\n"),
+               {"calib.toml:", "parameters.phi", "unknown parameter 'phi'", "mu, k_n, k_s"});
+}
+
+TEST(CalibrationConfig, LogScaleNeedsPositiveBounds) {
+  Fixture f;
+  expect_error(f.parse(Fixture::base() + "[parameters.mu]\nlo = 0.0\nhi = 0.8\nlog = true\n"),
+               {"calib.toml:13", "log = true needs lo > 0"});
+}
+
+TEST(CalibrationConfig, StartOutsideTheBounds) {
+  Fixture f;
+  expect_error(f.parse(Fixture::base() + "[parameters.mu]\nlo = 0.2\nhi = 0.8\nstart = 0.9\n"),
+               {"calib.toml:15", "parameters.mu.start", "[0.2, 0.8]"});
+}
+
+TEST(CalibrationConfig, LabCurveShorterThanTheGrid) {
+  Fixture f;
+  expect_error(f.parse(Fixture::base() + "[parameters.mu]\nlo = 0.2\nhi = 0.8\n", {"misfit.eps_end=0.02"}),
+               {"calib.toml:6", "undrained.lab", "lab_u.csv", "reaches eps_a = 0.015", "shorter than the strain grid",
+                "0.02"});
+}
+
+TEST(CalibrationConfig, MissingFiles) {
+  Fixture f;
+  expect_error(f.parse(Fixture::base() + "[parameters.mu]\nlo = 0.2\nhi = 0.8\n", {"drained.lab=\"nope.csv\""}),
+               {"drained.lab", "nope.csv", "cannot read"});
+  expect_error(f.parse(Fixture::base() + "[parameters.mu]\nlo = 0.2\nhi = 0.8\n[specimen]\npacking = \"none.txt\"\n"),
+               {"calib.toml:16", "specimen.packing", "none.txt"});
+  expect_error(f.parse("[calibration]\nname = \"x\"\n[parameters.mu]\nlo = 0.2\nhi = 0.8\n"), {"no lab test"});
+}
+
+TEST(CalibrationConfig, UnknownKeysAndWrongTypes) {
+  Fixture f;
+  expect_error(f.parse(Fixture::base() + "[parameters.mu]\nlo = 0.2\nhi = 0.8\nlgo = true\n"),
+               {"calib.toml:15", "unknown key 'parameters.mu.lgo'"});
+  expect_error(f.parse(Fixture::base() + "[parameters.mu]\nlo = 0.2\nhi = 0.8\n", {"optimiser.algorithm=simplex"}),
+               {"optimiser.algorithm", "bobyqa"});
+  expect_error(f.parse(Fixture::base() + "[parameters.mu]\nlo = \"a\"\nhi = 0.8\n"), {"calib.toml:13", "parameters.mu.lo"});
+  expect_error(f.parse(Fixture::base() + "[parameters.mu]\nlo = 0.2\n"), {"parameters.mu", "lo and hi"});
+  expect_error(f.parse(Fixture::base() + "[parameters.mu]\nlo = 0.2\nhi = 0.8\n", {"misfit.weights.drained_q=-1"}),
+               {"misfit.weights.drained_q"});
+  expect_error(f.parse(Fixture::base()), {"no parameter to fit"});
+  // A drained curve given as the undrained test.
+  expect_error(f.parse(Fixture::base() + "[parameters.mu]\nlo = 0.2\nhi = 0.8\n", {"undrained.lab=\"lab_d.csv\""}),
+               {"undrained.lab", "expected an undrained (CIUC) test", "CIDC"});
+}
+
+TEST(CalibrationConfig, EvaluateAssignments) {
+  auto v = parse_assignments("mu=0.45, k_n=3e7,k_s=1e7");
+  ASSERT_TRUE(v) << v.error().message;
+  EXPECT_EQ(v->at("mu"), 0.45);
+  EXPECT_EQ(v->at("k_n"), 3e7);
+  EXPECT_EQ(v->at("k_s"), 1e7);
+  EXPECT_FALSE(parse_assignments("phi=3"));
+  EXPECT_FALSE(parse_assignments("mu=abc"));
+  EXPECT_FALSE(parse_assignments("mu"));
+  EXPECT_FALSE(parse_assignments("mu=1,mu=2"));
+  EXPECT_FALSE(parse_assignments(""));
+  EXPECT_FALSE(law_with({}, {{"k_n", -1.0}}));
+  auto l = law_with({}, {{"mu", 0.3}});
+  ASSERT_TRUE(l);
+  EXPECT_EQ(l->mu, 0.3);
+  EXPECT_EQ(l->k_n, 3e7);
+}
+
+}  // namespace
+}  // namespace grainlab::calibration
