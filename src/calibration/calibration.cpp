@@ -18,8 +18,9 @@ namespace grainlab::calibration {
 namespace fs = std::filesystem;
 using nlohmann::json;
 
-std::string evaluation_key(const std::map<std::string, double>& values) {
+std::string evaluation_key(const std::string& dem_fingerprint, const std::map<std::string, double>& values) {
   StateHasher h;
+  h.add_bytes(dem_fingerprint.data(), dem_fingerprint.size());
   for (const auto& [name, v] : values) {
     h.add_bytes(name.data(), name.size());
     const std::uint64_t b = std::bit_cast<std::uint64_t>(v == 0.0 ? 0.0 : v);
@@ -74,7 +75,8 @@ Expected<DemObjective> DemObjective::create(const CalibrationDef& def, const fs:
       o.specimens_[t->name] = {{"source", "packing"}, {"file", s.path.string()}};
       continue;
     }
-    const std::string key = def.objective_json()[t->name]["specimen"].dump();
+    const json spec = def.dem_json()[t->name]["specimen"];
+    const std::string key = spec.dump();
     if (auto it = by_spec.find(key); it != by_spec.end()) {
       o.packing_[t->name] = it->second;
       o.specimens_[t->name] = {{"same_as", it->second.parent_path().filename().string()}};
@@ -84,9 +86,13 @@ Expected<DemObjective> DemObjective::create(const CalibrationDef& def, const fs:
     const fs::path pack = sd / "packing.txt";
     by_spec[key] = pack;
     o.packing_[t->name] = pack;
-    if (fs::exists(pack)) {  // built by an earlier (interrupted) run of this calibration
-      auto facts = labdata::read_text(sd / "specimen.json");
-      o.specimens_[t->name] = facts ? json::parse(*facts, nullptr, false) : json();
+    if (fs::exists(pack)) {  // built by an earlier run in this folder: only for the same definition
+      auto facts_text = labdata::read_text(sd / "specimen.json");
+      const json facts = facts_text ? json::parse(*facts_text, nullptr, false) : json();
+      if (!facts.is_object() || facts.value("definition", json()) != spec)
+        return make_error("'{}' holds a {} specimen built for another specimen definition ({}): choose another -o DIR",
+                          sd.string(), t->name, (sd / "specimen.json").string());
+      o.specimens_[t->name] = facts;
       if (o.log_) o.log_(fmt::format("{} specimen: reusing {}", t->name, pack.string()));
       continue;
     }
@@ -108,6 +114,7 @@ Expected<DemObjective> DemObjective::create(const CalibrationDef& def, const fs:
       facts.erase("consolidation_csv");
     }
     facts["law_during_preparation"] = io::law_json(s.world.particle_law);
+    facts["definition"] = spec;
     if (auto r = write_text_file_atomic(sd / "specimen.json", facts.dump(2)); !r) return r.error();
     o.specimens_[t->name] = facts;
     if (o.log_) o.log_(fmt::format("{} specimen: e0 = {:.4f}, {}", t->name, facts.value("e0", 0.0), pack.string()));
@@ -119,7 +126,7 @@ Expected<ObjectiveValue> DemObjective::evaluate(const std::map<std::string, doub
   const CalibrationDef& def = *def_;
   auto law = law_with(def.law, values);
   if (!law) return law.error();
-  const std::string key = evaluation_key(values);
+  const std::string key = evaluation_key(def.dem_fingerprint(), values);
   const fs::path folder = fs::path("evals") / key;
   const fs::path edir = dir_ / folder;
   std::error_code ec;

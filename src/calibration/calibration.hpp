@@ -73,10 +73,15 @@ struct CalibrationDef {
   std::optional<TestSetup> drained, undrained;
   std::string resolved_toml;
 
-  /// What defines the objective (lab data, specimens, numerics, grid, weights, mode), as JSON.
+  /// What defines the DEM runs (mode, laws, specimens, numerics, consolidation, shear), as JSON.
+  nlohmann::json dem_json() const;
+  /// dem_json() plus what defines the misfit (lab curves, grid, weights).
   nlohmann::json objective_json() const;
   /// 16 hex digits of a hash of objective_json(): the evaluation log's fingerprint.
   std::string fingerprint() const;
+  /// 16 hex digits of a hash of dem_json(): part of every evaluation folder's key, so a folder
+  /// is only reused by runs with the same specimens and numerics.
+  std::string dem_fingerprint() const;
 };
 
 /// Reads a calibration from a parsed config (overrides applied): reads and checks the lab
@@ -129,8 +134,9 @@ class DemObjective {
   bool interrupted_ = false;
 };
 
-/// Folder key of a parameter vector (16 hex digits of a hash of the names and exact values).
-std::string evaluation_key(const std::map<std::string, double>& values);
+/// Folder key of a parameter vector: 16 hex digits of a hash of the DEM fingerprint and the
+/// names and exact values.
+std::string evaluation_key(const std::string& dem_fingerprint, const std::map<std::string, double>& values);
 
 /// Writes best.json, misfit_history.svg and the fitted-curve figures (fit_drained_q.svg,
 /// fit_drained_eps_v.svg, fit_undrained_q.svg, fit_undrained_path.svg) into `out`.

@@ -201,18 +201,14 @@ json curve_hash(const analysis::TestCurve& c) {
 
 }  // namespace
 
-json CalibrationDef::objective_json() const {
+json CalibrationDef::dem_json() const {
   json j = {{"mode", mode == SpecimenMode::FixedFabric ? "fixed-fabric" : "rebuild"},
             {"law", io::law_json(dem::ContactLaw{law})},
-            {"mu_wall", mu_wall},
-            {"grid", {{"start", grid.start}, {"end", grid.end}, {"points", grid.points}}},
-            {"weights", {{"drained_q", weights.drained_q}, {"drained_eps_v", weights.drained_eps_v},
-                         {"undrained_q", weights.undrained_q}, {"undrained_path", weights.undrained_path}}}};
+            {"mu_wall", mu_wall}};
   for (const auto* t : {&drained, &undrained}) {
     if (!*t) continue;
     const auto& s = (*t)->spec;
-    j[(*t)->name] = {{"lab_curve", curve_hash((*t)->lab.curve)},
-                     {"specimen", spec_json(s.specimen)},
+    j[(*t)->name] = {{"specimen", spec_json(s.specimen)},
                      {"density", s.specimen.density},
                      {"damping", s.specimen.world.local_damping},
                      {"density_scale", s.specimen.world.density_scale},
@@ -223,12 +219,27 @@ json CalibrationDef::objective_json() const {
   return j;
 }
 
-std::string CalibrationDef::fingerprint() const {
-  const std::string s = objective_json().dump();
+json CalibrationDef::objective_json() const {
+  json j = dem_json();
+  j["grid"] = {{"start", grid.start}, {"end", grid.end}, {"points", grid.points}};
+  j["weights"] = {{"drained_q", weights.drained_q}, {"drained_eps_v", weights.drained_eps_v},
+                  {"undrained_q", weights.undrained_q}, {"undrained_path", weights.undrained_path}};
+  for (const auto* t : {&drained, &undrained})
+    if (*t) j[(*t)->name]["lab_curve"] = curve_hash((*t)->lab.curve);
+  return j;
+}
+
+namespace {
+std::string hash_hex(const json& j) {
+  const std::string s = j.dump();
   StateHasher h;
   h.add_bytes(s.data(), s.size());
   return fmt::format("{:016x}", h.value());
 }
+}  // namespace
+
+std::string CalibrationDef::fingerprint() const { return hash_hex(objective_json()); }
+std::string CalibrationDef::dem_fingerprint() const { return hash_hex(dem_json()); }
 
 Expected<std::map<std::string, double>> parse_assignments(std::string_view text) {
   std::map<std::string, double> out;
@@ -352,6 +363,8 @@ Expected<CalibrationDef> parse_calibration(config::Config& c, const fs::path& ba
   def.optimiser.ftol_rel = fr;
   TRY_ASSIGN(is, c.number("optimiser.initial_step", def.optimiser.initial_step, Range::open_closed(0, 0.5)));
   def.optimiser.initial_step = is;
+  TRY_ASSIGN(ig, c.integer("optimiser.initial_grid", 0, Range::closed(0, 50)));
+  def.optimiser.initial_grid = static_cast<int>(ig);
   TRY_ASSIGN(sv, c.number("optimiser.stop_value", -1.0));
   def.optimiser.stop_value = sv;
 

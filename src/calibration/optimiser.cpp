@@ -33,6 +33,7 @@ Expected<void> OptimiserDef::validate() const {
   if (!(xtol >= 0)) return make_error("optimiser.xtol must be >= 0, got {}", xtol);
   if (!(ftol_abs >= 0)) return make_error("optimiser.ftol_abs must be >= 0, got {}", ftol_abs);
   if (!(ftol_rel >= 0)) return make_error("optimiser.ftol_rel must be >= 0, got {}", ftol_rel);
+  if (initial_grid < 0 || initial_grid > 50) return make_error("optimiser.initial_grid must be in [0, 50], got {}", initial_grid);
   if (!(initial_step > 0 && initial_step <= 0.5))
     return make_error("optimiser.initial_step must be in (0, 0.5] (unit coordinates), got {}", initial_step);
   return {};
@@ -88,39 +89,78 @@ Expected<OptimiseResult> optimise(const ParameterSpace& space, const OptimiserDe
     return e->total;
   };
 
-  OptimiseResult out;
   const Algorithm alg = def.algorithm;
-  nlopt::opt opt(to_nlopt(alg), n);
-  opt.set_lower_bounds(std::vector<double>(n, 0.0));
-  opt.set_upper_bounds(std::vector<double>(n, 1.0));
-  opt.set_maxeval(def.max_evaluations);  // every value counts, replayed ones included
-  opt.set_xtol_abs(def.xtol);
-  if (def.ftol_abs > 0) opt.set_ftol_abs(def.ftol_abs);
-  if (def.ftol_rel > 0) opt.set_ftol_rel(def.ftol_rel);
-  if (def.stop_value >= 0) opt.set_stopval(def.stop_value);
-  opt.set_initial_step(def.initial_step);
-  struct Ctx {
-    std::function<double(const std::vector<double>&)> fn;
-  } ctx{f};
-  opt.set_min_objective(
-      [](const std::vector<double>& u, std::vector<double>&, void* data) -> double {
-        return static_cast<Ctx*>(data)->fn(u);
-      },
-      &ctx);
   std::vector<double> u = space.start_unit();
-  double fmin = 0;
-  try {
-    const nlopt::result r = opt.optimize(u, fmin);
-    out.stop_reason = result_name(r);
-  } catch (const nlopt::forced_stop&) {
-    if (failure) return *failure;
-    out.stop_reason = "forced stop";
-  } catch (const nlopt::roundoff_limited&) {
-    out.stop_reason = "round-off limited";
-  } catch (const std::exception& e) {
-    if (failure) return *failure;
-    if (!best) return make_error("optimiser ({}): {}", algorithm_name(alg), e.what());
-    out.stop_reason = fmt::format("stopped: {}", e.what());
+  double step = def.initial_step;
+  if (def.initial_grid >= 2) {
+    // Start point, then the grid in lexicographic order; the local search starts at the best.
+    std::vector<std::vector<double>> points{u};
+    const int g = def.initial_grid;
+    std::size_t total = 1;
+    for (unsigned k = 0; k < n; ++k) total *= static_cast<std::size_t>(g);
+    for (std::size_t idx = 0; idx < total; ++idx) {
+      std::vector<double> p(n);
+      std::size_t rest = idx;
+      for (unsigned k = n; k-- > 0;) {
+        p[k] = (static_cast<double>(rest % static_cast<std::size_t>(g)) + 0.5) / g;
+        rest /= static_cast<std::size_t>(g);
+      }
+      points.push_back(p);
+    }
+    double best_f = std::numeric_limits<double>::infinity();
+    std::vector<double> best_u = u;
+    for (const auto& p : points) {
+      if (cached.sequence().size() >= static_cast<std::size_t>(def.max_evaluations)) break;
+      double v = 0;
+      try {
+        v = f(p);
+      } catch (const nlopt::forced_stop&) {
+        return *failure;
+      }
+      if (v < best_f) {
+        best_f = v;
+        best_u = p;
+      }
+    }
+    u = best_u;
+    step = std::min(step, 0.5 / g);
+  }
+  const int left = def.max_evaluations - static_cast<int>(cached.sequence().size());
+  OptimiseResult out;
+  if (left <= 0) {
+    out.stop_reason = "max evaluations reached (initial design)";
+  } else {
+    nlopt::opt opt(to_nlopt(alg), n);
+    opt.set_lower_bounds(std::vector<double>(n, 0.0));
+    opt.set_upper_bounds(std::vector<double>(n, 1.0));
+    opt.set_maxeval(left);  // every value counts, replayed ones included
+    opt.set_xtol_abs(def.xtol);
+    if (def.ftol_abs > 0) opt.set_ftol_abs(def.ftol_abs);
+    if (def.ftol_rel > 0) opt.set_ftol_rel(def.ftol_rel);
+    if (def.stop_value >= 0) opt.set_stopval(def.stop_value);
+    opt.set_initial_step(step);
+    struct Ctx {
+      std::function<double(const std::vector<double>&)> fn;
+    } ctx{f};
+    opt.set_min_objective(
+        [](const std::vector<double>& x, std::vector<double>&, void* data) -> double {
+          return static_cast<Ctx*>(data)->fn(x);
+        },
+        &ctx);
+    double fmin = 0;
+    try {
+      const nlopt::result r = opt.optimize(u, fmin);
+      out.stop_reason = result_name(r);
+    } catch (const nlopt::forced_stop&) {
+      if (failure) return *failure;
+      out.stop_reason = "forced stop";
+    } catch (const nlopt::roundoff_limited&) {
+      out.stop_reason = "round-off limited";
+    } catch (const std::exception& e) {
+      if (failure) return *failure;
+      if (!best) return make_error("optimiser ({}): {}", algorithm_name(alg), e.what());
+      out.stop_reason = fmt::format("stopped: {}", e.what());
+    }
   }
   if (failure) return *failure;
   if (!best) return make_error("the optimiser made no evaluation");

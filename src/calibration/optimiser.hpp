@@ -28,6 +28,12 @@ struct OptimiserDef {
   double ftol_rel = 0;           ///< ... by less than this fraction (0: off)
   double initial_step = 0.15;    ///< first step in unit coordinates [-] (BOBYQA: initial trust radius)
   double stop_value = -1;        ///< stop as soon as the misfit is ≤ this (< 0: off)
+  /// Initial design: before the local optimiser, the start point and a full grid of
+  /// initial_grid points per parameter (unit coordinates (k + ½)/initial_grid) are evaluated, and
+  /// the local optimiser starts from the best of them with a first step of ½/initial_grid
+  /// (when that is smaller than initial_step). Guards against a local valley or noise near a
+  /// poor start. 0 or 1: off.
+  int initial_grid = 0;
   Expected<void> validate() const;
 };
 

@@ -180,6 +180,36 @@ TEST(Optimiser, OneParameter) {
   EXPECT_LE(calls, 60);
 }
 
+TEST(Optimiser, InitialGridFindsTheDeeperOfTwoValleys) {
+  // f = min((x − 0.8)² + 0.05, (x − 0.15)²): from the start 0.6 a local search ends in the
+  // shallow valley at 0.8 (f = 0.05); the grid 0.125, 0.375, 0.625, 0.875 finds the deeper one.
+  ParameterSpace s;
+  s.params.push_back({"mu", 0.0, 1.0, false, 0.6, "t"});
+  auto fn = [](std::span<const double> x) -> Expected<ObjectiveValue> {
+    return ObjectiveValue{std::min(std::pow(x[0] - 0.8, 2) + 0.05, std::pow(x[0] - 0.15, 2)), {}, ""};
+  };
+  OptimiserDef def;
+  def.max_evaluations = 80;
+  def.xtol = 1e-7;
+  {
+    auto log = EvaluationLog::open(temp_dir("grid0") / "log.jsonl", {"mu"}, "g");
+    ASSERT_TRUE(log);
+    auto r = optimise(s, def, *log, fn);
+    ASSERT_TRUE(r);
+    EXPECT_NEAR(r->best_x[0], 0.8, 1e-3);  // the local answer
+  }
+  def.initial_grid = 4;
+  auto log = EvaluationLog::open(temp_dir("grid4") / "log.jsonl", {"mu"}, "g");
+  ASSERT_TRUE(log);
+  auto r = optimise(s, def, *log, fn);
+  ASSERT_TRUE(r);
+  EXPECT_NEAR(r->best_x[0], 0.15, 1e-4);
+  ASSERT_GE(r->sequence.size(), 5u);
+  EXPECT_NEAR(r->sequence[0].x[0], 0.6, 1e-12);    // the start point first
+  EXPECT_NEAR(r->sequence[1].x[0], 0.125, 1e-12);  // then the grid
+  EXPECT_NEAR(r->sequence[4].x[0], 0.875, 1e-12);
+}
+
 TEST(Optimiser, ResumedRunReplaysTheLogWithoutCallingTheObjective) {
   const fs::path d = temp_dir("resume");
   OptimiserDef def;

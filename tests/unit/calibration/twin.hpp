@@ -119,10 +119,10 @@ inline TwinOutcome run_twin(const std::string& name, const std::map<std::string,
   {
     const int before = out.dem_calls;
     auto log = EvaluationLog::open(run / "evaluations.jsonl", def->space.names(), def->fingerprint());
-    EXPECT_TRUE(log);
+    EXPECT_TRUE(log) << log.error().message;
     if (!log) return out;
     auto r = optimise(def->space, def->optimiser, *log, counted);
-    EXPECT_TRUE(r);
+    EXPECT_TRUE(r) << r.error().message;
     if (r) {
       EXPECT_EQ(r->best_x, out.result.best_x);
     }

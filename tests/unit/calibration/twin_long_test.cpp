@@ -1,5 +1,7 @@
 // Full twin test (label long, a few minutes): μ and k_n fitted together (BOBYQA, k_n on a log
-// scale), recovered within 10 %.
+// scale), recovered within 10 %. A 3 × 3 initial grid comes first: from the middle of the box
+// (μ = 0.5, k_n = 1.6e7) BOBYQA alone followed the μ–k_n valley (a softer network with more
+// friction gives similar curves) and stopped in the noise at μ = 0.50, k_n = 2.3e7.
 #include "twin.hpp"
 
 namespace grainlab::calibration {
@@ -7,6 +9,7 @@ namespace {
 
 TEST(TwinLong, RecoversFrictionAndNormalStiffness) {
   const auto out = testing::run_twin("twin-mu-kn", {{"mu", 0.35}, {"k_n", 3.0e7}},
+                                     "initial_grid = 3\n"  // (in [optimiser])
                                      "[parameters.mu]\nlo = 0.2\nhi = 0.8\n"
                                      "[parameters.k_n]\nlo = 5e6\nhi = 5e7\nlog = true\n",
                                      40);
