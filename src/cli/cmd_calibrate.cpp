@@ -127,22 +127,24 @@ int run_calibrate(const CalibrateArgs& a) {
   // Results of a first run go into DIR; a resumed run that finds them there writes its own
   // results into DIR/continued, DIR/continued-2, ... (never overwritten).
   const fs::path result_dir = fs::exists(dir / "best.json") ? unused_path(dir / "continued") : dir;
-  {
-    auto d = prepare_output_dir(result_dir, {"config.resolved.toml", "provenance.json", "best.json"});
-    if (!d) {
-      fmt::print(stderr, "grainlab calibrate: {}\n", d.error().message);
-      return exit_bad_input;
-    }
+  if (auto d = prepare_output_dir(result_dir, {"best.json"}); !d) {
+    fmt::print(stderr, "grainlab calibrate: {}\n", d.error().message);
+    return exit_bad_input;
   }
-  if (auto r = write_text_file_atomic(result_dir / "config.resolved.toml", def->resolved_toml); !r) {
-    fmt::print(stderr, "grainlab calibrate: {}\n", r.error().message);
-    return exit_failure;
-  }
+  // The resolved configuration and provenance of this invocation; a resumed run that finds the
+  // first run's files adds its own beside them (config.resolved.resume-2.toml, ...).
   const json prov = io::provenance_json(a.command_line);
-  if (auto r = write_text_file_atomic(result_dir / "provenance.json", prov.dump(2)); !r) {
-    fmt::print(stderr, "grainlab calibrate: {}\n", r.error().message);
-    return exit_failure;
-  }
+  auto first_free = [&](const std::string& stem, const std::string& ext) {
+    fs::path p = result_dir / (stem + ext);
+    for (int k = 2; fs::exists(p); ++k) p = result_dir / fmt::format("{}.resume-{}{}", stem, k, ext);
+    return p;
+  };
+  for (const auto& [file, text] : {std::pair{first_free("config.resolved", ".toml"), def->resolved_toml},
+                                   std::pair{first_free("provenance", ".json"), prov.dump(2)}})
+    if (auto r = write_text_file_atomic(file, text); !r) {
+      fmt::print(stderr, "grainlab calibrate: {}\n", r.error().message);
+      return exit_failure;
+    }
   auto log = calibration::EvaluationLog::open(log_path, def->space.names(), def->fingerprint());
   if (!log) {
     fmt::print(stderr, "grainlab calibrate: {}\n", log.error().message);
