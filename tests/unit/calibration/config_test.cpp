@@ -136,6 +136,32 @@ TEST(CalibrationConfig, UnknownKeysAndWrongTypes) {
                {"undrained.lab", "expected an undrained (CIUC) test", "CIDC"});
 }
 
+TEST(CalibrationConfig, LabCurvesInAnyFormatTheAnalysisReads) {
+  // Undrained: the repository's synthetic GDSLAB export (to 20 %); drained: a lab CSV with a
+  // column mapping (strains in %, stresses in kPa).
+  Fixture f;
+  write_file(f.dir / "drained.csv",
+             "Axial strain (%),Deviator stress (kPa),Mean effective stress (kPa),Volumetric strain (%)\n"
+             "0,0,400,0\n0.5,150,450,0.1\n1.0,250,483.3,0.15\n1.5,300,500,0.1\n2.0,320,506.7,0.0\n");
+  write_file(f.dir / "map.toml", "loading = \"CIDC\"\n[columns]\neps_a = \"Axial strain\"\nq = \"Deviator stress\"\n"
+                                 "p = \"Mean effective stress\"\neps_v = \"Volumetric strain\"\n");
+  const std::string gds = std::string(GRAINLAB_SOURCE_DIR) + "/examples/lab/synthetic_gdslab.csv";
+  auto d = f.parse("[drained]\nlab = \"drained.csv\"\nmapping = \"map.toml\"\n[undrained]\nlab = \"" + gds +
+                   "\"\n[shear]\nstrain_rate_per_s = 5.0\n[misfit]\neps_end = 0.02\npoints = 5\n"
+                   "[parameters.mu]\nlo = 0.2\nhi = 0.8\n");
+  ASSERT_TRUE(d) << d.error().message;
+  EXPECT_EQ(d->drained->lab.format, "csv");
+  EXPECT_EQ(d->undrained->lab.format, "gdslab");
+  // Grid point 1 % of the drained CSV: q = 250 kPa, ε_v = 0.15 %, p' = 483.3 kPa.
+  EXPECT_NEAR(d->drained->lab.grid.q[2], 250e3, 1e-6);
+  EXPECT_NEAR(d->drained->lab.grid.eps_v[2], 0.0015, 1e-12);
+  EXPECT_NEAR(d->drained->lab.grid.p[2], 483.3e3, 1e-6);
+  // The GDSLAB file at 1 % axial strain: q = 280.122 kPa, p' = 296.121 kPa (its row at 1.000 %).
+  EXPECT_NEAR(d->undrained->lab.grid.q[2], 280.122e3, 1.0);
+  EXPECT_NEAR(d->undrained->lab.grid.p[2], 296.121e3, 1.0);
+  EXPECT_NEAR(d->undrained->spec.shear.p0, 400e3, 1.0);  // default p0': the lab's
+}
+
 TEST(CalibrationConfig, EvaluateAssignments) {
   auto v = parse_assignments("mu=0.45, k_n=3e7,k_s=1e7");
   ASSERT_TRUE(v) << v.error().message;
