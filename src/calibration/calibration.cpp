@@ -237,7 +237,7 @@ plot::Series series(const std::string& name, const analysis::TestCurve& c, doubl
   plot::Series s;
   s.name = name;
   for (std::size_t i = 0; i < c.size(); ++i) {
-    if (c.eps_a[i] > eps_max * (1 + 1e-9)) break;
+    if (c.eps_a[i] > eps_max * (1 + 1e-3)) break;  // the row at the grid end, written a hair past it
     s.x.push_back(fx(c, i));
     s.y.push_back(fy(c, i));
   }
