@@ -127,6 +127,13 @@ Expected<Loaded> read_config(config::Config& c, const fs::path& config_path) {
   GET(d.first_pre_offset, c.number("preparation.first_pre_offset", 0.0, Range::open(-0.5, 0.5)));
   GET(d.friction_loose_offset, c.number("preparation.friction_loose_offset", 0.35, Range::open(0, 3)));
   GET(d.growth.max_rate, c.number("preparation.growth_max_rate", 2e-5, Range::open(0, 0.1)));
+  GET(d.growth.relaxation, c.number("preparation.growth_relaxation", 0.1, Range::open_closed(0, 1)));
+  GET(d.prep_unbalanced, c.number("preparation.prep_unbalanced", 1e-2, Range::positive()));
+  double prep_max = 0;
+  GET(prep_max, c.number("preparation.prep_max_steps", 4e5, Range::closed(1, 1e12)));
+  d.prep_max_steps = static_cast<std::uint64_t>(prep_max);
+  GET(d.friction_first_guess, c.number("preparation.friction_first_guess", 0.05, Range::closed(0, 10)));
+  GET(d.friction_prior_slope, c.number("preparation.friction_prior_slope", 0.22, Range::positive()));
   GET(d.compaction.stress_tolerance, c.number("servo.stress_tolerance", 0.005, Range::open(0, 1)));
   GET(d.compaction.unbalanced_tolerance, c.number("servo.unbalanced_tolerance", 1e-3, Range::positive()));
   GET(d.compaction.relaxation, c.number("servo.relaxation", 0.5, Range::open_closed(0, 1)));

@@ -24,11 +24,7 @@ struct StudyArgs {
   int jobs = -1;
 };
 
-void print_progress(const study::Progress& p) {
-  std::string eta = p.eta_s >= 0 ? fmt::format("{:.0f}m{:02.0f}s", std::floor(p.eta_s / 60), std::fmod(p.eta_s, 60)) : "?";
-  fmt::print(stderr, "[{}] {:<13} eps_a = {:6.2f} %  q = {:8.1f} kPa  p' = {:8.1f} kPa  ETA {}\n", p.name, p.phase,
-             100 * p.eps_a, p.q / 1e3, p.p / 1e3, eta);
-}
+void print_progress(const study::Progress& p) { fmt::print(stderr, "{}\n", study::format_progress(p)); }
 
 int run_study_command(const StudyArgs& a) {
   const study::Fidelity fid = a.fidelity == "paper" ? study::Fidelity::Paper : study::Fidelity::Quick;

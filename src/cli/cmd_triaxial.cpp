@@ -102,11 +102,7 @@ int run_triaxial(const TriaxialArgs& a) {
   study::RunOptions o;
   o.resume = a.resume;
   o.stop = study::install_stop_handler();
-  o.progress = [](const study::Progress& p) {
-    std::string eta = p.eta_s >= 0 ? fmt::format("{:.0f} s", p.eta_s) : "?";
-    fmt::print(stderr, "[{}] {:<13} eps_a = {:6.2f} %  q = {:8.1f} kPa  p' = {:8.1f} kPa  ETA {}\n", p.name, p.phase,
-               100 * p.eps_a, p.q / 1e3, p.p / 1e3, eta);
-  };
+  o.progress = [](const study::Progress& p) { fmt::print(stderr, "{}\n", study::format_progress(p)); };
   auto r = study::run_test(spec, dir, o);
   if (!r) {
     fmt::print(stderr, "grainlab triaxial: {}\n", r.error().message);

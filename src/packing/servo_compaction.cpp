@@ -45,7 +45,12 @@ Expected<RandomCloud> random_cloud(const grading::FamilyDef& grading, std::size_
                                    std::uint64_t seed, double solid_fraction) {
   auto curve = grading::make_grading(grading);
   if (!curve) return curve.error();
-  const auto sample = grading::sample_specimen(*curve, spheres, seed);
+  return random_cloud(*curve, spheres, seed, solid_fraction);
+}
+
+Expected<RandomCloud> random_cloud(const grading::GradingCurve& curve, std::size_t spheres,
+                                   std::uint64_t seed, double solid_fraction) {
+  const auto sample = grading::sample_specimen(curve, spheres, seed);
   RandomCloud c;
   c.max_passing_error = sample.max_passing_error;
   double vs = 0;
@@ -64,14 +69,33 @@ Expected<RandomCloud> random_cloud(const grading::FamilyDef& grading, std::size_
 }
 
 Expected<std::uint64_t> grow_to_stress(dem::World& world, const GrowthDef& def) {
+  if (!(def.target_stress > 0)) return make_error("growth target stress must be > 0 Pa, got {}", def.target_stress);
+  const double kn = dem::max_normal_stiffness(world.def().particle_law);
+  double r_mean = 0;
+  for (double r : world.particles().r) r_mean += r;
+  r_mean /= std::max<std::size_t>(1, world.particles().size());
+  double gain = 0;  // relative growth per unit relative stress error; 0 = no estimate yet
   std::uint64_t steps = 0;
   for (; steps < def.max_steps; ++steps) {
     const auto& b = world.walls();
     const double sigma = (b.normal_stress(0) + b.normal_stress(1) + b.normal_stress(2)) / 3.0;
     const double err = (def.target_stress - sigma) / def.target_stress;
-    if (std::abs(err) < def.tolerance && steps > 0) break;
-    const double rate = std::clamp(def.max_rate * err, -def.max_rate, def.max_rate);
+    if (steps % def.check_every == 0) {
+      const dem::Measures m = world.measure();
+      if (steps > 0 && std::abs(err) < def.tolerance &&
+          (def.unbalanced_tolerance <= 0 || m.unbalanced_max_ratio < def.unbalanced_tolerance))
+        break;
+      if (sigma > 0.1 * def.target_stress && m.mean_contact_force > 0) {
+        const double overlap_at_target = m.mean_contact_force * def.target_stress / sigma / kn;
+        gain = def.relaxation * overlap_at_target / (2.0 * r_mean);
+      } else {
+        gain = 0;
+      }
+    }
+    const double rate = gain > 0 ? std::clamp(gain * err, -def.max_rate, def.max_rate)
+                                 : std::clamp(def.max_rate * err, -def.max_rate, def.max_rate);
     if (auto r = world.scale_radii(1.0 + rate); !r) return r.error();
+    r_mean *= 1.0 + rate;
     if (auto r = world.step(); !r) return r.error();
   }
   return steps;

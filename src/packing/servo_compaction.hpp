@@ -46,15 +46,27 @@ struct RandomCloud {
 };
 Expected<RandomCloud> random_cloud(const grading::FamilyDef& grading, std::size_t spheres,
                                    std::uint64_t seed, double solid_fraction);
+Expected<RandomCloud> random_cloud(const grading::GradingCurve& curve, std::size_t spheres,
+                                   std::uint64_t seed, double solid_fraction);
 
 /// Grows all radii by one common factor per step, with fixed walls, driven by the stress error
-/// (YADE's "internal compaction"): factor = 1 + rate·(σ_target − σ_walls)/σ_target, the
-/// relative rate capped at max_rate. Stops when the mean wall stress is within `tolerance` of
-/// the target. Much faster than moving the walls across a loose cloud.
+/// (YADE's "internal compaction"; radii shrink when the stress is above the target). The growth
+/// per step is a stiffness-based estimate, like the wall servo's: with linear springs the mean
+/// wall stress is proportional to the mean overlap δ̄ = F̄/k_n, and a relative radius change g
+/// changes overlaps by about 2·g·r̄, so g = relaxation · err · δ̄_target / (2 r̄), err the relative
+/// stress error and δ̄_target the overlap at the target stress (from the measured mean contact
+/// force scaled to the target); capped at max_rate, and max_rate while the stress is below
+/// 10 % of the target (a loose cloud has no stiffness to estimate). Stops when the mean wall stress is
+/// within `tolerance` of the target and, if unbalanced_tolerance > 0, the unbalanced ratio
+/// (max/mean) is below it. Uniform growth moves every sphere at once, so it compacts a loose
+/// cloud much faster than walls moving across it.
 struct GrowthDef {
   double target_stress = 400e3;  ///< [Pa]
   double max_rate = 2e-5;        ///< largest relative radius change per step [-]
+  double relaxation = 0.1;       ///< fraction of the estimated correction taken per step [-]
   double tolerance = 0.05;       ///< stop when |σ_mean − σ_target| < tolerance·σ_target
+  double unbalanced_tolerance = 0;  ///< ... and the max/mean unbalanced ratio below this (0: not checked)
+  std::uint64_t check_every = 100;  ///< steps between estimates of δ̄ and convergence checks
   std::uint64_t max_steps = 2'000'000;
 };
 Expected<std::uint64_t> grow_to_stress(dem::World& world, const GrowthDef& def);

@@ -41,7 +41,8 @@ struct Cloud {
 };
 
 Expected<Cloud> make_cloud(const grading::GradingCurve& curve, std::size_t n, double e0, Sizing sizing,
-                           double box_length, double phi_place, double density, std::uint64_t seed) {
+                           double box_length, double phi_place, double density, std::uint64_t seed,
+                           double mass_scaling_d = 0) {
   if (n < 2) return make_error("spheres: expected at least 2, got {}", n);
   if (!(e0 > 0 && e0 < 3)) return make_error("e0: expected a number in (0, 3), got {}", e0);
   if (!(phi_place > 0.01 && phi_place < 0.45))
@@ -70,7 +71,14 @@ Expected<Cloud> make_cloud(const grading::GradingCurve& curve, std::size_t n, do
   auto centres = place_randomly(radii, c.box, PlacementDef{.seed = seed});
   if (!centres) return centres.error();
   c.spheres.resize(n);
-  for (std::size_t i = 0; i < n; ++i) c.spheres[i] = {(*centres)[i], radii[i], density};
+  for (std::size_t i = 0; i < n; ++i) {
+    // Optional mass scaling of the fines (an explicit, recorded option): a sphere whose final
+    // diameter is below d_ref gets the mass of a sphere of diameter d_ref.
+    const double d_final = c.sample.diameters_m[i] * c.size_scale;
+    const double rho = mass_scaling_d > 0 && d_final < mass_scaling_d ? density * std::pow(mass_scaling_d / d_final, 3)
+                                                                     : density;
+    c.spheres[i] = {(*centres)[i], radii[i], rho};
+  }
   return c;
 }
 
@@ -204,19 +212,28 @@ Expected<RelaxReport> relax_fixed_walls(dem::World& world, double tolerance, std
 }
 
 Expected<CompactionReport> compact_with_friction(dem::World& world, double mu_prep, double stress,
-                                                 const GrowthDef& growth, const CompactionDef& compaction) {
+                                                 const GrowthDef& growth, const CompactionDef& prep_phase,
+                                                 const CompactionDef& compaction,
+                                                 const CompactionProgress& progress) {
   const dem::ContactLaw test_law = world.def().particle_law;
   if (auto r = world.set_particle_law(with_mu(test_law, mu_prep)); !r) return r.error();
   GrowthDef g = growth;
   g.target_stress = stress;
   auto grown = grow_to_stress(world, g);
   if (!grown) return grown.error();
-  CompactionDef c = compaction;
-  c.target_stress = stress;
-  auto first = compact_isotropically(world, c);
+  auto report = [&](const char* phase) {
+    return [&progress, phase](std::uint64_t s, const dem::Measures& m) {
+      if (progress) progress(phase, s, m);
+    };
+  };
+  CompactionDef c1 = prep_phase;
+  c1.target_stress = stress;
+  auto first = compact_isotropically(world, c1, report("servo"));
   if (!first) return first.error();
   if (auto r = world.set_particle_law(test_law); !r) return r.error();
-  auto second = compact_isotropically(world, c);
+  CompactionDef c2 = compaction;
+  c2.target_stress = stress;
+  auto second = compact_isotropically(world, c2, report("servo-restored"));
   if (!second) return second.error();
   second->steps += first->steps + *grown;
   second->wall_seconds += first->wall_seconds;
@@ -230,7 +247,7 @@ Expected<Specimen> prepare_specimen(const SpecimenDef& def, const Logger& log) {
   if (!(def.e_tolerance > 0)) return make_error("e tolerance: expected a number > 0, got {}", def.e_tolerance);
   if (def.max_iterations < 1) return make_error("max iterations: expected ≥ 1, got {}", def.max_iterations);
   auto cloud = make_cloud(def.grading, def.spheres, def.e0, def.sizing, def.box_length,
-                          def.placement_solid_fraction, def.density, def.seed);
+                          def.placement_solid_fraction, def.density, def.seed, def.mass_scaling_d_m);
   if (!cloud) return cloud.error();
   const double L = cloud->box.length(0);
   say(log, fmt::format("{} spheres placed in a {:.4g} mm cube (size scale {:.4f}), target e0 = {:.4f} at {:.0f} kPa, "
@@ -247,6 +264,7 @@ Expected<Specimen> prepare_specimen(const SpecimenDef& def, const Logger& log) {
   facts.e_tolerance = def.e_tolerance;
   facts.mu_test = mu_test;
   facts.mu_prep = mu_test;
+  facts.mass_scaling_d = def.mass_scaling_d_m;
 
   std::optional<dem::World> best;
   double best_err = 1e300;
@@ -326,8 +344,19 @@ Expected<Specimen> prepare_specimen(const SpecimenDef& def, const Logger& log) {
       if (auto r = w->save_checkpoint(ckpt); !r) return r.error();
       have_ckpt = true;
     }
+    it.parameter = x * x;  // reported as μ_prep; the search variable is sqrt(μ_prep)
     const std::uint64_t s0 = w->step_count();
-    auto c = compact_with_friction(*w, x, def.p0, def.growth, comp);
+    CompactionDef prep_phase = comp;
+    prep_phase.unbalanced_tolerance = std::max(comp.unbalanced_tolerance, def.prep_unbalanced);
+    prep_phase.max_steps = def.prep_max_steps;
+    auto c = compact_with_friction(*w, x * x, def.p0, def.growth, prep_phase, comp,
+                                   [&](const char* phase, std::uint64_t s, const dem::Measures& m) {
+                                     if (s % 20000 == 0)
+                                       say(log, fmt::format("    {} step {}: sigma {:.1f} {:.1f} {:.1f} kPa, e = {:.5f}, "
+                                                            "unbalanced {:.2e}", phase, s, m.wall_stress.x / 1e3,
+                                                            m.wall_stress.y / 1e3, m.wall_stress.z / 1e3,
+                                                            m.void_ratio, m.unbalanced_max_ratio));
+                                   });
     if (!c) return c.error();
     it.converged = c->converged;
     it.e0 = c->final.void_ratio;
@@ -335,6 +364,10 @@ Expected<Specimen> prepare_specimen(const SpecimenDef& def, const Logger& log) {
     return std::pair{it, std::move(*w)};
   };
 
+  // The variable the root search runs on: e_pre (Study) or sqrt(μ_prep) (FrictionAdjusted).
+  auto search_variable = [&](const PrepIteration& it) {
+    return def.method == PrepMethod::Study ? it.parameter : std::sqrt(it.parameter);
+  };
   auto record = [&](std::pair<PrepIteration, dem::World>&& r) {
     PrepIteration it = r.first;
     total_steps += it.steps;
@@ -353,7 +386,7 @@ Expected<Specimen> prepare_specimen(const SpecimenDef& def, const Logger& log) {
       best.reset();
       best.emplace(std::move(r.second));
     }
-    root.add(it.parameter, it.e0 - def.e0);
+    root.add(search_variable(it), it.e0 - def.e0);
     return err <= def.e_tolerance;
   };
 
@@ -394,21 +427,32 @@ Expected<Specimen> prepare_specimen(const SpecimenDef& def, const Logger& log) {
       }
     }
   } else {
-    // Ends of the bracket first: μ_test (loosest) and 0 (densest), then Illinois steps.
-    std::vector<double> first = {mu_test, 0.0};
+    // The search runs on s = sqrt(μ_prep): e0 is close to linear in it (docs/specimens.md §3).
+    // First a guess, then secant steps (the first with the prior slope) clamped to
+    // [0, sqrt(μ_test)]; once the root is bracketed, Illinois. A step that lands on a bound
+    // evaluates the bound: if the target is still beyond it, it cannot be reached.
+    const double s_max = std::sqrt(mu_test);
+    double x = std::clamp(std::sqrt(def.friction_first_guess), 0.0, s_max);
     for (int k = 0; k < def.max_iterations && !done; ++k) {
-      double x;
-      if (k < 2) {
-        x = first[k];
-      } else if (root.bracketed()) {
-        x = root.next();
-      } else {
-        break;  // both ends on one side: unreachable
-      }
       auto r = evaluate(x);
       if (!r) return r.error();
+      const double g = r->first.e0 - def.e0;
       done = record(std::move(r.value()));
-      if (k == 0 && facts.iterations[0].e0 < def.e0 - def.e_tolerance) break;  // too dense even at μ_test
+      if (done) break;
+      if (root.bracketed()) {
+        x = root.next();
+        continue;
+      }
+      const bool at_low = x <= 0.0, at_high = x >= s_max;
+      if ((g > 0 && at_low) || (g < 0 && at_high)) break;  // beyond the densest / loosest state
+      double slope = def.friction_prior_slope;
+      if (const auto& its = facts.iterations; its.size() >= 2) {
+        const auto& a = its[its.size() - 2];
+        const auto& b = its.back();
+        const double sl = (b.e0 - a.e0) / (search_variable(b) - search_variable(a));
+        if (std::isfinite(sl) && sl > 0.02) slope = sl;
+      }
+      x = std::clamp(x - g / slope, 0.0, s_max);
     }
   }
 
@@ -463,7 +507,7 @@ Expected<IndexVoidRatios> index_void_ratios(const IndexVoidRatioDef& def, const 
     const double mu = pass == 0 ? 0.0 : def.mu_high;
     // The law's μ is the one restored at the end: keep the compaction friction throughout.
     if (auto r = w.set_particle_law(with_mu(w.def().particle_law, mu)); !r) return r.error();
-    auto c = compact_with_friction(w, mu, def.stress, growth, comp);
+    auto c = compact_with_friction(w, mu, def.stress, growth, comp, comp);
     if (!c) return c.error();
     out.steps += c->steps;
     const double e = c->final.void_ratio;
@@ -522,6 +566,7 @@ std::string facts_json(const SpecimenFacts& f, int indent) {
       {"steps", f.steps},
       {"wall_s", f.wall_seconds},
       {"time_step_s", f.time_step},
+      {"mass_scaling_d_mm", f.mass_scaling_d * 1e3},
       {"threads", f.threads}};
   return j.dump(indent);
 }
@@ -576,6 +621,7 @@ Expected<SpecimenFacts> parse_facts_json(std::string_view text, std::string_view
     f.steps = j.at("steps").get<std::uint64_t>();
     f.wall_seconds = j.at("wall_s").get<double>();
     f.time_step = j.at("time_step_s").get<double>();
+    f.mass_scaling_d = j.value("mass_scaling_d_mm", 0.0) * 1e-3;
     f.threads = j.at("threads").get<int>();
   } catch (const nlohmann::json::exception& e) {
     return make_error("{}: not a specimen facts file: {}", source, e.what());

@@ -49,6 +49,10 @@ struct SpecimenDef {
   Sizing sizing = Sizing::Box;
   double box_length = 12e-3;           ///< (a) cube side [m]
   double density = 2500.0;             ///< solid density [kg/m³]
+  /// Mass scaling (explicit option, recorded): spheres whose final diameter is below this get
+  /// the mass of a sphere of this diameter, which raises the critical time step of wide
+  /// gradings to that of d_ref. 0 = off.
+  double mass_scaling_d_m = 0;
   double p0 = 400e3;                   ///< isotropic consolidation stress [Pa]
   std::uint64_t seed = 1;              ///< drawing of the sizes and the placement
   PrepMethod method = PrepMethod::Study;
@@ -66,6 +70,16 @@ struct SpecimenDef {
   /// e0: e0 + this).
   double friction_loose_offset = 0.35;
   GrowthDef growth;                    ///< FrictionAdjusted: stress-driven growth (target set from p0)
+  /// FrictionAdjusted: the servo phase with μ_prep ends when the stress is within tolerance and
+  /// the unbalanced ratio is below this (or after prep_max_steps); the equilibrium that counts
+  /// is the one with μ_test restored (CompactionDef tolerances). Frictionless and nearly
+  /// frictionless packings creep for a very long time under a constant stress.
+  double prep_unbalanced = 1e-2;
+  std::uint64_t prep_max_steps = 400'000;
+  /// FrictionAdjusted: the first μ_prep tried, and the slope de0/d sqrt(μ_prep) assumed for the
+  /// first secant step (measured on Cu = 1.1, 2429 spheres: ≈ 0.22; docs/specimens.md).
+  double friction_first_guess = 0.05;
+  double friction_prior_slope = 0.22;
   /// Study: first guess of e_pre − e0 (the elastic rebound from e_pre to e0 is small).
   double first_pre_offset = 0.0;
 };
@@ -106,6 +120,7 @@ struct SpecimenFacts {
   std::uint64_t steps = 0;         ///< all steps of all iterations
   double wall_seconds = 0;
   double time_step = 0;
+  double mass_scaling_d = 0;       ///< [m], 0 = no mass scaling
   int threads = 1;
 };
 
@@ -157,11 +172,17 @@ struct IndexVoidRatios {
 };
 Expected<IndexVoidRatios> index_void_ratios(const IndexVoidRatioDef& def, const Logger& log = {});
 
-/// Compacts a prepared cloud with friction μ during growth to `stress`, then servo (SPEC §7
-/// tolerances from `compaction`), then the law's μ restored and servo again. Used by
+/// Compacts a prepared cloud with friction μ during growth to `stress`, then servo (tolerances
+/// of `prep_phase`), then the law's μ restored and servo again (SPEC §7 tolerances of
+/// `compaction`). Used by
 /// FrictionAdjusted and by index_void_ratios.
+/// `progress(phase, servo step, measures)` is called at the servo's checks (phase "servo" with
+/// μ_prep, "servo-restored" with the law's μ).
+using CompactionProgress = std::function<void(const char*, std::uint64_t, const dem::Measures&)>;
 Expected<CompactionReport> compact_with_friction(dem::World& world, double mu_prep, double stress,
-                                                 const GrowthDef& growth, const CompactionDef& compaction);
+                                                 const GrowthDef& growth, const CompactionDef& prep_phase,
+                                                 const CompactionDef& compaction,
+                                                 const CompactionProgress& progress = {});
 
 /// D_r = (e_max − e)/(e_max − e_min).
 double relative_density(double e, double e_max, double e_min);

@@ -59,6 +59,43 @@ json consolidation_json(const triaxial::ConsolidationReport& r, const triaxial::
 
 }  // namespace
 
+Expected<packing::Specimen> prepare_to_e0(const SpecimenSpec& s, const triaxial::ConsolidationDef& c,
+                                          const packing::Logger& log) {
+  packing::SpecimenDef d;
+  if (s.curve) {
+    d.grading = *s.curve;
+  } else {
+    auto curve = grading::make_grading(s.grading);
+    if (!curve) return curve.error();
+    d.grading = *curve;
+  }
+  d.spheres = s.spheres;
+  d.e0 = s.target_e0;
+  d.sizing = s.box_length > 0 ? packing::Sizing::Box : packing::Sizing::Grading;
+  d.box_length = s.box_length;
+  d.density = s.density;
+  d.mass_scaling_d_m = s.mass_scaling_d_m;
+  d.p0 = c.p0;
+  d.seed = s.seed;
+  d.method = s.prep_method;
+  d.world = s.world;
+  d.e_tolerance = s.e_tolerance;
+  d.placement_solid_fraction = s.initial_solid_fraction;
+  d.compaction.stress_tolerance = c.stress_tolerance;
+  d.compaction.unbalanced_tolerance = c.unbalanced_tolerance;
+  d.compaction.relaxation = c.servo.relaxation;
+  d.compaction.max_wall_speed = c.servo.max_wall_speed;
+  return packing::prepare_specimen(d, log);
+}
+
+std::string format_progress(const Progress& p) {
+  if (!p.note.empty()) return fmt::format("[{}] {}", p.name, p.note);
+  const std::string eta =
+      p.eta_s >= 0 ? fmt::format("{:.0f}m{:02.0f}s", std::floor(p.eta_s / 60), std::fmod(p.eta_s, 60)) : "?";
+  return fmt::format("[{}] {:<13} eps_a = {:6.2f} %  q = {:8.1f} kPa  p' = {:8.1f} kPa  ETA {}", p.name, p.phase,
+                     100 * p.eps_a, p.q / 1e3, p.p / 1e3, eta);
+}
+
 bool is_finished(const fs::path& dir) { return fs::exists(dir / "summary.json"); }
 bool is_interrupted(const fs::path& dir) { return !is_finished(dir) && fs::exists(dir / "shear.state"); }
 
@@ -99,7 +136,7 @@ Expected<Specimen> prepare_specimen(const SpecimenSpec& s, const triaxial::Conso
   const auto t0 = Clock::now();
   auto tell = [&](const std::string& phase, const dem::Measures* m) {
     if (!progress) return;
-    Progress pr{name, phase, 0, 0, 0, -1};
+    Progress pr{name, phase, 0, 0, 0, -1, {}};
     if (m) {
       const double s3 = 0.5 * (m->wall_stress.x + m->wall_stress.y);
       pr.q = m->wall_stress.z - s3;
@@ -109,11 +146,29 @@ Expected<Specimen> prepare_specimen(const SpecimenSpec& s, const triaxial::Conso
   };
   switch (s.source) {
     case SpecimenSource::Build: {
+      if (s.method == SpecimenSpec::Method::Prepared) {
+        tell("specimen", nullptr);
+        auto prepared = prepare_to_e0(s, c, [&](const std::string& line) {
+          if (progress) {
+            Progress pr{name, "specimen", 0, 0, 0, -1, {}};
+            pr.note = line;
+            progress(pr);
+          }
+        });
+        if (!prepared) return prepared.error();
+        world.emplace(std::move(prepared->world));
+        source = json::parse(packing::facts_json(prepared->facts));
+        source["source"] = "prepared";
+        if (!prepared->facts.e0_within_tolerance)
+          return make_error("specimen preparation: {}", prepared->facts.limit_note);
+        break;
+      }
       // As packing::build_dense_assembly (sample by number, random placement at a low solid
       // fraction, radius growth to near p0', compaction by the wall servo), with per-sphere
       // density for the optional mass scaling of the fines.
       tell("specimen", nullptr);
-      auto cloud = packing::random_cloud(s.grading, s.spheres, s.seed, s.initial_solid_fraction);
+      auto cloud = s.curve ? packing::random_cloud(*s.curve, s.spheres, s.seed, s.initial_solid_fraction)
+                           : packing::random_cloud(s.grading, s.spheres, s.seed, s.initial_solid_fraction);
       if (!cloud) return cloud.error();
       const auto& radii = cloud->radii;
       const dem::WallBox& box = cloud->box;
@@ -138,7 +193,7 @@ Expected<Specimen> prepare_specimen(const SpecimenSpec& s, const triaxial::Conso
       if (!grown) return make_error("radius growth: {}", grown.error().message);
       if (auto r = world->set_particle_law(s.world.particle_law); !r) return r.error();
       source = {{"source", "built"},
-                {"family", grading::family_name(s.grading.family)},
+                {"family", s.curve ? std::string("tabulated") : std::string(grading::family_name(s.grading.family))},
                 {"target_cu", s.grading.cu},
                 {"target_d50_mm", s.grading.d50_m * 1e3},
                 {"seed", s.seed},
@@ -176,7 +231,7 @@ Expected<Specimen> prepare_specimen(const SpecimenSpec& s, const triaxial::Conso
   auto rep = triaxial::consolidate(w, c, [&](const triaxial::ConsolidationPoint& pt) {
     if (++n_checks % 40 == 0 && progress) {
       Progress pr{name, "consolidation", 0, pt.sigma[2] - 0.5 * (pt.sigma[0] + pt.sigma[1]),
-                  (pt.sigma[0] + pt.sigma[1] + pt.sigma[2]) / 3, -1};
+                  (pt.sigma[0] + pt.sigma[1] + pt.sigma[2]) / 3, -1, {}};
       progress(pr);
     }
   });
@@ -351,7 +406,7 @@ Expected<RunOutcome> run_test(const TestSpec& spec, const fs::path& dir, const R
       const double steps_done = static_cast<double>(w.step_count() - step_at_start);
       const double rate = steps_done > 0 ? seconds_since(t_shear) / steps_done : 0;
       o.progress({spec.name, done ? "done" : "shear", st.eps_a(w), row.q, row.p,
-                  rate > 0 ? rate * static_cast<double>(st.remaining_steps(w)) : -1});
+                  rate > 0 ? rate * static_cast<double>(st.remaining_steps(w)) : -1, {}});
     }
     if (stop_now) {
       if (auto c = checkpoint(); !c) return c.error();

@@ -25,13 +25,14 @@
 #include "core/expected.hpp"
 #include "dem/world.hpp"
 #include "grading/grading.hpp"
+#include "packing/specimen.hpp"
 #include "triaxial/protocol.hpp"
 
 namespace grainlab::study {
 
 /// Where the specimen comes from.
 enum class SpecimenSource {
-  Build,       ///< built on the fly from a grading (packing::build_dense_assembly), then consolidated
+  Build,       ///< built on the fly from a grading (see SpecimenSpec::method), then consolidated
   Checkpoint,  ///< a saved World (normally a consolidated specimen.ckpt): used as it is
   Packing,     ///< an imported "x y z r" text packing (packing/text_packing.hpp), re-consolidated
 };
@@ -51,7 +52,16 @@ struct SpecimenSpec {
   /// get the mass of a sphere of this diameter (density ρ·(d_ref/d)³), which raises the
   /// critical time step of wide gradings to that of d_ref. 0 = off.
   double mass_scaling_d_m = 0;
-  double target_e0 = -1;               ///< the study's e0, reported beside the realised one (< 0: none)
+  /// Build: how the specimen is made. Prepared: packing::prepare_specimen to target_e0 at p0'
+  /// with `prep_method` (docs/specimens.md: friction-adjusted by default, or the study's
+  /// method). Growth: one radius growth to p0' with prep_friction, e0 is what it is.
+  enum class Method { Prepared, Growth } method = Method::Growth;
+  packing::PrepMethod prep_method = packing::PrepMethod::FrictionAdjusted;
+  double target_e0 = -1;               ///< Prepared: e0 at p0' to reach; Growth: reported beside the realised one (< 0: none)
+  double e_tolerance = 0.003;          ///< Prepared: |e0 − target| accepted
+  double box_length = 0;               ///< Prepared: cube side [m] (sizing a); 0 = from d50 and e0 (sizing b)
+  /// Build: a tabulated grading (sieve file or points); when set it replaces `grading`.
+  std::optional<grading::GradingCurve> curve;
   dem::WorldDef world;                 ///< laws, damping, density scale, threads (Build, Packing)
 };
 
@@ -73,8 +83,11 @@ struct Progress {
   std::string name, phase;             ///< phase: "specimen", "consolidation", "shear", "done"
   double eps_a = 0, q = 0, p = 0;      ///< current state [-], [Pa], [Pa]
   double eta_s = -1;                   ///< estimated seconds left in this phase (< 0: unknown)
+  std::string note;                    ///< a log line instead of a state (e.g. a preparation step)
 };
 using ProgressFn = std::function<void(const Progress&)>;
+/// One progress line for stderr: "[name] phase eps_a q p' ETA", or "[name] note".
+std::string format_progress(const Progress& p);
 
 struct RunOptions {
   bool resume = false;                 ///< continue an interrupted test in the folder
@@ -97,6 +110,11 @@ struct Specimen {
   dem::World world;
   nlohmann::json facts;                ///< "specimen" object (+ "consolidation")
 };
+
+/// Prepared specimens: packing::prepare_specimen with the spec's grading, size, e0 and laws and
+/// the consolidation's tolerances and servo.
+Expected<packing::Specimen> prepare_to_e0(const SpecimenSpec& s, const triaxial::ConsolidationDef& c,
+                                          const packing::Logger& log = {});
 
 /// Builds/loads and consolidates a specimen (no files written).
 Expected<Specimen> prepare_specimen(const SpecimenSpec& s, const triaxial::ConsolidationDef& c,

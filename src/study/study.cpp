@@ -47,8 +47,10 @@ d50_mm = 0.9
 cu = 2.5
 d50_mm = 0.9
 [gradings.cu5]
-cu = 5.0
-d50_mm = 0.9
+# The DEM Cu = 5 curve (examples/specimens/cu_5_dem.csv, docs/specimens.md §2): log-linear
+# Cu = 5 up to 60 % passing, the coarse 40 % compressed into 1.2418-2.0 mm (d_max = 2 mm).
+d_mm = [0.18, 0.2484, 0.4728, 0.9, 1.2418, 2.0]
+passing_percent = [0, 10, 30, 50, 60, 100]
 
 [consolidation]
 stress_tolerance = 0.005
@@ -71,22 +73,29 @@ checkpoint_every_s = 60.0
     int index;
     const char* grading;
     std::size_t paper_spheres, quick_spheres;
+    double box_mm;
     double e0;
     const char* loading;
-    double prep_friction;  // denser for the wider gradings (their e0 is lower)
+    double prep_friction;  // quick: μ during radius growth (denser for the wider gradings)
     double quick_mass_scaling_mm;
   };
-  // prep_friction: μ during radius growth, the knob for e0 until the study's preparation (issue 3)
-  // lands (μ = 0.453 throughout gave e0 = 0.90 for Cu = 1.1; lower μ packs denser).
-  const Row rows[] = {{1, "cu1_1", 2429, 500, 0.691, "CIDC", 0.05, 0.0},
-                      {2, "cu1_1", 2429, 500, 0.660, "CIUC", 0.02, 0.0},
-                      {3, "cu1_4", 10364, 600, 0.635, "CIUC", 0.02, 0.0},
-                      {4, "cu2_5", 18122, 800, 0.539, "CIUC", 0.0, 0.5},
-                      {5, "cu5", 16417, 1000, 0.443, "CIUC", 0.0, 0.5}};
+  // Paper: the friction-adjusted preparation to Table 2's e0 in Table 2's box (docs/specimens.md).
+  // Quick: a few hundred spheres cannot reach those e0 in a wall box (the walls loosen a small
+  // specimen: 400 Cu = 1.1 spheres compacted frictionless end at e = 0.77), so the quick
+  // specimens are one radius growth with a fixed preparation friction and their e0 is what it
+  // is (reported beside Table 2's).
+  const Row rows[] = {{1, "cu1_1", 2429, 500, 12, 0.691, "CIDC", 0.05, 0.0},
+                      {2, "cu1_1", 2429, 500, 12, 0.660, "CIUC", 0.02, 0.0},
+                      {3, "cu1_4", 10364, 600, 20, 0.635, "CIUC", 0.02, 0.0},
+                      {4, "cu2_5", 18122, 800, 16, 0.539, "CIUC", 0.0, 0.5},
+                      {5, "cu5", 16417, 1000, 10, 0.443, "CIUC", 0.0, 0.5}};
   for (const Row& r : rows) {
-    s += fmt::format("\n[specimens.s{}]\ngrading = \"{}\"\nmaterial = \"glass\"\nspheres = {}\nseed = {}\n"
-                     "e0 = {}\nprep_friction = {}\n",
-                     r.index, r.grading, quick ? r.quick_spheres : r.paper_spheres, r.index, r.e0, r.prep_friction);
+    s += fmt::format("\n[specimens.s{}]\ngrading = \"{}\"\nmaterial = \"glass\"\nspheres = {}\nseed = {}\ne0 = {}\n",
+                     r.index, r.grading, quick ? r.quick_spheres : r.paper_spheres, r.index, r.e0);
+    if (quick)
+      s += fmt::format("method = \"growth\"\nprep_friction = {}\n", r.prep_friction);
+    else
+      s += fmt::format("method = \"friction\"\nbox_mm = {}\n", r.box_mm);
     if (quick && r.quick_mass_scaling_mm > 0) s += fmt::format("mass_scaling_d_mm = {}\n", r.quick_mass_scaling_mm);
     s += fmt::format("\n[tests.test{0}]\nindex = {0}\nspecimen = \"s{0}\"\nloading = \"{1}\"\n", r.index, r.loading);
   }
@@ -235,23 +244,65 @@ Expected<StudyDef> parse_study(config::Config& c) {
     s.spheres = static_cast<std::size_t>(n);
     TRY_ASSIGN(seed, c.integer(sp + "seed", 1, Range::closed(0, 9e15)));
     s.seed = static_cast<std::uint64_t>(seed);
+    // How a built specimen is made: to a target e0 (packing::prepare_specimen, friction-adjusted
+    // by default, or the study's method), or one radius growth with a given friction.
+    TRY_ASSIGN(e0, c.optional_number(sp + "e0", Range::open(0, 3)));
+    TRY_ASSIGN(method, c.choice(sp + "method", e0 ? "friction" : "growth", {"friction", "study", "growth"}));
+    if (method != "growth" && !e0)
+      return make_error("{}: specimen '{}': method '{}' needs e0", c.origin(sp + "method"), sname, method);
+    s.method = method == "growth" ? SpecimenSpec::Method::Growth : SpecimenSpec::Method::Prepared;
+    s.prep_method = method == "study" ? packing::PrepMethod::Study : packing::PrepMethod::FrictionAdjusted;
+    s.target_e0 = e0 ? *e0 : -1.0;
+    TRY_ASSIGN(etol, c.number(sp + "e_tolerance", 0.003, Range::positive()));
+    s.e_tolerance = etol;
+    TRY_ASSIGN(box, c.number(sp + "box_mm", 0.0, Range::non_negative()));
+    s.box_length = box * 1e-3;
     TRY_ASSIGN(pf, c.number(sp + "prep_friction", -1.0));
     s.prep_friction = pf;
     TRY_ASSIGN(isf, c.number(sp + "initial_solid_fraction", 0.30, Range::open(0, 0.6)));
     s.initial_solid_fraction = isf;
-    TRY_ASSIGN(e0, c.number(sp + "e0", -1.0));
-    s.target_e0 = e0;
     TRY_ASSIGN(ms, c.number(sp + "mass_scaling_d_mm", 0.0, Range::non_negative()));
     s.mass_scaling_d_m = ms * 1e-3;
     const std::string gp = "gradings." + gname + ".";
-    TRY_ASSIGN(family, c.choice(gp + "family", "log-linear", {"log-linear", "lognormal"}));
-    auto fam = grading::parse_family(family);
-    if (!fam) return fam.error();
-    s.grading.family = *fam;
-    TRY_ASSIGN(d50, c.number(gp + "d50_mm", 0.9, Range::positive()));
-    s.grading.d50_m = d50 * 1e-3;
-    TRY_ASSIGN(cu, c.number(gp + "cu", 1.1, Range::closed(1, 100)));
-    s.grading.cu = cu;
+    // A grading: a family (d50, Cu), a sieve CSV (relative to the study file), or points.
+    TRY_ASSIGN(gfile, c.optional_string(gp + "file"));
+    const bool points = c.has(gp + "d_mm") || c.has(gp + "passing_percent");
+    if (gfile && points)
+      return make_error("{}: grading '{}': give file or d_mm/passing_percent, not both", c.origin(gp + "file"), gname);
+    if (gfile) {
+      fs::path gpath = *gfile;
+      if (gpath.is_relative()) gpath = fs::path(c.source_name()).parent_path() / gpath;
+      auto curve = grading::read_sieve_csv(gpath);
+      if (!curve) return make_error("{}: {}file: {}", c.origin(gp + "file"), gp, curve.error().message);
+      s.curve = *curve;
+    } else if (points) {
+      TRY_ASSIGN(dmm, c.numbers(gp + "d_mm", {}, Range::positive()));
+      TRY_ASSIGN(pp, c.numbers(gp + "passing_percent", {}, Range::closed(0, 100)));
+      if (dmm.size() != pp.size() || dmm.size() < 2)
+        return make_error("{}: {}d_mm and passing_percent: expected two lists of the same length (≥ 2), got {} and {}",
+                          c.origin(gp + "d_mm"), gp, dmm.size(), pp.size());
+      for (auto& d : dmm) d *= 1e-3;
+      for (auto& q : pp) q *= 0.01;
+      auto curve = grading::GradingCurve::from_points(dmm, pp);
+      if (!curve) return make_error("{}: {}: {}", c.origin(gp + "d_mm"), gname, curve.error().message);
+      s.curve = *curve;
+    }
+    if (s.curve) {
+      // A tabulated curve has no family keys (they would be unknown keys); d50 and Cu are the
+      // curve's own (cost estimate, reports).
+      const auto ch = s.curve->characteristics();
+      s.grading.d50_m = ch.d50;
+      s.grading.cu = ch.cu;
+    } else {
+      TRY_ASSIGN(family, c.choice(gp + "family", "log-linear", {"log-linear", "lognormal"}));
+      auto fam = grading::parse_family(family);
+      if (!fam) return fam.error();
+      s.grading.family = *fam;
+      TRY_ASSIGN(d50, c.number(gp + "d50_mm", 0.9, Range::positive()));
+      s.grading.d50_m = d50 * 1e-3;
+      TRY_ASSIGN(cu, c.number(gp + "cu", 1.1, Range::closed(1, 100)));
+      s.grading.cu = cu;
+    }
     const std::string mp = "materials." + mname + ".";
     TRY_ASSIGN(rho, c.number(mp + "density_kg_per_m3", 2500.0, Range::positive()));
     s.density = rho;

@@ -9,6 +9,7 @@
 #include <unistd.h>
 
 #include "config/config.hpp"
+#include "packing/specimen.hpp"
 #include "study/study.hpp"
 
 namespace grainlab::study {
@@ -30,15 +31,17 @@ TEST(DefaultStudy, IsThePapersTable2) {
     const double cu[] = {1.1, 1.1, 1.4, 2.5, 5.0};
     const double e0[] = {0.691, 0.660, 0.635, 0.539, 0.443};
     const std::size_t n_paper[] = {2429, 2429, 10364, 18122, 16417};
+    const double box_mm[] = {12, 12, 20, 16, 10};
     for (int k = 0; k < 5; ++k) {
       const TestSpec& t = d->tests[k];
       EXPECT_EQ(t.index, k + 1);
-      EXPECT_DOUBLE_EQ(t.specimen.grading.cu, cu[k]);
+      EXPECT_NEAR(t.specimen.grading.cu, cu[k], 1e-3);  // Cu = 5: the tabulated DEM curve, 4.9992
       EXPECT_DOUBLE_EQ(t.specimen.target_e0, e0[k]);
       EXPECT_EQ(t.shear.drainage, k == 0 ? triaxial::Drainage::Drained : triaxial::Drainage::Undrained);
       EXPECT_DOUBLE_EQ(t.shear.p0, 400e3);
       EXPECT_DOUBLE_EQ(t.shear.final_strain, 0.20);
-      EXPECT_DOUBLE_EQ(t.specimen.grading.d50_m, 0.9e-3);
+      EXPECT_NEAR(t.specimen.grading.d50_m, 0.9e-3, 1e-12);
+      EXPECT_EQ(t.specimen.curve.has_value(), k == 4);
       const auto& law = std::get<dem::LinearSpringCoulomb>(t.specimen.world.particle_law);
       EXPECT_DOUBLE_EQ(law.k_n, 3.0e7);
       EXPECT_DOUBLE_EQ(law.k_s, 1.0e7);
@@ -47,8 +50,13 @@ TEST(DefaultStudy, IsThePapersTable2) {
       if (f == Fidelity::Paper) {
         EXPECT_EQ(t.specimen.spheres, n_paper[k]);
         EXPECT_DOUBLE_EQ(t.specimen.mass_scaling_d_m, 0.0);  // the paper's runs: no scaling
+        // Prepared to Table 2's e0 in Table 2's box by the friction-adjusted method.
+        EXPECT_EQ(t.specimen.method, SpecimenSpec::Method::Prepared);
+        EXPECT_EQ(t.specimen.prep_method, packing::PrepMethod::FrictionAdjusted);
+        EXPECT_DOUBLE_EQ(t.specimen.box_length, box_mm[k] * 1e-3);
       } else {
         EXPECT_LT(t.specimen.spheres, n_paper[k]);
+        EXPECT_EQ(t.specimen.method, SpecimenSpec::Method::Growth);
       }
     }
   }
@@ -78,6 +86,35 @@ TEST(StudyFile, ErrorsNameFileLineAndKey) {
   auto loading = parse_text(base, {"tests.test2.loading=CIXX"});
   ASSERT_FALSE(loading);
   EXPECT_NE(loading.error().message.find("tests.test2.loading"), std::string::npos) << loading.error().message;
+}
+
+TEST(StudyFile, SpecimenMethodsAndTabulatedGradings) {
+  const std::string base = default_study_toml(Fidelity::Quick);
+  // A specimen with e0 is prepared to it (friction-adjusted unless told otherwise).
+  auto d = parse_text(base, {"specimens.s1.method=friction", "specimens.s1.box_mm=12", "specimens.s2.method=study"});
+  ASSERT_TRUE(d) << d.error().message;
+  EXPECT_EQ(d->tests[0].specimen.method, SpecimenSpec::Method::Prepared);
+  EXPECT_EQ(d->tests[0].specimen.prep_method, packing::PrepMethod::FrictionAdjusted);
+  EXPECT_DOUBLE_EQ(d->tests[0].specimen.box_length, 12e-3);
+  EXPECT_EQ(d->tests[1].specimen.prep_method, packing::PrepMethod::Study);
+  // A preparation to a target needs the target.
+  auto no_e0 = parse_text(base + "\n[specimens.t]\ngrading = \"cu1_1\"\nmaterial = \"glass\"\nmethod = \"friction\"\n"
+                                 "[tests.t]\nspecimen = \"t\"\nloading = \"CIUC\"\n");
+  ASSERT_FALSE(no_e0);
+  EXPECT_NE(no_e0.error().message.find("needs e0"), std::string::npos) << no_e0.error().message;
+  // Points: the curve's own d50 and Cu; lists of different lengths are an error naming the key.
+  const TestSpec& t5 = d->tests[4];
+  ASSERT_TRUE(t5.specimen.curve.has_value());
+  EXPECT_NEAR(t5.specimen.curve->characteristics().d60 / t5.specimen.curve->characteristics().d10, 1.2418 / 0.2484, 1e-9);
+  auto uneven = parse_text(base, {"gradings.cu5.passing_percent=[0, 50, 100]"});
+  ASSERT_FALSE(uneven);
+  EXPECT_NE(uneven.error().message.find("gradings.cu5.d_mm"), std::string::npos) << uneven.error().message;
+  auto decreasing = parse_text(base, {"gradings.cu5.passing_percent=[0, 10, 30, 50, 40, 100]"});
+  ASSERT_FALSE(decreasing);
+  // Family keys beside a table are unknown keys.
+  auto mixed = parse_text(base, {"gradings.cu5.cu=5"});
+  ASSERT_FALSE(mixed);
+  EXPECT_NE(mixed.error().message.find("gradings.cu5.cu"), std::string::npos) << mixed.error().message;
 }
 
 TEST(Study, TinyStudyRunsAndIsNotRecomputed) {
