@@ -39,24 +39,3 @@ TEST(Jamming, FrictionlessMonodisperseNearRandomClosePackingAndPolydisperseDense
   EXPECT_GT(p->phi_max, m->phi_max);
   std::printf("phi (mu = 0, 10 kPa): monodisperse %.4f, Cu = 2.5 %.4f\n", m->phi_max, p->phi_max);
 }
-
-// The friction-adjusted method reaches the requested e0 within ±0.003 (a small Cu = 1.1 case).
-TEST(Specimen, FrictionAdjustedReachesE0WithinTolerance) {
-  gp::SpecimenDef def;
-  grainlab::grading::FamilyDef fd;
-  fd.cu = 1.1;
-  def.grading = grainlab::grading::make_grading(fd).value();
-  def.spheres = 150;
-  def.e0 = 0.80;
-  def.sizing = gp::Sizing::Grading;
-  def.method = gp::PrepMethod::FrictionAdjusted;
-  def.world.local_damping = 0.628;
-  def.world.threads = 2;
-  auto s = gp::prepare_specimen(def, [](const std::string& l) { std::printf("%s\n", l.c_str()); });
-  ASSERT_TRUE(s) << s.error().message;
-  EXPECT_NEAR(s->facts.e0, 0.80, 0.003) << s->facts.limit_note;
-  EXPECT_NEAR(s->facts.p, 400e3, 0.005 * 400e3 * 1.01);
-  EXPECT_LT(s->facts.unbalanced_max_ratio, 1e-3 * 1.0001);
-  EXPECT_GE(s->facts.mu_prep, 0.0);
-  EXPECT_LE(s->facts.mu_prep, 0.453);
-}

@@ -136,3 +136,28 @@ TEST(Specimen, BadInputIsRejected) {
   def.placement_solid_fraction = 0.7;
   EXPECT_FALSE(gp::prepare_specimen(def));
 }
+
+// In CI: a small case of "every Table 2 case reaches its e0 within tolerance" (issue 3); about
+// 30–90 s on two cores.
+// The friction-adjusted method reaches the requested e0 within ±0.003 (a small Cu = 1.1 case).
+TEST(Specimen, FrictionAdjustedReachesE0WithinTolerance) {
+  gp::SpecimenDef def;
+  grainlab::grading::FamilyDef fd;
+  fd.cu = 1.1;
+  def.grading = grainlab::grading::make_grading(fd).value();
+  // 400 spheres (a 6.3 mm cube): the walls of a smaller box confine e0 to a narrow band
+  // (150 spheres: 0.873 at μ_prep = 0 and 0.875 at 0.05), 400 spheres span about 0.77–0.91.
+  def.spheres = 400;
+  def.e0 = 0.82;
+  def.sizing = gp::Sizing::Grading;
+  def.method = gp::PrepMethod::FrictionAdjusted;
+  def.world.local_damping = 0.628;
+  def.world.threads = 2;
+  auto s = gp::prepare_specimen(def, [](const std::string& l) { std::printf("%s\n", l.c_str()); });
+  ASSERT_TRUE(s) << s.error().message;
+  EXPECT_NEAR(s->facts.e0, 0.82, 0.003) << s->facts.limit_note;
+  EXPECT_NEAR(s->facts.p, 400e3, 0.005 * 400e3 * 1.01);
+  EXPECT_LT(s->facts.unbalanced_max_ratio, 1e-3 * 1.0001);
+  EXPECT_GE(s->facts.mu_prep, 0.0);
+  EXPECT_LE(s->facts.mu_prep, 0.453);
+}
