@@ -366,13 +366,7 @@ void World::partition_blocks() {
   // pairs whose j lies outside the block of i otherwise), in ascending pair order.
   rev_start_.assign(n + 1, 0);
   rev_pair_.clear();
-  boundary_.assign(n, 0);
   if (pair_start_.size() != n + 1) return;
-  // Boundary spheres: a pair with a sphere of another block (moved after the barrier).
-  for (int b = 0; b < nt; ++b)
-    for (std::uint32_t i = block_start_[b]; i < block_start_[b + 1]; ++i)
-      for (std::uint32_t q = pair_start_[i]; q < pair_start_[i + 1]; ++q)
-        if (pair_j_[q] >= block_start_[b + 1]) boundary_[i] = boundary_[pair_j_[q]] = 1;
   const bool all = gather_all();
   std::vector<std::uint32_t> count(n + 1, 0);
   for (int b = 0; b < nt; ++b)
@@ -429,174 +423,190 @@ void World::rebuild_walls() {
 }
 
 // ---------------------------------------------------------------------------------------------
-// Stage 2: forces and motion, one pass per thread block.
-//
-// Pairs are stored at their lower index i (j > i), so in block order a sphere's force is complete
-// as soon as its own pairs are done: every pair (k, i), k < i, came earlier. Such a sphere is
-// moved right away, while its data is still in cache, instead of in a second pass over all
-// spheres (that pass was memory-bound and did not scale with threads). This is valid for an
-// "interior" sphere, all of whose pairs lie inside its thread block: no other thread reads or
-// writes it. "Boundary" spheres (a pair across blocks) are moved after a barrier, when the
-// reactions of the other blocks are in. The arithmetic and its order are those of the separate
-// passes, so results are unchanged (and bit-identical across thread counts in deterministic mode).
+// Stage 2: forces and motion, in one parallel region over thread blocks of spheres:
+//   (a) the pair forces of the block's spheres (pairs are stored at their lower index i),
+//   (b) the block's sphere–wall contacts (each contact belongs to one sphere: no sharing),
+//   barrier: every reaction of every block is now written,
+//   (c) the block's motion: gather, damping, leapfrog.
+// One region instead of three passes with a serial wall pass in between; the arithmetic and
+// its order are those of a serial pass, so results are bit-identical across thread counts in
+// deterministic mode. (Moving a sphere right after its own pairs, while its data is in cache,
+// was tried: it made one thread 7–14 % slower and two threads no faster; docs/performance.md.)
+
+namespace {
+
+template <class Law, bool GatherAll>
+void block_pair_forces(const Law& law, std::uint32_t i0, std::uint32_t i1, double dt, const Vec3* __restrict x,
+                       const Vec3* __restrict v, const Vec3* __restrict w, const double* __restrict r,
+                       const double* __restrict inv_m, Vec3* __restrict f, Vec3* __restrict t,
+                       const std::uint32_t* __restrict start, const std::uint32_t* __restrict pj,
+                       Vec3* __restrict shear, double* __restrict fn_out, Vec3* __restrict pf, Vec3* __restrict pt,
+                       std::uint8_t* __restrict touching) {
+  for (std::uint32_t i = i0; i < i1; ++i) {
+    f[i] = Vec3{};
+    t[i] = Vec3{};
+  }
+  for (std::uint32_t i = i0; i < i1; ++i) {
+    const Vec3 xi = x[i], vi = v[i], wi = w[i];
+    const double ri = r[i], inv_mi = inv_m[i];
+    Vec3 fi{}, ti{};
+    for (std::uint32_t q = start[i]; q < start[i + 1]; ++q) {
+      const std::uint32_t j = pj[q];
+      const Vec3 d = x[j] - xi;
+      const double rsum = ri + r[j];
+      const double dist2 = norm2(d);
+      Vec3 fj, tj;
+      if (dist2 < rsum * rsum) {
+        const double dist = std::sqrt(dist2);
+        const Vec3 n = d * (1.0 / dist);
+        const double delta = rsum - dist;
+        const double arm_i = ri - 0.5 * delta, arm_j = r[j] - 0.5 * delta;
+        // Velocity of j relative to i at the contact point.
+        const Vec3 vrel = (v[j] - vi) - cross(arm_i * wi + arm_j * w[j], n);
+        const double vn = dot(vrel, n);
+        // m* = 1/(1/m_i + 1/m_j); a kinematic sphere (1/m = 0) pairs with the other's mass.
+        const double inv_sum = inv_mi + inv_m[j];
+        ContactGeom g{delta, n, vn, vrel - vn * n, inv_sum > 0 ? 1.0 / inv_sum : 0.0, dt};
+        Vec3 fs = shear[q];
+        rotate_shear(fs, n, 0.5 * dot(wi + w[j], n) * dt);
+        const ContactForce cf = law.force(g, fs);
+        shear[q] = fs;
+        fn_out[q] = cf.fn;
+        fj = cf.fn * n + cf.fs;
+        const Vec3 nxf = cross(n, cf.fs);
+        fi -= fj;
+        ti -= arm_i * nxf;
+        tj = -arm_j * nxf;
+        touching[q] = 1;
+      } else if (touching[q]) {
+        // The contact has just opened: clear its history and reaction once; a pair that
+        // stays apart then costs no writes at all.
+        touching[q] = 0;
+        shear[q] = Vec3{};
+        fn_out[q] = 0.0;
+        if (GatherAll || j >= i1) {
+          pf[q] = Vec3{};
+          pt[q] = Vec3{};
+        }
+        continue;
+      } else {
+        continue;
+      }
+      if (GatherAll || j >= i1) {
+        pf[q] = fj;
+        pt[q] = tj;
+      } else {
+        f[j] += fj;
+        t[j] += tj;
+      }
+    }
+    f[i] += fi;
+    t[i] += ti;
+  }
+}
 
 template <class WallLaw>
-void World::sphere_wall_contacts(std::uint32_t i, const WallLaw& law) {
-  for (std::uint32_t q = wall_start_[i]; q < wall_start_[i + 1]; ++q) {
-    const Face fc = static_cast<Face>(wc_face_[q]);
-    const int a = axis_of(fc);
-    const double dist = is_plus(fc) ? walls_.hi[a] - p_.x[i][a] : p_.x[i][a] - walls_.lo[a];
-    const double delta = p_.r[i] - dist;
-    if (delta <= 0) {
-      wc_shear_[q] = Vec3{};
-      wc_force_[q] = Vec3{};
-      wc_torque_[q] = Vec3{};
-      wc_fn_[q] = 0;
-      wc_active_[q] = 0;
-      continue;
+void block_wall_contacts(const WallLaw& law, std::uint32_t i0, std::uint32_t i1, double dt, const WallBox& box,
+                         const Vec3* __restrict x, const Vec3* __restrict v, const Vec3* __restrict w,
+                         const double* __restrict r, const double* __restrict inv_m,
+                         const std::uint32_t* __restrict wall_start, const std::uint8_t* __restrict wc_face,
+                         Vec3* __restrict wc_shear, Vec3* __restrict wc_force, Vec3* __restrict wc_torque,
+                         double* __restrict wc_fn, std::uint8_t* __restrict wc_active) {
+  for (std::uint32_t i = i0; i < i1; ++i) {
+    for (std::uint32_t q = wall_start[i]; q < wall_start[i + 1]; ++q) {
+      const Face fc = static_cast<Face>(wc_face[q]);
+      const int a = axis_of(fc);
+      const double dist = is_plus(fc) ? box.hi[a] - x[i][a] : x[i][a] - box.lo[a];
+      const double delta = r[i] - dist;
+      if (delta <= 0) {
+        wc_shear[q] = Vec3{};
+        wc_force[q] = Vec3{};
+        wc_torque[q] = Vec3{};
+        wc_fn[q] = 0;
+        wc_active[q] = 0;
+        continue;
+      }
+      Vec3 n{};
+      n[a] = is_plus(fc) ? 1.0 : -1.0;  // from the sphere to the wall
+      Vec3 v_wall{};
+      v_wall[a] = box.velocity[static_cast<int>(fc)];
+      const double arm = r[i] - 0.5 * delta;
+      const Vec3 vrel = v_wall - (v[i] + cross(w[i], arm * n));
+      const double vn = dot(vrel, n);
+      ContactGeom g{delta, n, vn, vrel - vn * n, inv_m[i] > 0 ? 1.0 / inv_m[i] : 0.0, dt};
+      Vec3 fs = wc_shear[q];
+      rotate_shear(fs, n, 0.5 * dot(w[i], n) * dt);
+      const ContactForce cf = law.force(g, fs);
+      wc_shear[q] = fs;
+      wc_fn[q] = cf.fn;
+      wc_force[q] = cf.fn * n + cf.fs;        // on the wall
+      wc_torque[q] = -arm * cross(n, cf.fs);  // on the sphere: (arm·n) × (−F)
+      wc_active[q] = 1;
     }
-    Vec3 n{};
-    n[a] = is_plus(fc) ? 1.0 : -1.0;  // from the sphere to the wall
-    Vec3 v_wall{};
-    v_wall[a] = walls_.velocity[static_cast<int>(fc)];
-    const double arm = p_.r[i] - 0.5 * delta;
-    const Vec3 vrel = v_wall - (p_.v[i] + cross(p_.w[i], arm * n));
-    const double vn = dot(vrel, n);
-    ContactGeom g{delta, n, vn, vrel - vn * n, p_.inv_m[i] > 0 ? 1.0 / p_.inv_m[i] : 0.0, dt_};
-    Vec3 fs = wc_shear_[q];
-    rotate_shear(fs, n, 0.5 * dot(p_.w[i], n) * dt_);
-    const ContactForce cf = law.force(g, fs);
-    wc_shear_[q] = fs;
-    wc_fn_[q] = cf.fn;
-    wc_force_[q] = cf.fn * n + cf.fs;        // on the wall
-    wc_torque_[q] = -arm * cross(n, cf.fs);  // on the sphere: (arm·n) × (−F)
-    wc_active_[q] = 1;
   }
 }
 
-double World::move_sphere(std::uint32_t k) {
-  // Reactions of pairs (i, k) in ascending i, then k's own pairs: in deterministic mode this is
-  // exactly the association of the one-thread direct scatter, ((0 + b1) + b2 ...) + A_k.
-  Vec3 fb{}, tb{};
-  for (std::uint32_t q = rev_start_[k]; q < rev_start_[k + 1]; ++q) {
-    fb += pf_[rev_pair_[q]];
-    tb += pt_[rev_pair_[q]];
+// Returns the largest |x − x_ref|² of the block.
+double block_motion(std::uint32_t i0, std::uint32_t i1, double dt, double alpha, Vec3* __restrict x,
+                    Vec3* __restrict v, Vec3* __restrict w, Vec3* __restrict f, Vec3* __restrict t,
+                    const double* __restrict inv_m, const double* __restrict inv_I, const Vec3* __restrict xr,
+                    const std::uint32_t* __restrict rev_start, const std::uint32_t* __restrict rev_pair,
+                    const Vec3* __restrict pf, const Vec3* __restrict pt, const std::uint32_t* __restrict wall_start,
+                    const Vec3* __restrict wc_force, const Vec3* __restrict wc_torque) {
+  double max_d2 = 0;
+  for (std::uint32_t k = i0; k < i1; ++k) {
+    // Reactions of pairs (i, k) in ascending i, then k's own pairs: in deterministic mode this is
+    // exactly the association of the one-thread direct scatter, ((0 + b1) + b2 ...) + A_k.
+    Vec3 fb{}, tb{};
+    for (std::uint32_t q = rev_start[k]; q < rev_start[k + 1]; ++q) {
+      fb += pf[rev_pair[q]];
+      tb += pt[rev_pair[q]];
+    }
+    Vec3 fk = fb + f[k], tk = tb + t[k];
+    for (std::uint32_t q = wall_start[k]; q < wall_start[k + 1]; ++q) {
+      fk -= wc_force[q];
+      tk += wc_torque[q];
+    }
+    f[k] = fk;
+    t[k] = tk;
+    Vec3 vk = v[k], wk = w[k];
+    for (int c = 0; c < 3; ++c) {
+      // Local non-viscous damping per degree of freedom (SPEC §4), using v(t − Δt/2).
+      const double fd = fk[c] - alpha * std::abs(fk[c]) * ((vk[c] > 0) - (vk[c] < 0));
+      const double td = tk[c] - alpha * std::abs(tk[c]) * ((wk[c] > 0) - (wk[c] < 0));
+      vk[c] += dt * fd * inv_m[k];
+      wk[c] += dt * td * inv_I[k];
+    }
+    v[k] = vk;
+    w[k] = wk;
+    const Vec3 xn = x[k] + dt * vk;
+    x[k] = xn;
+    max_d2 = std::max(max_d2, norm2(xn - xr[k]));
   }
-  Vec3 fk = fb + p_.f[k], tk = tb + p_.t[k];
-  for (std::uint32_t q = wall_start_[k]; q < wall_start_[k + 1]; ++q) {
-    fk -= wc_force_[q];
-    tk += wc_torque_[q];
-  }
-  p_.f[k] = fk;
-  p_.t[k] = tk;
-  const double dt = dt_, alpha = def_.local_damping;
-  Vec3 vk = p_.v[k], wk = p_.w[k];
-  for (int c = 0; c < 3; ++c) {
-    // Local non-viscous damping per degree of freedom (SPEC §4), using v(t − Δt/2).
-    const double fd = fk[c] - alpha * std::abs(fk[c]) * ((vk[c] > 0) - (vk[c] < 0));
-    const double td = tk[c] - alpha * std::abs(tk[c]) * ((wk[c] > 0) - (wk[c] < 0));
-    vk[c] += dt * fd * p_.inv_m[k];
-    wk[c] += dt * td * p_.inv_I[k];
-  }
-  p_.v[k] = vk;
-  p_.w[k] = wk;
-  const Vec3 xn = p_.x[k] + dt * vk;
-  p_.x[k] = xn;
-  return norm2(xn - x_ref_[k]);
+  return max_d2;
 }
+
+}  // namespace
 
 template <class Law, class WallLaw, bool GatherAll>
 void World::forces_and_motion(const Law& law, const WallLaw& wall_law) {
-  const double dt = dt_;
-  const Vec3* __restrict x = p_.x.data();
-  const Vec3* __restrict v = p_.v.data();
-  const Vec3* __restrict w = p_.w.data();
-  const double* __restrict r = p_.r.data();
-  const double* __restrict inv_m = p_.inv_m.data();
-  Vec3* __restrict f = p_.f.data();
-  Vec3* __restrict t = p_.t.data();
-  const std::uint32_t* __restrict start = pair_start_.data();
-  const std::uint32_t* __restrict pj = pair_j_.data();
-  Vec3* __restrict shear = shear_.data();
-  double* __restrict fn_out = fn_.data();
-  Vec3* __restrict pf = pf_.data();
-  Vec3* __restrict pt = pt_.data();
-  std::uint8_t* __restrict touching = touching_.data();
-  const std::uint8_t* __restrict boundary = boundary_.data();
   const int nt = def_.threads;
   double max_d2 = 0;
 #pragma omp parallel num_threads(nt) reduction(max : max_d2)
   {
     const int b = omp_get_thread_num();
     const std::uint32_t i0 = block_start_[b], i1 = block_start_[b + 1];
-    for (std::uint32_t i = i0; i < i1; ++i) {
-      f[i] = Vec3{};
-      t[i] = Vec3{};
-    }
-    for (std::uint32_t i = i0; i < i1; ++i) {
-      const Vec3 xi = x[i], vi = v[i], wi = w[i];
-      const double ri = r[i], inv_mi = inv_m[i];
-      Vec3 fi{}, ti{};
-      for (std::uint32_t q = start[i]; q < start[i + 1]; ++q) {
-        const std::uint32_t j = pj[q];
-        const Vec3 d = x[j] - xi;
-        const double rsum = ri + r[j];
-        const double dist2 = norm2(d);
-        Vec3 fj, tj;
-        if (dist2 < rsum * rsum) {
-          const double dist = std::sqrt(dist2);
-          const Vec3 n = d * (1.0 / dist);
-          const double delta = rsum - dist;
-          const double arm_i = ri - 0.5 * delta, arm_j = r[j] - 0.5 * delta;
-          // Velocity of j relative to i at the contact point.
-          const Vec3 vrel = (v[j] - vi) - cross(arm_i * wi + arm_j * w[j], n);
-          const double vn = dot(vrel, n);
-          // m* = 1/(1/m_i + 1/m_j); a kinematic sphere (1/m = 0) pairs with the other's mass.
-          const double inv_sum = inv_mi + inv_m[j];
-          ContactGeom g{delta, n, vn, vrel - vn * n, inv_sum > 0 ? 1.0 / inv_sum : 0.0, dt};
-          Vec3 fs = shear[q];
-          rotate_shear(fs, n, 0.5 * dot(wi + w[j], n) * dt);
-          const ContactForce cf = law.force(g, fs);
-          shear[q] = fs;
-          fn_out[q] = cf.fn;
-          fj = cf.fn * n + cf.fs;
-          const Vec3 nxf = cross(n, cf.fs);
-          fi -= fj;
-          ti -= arm_i * nxf;
-          tj = -arm_j * nxf;
-          touching[q] = 1;
-        } else if (touching[q]) {
-          // The contact has just opened: clear its history and reaction once; a pair that
-          // stays apart then costs no writes at all.
-          touching[q] = 0;
-          shear[q] = Vec3{};
-          fn_out[q] = 0.0;
-          if (GatherAll || j >= i1) {
-            pf[q] = Vec3{};
-            pt[q] = Vec3{};
-          }
-          continue;
-        } else {
-          continue;
-        }
-        if (GatherAll || j >= i1) {
-          pf[q] = fj;
-          pt[q] = tj;
-        } else {
-          f[j] += fj;
-          t[j] += tj;
-        }
-      }
-      f[i] += fi;
-      t[i] += ti;
-      sphere_wall_contacts(i, wall_law);
-      if (!boundary[i]) max_d2 = std::max(max_d2, move_sphere(i));
-    }
-    if (nt > 1) {
+    block_pair_forces<Law, GatherAll>(law, i0, i1, dt_, p_.x.data(), p_.v.data(), p_.w.data(), p_.r.data(),
+                                      p_.inv_m.data(), p_.f.data(), p_.t.data(), pair_start_.data(), pair_j_.data(),
+                                      shear_.data(), fn_.data(), pf_.data(), pt_.data(), touching_.data());
+    block_wall_contacts(wall_law, i0, i1, dt_, walls_, p_.x.data(), p_.v.data(), p_.w.data(), p_.r.data(),
+                        p_.inv_m.data(), wall_start_.data(), wc_face_.data(), wc_shear_.data(), wc_force_.data(),
+                        wc_torque_.data(), wc_fn_.data(), wc_active_.data());
 #pragma omp barrier
-      for (std::uint32_t i = i0; i < i1; ++i)
-        if (boundary[i]) max_d2 = std::max(max_d2, move_sphere(i));
-    }
+    max_d2 = block_motion(i0, i1, dt_, def_.local_damping, p_.x.data(), p_.v.data(), p_.w.data(), p_.f.data(),
+                          p_.t.data(), p_.inv_m.data(), p_.inv_I.data(), x_ref_.data(), rev_start_.data(),
+                          rev_pair_.data(), pf_.data(), pt_.data(), wall_start_.data(), wc_force_.data(),
+                          wc_torque_.data());
   }
   max_disp_ = std::max(max_disp_, std::sqrt(max_d2));
 }

@@ -4,13 +4,11 @@
 // One step (World::step), stage by stage (docs/architecture.md has the read/write table):
 //   1. Neighbours   rebuild the Verlet pair list and the wall candidates when some sphere moved
 //                   more than half the skin (or the walls/radii moved enough); spatial re-sort.
-//   2. ForcesAndMotion  one pass per thread block (blocks of spheres balanced by pair count):
-//                   for each sphere in order, the contact law on its candidate pairs (history
-//                   rotation, shear increment, forces), its wall contacts with the wall law,
-//                   then, if all its pairs lie inside the block, its motion: gather of the
-//                   reactions not added directly, local damping, leapfrog update of velocities
-//                   and positions, displacement tracking. Spheres with a pair across blocks
-//                   are moved after a barrier (dem/world.cpp, "Stage 2", says why this is valid).
+//   2. ForcesAndMotion  one parallel region over thread blocks of spheres (balanced by pair
+//                   count): the contact law on the block's candidate pairs (history rotation,
+//                   shear increment, forces), the block's sphere–wall contacts; a barrier; then
+//                   the block's motion: gather of the reactions not added directly, local
+//                   damping, leapfrog update of velocities and positions, displacement tracking.
 //   3. WallTotals   wall forces summed over the wall contacts (serial, fixed order).
 //   4. Walls        wall positions advance by their velocities; end-of-step hooks run.
 //
@@ -187,10 +185,6 @@ class World {
   void partition_blocks();
   template <class Law, class WallLaw, bool GatherAll>
   void forces_and_motion(const Law& law, const WallLaw& wall_law);
-  template <class WallLaw>
-  void sphere_wall_contacts(std::uint32_t i, const WallLaw& law);
-  /// Gathers sphere k's force and moment, applies damping, advances v, w, x; returns |x − x_ref|².
-  double move_sphere(std::uint32_t k);
   void sum_wall_forces();
   Expected<void> check_finite() const;
   /// Per-pair reactions gathered per sphere: deterministic mode with more than one thread.
@@ -214,7 +208,6 @@ class World {
   std::vector<Vec3> pf_, pt_;              // per-pair force / moment on j, for the gather
   std::vector<std::uint32_t> rev_start_, rev_pair_;  // pairs gathered by each sphere j
   std::vector<std::uint32_t> block_start_; // thread blocks of spheres, size threads + 1
-  std::vector<std::uint8_t> boundary_;     // 1: the sphere has a pair across thread blocks
 
   // Sphere–wall candidates (sorted by particle, then face) with their history.
   std::vector<std::uint32_t> wall_start_;  // size N + 1
