@@ -82,12 +82,15 @@ checkpoint_every_s = 60.0
   // Paper: the friction-adjusted preparation to Table 2's e0 in Table 2's box (docs/specimens.md).
   // Quick: a few hundred spheres cannot reach those e0 in a wall box (the walls loosen a small
   // specimen: 400 Cu = 1.1 spheres compacted frictionless end at e = 0.77), so the quick
-  // specimens are one radius growth with a fixed preparation friction and their e0 is what it
-  // is (reported beside Table 2's).
-  const Row rows[] = {{1, "cu1_1", 2429, 500, 12, 0.691, "CIDC", 0.05, 0.0},
-                      {2, "cu1_1", 2429, 500, 12, 0.660, "CIUC", 0.02, 0.0},
+  // specimens are one radius growth with the preparation friction that the paper-size specimen
+  // needs (same protocol, hence the same kind of fabric) and their e0 is what it is (reported
+  // beside Table 2's). Measured at paper size (docs/performance.md): test 1 μ_prep = 0.0157;
+  // test 2 out of reach even at 0 (the densest is used); test 4 needs more than 0.05 (0.05 was
+  // heading below its e0). Tests 3 and 5 were not measured: 0.02 and 0 are guesses.
+  const Row rows[] = {{1, "cu1_1", 2429, 500, 12, 0.691, "CIDC", 0.0157, 0.0},
+                      {2, "cu1_1", 2429, 500, 12, 0.660, "CIUC", 0.0, 0.0},
                       {3, "cu1_4", 10364, 600, 20, 0.635, "CIUC", 0.02, 0.0},
-                      {4, "cu2_5", 18122, 800, 16, 0.539, "CIUC", 0.0, 0.5},
+                      {4, "cu2_5", 18122, 800, 16, 0.539, "CIUC", 0.05, 0.5},
                       {5, "cu5", 16417, 1000, 10, 0.443, "CIUC", 0.0, 0.5}};
   for (const Row& r : rows) {
     s += fmt::format("\n[specimens.s{}]\ngrading = \"{}\"\nmaterial = \"glass\"\nspheres = {}\nseed = {}\ne0 = {}\n",

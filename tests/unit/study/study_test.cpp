@@ -117,6 +117,37 @@ TEST(StudyFile, SpecimenMethodsAndTabulatedGradings) {
   EXPECT_NE(mixed.error().message.find("gradings.cu5.cu"), std::string::npos) << mixed.error().message;
 }
 
+// The runner's prepared specimens go through packing::prepare_specimen: its facts are the
+// specimen's "preparation" record, and a target the method cannot reach stops the test with the
+// method's note instead of shearing another specimen.
+TEST(Study, PreparedSpecimenCarriesItsPreparationFactsAndUnreachableTargetsStop) {
+  SpecimenSpec s;
+  s.method = SpecimenSpec::Method::Prepared;
+  s.grading.cu = 1.5;
+  s.grading.d50_m = 0.9e-3;
+  s.spheres = 80;
+  s.seed = 3;
+  s.target_e0 = 0.9;
+  s.e_tolerance = 0.5;  // plumbing, not accuracy (the packing tests hold ±0.003)
+  s.world.particle_law = dem::LinearSpringCoulomb{.k_n = 3e7, .k_s = 1e7, .mu = 0.453};
+  s.world.wall_law = dem::LinearSpringCoulomb{.k_n = 3e7, .k_s = 1e7, .mu = 0.0};
+  s.world.local_damping = 0.628;
+  triaxial::ConsolidationDef c;
+  auto sp = prepare_specimen(s, c);
+  ASSERT_TRUE(sp) << sp.error().message;
+  const auto& prep = sp->facts.at("preparation");
+  EXPECT_EQ(prep.at("source"), "prepared");
+  EXPECT_EQ(prep.at("method"), "friction");
+  EXPECT_GE(prep.at("iterations").size(), 1u);
+  EXPECT_NEAR(sp->facts.at("e0").get<double>(), prep.at("e0").get<double>(), 0.01);
+  EXPECT_TRUE(sp->facts.at("consolidation").at("converged").get<bool>());
+  s.target_e0 = 0.30;  // far denser than spheres pack
+  s.e_tolerance = 0.003;
+  auto none = prepare_specimen(s, c);
+  ASSERT_FALSE(none);
+  EXPECT_NE(none.error().message.find("not reached"), std::string::npos) << none.error().message;
+}
+
 TEST(Study, TinyStudyRunsAndIsNotRecomputed) {
   const fs::path dir = fs::temp_directory_path() / ("grainlab-study-test-" + std::to_string(::getpid()));
   fs::remove_all(dir);
