@@ -445,7 +445,8 @@ Expected<StudyOutcome> run_study(const StudyDef& def, const fs::path& dir, const
     }
     tests.push_back({{"name", def.tests[k].name}, {"dir", out.runs[k].dir.string()}, {"summary", s}});
   }
-  t += "e0* = the study's Table 2 value; e0 = realised at p0' (the specimen preparation of issue 3 targets e0*).\n";
+  t += "e0* = the study's Table 2 value (the target of prepared specimens, method friction|study; a growth "
+       "specimen only reports it); e0 = realised at p0'.\n";
   json fits = json::object();
   auto fit = [&](const char* name, const std::vector<double>& x, const std::vector<double>& y) {
     auto f = analysis::fit_exponential(x, y);
