@@ -11,10 +11,12 @@
 //                    unbalanced tolerance). e_pre is chosen by a bracketed secant iteration so
 //                    that e0 at p0' hits the target; every iteration restarts from a checkpoint
 //                    of the expanding cloud taken before the loosest e_pre tried.
-//   FrictionAdjusted the preparation friction μ_prep ∈ [0, μ_test] is found by bisection
-//                    (bracketed secant) so that e0 hits the target: expansion to a loose state,
-//                    μ := μ_prep, growth to p0' (grow_to_stress), servo to p0', then μ := μ_test
-//                    and servo again to p0' (the test friction is restored before shearing).
+//   FrictionAdjusted the preparation friction μ_prep ∈ [0, μ_test] is searched on sqrt(μ_prep)
+//                    (e0 is nearly linear in it; a guess, secant steps, then Illinois once
+//                    bracketed) so that e0 hits the target: expansion to a loose state,
+//                    μ := μ_prep, growth to p0' (grow_to_stress), servo to p0' (looser
+//                    equilibrium), then μ := μ_test and servo again to p0' with the full
+//                    tolerances (the test friction is restored before shearing).
 //
 // Sizing (Sizing): (a) Box: cube side L, N and e0 given; the spheres drawn from the grading are
 // scaled by one factor so that V_s = L³/(1 + e0) (the realised d50 is reported). (b) Grading:
