@@ -12,6 +12,7 @@
 #include "labdata/history.hpp"
 #include "labdata/lab_csv.hpp"
 #include "labdata/table.hpp"
+#include "study/study.hpp"
 
 namespace grainlab::calibration {
 namespace fs = std::filesystem;
@@ -369,19 +370,9 @@ Expected<CalibrationDef> parse_calibration(config::Config& c, const fs::path& ba
   def.optimiser.stop_value = sv;
 
   // Consolidation (shared).
-  triaxial::ConsolidationDef cons;
-  TRY_ASSIGN(cst, c.number("consolidation.stress_tolerance", cons.stress_tolerance, Range::open(0, 1)));
-  cons.stress_tolerance = cst;
-  TRY_ASSIGN(cut, c.number("consolidation.unbalanced_tolerance", cons.unbalanced_tolerance, Range::positive()));
-  cons.unbalanced_tolerance = cut;
-  TRY_ASSIGN(crl, c.number("consolidation.relaxation", cons.servo.relaxation, Range::open_closed(0, 1)));
-  cons.servo.relaxation = crl;
-  TRY_ASSIGN(cvm, c.number("consolidation.max_wall_speed", cons.servo.max_wall_speed, Range::positive()));
-  cons.servo.max_wall_speed = cvm;
-  TRY_ASSIGN(cis, c.number("consolidation.integral_steps", cons.servo.integral_steps, Range::non_negative()));
-  cons.servo.integral_steps = cis;
-  TRY_ASSIGN(cms, c.integer("consolidation.max_steps", 5'000'000, Range::closed(1, 1e12)));
-  cons.max_steps = static_cast<std::uint64_t>(cms);
+  triaxial::ConsolidationDef cons_defaults;
+  cons_defaults.max_steps = 5'000'000;
+  TRY_ASSIGN(cons, study::read_consolidation_keys(c, cons_defaults));
 
   // The two tests: lab curve, specimen, shear.
   for (const std::string test : {"drained", "undrained"}) {

@@ -161,6 +161,23 @@ struct ShearKeys {
 
 }  // namespace
 
+Expected<triaxial::ConsolidationDef> read_consolidation_keys(config::Config& c, triaxial::ConsolidationDef cons) {
+  using config::Range;
+  TRY_ASSIGN(st, c.number("consolidation.stress_tolerance", cons.stress_tolerance, Range::open(0, 1)));
+  cons.stress_tolerance = st;
+  TRY_ASSIGN(ut, c.number("consolidation.unbalanced_tolerance", cons.unbalanced_tolerance, Range::positive()));
+  cons.unbalanced_tolerance = ut;
+  TRY_ASSIGN(cr, c.number("consolidation.relaxation", cons.servo.relaxation, Range::open_closed(0, 1)));
+  cons.servo.relaxation = cr;
+  TRY_ASSIGN(cv, c.number("consolidation.max_wall_speed", cons.servo.max_wall_speed, Range::positive()));
+  cons.servo.max_wall_speed = cv;
+  TRY_ASSIGN(ci, c.number("consolidation.integral_steps", cons.servo.integral_steps, Range::non_negative()));
+  cons.servo.integral_steps = ci;
+  TRY_ASSIGN(cm, c.integer("consolidation.max_steps", static_cast<std::int64_t>(cons.max_steps), Range::closed(1, 1e12)));
+  cons.max_steps = static_cast<std::uint64_t>(cm);
+  return cons;
+}
+
 Expected<StudyDef> parse_study(config::Config& c) {
   using config::Range;
   StudyDef def;
@@ -175,19 +192,7 @@ Expected<StudyDef> parse_study(config::Config& c) {
   TRY_ASSIGN(fidelity, c.string("study.fidelity", "custom"));
 
   // Consolidation, shear defaults, outputs.
-  triaxial::ConsolidationDef cons;
-  TRY_ASSIGN(st, c.number("consolidation.stress_tolerance", cons.stress_tolerance, Range::open(0, 1)));
-  cons.stress_tolerance = st;
-  TRY_ASSIGN(ut, c.number("consolidation.unbalanced_tolerance", cons.unbalanced_tolerance, Range::positive()));
-  cons.unbalanced_tolerance = ut;
-  TRY_ASSIGN(cr, c.number("consolidation.relaxation", cons.servo.relaxation, Range::open_closed(0, 1)));
-  cons.servo.relaxation = cr;
-  TRY_ASSIGN(cv, c.number("consolidation.max_wall_speed", cons.servo.max_wall_speed, Range::positive()));
-  cons.servo.max_wall_speed = cv;
-  TRY_ASSIGN(ci, c.number("consolidation.integral_steps", cons.servo.integral_steps, Range::non_negative()));
-  cons.servo.integral_steps = ci;
-  TRY_ASSIGN(cm, c.integer("consolidation.max_steps", static_cast<std::int64_t>(cons.max_steps), Range::closed(1, 1e12)));
-  cons.max_steps = static_cast<std::uint64_t>(cm);
+  TRY_ASSIGN(cons, read_consolidation_keys(c, triaxial::ConsolidationDef{}));
   triaxial::ShearDef shear_default;
   shear_default.strain_rate = 1.0;
   TRY_ASSIGN(shear, ShearKeys::read(c, "shear.", shear_default));

@@ -48,6 +48,11 @@ struct StudyDef {
 /// Reads a study from a parsed config (overrides already applied); checks unknown keys.
 Expected<StudyDef> parse_study(config::Config& cfg);
 
+/// Reads the [consolidation] keys (stress_tolerance, unbalanced_tolerance, relaxation,
+/// max_wall_speed, integral_steps, max_steps) over `defaults`; shared by every config that
+/// consolidates specimens (study, calibration).
+Expected<triaxial::ConsolidationDef> read_consolidation_keys(config::Config& c, triaxial::ConsolidationDef defaults);
+
 struct StudyOptions {
   bool resume = false;
   const std::atomic<bool>* stop = nullptr;
