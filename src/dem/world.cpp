@@ -362,24 +362,33 @@ void World::partition_blocks() {
   } else {
     for (int b = 1; b < nt; ++b) block_start_[b] = static_cast<std::uint32_t>(n * b / nt);
   }
-  // The gather lists: which pairs each sphere j collects (all pairs in deterministic mode, only
-  // pairs whose j lies outside the block of i otherwise), in ascending pair order.
+  // The gather lists: which pairs each sphere j collects, in ascending pair order (= ascending i).
+  // A pair whose j lies in a later block is always gathered (another thread owns j). In
+  // deterministic mode a sphere that gathers any pair gathers all its incoming pairs
+  // (gathers_[j] = 1), so that its force is summed ((b1 + b2 ...) in i order) + A_j exactly as a
+  // one-thread direct scatter sums it; every other sphere is scattered into directly, which is
+  // that same sum. Only spheres next to a block boundary pay for the gather.
   rev_start_.assign(n + 1, 0);
   rev_pair_.clear();
+  gathers_.assign(n, 0);
   if (pair_start_.size() != n + 1) return;
-  const bool all = gather_all();
+  if (def_.deterministic)
+    for (int b = 0; b < nt; ++b)
+      for (std::uint32_t i = block_start_[b]; i < block_start_[b + 1]; ++i)
+        for (std::uint32_t q = pair_start_[i]; q < pair_start_[i + 1]; ++q)
+          if (pair_j_[q] >= block_start_[b + 1]) gathers_[pair_j_[q]] = 1;
   std::vector<std::uint32_t> count(n + 1, 0);
   for (int b = 0; b < nt; ++b)
     for (std::uint32_t i = block_start_[b]; i < block_start_[b + 1]; ++i)
       for (std::uint32_t q = pair_start_[i]; q < pair_start_[i + 1]; ++q)
-        if (all || pair_j_[q] >= block_start_[b + 1]) ++count[pair_j_[q] + 1];
+        if (gathers_[pair_j_[q]] || pair_j_[q] >= block_start_[b + 1]) ++count[pair_j_[q] + 1];
   for (std::size_t k = 1; k <= n; ++k) count[k] += count[k - 1];
   rev_start_ = count;
   rev_pair_.resize(count[n]);
   for (int b = 0; b < nt; ++b)
     for (std::uint32_t i = block_start_[b]; i < block_start_[b + 1]; ++i)
       for (std::uint32_t q = pair_start_[i]; q < pair_start_[i + 1]; ++q)
-        if (all || pair_j_[q] >= block_start_[b + 1]) rev_pair_[count[pair_j_[q]]++] = q;
+        if (gathers_[pair_j_[q]] || pair_j_[q] >= block_start_[b + 1]) rev_pair_[count[pair_j_[q]]++] = q;
 }
 
 void World::rebuild_walls() {
@@ -435,13 +444,13 @@ void World::rebuild_walls() {
 
 namespace {
 
-template <class Law, bool GatherAll>
+template <class Law>
 void block_pair_forces(const Law& law, std::uint32_t i0, std::uint32_t i1, double dt, const Vec3* __restrict x,
                        const Vec3* __restrict v, const Vec3* __restrict w, const double* __restrict r,
                        const double* __restrict inv_m, Vec3* __restrict f, Vec3* __restrict t,
                        const std::uint32_t* __restrict start, const std::uint32_t* __restrict pj,
                        Vec3* __restrict shear, double* __restrict fn_out, Vec3* __restrict pf, Vec3* __restrict pt,
-                       std::uint8_t* __restrict touching) {
+                       std::uint8_t* __restrict touching, const std::uint8_t* __restrict gathers) {
   for (std::uint32_t i = i0; i < i1; ++i) {
     f[i] = Vec3{};
     t[i] = Vec3{};
@@ -484,7 +493,7 @@ void block_pair_forces(const Law& law, std::uint32_t i0, std::uint32_t i1, doubl
         touching[q] = 0;
         shear[q] = Vec3{};
         fn_out[q] = 0.0;
-        if (GatherAll || j >= i1) {
+        if (j >= i1 || gathers[j]) {
           pf[q] = Vec3{};
           pt[q] = Vec3{};
         }
@@ -492,7 +501,7 @@ void block_pair_forces(const Law& law, std::uint32_t i0, std::uint32_t i1, doubl
       } else {
         continue;
       }
-      if (GatherAll || j >= i1) {
+      if (j >= i1 || gathers[j]) {
         pf[q] = fj;
         pt[q] = tj;
       } else {
@@ -588,7 +597,7 @@ double block_motion(std::uint32_t i0, std::uint32_t i1, double dt, double alpha,
 
 }  // namespace
 
-template <class Law, class WallLaw, bool GatherAll>
+template <class Law, class WallLaw>
 void World::forces_and_motion(const Law& law, const WallLaw& wall_law) {
   const int nt = def_.threads;
   double max_d2 = 0;
@@ -596,9 +605,9 @@ void World::forces_and_motion(const Law& law, const WallLaw& wall_law) {
   {
     const int b = omp_get_thread_num();
     const std::uint32_t i0 = block_start_[b], i1 = block_start_[b + 1];
-    block_pair_forces<Law, GatherAll>(law, i0, i1, dt_, p_.x.data(), p_.v.data(), p_.w.data(), p_.r.data(),
+    block_pair_forces(law, i0, i1, dt_, p_.x.data(), p_.v.data(), p_.w.data(), p_.r.data(),
                                       p_.inv_m.data(), p_.f.data(), p_.t.data(), pair_start_.data(), pair_j_.data(),
-                                      shear_.data(), fn_.data(), pf_.data(), pt_.data(), touching_.data());
+                                      shear_.data(), fn_.data(), pf_.data(), pt_.data(), touching_.data(), gathers_.data());
     block_wall_contacts(wall_law, i0, i1, dt_, walls_, p_.x.data(), p_.v.data(), p_.w.data(), p_.r.data(),
                         p_.inv_m.data(), wall_start_.data(), wc_face_.data(), wc_shear_.data(), wc_force_.data(),
                         wc_torque_.data(), wc_fn_.data(), wc_active_.data());
@@ -646,8 +655,7 @@ Expected<void> World::step(std::uint64_t nsteps) {
         [&](const auto& law, const auto& wall_law) {
           using L = std::decay_t<decltype(law)>;
           using WL = std::decay_t<decltype(wall_law)>;
-          if (gather_all()) forces_and_motion<L, WL, true>(law, wall_law);
-          else forces_and_motion<L, WL, false>(law, wall_law);
+          forces_and_motion<L, WL>(law, wall_law);
         },
         def_.particle_law, def_.wall_law);
     auto t2 = Clock::now();

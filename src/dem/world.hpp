@@ -16,8 +16,9 @@
 // force on sphere k is always ((Σ over pairs (i, k), in i order) + (Σ over its own pairs (k, j),
 // in j order)) + (its wall contacts, in face order), whatever the number of threads. On one
 // thread that is what a direct scatter in pair order computes, at no extra cost; on several,
-// pair reactions are written per pair and gathered per sphere in the same order when the
-// sphere is moved. Results are bit-identical at any thread count.
+// a sphere that receives a reaction from another thread's block has all its incoming reactions
+// written per pair and gathers them in the same order when it is moved, and every other sphere
+// is scattered into directly (the same sum). Results are bit-identical at any thread count.
 // With deterministic = false a thread adds a pair's reaction directly into spheres of its own
 // block and gathers only the pairs that cross blocks: cheaper, and bit-identical for a fixed
 // thread count, but not across thread counts.
@@ -183,13 +184,10 @@ class World {
   void rebuild_walls();
   void resort_particles();
   void partition_blocks();
-  template <class Law, class WallLaw, bool GatherAll>
+  template <class Law, class WallLaw>
   void forces_and_motion(const Law& law, const WallLaw& wall_law);
   void sum_wall_forces();
   Expected<void> check_finite() const;
-  /// Per-pair reactions gathered per sphere: deterministic mode with more than one thread.
-  /// Deterministic mode on one thread scatters directly, which gives the same bits.
-  bool gather_all() const { return def_.deterministic && def_.threads > 1; }
   void recompute_masses();
 
   WorldDef def_;
@@ -207,6 +205,7 @@ class World {
   std::vector<std::uint8_t> touching_;     // 1 while a pair's history/reaction may be non-zero
   std::vector<Vec3> pf_, pt_;              // per-pair force / moment on j, for the gather
   std::vector<std::uint32_t> rev_start_, rev_pair_;  // pairs gathered by each sphere j
+  std::vector<std::uint8_t> gathers_;      // deterministic mode: 1 = sphere j gathers all its incoming pairs
   std::vector<std::uint32_t> block_start_; // thread blocks of spheres, size threads + 1
 
   // Sphere–wall candidates (sorted by particle, then face) with their history.
