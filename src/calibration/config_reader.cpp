@@ -31,20 +31,6 @@ namespace {
   if (!var##_r) return var##_r.error(); \
   auto var = *var##_r;
 
-/// Sub-table names of `table` present in the file, in file order.
-std::vector<std::string> subtables(const config::Config& cfg, const std::string& table) {
-  std::vector<std::string> names;
-  const std::string prefix = table + ".";
-  for (const std::string& k : cfg.unknown_keys()) {
-    if (k.rfind(prefix, 0) != 0) continue;
-    const std::string rest = k.substr(prefix.size());
-    const auto dot = rest.find('.');
-    const std::string name = dot == std::string::npos ? rest : rest.substr(0, dot);
-    if (std::find(names.begin(), names.end(), name) == names.end()) names.push_back(name);
-  }
-  return names;
-}
-
 /// A key of a test table ("drained.shear.x") that falls back to the shared one ("shear.x").
 std::string pick(const config::Config& c, const std::string& test, const std::string& table, const std::string& key) {
   const std::string own = test + "." + table + "." + key;
@@ -315,7 +301,7 @@ Expected<CalibrationDef> parse_calibration(config::Config& c, const fs::path& ba
 
   // Parameters.
   const auto& allowed = parameter_names();
-  for (const std::string& p : subtables(c, "parameters")) {
+  for (const std::string& p : c.child_names("parameters", false)) {
     const std::string pp = "parameters." + p;
     if (std::find(allowed.begin(), allowed.end(), p) == allowed.end()) {
       std::string where = c.origin(pp + ".lo");
@@ -376,7 +362,7 @@ Expected<CalibrationDef> parse_calibration(config::Config& c, const fs::path& ba
 
   // The two tests: lab curve, specimen, shear.
   for (const std::string test : {"drained", "undrained"}) {
-    const bool present = c.has(test + ".lab") || !subtables(c, test).empty();
+    const bool present = c.has(test + ".lab") || !c.child_names(test, false).empty();
     if (!present) continue;
     TestSetup t;
     t.name = test;

@@ -361,6 +361,20 @@ std::vector<std::string> Config::unknown_keys() const {
   return out;
 }
 
+std::vector<std::string> Config::child_names(std::string_view table, bool tables_only) const {
+  std::vector<std::string> names;
+  const std::string prefix = std::string(table) + ".";
+  for (const std::string& k : unknown_keys()) {
+    if (k.rfind(prefix, 0) != 0) continue;
+    const std::string rest = k.substr(prefix.size());
+    const auto dot = rest.find('.');
+    if (dot == std::string::npos && tables_only) continue;
+    const std::string name = dot == std::string::npos ? rest : rest.substr(0, dot);
+    if (std::find(names.begin(), names.end(), name) == names.end()) names.push_back(name);
+  }
+  return names;
+}
+
 Expected<void> Config::check_unknown() const {
   std::string msg;
   for (const auto& k : unknown_keys())

@@ -97,6 +97,10 @@ class Config {
   Expected<void> check_unknown() const;
   /// Present keys that were not used (dotted), in file order.
   std::vector<std::string> unknown_keys() const;
+  /// Names directly under `table` among the keys not used yet, in file order, each once:
+  /// "tests" → {"test1", "test2"} for [tests.test1] and [tests.test2]. With tables_only, a plain
+  /// value directly under `table` (tests.x = 1) is not a name.
+  std::vector<std::string> child_names(std::string_view table, bool tables_only) const;
 
   /// Where a key's value came from: "FILE:LINE", "--set KEY=VALUE", or "default".
   std::string origin(std::string_view key) const;

@@ -279,21 +279,21 @@ Expected<Specimen> prepare_specimen(const SpecimenDef& def, const Logger& log) {
     ~CkptGuard() { std::error_code ec; std::filesystem::remove(path, ec); }
   } guard{ckpt};
 
+  // Every preparation starts from the shared checkpoint when there is one, else from the cloud.
+  auto start_world = [&](std::optional<dem::World>& w, bool from_checkpoint) -> Expected<void> {
+    auto made = from_checkpoint ? dem::World::load_checkpoint(ckpt)
+                                : dem::World::create(def.world, cloud->spheres, cloud->box);
+    if (!made) return made.error();
+    w.emplace(std::move(made.value()));
+    return {};
+  };
   auto evaluate = [&](double x) -> Expected<std::pair<PrepIteration, dem::World>> {
     PrepIteration it;
     it.parameter = x;
     if (def.method == PrepMethod::Study) {
       const double snap_e = def.e0 + 0.15;
       std::optional<dem::World> w;
-      if (have_ckpt && ckpt_e >= x) {
-        auto loaded = dem::World::load_checkpoint(ckpt);
-        if (!loaded) return loaded.error();
-        w.emplace(std::move(loaded.value()));
-      } else {
-        auto created = dem::World::create(def.world, cloud->spheres, cloud->box);
-        if (!created) return created.error();
-        w.emplace(std::move(created.value()));
-      }
+      if (auto r = start_world(w, have_ckpt && ckpt_e >= x); !r) return r.error();
       const std::uint64_t s0 = w->step_count();
       auto on_snap = [&](dem::World& sw) -> Expected<void> {
         std::error_code ec;
@@ -328,14 +328,8 @@ Expected<Specimen> prepare_specimen(const SpecimenDef& def, const Logger& log) {
     // Friction-adjusted: shared loose start, then growth with μ_prep.
     const double e_loose = def.e0 + def.friction_loose_offset;
     std::optional<dem::World> w;
-    if (have_ckpt) {
-      auto loaded = dem::World::load_checkpoint(ckpt);
-      if (!loaded) return loaded.error();
-      w.emplace(std::move(loaded.value()));
-    } else {
-      auto created = dem::World::create(def.world, cloud->spheres, cloud->box);
-      if (!created) return created.error();
-      w.emplace(std::move(created.value()));
+    if (auto r = start_world(w, have_ckpt); !r) return r.error();
+    if (!have_ckpt) {
       const double e_place = 1.0 / def.placement_solid_fraction - 1.0;
       if (e_loose < e_place) {
         auto ex = expand_to_void_ratio(*w, e_loose, def.expansion_rate);

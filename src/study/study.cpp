@@ -107,22 +107,6 @@ checkpoint_every_s = 60.0
 
 namespace {
 
-/// Names of the sub-tables of `table` ("tests" → {"test1", ...}) in file order, from the keys
-/// present in the file (unknown_keys() lists every key not read yet).
-std::vector<std::string> subtables(const config::Config& cfg, const std::string& table) {
-  std::vector<std::string> names;
-  const std::string prefix = table + ".";
-  for (const std::string& k : cfg.unknown_keys()) {
-    if (k.rfind(prefix, 0) != 0) continue;
-    const std::string rest = k.substr(prefix.size());
-    const auto dot = rest.find('.');
-    if (dot == std::string::npos) continue;
-    const std::string name = rest.substr(0, dot);
-    if (std::find(names.begin(), names.end(), name) == names.end()) names.push_back(name);
-  }
-  return names;
-}
-
 #define TRY_ASSIGN(var, expr)                 \
   auto var##_r = (expr);                      \
   if (!var##_r) return var##_r.error();       \
@@ -181,10 +165,10 @@ Expected<triaxial::ConsolidationDef> read_consolidation_keys(config::Config& c, 
 Expected<StudyDef> parse_study(config::Config& c) {
   using config::Range;
   StudyDef def;
-  const auto materials = subtables(c, "materials");
-  const auto gradings = subtables(c, "gradings");
-  const auto specimens = subtables(c, "specimens");
-  const auto tests = subtables(c, "tests");
+  const auto materials = c.child_names("materials", true);
+  const auto gradings = c.child_names("gradings", true);
+  const auto specimens = c.child_names("specimens", true);
+  const auto tests = c.child_names("tests", true);
   TRY_ASSIGN(name, c.string("study.name", "study"));
   def.name = name;
   TRY_ASSIGN(jobs, c.integer("study.jobs", 0, Range::closed(0, 256)));
