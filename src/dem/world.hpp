@@ -97,6 +97,18 @@ struct Measures {
   double void_ratio = 0;             ///< (V − V_s)/V_s
 };
 
+/// Solid fraction and void ratio inside a spherical region (PFC's "measurement sphere"): the
+/// exact volume of every sphere's intersection with the region (lens formula), divided by the
+/// region's volume. Away from the walls it excludes the looser layers next to them, which the
+/// box void ratio (SPEC §5) includes.
+struct RegionPorosity {
+  double solid_fraction = 0;
+  double void_ratio = 0;
+};
+RegionPorosity porosity_in_sphere(const class World& w, const Vec3& centre, double radius);
+/// Volume of the intersection of two spheres of radii R and r whose centres are d apart [m³].
+double sphere_intersection_volume(double R, double r, double d);
+
 /// One touching contact as seen from outside (for stress/fabric analysis and snapshots).
 struct ContactView {
   std::uint32_t a, b;  ///< particle slots; b = wall face index when is_wall

@@ -36,6 +36,27 @@ void World::for_each_contact(const std::function<void(const ContactView&)>& fn) 
   }
 }
 
+double sphere_intersection_volume(double R, double r, double d) {
+  const double pi = std::numbers::pi;
+  if (d >= R + r) return 0.0;
+  const double small = std::min(R, r), big = std::max(R, r);
+  if (d <= big - small) return 4.0 / 3.0 * pi * small * small * small;
+  // Lens: two spherical caps cut by the radical plane.
+  return pi * (R + r - d) * (R + r - d) * (d * d + 2 * d * r - 3 * r * r + 2 * d * R + 6 * r * R - 3 * R * R) /
+         (12.0 * d);
+}
+
+RegionPorosity porosity_in_sphere(const World& w, const Vec3& centre, double radius) {
+  const auto& p = w.particles();
+  double solid = 0;
+  for (std::size_t k = 0; k < p.size(); ++k) solid += sphere_intersection_volume(radius, p.r[k], norm(p.x[k] - centre));
+  const double region = 4.0 / 3.0 * std::numbers::pi * radius * radius * radius;
+  RegionPorosity out;
+  out.solid_fraction = solid / region;
+  out.void_ratio = solid > 0 ? (region - solid) / solid : 0.0;
+  return out;
+}
+
 Measures World::measure() const {
   Measures m;
   const std::size_t n = p_.size();

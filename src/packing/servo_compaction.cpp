@@ -34,6 +34,10 @@ Expected<CompactionReport> compact_isotropically(
       rep.converged = true;
       break;
     }
+    if (def.stop_void_ratio > 0 && m.void_ratio <= def.stop_void_ratio) {
+      rep.stopped_at_void_ratio = true;
+      break;
+    }
   }
   world.walls().velocity = {};
   rep.final = world.measure();
@@ -70,11 +74,24 @@ Expected<RandomCloud> random_cloud(const grading::GradingCurve& curve, std::size
 
 Expected<std::uint64_t> grow_to_stress(dem::World& world, const GrowthDef& def) {
   if (!(def.target_stress > 0)) return make_error("growth target stress must be > 0 Pa, got {}", def.target_stress);
+  if (!(def.inertial_number >= 0)) return make_error("growth inertial number must be ≥ 0, got {}", def.inertial_number);
   const double kn = dem::max_normal_stiffness(world.def().particle_law);
-  double r_mean = 0;
-  for (double r : world.particles().r) r_mean += r;
-  r_mean /= std::max<std::size_t>(1, world.particles().size());
+  const auto& p = world.particles();
+  double r_mean = 0, mass = 0, solid = 0;
+  for (std::size_t k = 0; k < p.size(); ++k) {
+    r_mean += p.r[k];
+    if (p.inv_m[k] > 0) mass += 1.0 / p.inv_m[k];
+    solid += 4.0 / 3.0 * std::numbers::pi * p.r[k] * p.r[k] * p.r[k];
+  }
+  r_mean /= std::max<std::size_t>(1, p.size());
+  // Effective density (density scaling included): growth keeps it, as masses follow the radii.
+  const double rho = solid > 0 ? mass / solid : 0;
+  // Relative radius change per step at the inertial-number cap: g = I·Δt·sqrt(σ/ρ)/d̄.
+  auto quasi_static_rate = [&] {
+    return def.inertial_number * world.time_step() * std::sqrt(def.target_stress / rho) / (2.0 * r_mean);
+  };
   double gain = 0;  // relative growth per unit relative stress error; 0 = no estimate yet
+  double cap = def.max_rate;
   std::uint64_t steps = 0;
   for (; steps < def.max_steps; ++steps) {
     const auto& b = world.walls();
@@ -91,9 +108,11 @@ Expected<std::uint64_t> grow_to_stress(dem::World& world, const GrowthDef& def) 
       } else {
         gain = 0;
       }
+      const double phi = m.box_volume > 0 ? m.solid_volume / m.box_volume : 0;
+      cap = def.inertial_number <= 0 || phi < def.dilute_solid_fraction ? def.max_rate
+                                                                         : std::min(def.max_rate, quasi_static_rate());
     }
-    const double rate = gain > 0 ? std::clamp(gain * err, -def.max_rate, def.max_rate)
-                                 : std::clamp(def.max_rate * err, -def.max_rate, def.max_rate);
+    const double rate = gain > 0 ? std::clamp(gain * err, -cap, cap) : std::clamp(cap * err, -cap, cap);
     if (auto r = world.scale_radii(1.0 + rate); !r) return r.error();
     r_mean *= 1.0 + rate;
     if (auto r = world.step(); !r) return r.error();

@@ -22,10 +22,14 @@ struct CompactionDef {
   double max_wall_speed = 0.5;       ///< servo speed cap [m/s]
   std::uint64_t max_steps = 5'000'000;
   std::uint64_t check_every = 200;   ///< steps between convergence checks
+  /// > 0: also stop (not converged) as soon as the void ratio is at or below this, at a check:
+  /// compaction arrested at a target void ratio (for packings that creep, e.g. frictionless).
+  double stop_void_ratio = 0;
 };
 
 struct CompactionReport {
   bool converged = false;
+  bool stopped_at_void_ratio = false;  ///< ended by CompactionDef::stop_void_ratio
   std::uint64_t steps = 0;
   double wall_seconds = 0;
   dem::Measures final;
@@ -55,14 +59,25 @@ Expected<RandomCloud> random_cloud(const grading::GradingCurve& curve, std::size
 /// wall stress is proportional to the mean overlap δ̄ = F̄/k_n, and a relative radius change g
 /// changes overlaps by about 2·g·r̄, so g = relaxation · err · δ̄_target / (2 r̄), err the relative
 /// stress error and δ̄_target the overlap at the target stress (from the measured mean contact
-/// force scaled to the target); capped at max_rate, and max_rate while the stress is below
-/// 10 % of the target (a loose cloud has no stiffness to estimate). Stops when the mean wall stress is
-/// within `tolerance` of the target and, if unbalanced_tolerance > 0, the unbalanced ratio
-/// (max/mean) is below it. Uniform growth moves every sphere at once, so it compacts a loose
-/// cloud much faster than walls moving across it.
+/// force scaled to the target); used once the stress exceeds 10 % of the target.
+///
+/// Optionally (inertial_number > 0) the growth is slowed to a quasi-static rate: above
+/// `dilute_solid_fraction` the rate is capped so that the inertial number of the growth,
+/// I = ε̇·d̄·sqrt(ρ/σ_target) (ε̇ = g/Δt the strain rate of the radii, d̄ the mean diameter), stays
+/// below `inertial_number`. It matters at low stress, where the stiffness ratio k_n/(σ d) is large:
+/// at max_rate a frictionless 1000-sphere cloud reaches 10 kPa by impacts at φ = 0.46 (and 200
+/// spheres at φ = 0.40), far from jamming; capped at I = 1e-3 it reaches it at φ = 0.57. At
+/// 400 kPa it makes no difference that matters (docs/specimens.md §3) and costs steps, so it is off
+/// by default. Either way the stress at the end of the growth is partly dynamic: with the walls
+/// and radii then held it relaxes, and the wall servo that follows does the last compaction.
+/// Uniform growth moves every sphere at once, so it compacts a loose cloud much faster than walls
+/// moving across it. Stops when the mean wall stress is within `tolerance` of the target and, if
+/// unbalanced_tolerance > 0, the unbalanced ratio (max/mean) is below it.
 struct GrowthDef {
   double target_stress = 400e3;  ///< [Pa]
   double max_rate = 2e-5;        ///< largest relative radius change per step [-]
+  double inertial_number = 0;    ///< > 0: largest inertial number of the growth above the dilute solid fraction [-]
+  double dilute_solid_fraction = 0;  ///< below it the growth runs at max_rate [-] (with inertial_number > 0)
   double relaxation = 0.1;       ///< fraction of the estimated correction taken per step [-]
   double tolerance = 0.05;       ///< stop when |σ_mean − σ_target| < tolerance·σ_target
   double unbalanced_tolerance = 0;  ///< ... and the max/mean unbalanced ratio below this (0: not checked)

@@ -146,12 +146,25 @@ void fill_facts(SpecimenFacts& f, const dem::World& w, const SpecimenDef& def, c
   f.unbalanced_max_ratio = m.unbalanced_max_ratio;
   f.unbalanced_mean_ratio = m.unbalanced_mean_ratio;
   f.e0 = m.void_ratio;
+  const MeasurementSphere ms = measurement_sphere(w);
+  f.measurement_sphere_radius = ms.radius;
+  f.e_measurement_sphere = ms.void_ratio;
   f.time_step = w.time_step();
   f.threads = w.def().threads;
   f.spheres = w.particles().size();
 }
 
 }  // namespace
+
+MeasurementSphere measurement_sphere(const dem::World& w) {
+  const auto& b = w.walls();
+  const auto& r = w.particles().r;
+  const double d_max = r.empty() ? 0.0 : 2.0 * *std::max_element(r.begin(), r.end());
+  MeasurementSphere ms;
+  const double radius = 0.5 * std::min({b.length(0), b.length(1), b.length(2)}) - d_max;
+  if (radius > 0) ms = {radius, dem::porosity_in_sphere(w, 0.5 * (b.lo + b.hi), radius).void_ratio};
+  return ms;
+}
 
 Expected<PrepMethod> parse_prep_method(std::string_view name) {
   if (name == "study") return PrepMethod::Study;
@@ -237,6 +250,7 @@ Expected<CompactionReport> compact_with_friction(dem::World& world, double mu_pr
   if (!second) return second.error();
   second->steps += first->steps + *grown;
   second->wall_seconds += first->wall_seconds;
+  second->stopped_at_void_ratio = first->stopped_at_void_ratio;  // the μ_prep phase was arrested
   return second;
 }
 
@@ -343,6 +357,10 @@ Expected<Specimen> prepare_specimen(const SpecimenDef& def, const Logger& log) {
     CompactionDef prep_phase = comp;
     prep_phase.unbalanced_tolerance = std::max(comp.unbalanced_tolerance, def.prep_unbalanced);
     prep_phase.max_steps = def.prep_max_steps;
+    if (x <= 0.0) {  // frictionless: creeps instead of settling; arrest it at the target
+      prep_phase.max_steps = std::max(def.prep_max_steps, def.creep_max_steps);
+      prep_phase.stop_void_ratio = def.e0 + def.creep_stop_offset;
+    }
     auto c = compact_with_friction(*w, x * x, def.p0, def.growth, prep_phase, comp,
                                    [&](const char* phase, std::uint64_t s, const dem::Measures& m) {
                                      if (s % 20000 == 0)
@@ -353,6 +371,7 @@ Expected<Specimen> prepare_specimen(const SpecimenDef& def, const Logger& log) {
                                    });
     if (!c) return c.error();
     it.converged = c->converged;
+    it.arrested = c->stopped_at_void_ratio;
     it.e0 = c->final.void_ratio;
     it.steps = w->step_count() - s0;
     return std::pair{it, std::move(*w)};
@@ -366,10 +385,10 @@ Expected<Specimen> prepare_specimen(const SpecimenDef& def, const Logger& log) {
     PrepIteration it = r.first;
     total_steps += it.steps;
     facts.iterations.push_back(it);
-    say(log, fmt::format("  preparation {}: {} = {:.5f} -> e0 = {:.5f} ({:+.5f}), {} steps{}{}",
+    say(log, fmt::format("  preparation {}: {} = {:.5f} -> e0 = {:.5f} ({:+.5f}), {} steps{}{}{}",
                          facts.iterations.size(), def.method == PrepMethod::Study ? "e_pre" : "mu_prep",
                          it.parameter, it.e0, it.e0 - def.e0, it.steps,
-                         it.converged ? "" : " (servo not converged)",
+                         it.converged ? "" : " (servo not converged)", it.arrested ? " (arrested at the target)" : "",
                          def.method == PrepMethod::Study && it.relax_unbalanced >= def.relax_unbalanced
                              ? fmt::format(" (fixed-wall cycling ended at unbalanced {:.2e})", it.relax_unbalanced)
                              : ""));
@@ -494,6 +513,7 @@ Expected<IndexVoidRatios> index_void_ratios(const IndexVoidRatioDef& def, const 
   out.steps = *ex;
   CompactionDef comp;
   GrowthDef growth;
+  growth.inertial_number = def.growth_inertial_number;
   for (int pass = 0; pass < (def.with_e_max ? 2 : 1); ++pass) {
     auto loaded = dem::World::load_checkpoint(ckpt);
     if (!loaded) return loaded.error();
@@ -527,7 +547,7 @@ std::string facts_json(const SpecimenFacts& f, int indent) {
   nlohmann::json its = nlohmann::json::array();
   for (const auto& it : f.iterations)
     its.push_back({{"parameter", it.parameter}, {"e0", it.e0}, {"steps", it.steps}, {"servo_converged", it.converged},
-                   {"relax_unbalanced_max_ratio", it.relax_unbalanced}, {"relax_steps", it.relax_steps}});
+                   {"relax_unbalanced_max_ratio", it.relax_unbalanced}, {"relax_steps", it.relax_steps}, {"arrested", it.arrested}});
   nlohmann::json j = {
       {"method", f.method},
       {"seed", f.seed},
@@ -537,6 +557,8 @@ std::string facts_json(const SpecimenFacts& f, int indent) {
       {"e_tolerance", f.e_tolerance},
       {"e0_within_tolerance", f.e0_within_tolerance},
       {"limit_note", f.limit_note},
+      {"e_measurement_sphere", f.e_measurement_sphere},
+      {"measurement_sphere_radius_mm", f.measurement_sphere_radius * 1e3},
       {"size_scale", f.size_scale},
       {"grading_target", {{"d50_mm", f.target_d50 * 1e3}, {"cu", f.target_cu}}},
       {"grading_realised",
@@ -586,6 +608,8 @@ Expected<SpecimenFacts> parse_facts_json(std::string_view text, std::string_view
     f.e_tolerance = j.at("e_tolerance").get<double>();
     f.e0_within_tolerance = j.at("e0_within_tolerance").get<bool>();
     f.limit_note = j.at("limit_note").get<std::string>();
+    f.e_measurement_sphere = j.value("e_measurement_sphere", 0.0);  // absent in older files
+    f.measurement_sphere_radius = j.value("measurement_sphere_radius_mm", 0.0) * 1e-3;
     f.size_scale = j.at("size_scale").get<double>();
     f.target_d50 = j.at("grading_target").at("d50_mm").get<double>() * 1e-3;
     f.target_cu = j.at("grading_target").at("cu").get<double>();

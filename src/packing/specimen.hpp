@@ -78,6 +78,12 @@ struct SpecimenDef {
   /// frictionless packings creep for a very long time under a constant stress.
   double prep_unbalanced = 1e-2;
   std::uint64_t prep_max_steps = 400'000;
+  /// FrictionAdjusted, the μ_prep = 0 trial (the densest end of the search): a frictionless
+  /// packing does not settle under the servo, it keeps compacting (docs/specimens.md §3), so this
+  /// trial is arrested when its void ratio reaches e0 + creep_stop_offset (then μ_test is
+  /// restored as for any trial), or after creep_max_steps.
+  std::uint64_t creep_max_steps = 2'000'000;
+  double creep_stop_offset = 0.00075;
   /// FrictionAdjusted: the first μ_prep tried, and the slope de0/d sqrt(μ_prep) assumed for the
   /// first secant step (measured on Cu = 1.1, 2429 spheres: ≈ 0.22; docs/specimens.md).
   double friction_first_guess = 0.05;
@@ -85,6 +91,15 @@ struct SpecimenDef {
   /// Study: first guess of e_pre − e0 (the elastic rebound from e_pre to e0 is small).
   double first_pre_offset = 0.0;
 };
+
+/// The void ratio in the measurement sphere of SpecimenFacts::e_measurement_sphere: centred in the
+/// box, radius half the smallest side minus the largest sphere diameter (radius 0 and void ratio
+/// 0 when the box is too small for one).
+struct MeasurementSphere {
+  double radius = 0;      ///< [m]
+  double void_ratio = 0;  ///< [-]
+};
+MeasurementSphere measurement_sphere(const dem::World& w);
 
 /// One preparation tried during the iteration.
 struct PrepIteration {
@@ -94,6 +109,7 @@ struct PrepIteration {
   bool converged = false; ///< the servo met its tolerances
   double relax_unbalanced = 0;  ///< Study: max/mean ratio when the fixed-wall cycling ended
   std::uint64_t relax_steps = 0;
+  bool arrested = false;  ///< FrictionAdjusted μ_prep = 0: compaction stopped at the target void ratio
 };
 
 /// Everything reported about a specimen (SPEC §2, §5, §6).
@@ -105,6 +121,11 @@ struct SpecimenFacts {
   bool e0_within_tolerance = false;
   double e_tolerance = 0;
   std::string limit_note;          ///< when the target cannot be reached: why and by how much
+  /// Void ratio in a measurement sphere at the box centre, one d_max clear of the nearest wall
+  /// (dem::porosity_in_sphere): the interior without the looser wall layers. Reported beside e0
+  /// (which is the box void ratio of SPEC §5) for comparison with codes that measure inside.
+  double e_measurement_sphere = 0;
+  double measurement_sphere_radius = 0;  ///< [m]
   double size_scale = 1;           ///< factor applied to the drawn sizes (sizing a)
   grading::Characteristics realised;  ///< realised grading of the spheres [m]
   double target_d50 = 0, target_cu = 0;  ///< of the target curve (after the size scale)
@@ -165,6 +186,9 @@ struct IndexVoidRatioDef {
   dem::WorldDef world;            ///< stiffness, damping, threads (μ replaced)
   double loose_void_ratio = 1.5;  ///< the expansion's end state, before the growth [-]
   bool with_e_max = true;         ///< false: e_min only
+  /// Inertial-number cap of the growth (GrowthDef::inertial_number, from the loose state on):
+  /// at a low stress an uncapped growth reaches the stress by impacts far from jamming.
+  double growth_inertial_number = 1e-3;
 };
 struct IndexVoidRatios {
   double e_min = 0, e_max = 0;
@@ -176,8 +200,8 @@ Expected<IndexVoidRatios> index_void_ratios(const IndexVoidRatioDef& def, const 
 
 /// Compacts a prepared cloud with friction μ during growth to `stress`, then servo (tolerances
 /// of `prep_phase`), then the law's μ restored and servo again (SPEC §7 tolerances of
-/// `compaction`). Used by
-/// FrictionAdjusted and by index_void_ratios.
+/// `compaction`). Used by FrictionAdjusted and by index_void_ratios. The report's
+/// stopped_at_void_ratio says whether the μ phase ended at prep_phase.stop_void_ratio.
 /// `progress(phase, servo step, measures)` is called at the servo's checks (phase "servo" with
 /// μ_prep, "servo-restored" with the law's μ).
 using CompactionProgress = std::function<void(const char*, std::uint64_t, const dem::Measures&)>;

@@ -117,9 +117,12 @@ json specimen_facts(const dem::World& w) {
   }
   const dem::Measures m = w.measure();
   const auto& b = w.walls();
+  const auto ms = packing::measurement_sphere(w);
   return {{"n_spheres", p.size()},
           {"box_mm", {b.length(0) * 1e3, b.length(1) * 1e3, b.length(2) * 1e3}},
           {"e0", m.void_ratio},
+          {"e0_measurement_sphere", ms.void_ratio},
+          {"measurement_sphere_radius_mm", ms.radius * 1e3},
           {"z0", m.coordination},
           {"z0_no_rattlers", m.coordination_no_rattlers},
           {"density_kg_per_m3", triaxial::mean_density(w)},

@@ -61,6 +61,40 @@ TEST(Expansion, EndsExactlyAtTheTargetVoidRatio) {
   EXPECT_FALSE(gp::expand_to_void_ratio(w, 2.0, 1e-3));  // already denser: an error
 }
 
+// With an inertial-number cap the growth does not reach the target stress by impacts. At a low
+// stress (frictionless, 50 kPa: the stiffness ratio k_n/(p d) is then 7e5) the uncapped growth
+// (max_rate throughout) stops in a loose gas-like cloud; the capped one ends much denser.
+TEST(Growth, CappedGrowthIsNotStoppedByImpactsAtLowStress) {
+  auto grown_solid_fraction = [](double inertial_number) {
+    gd::World w = small_world(200, 5);
+    EXPECT_TRUE(w.set_particle_law(gd::LinearSpringCoulomb{.mu = 0.0}));
+    gp::GrowthDef g;
+    g.target_stress = 50e3;
+    g.inertial_number = inertial_number;
+    EXPECT_TRUE(gp::grow_to_stress(w, g));
+    const auto m = w.measure();
+    std::printf("I cap %g: solid fraction after growth %.4f, Z %.2f\n", inertial_number,
+                m.solid_volume / m.box_volume, m.coordination);
+    return m.solid_volume / m.box_volume;
+  };
+  const double capped = grown_solid_fraction(1e-3), uncapped = grown_solid_fraction(0.0);
+  EXPECT_GT(capped, uncapped + 0.05);  // measured: 0.530 against 0.466
+}
+
+// A compaction arrested at a void ratio stops at the first check at or below it, unconverged.
+TEST(Compaction, StopsAtTheRequestedVoidRatio) {
+  gd::World w = small_world(200, 7);
+  gp::CompactionDef c;
+  c.target_stress = 400e3;
+  c.stop_void_ratio = 1.5;  // the cloud starts at e = 3 (jams near 1.0): the walls close in
+  auto r = gp::compact_isotropically(w, c);
+  ASSERT_TRUE(r) << r.error().message;
+  EXPECT_TRUE(r->stopped_at_void_ratio);
+  EXPECT_FALSE(r->converged);
+  EXPECT_LE(r->final.void_ratio, 1.5);
+  EXPECT_GT(r->final.void_ratio, 1.47);  // walls at ≤ 0.5 m/s move ≤ 0.01 in e between checks
+}
+
 TEST(RelativeDensity, Definition) {
   EXPECT_DOUBLE_EQ(gp::relative_density(0.9, 0.9, 0.5), 0.0);
   EXPECT_DOUBLE_EQ(gp::relative_density(0.5, 0.9, 0.5), 1.0);
