@@ -110,6 +110,9 @@ Expected<Loaded> read_config(config::Config& c, const fs::path& config_path) {
   GET(d.world.local_damping, c.number("numerics.local_damping", 0.628, Range::closed_open(0, 1)));
   GET(d.world.time_step_safety, c.number("numerics.time_step_safety", 0.6, Range::open_closed(0, 1)));
   GET(d.world.density_scale, c.number("numerics.density_scale", 1.0, Range::positive()));
+  double ms_d_mm = 0;  // explicit option, recorded in specimen.json; the saved specimen keeps these masses
+  GET(ms_d_mm, c.number("numerics.mass_scaling_d_mm", 0.0, Range::closed(0, 1e3)));
+  d.mass_scaling_d_m = ms_d_mm * 1e-3;
   GET(threads, c.integer("numerics.threads", 2, Range::closed(1, 256)));
   d.world.threads = static_cast<int>(threads);
 
@@ -135,7 +138,7 @@ Expected<Loaded> read_config(config::Config& c, const fs::path& config_path) {
   double creep_max = 0;
   GET(creep_max, c.number("preparation.creep_max_steps", 2e6, Range::closed(1, 1e12)));
   d.creep_max_steps = static_cast<std::uint64_t>(creep_max);
-  GET(d.creep_stop_offset, c.number("preparation.creep_stop_offset", 0.00075, Range::closed(0, 0.1)));
+  GET(d.arrest_offset, c.number("preparation.arrest_offset", 0.00075, Range::closed(0, 0.1)));
   GET(d.growth.inertial_number, c.number("preparation.growth_inertial_number", 0.0, Range::closed_open(0, 1)));
   GET(d.growth.dilute_solid_fraction,
       c.number("preparation.growth_dilute_solid_fraction", 0.0, Range::closed_open(0, 0.74)));

@@ -234,6 +234,7 @@ Expected<CompactionReport> compact_with_friction(dem::World& world, double mu_pr
   g.target_stress = stress;
   auto grown = grow_to_stress(world, g);
   if (!grown) return grown.error();
+  if (progress) progress("growth", *grown, world.measure());
   auto report = [&](const char* phase) {
     return [&progress, phase](std::uint64_t s, const dem::Measures& m) {
       if (progress) progress(phase, s, m);
@@ -348,6 +349,19 @@ Expected<Specimen> prepare_specimen(const SpecimenDef& def, const Logger& log) {
       if (e_loose < e_place) {
         auto ex = expand_to_void_ratio(*w, e_loose, def.expansion_rate);
         if (!ex) return ex.error();
+        // The fast expansion leaves the cloud agitated, with a dynamic wall stress (Table 2
+        // test 2: 2.9 MPa at e = 1.01). Growing from there, the stress falls through the target
+        // on its way down and the growth stops at once in a loose cloud (test 4: e ≈ 0.83), which
+        // the servo then compacts at its speed cap. So the trials start from a quiet cloud: the
+        // velocities are zeroed and the cloud cycled with the walls fixed (as the study method).
+        for (auto& v : w->particles_mutable().v) v = Vec3{};
+        for (auto& om : w->particles_mutable().w) om = Vec3{};
+        auto rel = relax_fixed_walls(*w, def.relax_unbalanced, def.relax_max_steps, def.check_every);
+        if (!rel) return rel.error();
+        const auto m = w->measure();
+        say(log, fmt::format("    loose start: e = {:.4f} after {} expansion steps; fixed-wall cycling {} steps, "
+                             "wall stress {:.1f} kPa, Z = {:.2f}", m.void_ratio, *ex, rel->steps,
+                             m.wall_stress.x / 1e3, m.coordination));
       }
       if (auto r = w->save_checkpoint(ckpt); !r) return r.error();
       have_ckpt = true;
@@ -356,14 +370,11 @@ Expected<Specimen> prepare_specimen(const SpecimenDef& def, const Logger& log) {
     const std::uint64_t s0 = w->step_count();
     CompactionDef prep_phase = comp;
     prep_phase.unbalanced_tolerance = std::max(comp.unbalanced_tolerance, def.prep_unbalanced);
-    prep_phase.max_steps = def.prep_max_steps;
-    if (x <= 0.0) {  // frictionless: creeps instead of settling; arrest it at the target
-      prep_phase.max_steps = std::max(def.prep_max_steps, def.creep_max_steps);
-      prep_phase.stop_void_ratio = def.e0 + def.creep_stop_offset;
-    }
+    prep_phase.max_steps = x <= 0.0 ? std::max(def.prep_max_steps, def.creep_max_steps) : def.prep_max_steps;
+    prep_phase.stop_void_ratio = def.e0 + def.arrest_offset;  // arrested where it passes the target
     auto c = compact_with_friction(*w, x * x, def.p0, def.growth, prep_phase, comp,
                                    [&](const char* phase, std::uint64_t s, const dem::Measures& m) {
-                                     if (s % 20000 == 0)
+                                     if (s % 20000 == 0 || std::string_view(phase) == "growth")
                                        say(log, fmt::format("    {} step {}: sigma {:.1f} {:.1f} {:.1f} kPa, e = {:.5f}, "
                                                             "unbalanced {:.2e}", phase, s, m.wall_stress.x / 1e3,
                                                             m.wall_stress.y / 1e3, m.wall_stress.z / 1e3,

@@ -78,12 +78,14 @@ struct SpecimenDef {
   /// frictionless packings creep for a very long time under a constant stress.
   double prep_unbalanced = 1e-2;
   std::uint64_t prep_max_steps = 400'000;
-  /// FrictionAdjusted, the μ_prep = 0 trial (the densest end of the search): a frictionless
-  /// packing does not settle under the servo, it keeps compacting (docs/specimens.md §3), so this
-  /// trial is arrested when its void ratio reaches e0 + creep_stop_offset (then μ_test is
-  /// restored as for any trial), or after creep_max_steps.
+  /// FrictionAdjusted: a trial's compaction with μ_prep is arrested as soon as its void ratio
+  /// reaches e0 + arrest_offset (then μ_test is restored as after an equilibrium; the offset
+  /// leaves room for the small compaction that follows). Low-friction packings compact for a
+  /// long time before they settle (docs/specimens.md §3): a trial that passes the target is
+  /// stopped there instead of creeping on to a denser equilibrium. The μ_prep = 0 trial (the
+  /// densest end of the search) may run creep_max_steps instead of prep_max_steps.
+  double arrest_offset = 0.00075;
   std::uint64_t creep_max_steps = 2'000'000;
-  double creep_stop_offset = 0.00075;
   /// FrictionAdjusted: the first μ_prep tried, and the slope de0/d sqrt(μ_prep) assumed for the
   /// first secant step (measured on Cu = 1.1, 2429 spheres: ≈ 0.22; docs/specimens.md).
   double friction_first_guess = 0.05;
@@ -109,7 +111,7 @@ struct PrepIteration {
   bool converged = false; ///< the servo met its tolerances
   double relax_unbalanced = 0;  ///< Study: max/mean ratio when the fixed-wall cycling ended
   std::uint64_t relax_steps = 0;
-  bool arrested = false;  ///< FrictionAdjusted μ_prep = 0: compaction stopped at the target void ratio
+  bool arrested = false;  ///< FrictionAdjusted: the μ_prep compaction was stopped at the target void ratio
 };
 
 /// Everything reported about a specimen (SPEC §2, §5, §6).
@@ -202,7 +204,8 @@ Expected<IndexVoidRatios> index_void_ratios(const IndexVoidRatioDef& def, const 
 /// of `prep_phase`), then the law's μ restored and servo again (SPEC §7 tolerances of
 /// `compaction`). Used by FrictionAdjusted and by index_void_ratios. The report's
 /// stopped_at_void_ratio says whether the μ phase ended at prep_phase.stop_void_ratio.
-/// `progress(phase, servo step, measures)` is called at the servo's checks (phase "servo" with
+/// `progress(phase, step, measures)` is called once when the growth ends (phase "growth") and at
+/// the servo's checks (phase "servo" with
 /// μ_prep, "servo-restored" with the law's μ).
 using CompactionProgress = std::function<void(const char*, std::uint64_t, const dem::Measures&)>;
 Expected<CompactionReport> compact_with_friction(dem::World& world, double mu_prep, double stress,

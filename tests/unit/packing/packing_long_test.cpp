@@ -26,7 +26,8 @@ gp::IndexVoidRatioDef jam_def(const GradingCurve& g, std::size_t n) {
 TEST(Jamming, FrictionlessMonodisperseNearRandomClosePackingAndPolydisperseDenser) {
   auto mono = GradingCurve::from_points({0.9e-3, 0.9e-3 * 1.0001}, {0, 1});
   ASSERT_TRUE(mono);
-  auto m = gp::index_void_ratios(jam_def(*mono, 1000));
+  auto log = [](const std::string& l) { std::printf("%s\n", l.c_str()); };
+  auto m = gp::index_void_ratios(jam_def(*mono, 1000), log);
   ASSERT_TRUE(m) << m.error().message;
   EXPECT_GE(m->phi_max, 0.60);
   EXPECT_LE(m->phi_max, 0.645);
@@ -34,7 +35,7 @@ TEST(Jamming, FrictionlessMonodisperseNearRandomClosePackingAndPolydisperseDense
   fd.cu = 2.5;
   auto poly = grainlab::grading::make_grading(fd);
   ASSERT_TRUE(poly);
-  auto p = gp::index_void_ratios(jam_def(*poly, 1000));
+  auto p = gp::index_void_ratios(jam_def(*poly, 1000), log);
   ASSERT_TRUE(p) << p.error().message;
   EXPECT_GT(p->phi_max, m->phi_max);
   std::printf("phi (mu = 0, 10 kPa): monodisperse %.4f, Cu = 2.5 %.4f\n", m->phi_max, p->phi_max);
