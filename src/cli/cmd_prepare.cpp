@@ -243,6 +243,9 @@ int run_prepare(const PrepareOptions& o, const std::string& command_line) {
                f.method, f.seed, f.spheres, f.box_lengths.x * 1e3, f.box_lengths.y * 1e3, f.box_lengths.z * 1e3);
     fmt::print("  e0 = {:.4f} (target {:.4f}, {:+.4f}{})\n", f.e0, f.e0_target, f.e0 - f.e0_target,
                f.e0_within_tolerance ? ", within tolerance" : ", NOT within tolerance");
+    if (f.measurement_sphere_radius > 0)
+      fmt::print("  e in a measurement sphere (radius {:.3f} mm, one d_max clear of the walls) = {:.4f}\n",
+                 f.measurement_sphere_radius * 1e3, f.e_measurement_sphere);
     if (!f.limit_note.empty()) fmt::print("  {}\n", f.limit_note);
     fmt::print("  grading: d50 = {:.4f} mm (target {:.4f}), Cu = {:.3f} (target {:.3f}), d10 = {:.4f}, d60 = {:.4f}, "
                "size range {:.4f}-{:.4f} mm\n", f.realised.d50 * 1e3, f.target_d50 * 1e3, f.realised.cu, f.target_cu,

@@ -537,8 +537,11 @@ Expected<IndexVoidRatios> index_void_ratios(const IndexVoidRatioDef& def, const 
     out.steps += c->steps;
     const double e = c->final.void_ratio;
     (pass == 0 ? out.e_min : out.e_max) = e;
-    say(log, fmt::format("  {} with mu = {}: e = {:.4f} at {:.1f} kPa ({} steps{})", pass == 0 ? "e_min" : "e_max",
-                         mu, e, def.stress / 1e3, c->steps, c->converged ? "" : ", servo not converged"));
+    (pass == 0 ? out.e_min_measurement_sphere : out.e_max_measurement_sphere) = measurement_sphere(w).void_ratio;
+    say(log, fmt::format("  {} with mu = {}: e = {:.4f} at {:.1f} kPa, {:.4f} in the measurement sphere ({} steps{})",
+                         pass == 0 ? "e_min" : "e_max", mu, e, def.stress / 1e3,
+                         pass == 0 ? out.e_min_measurement_sphere : out.e_max_measurement_sphere, c->steps,
+                         c->converged ? "" : ", servo not converged"));
   }
   std::error_code ec;
   std::filesystem::remove(ckpt, ec);

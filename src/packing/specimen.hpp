@@ -195,6 +195,8 @@ struct IndexVoidRatioDef {
 struct IndexVoidRatios {
   double e_min = 0, e_max = 0;
   double phi_max = 0, phi_min = 0;   ///< solid fractions 1/(1+e)
+  /// The same in the measurement sphere (MeasurementSphere: without the wall layers).
+  double e_min_measurement_sphere = 0, e_max_measurement_sphere = 0;
   std::uint64_t steps = 0;
   double wall_seconds = 0;
 };

@@ -29,6 +29,8 @@ TEST(Jamming, FrictionlessMonodisperseNearRandomClosePackingAndPolydisperseDense
   auto log = [](const std::string& l) { std::printf("%s\n", l.c_str()); };
   auto m = gp::index_void_ratios(jam_def(*mono, 1000), log);
   ASSERT_TRUE(m) << m.error().message;
+  std::printf("monodisperse: phi %.4f in the box, %.4f in the measurement sphere\n", m->phi_max,
+              1.0 / (1.0 + m->e_min_measurement_sphere));
   EXPECT_GE(m->phi_max, 0.60);
   EXPECT_LE(m->phi_max, 0.645);
   grainlab::grading::FamilyDef fd;
