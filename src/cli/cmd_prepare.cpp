@@ -140,8 +140,6 @@ Expected<Loaded> read_config(config::Config& c, const fs::path& config_path) {
   d.creep_max_steps = static_cast<std::uint64_t>(creep_max);
   GET(d.arrest_offset, c.number("preparation.arrest_offset", 0.00075, Range::closed(0, 0.1)));
   GET(d.growth.inertial_number, c.number("preparation.growth_inertial_number", 0.0, Range::closed_open(0, 1)));
-  GET(d.growth.dilute_solid_fraction,
-      c.number("preparation.growth_dilute_solid_fraction", 0.0, Range::closed_open(0, 0.74)));
   GET(d.friction_first_guess, c.number("preparation.friction_first_guess", 0.05, Range::closed(0, 10)));
   GET(d.friction_prior_slope, c.number("preparation.friction_prior_slope", 0.22, Range::positive()));
   GET(d.compaction.stress_tolerance, c.number("servo.stress_tolerance", 0.005, Range::open(0, 1)));

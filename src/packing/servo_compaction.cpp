@@ -108,9 +108,7 @@ Expected<std::uint64_t> grow_to_stress(dem::World& world, const GrowthDef& def) 
       } else {
         gain = 0;
       }
-      const double phi = m.box_volume > 0 ? m.solid_volume / m.box_volume : 0;
-      cap = def.inertial_number <= 0 || phi < def.dilute_solid_fraction ? def.max_rate
-                                                                         : std::min(def.max_rate, quasi_static_rate());
+      cap = def.inertial_number > 0 ? std::min(def.max_rate, quasi_static_rate()) : def.max_rate;
     }
     const double rate = gain > 0 ? std::clamp(gain * err, -cap, cap) : std::clamp(cap * err, -cap, cap);
     if (auto r = world.scale_radii(1.0 + rate); !r) return r.error();

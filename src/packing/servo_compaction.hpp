@@ -61,12 +61,13 @@ Expected<RandomCloud> random_cloud(const grading::GradingCurve& curve, std::size
 /// stress error and δ̄_target the overlap at the target stress (from the measured mean contact
 /// force scaled to the target); used once the stress exceeds 10 % of the target.
 ///
-/// Optionally (inertial_number > 0) the growth is slowed to a quasi-static rate: above
-/// `dilute_solid_fraction` the rate is capped so that the inertial number of the growth,
+/// Optionally (inertial_number > 0) the growth is slowed to a quasi-static rate: the rate is
+/// capped so that the inertial number of the growth,
 /// I = ε̇·d̄·sqrt(ρ/σ_target) (ε̇ = g/Δt the strain rate of the radii, d̄ the mean diameter), stays
 /// below `inertial_number`. It matters at low stress, where the stiffness ratio k_n/(σ d) is large:
 /// at max_rate a frictionless 1000-sphere cloud reaches 10 kPa by impacts at φ = 0.46 (and 200
-/// spheres at φ = 0.40), far from jamming; capped at I = 1e-3 it reaches it at φ = 0.57. At
+/// spheres at φ = 0.40), far from jamming; capped at I = 1e-3 (from φ = 0.45 on) it reaches it at
+/// φ = 0.57. At
 /// 400 kPa it makes no difference that matters (docs/specimens.md §3) and costs steps, so it is off
 /// by default. Either way the stress at the end of the growth is partly dynamic: with the walls
 /// and radii then held it relaxes, and the wall servo that follows does the last compaction.
@@ -76,8 +77,7 @@ Expected<RandomCloud> random_cloud(const grading::GradingCurve& curve, std::size
 struct GrowthDef {
   double target_stress = 400e3;  ///< [Pa]
   double max_rate = 2e-5;        ///< largest relative radius change per step [-]
-  double inertial_number = 0;    ///< > 0: largest inertial number of the growth above the dilute solid fraction [-]
-  double dilute_solid_fraction = 0;  ///< below it the growth runs at max_rate [-] (with inertial_number > 0)
+  double inertial_number = 0;    ///< > 0: largest inertial number of the growth [-]; 0: no cap
   double relaxation = 0.1;       ///< fraction of the estimated correction taken per step [-]
   double tolerance = 0.05;       ///< stop when |σ_mean − σ_target| < tolerance·σ_target
   double unbalanced_tolerance = 0;  ///< ... and the max/mean unbalanced ratio below this (0: not checked)

@@ -536,11 +536,11 @@ Expected<IndexVoidRatios> index_void_ratios(const IndexVoidRatioDef& def, const 
     if (!c) return c.error();
     out.steps += c->steps;
     const double e = c->final.void_ratio;
+    const double e_ms = measurement_sphere(w).void_ratio;
     (pass == 0 ? out.e_min : out.e_max) = e;
-    (pass == 0 ? out.e_min_measurement_sphere : out.e_max_measurement_sphere) = measurement_sphere(w).void_ratio;
+    (pass == 0 ? out.e_min_measurement_sphere : out.e_max_measurement_sphere) = e_ms;
     say(log, fmt::format("  {} with mu = {}: e = {:.4f} at {:.1f} kPa, {:.4f} in the measurement sphere ({} steps{})",
-                         pass == 0 ? "e_min" : "e_max", mu, e, def.stress / 1e3,
-                         pass == 0 ? out.e_min_measurement_sphere : out.e_max_measurement_sphere, c->steps,
+                         pass == 0 ? "e_min" : "e_max", mu, e, def.stress / 1e3, e_ms, c->steps,
                          c->converged ? "" : ", servo not converged"));
   }
   std::error_code ec;
