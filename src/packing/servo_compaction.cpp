@@ -102,6 +102,7 @@ Expected<std::uint64_t> grow_to_stress(dem::World& world, const GrowthDef& def) 
       if (steps > 0 && std::abs(err) < def.tolerance &&
           (def.unbalanced_tolerance <= 0 || m.unbalanced_max_ratio < def.unbalanced_tolerance))
         break;
+      if (def.stop_void_ratio > 0 && m.void_ratio <= def.stop_void_ratio) break;
       if (sigma > 0.1 * def.target_stress && m.mean_contact_force > 0) {
         const double overlap_at_target = m.mean_contact_force * def.target_stress / sigma / kn;
         gain = def.relaxation * overlap_at_target / (2.0 * r_mean);

@@ -73,7 +73,9 @@ Expected<RandomCloud> random_cloud(const grading::GradingCurve& curve, std::size
 /// and radii then held it relaxes, and the wall servo that follows does the last compaction.
 /// Uniform growth moves every sphere at once, so it compacts a loose cloud much faster than walls
 /// moving across it. Stops when the mean wall stress is within `tolerance` of the target and, if
-/// unbalanced_tolerance > 0, the unbalanced ratio (max/mean) is below it.
+/// unbalanced_tolerance > 0, the unbalanced ratio (max/mean) is below it; or, if
+/// stop_void_ratio > 0, as soon as the void ratio is at or below it (a growth arrested where it
+/// passes a target void ratio, below the target stress).
 struct GrowthDef {
   double target_stress = 400e3;  ///< [Pa]
   double max_rate = 2e-5;        ///< largest relative radius change per step [-]
@@ -83,6 +85,7 @@ struct GrowthDef {
   double unbalanced_tolerance = 0;  ///< ... and the max/mean unbalanced ratio below this (0: not checked)
   std::uint64_t check_every = 100;  ///< steps between estimates of δ̄ and convergence checks
   std::uint64_t max_steps = 2'000'000;
+  double stop_void_ratio = 0;       ///< > 0: stop at the first check where e ≤ this [-]
 };
 Expected<std::uint64_t> grow_to_stress(dem::World& world, const GrowthDef& def);
 

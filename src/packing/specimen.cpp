@@ -232,26 +232,38 @@ Expected<CompactionReport> compact_with_friction(dem::World& world, double mu_pr
   if (auto r = world.set_particle_law(with_mu(test_law, mu_prep)); !r) return r.error();
   GrowthDef g = growth;
   g.target_stress = stress;
+  // The growth is arrested too where it passes the target: a wide grading compacted with a
+  // small μ_prep passes e0 before the stress reaches p0' (Table 2 test 4: e = 0.5305 < 0.539
+  // at the end of a μ_prep = 0.05 growth), and growing on would only take the trial denser.
+  g.stop_void_ratio = prep_phase.stop_void_ratio;
   auto grown = grow_to_stress(world, g);
   if (!grown) return grown.error();
-  if (progress) progress("growth", *grown, world.measure());
+  const dem::Measures after_growth = world.measure();
+  if (progress) progress("growth", *grown, after_growth);
+  const bool growth_arrested = prep_phase.stop_void_ratio > 0 && after_growth.void_ratio <= prep_phase.stop_void_ratio;
   auto report = [&](const char* phase) {
     return [&progress, phase](std::uint64_t s, const dem::Measures& m) {
       if (progress) progress(phase, s, m);
     };
   };
-  CompactionDef c1 = prep_phase;
-  c1.target_stress = stress;
-  auto first = compact_isotropically(world, c1, report("servo"));
-  if (!first) return first.error();
+  CompactionReport first;
+  if (growth_arrested) {
+    first.stopped_at_void_ratio = true;
+  } else {
+    CompactionDef c1 = prep_phase;
+    c1.target_stress = stress;
+    auto c = compact_isotropically(world, c1, report("servo"));
+    if (!c) return c.error();
+    first = *c;
+  }
   if (auto r = world.set_particle_law(test_law); !r) return r.error();
   CompactionDef c2 = compaction;
   c2.target_stress = stress;
   auto second = compact_isotropically(world, c2, report("servo-restored"));
   if (!second) return second.error();
-  second->steps += first->steps + *grown;
-  second->wall_seconds += first->wall_seconds;
-  second->stopped_at_void_ratio = first->stopped_at_void_ratio;  // the μ_prep phase was arrested
+  second->steps += first.steps + *grown;
+  second->wall_seconds += first.wall_seconds;
+  second->stopped_at_void_ratio = first.stopped_at_void_ratio;  // the μ_prep phase was arrested
   return second;
 }
 

@@ -15,8 +15,9 @@
 //                    (e0 is nearly linear in it; a guess, secant steps, then Illinois once
 //                    bracketed) so that e0 hits the target: expansion to a loose state,
 //                    μ := μ_prep, growth to p0' (grow_to_stress), servo to p0' (looser
-//                    equilibrium), then μ := μ_test and servo again to p0' with the full
-//                    tolerances (the test friction is restored before shearing).
+//                    equilibrium) — both arrested where e passes e0 + arrest_offset — then
+//                    μ := μ_test and servo again to p0' with the full tolerances (the test
+//                    friction is restored before shearing).
 //
 // Sizing (Sizing): (a) Box: cube side L, N and e0 given; the spheres drawn from the grading are
 // scaled by one factor so that V_s = L³/(1 + e0) (the realised d50 is reported). (b) Grading:
@@ -204,8 +205,9 @@ Expected<IndexVoidRatios> index_void_ratios(const IndexVoidRatioDef& def, const 
 
 /// Compacts a prepared cloud with friction μ during growth to `stress`, then servo (tolerances
 /// of `prep_phase`), then the law's μ restored and servo again (SPEC §7 tolerances of
-/// `compaction`). Used by FrictionAdjusted and by index_void_ratios. The report's
-/// stopped_at_void_ratio says whether the μ phase ended at prep_phase.stop_void_ratio.
+/// `compaction`). Used by FrictionAdjusted and by index_void_ratios. A prep_phase.stop_void_ratio
+/// > 0 arrests the μ phase (the growth or its servo) where e reaches it; the report's
+/// stopped_at_void_ratio says whether it did.
 /// `progress(phase, step, measures)` is called once when the growth ends (phase "growth") and at
 /// the servo's checks (phase "servo" with
 /// μ_prep, "servo-restored" with the law's μ).

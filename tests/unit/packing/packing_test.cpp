@@ -81,6 +81,22 @@ TEST(Growth, CappedGrowthIsNotStoppedByImpactsAtLowStress) {
   EXPECT_GT(capped, uncapped + 0.05);  // measured: 0.530 against 0.466
 }
 
+// A growth arrested at a void ratio stops at the first check at or below it, below its target
+// stress (the cloud starts at e = 3 and would grow on to e ≈ 1 to carry 400 kPa; at e = 1.5 the
+// wall stress is only the impacts of a gas, 83 kPa measured).
+TEST(Growth, StopsAtTheRequestedVoidRatio) {
+  gd::World w = small_world(200, 7);
+  gp::GrowthDef g;
+  g.target_stress = 400e3;
+  g.stop_void_ratio = 1.5;
+  ASSERT_TRUE(gp::grow_to_stress(w, g));
+  const auto m = w.measure();
+  EXPECT_LE(m.void_ratio, 1.5);
+  // Between checks (100 steps at max_rate 2e-5) 1 + e shrinks by 1 − (1 + 2e-5)^-300 ≈ 0.6 %.
+  EXPECT_GT(m.void_ratio, 1.5 - 2.5 * 0.006 * 1.01);
+  EXPECT_LT(m.wall_stress.x, 0.5 * g.target_stress);
+}
+
 // A compaction arrested at a void ratio stops at the first check at or below it, unconverged.
 TEST(Compaction, StopsAtTheRequestedVoidRatio) {
   gd::World w = small_world(200, 7);
