@@ -161,6 +161,8 @@ Expected<Loaded> read_config(config::Config& c, const fs::path& config_path) {
     GET(s_kPa, c.number("index.stress_kPa", 10, Range::positive()));
     L.index_def.stress = s_kPa * 1e3;
     GET(L.index_def.mu_high, c.number("index.mu_high", 1.0, Range::positive()));
+    GET(L.index_def.settle_inertial_times, c.number("index.settle_inertial_times", 20, Range::positive()));
+    GET(L.index_def.settle_e_change, c.number("index.settle_e_change", 1e-4, Range::positive()));
     L.index_def.density = d.density;
     L.index_def.seed = d.seed;
     L.index_def.world = d.world;
@@ -211,6 +213,9 @@ int run_prepare(const PrepareOptions& o, const std::string& command_line) {
     j["index_void_ratios"] = {{"e_min", iv->e_min}, {"e_max", iv->e_max}, {"stress_kPa", idef.stress / 1e3},
                               {"mu_high", idef.mu_high}, {"spheres", idef.spheres},
                               {"D_r", packing::relative_density(f.e0, iv->e_max, iv->e_min)},
+                              {"e_min_measurement_sphere", iv->e_min_measurement_sphere},
+                              {"e_max_measurement_sphere", iv->e_max_measurement_sphere},
+                              {"e_min_end", iv->e_min_end}, {"e_max_end", iv->e_max_end},
                               {"wall_s", iv->wall_seconds}, {"steps", iv->steps}};
   }
   if (loaded->lab_e_max)

@@ -21,6 +21,8 @@ Expected<CompactionReport> compact_isotropically(
   sd.contact_stiffness = dem::max_normal_stiffness(world.def().wall_law);
   dem::WallServo servo(sd);
   CompactionReport rep;
+  std::uint64_t window_start = 0;
+  double window_e = world.measure().void_ratio;
   while (rep.steps < def.max_steps) {
     for (std::uint64_t k = 0; k < def.check_every; ++k) {
       if (auto r = world.step(); !r) return r.error();
@@ -37,6 +39,15 @@ Expected<CompactionReport> compact_isotropically(
     if (def.stop_void_ratio > 0 && m.void_ratio <= def.stop_void_ratio) {
       rep.stopped_at_void_ratio = true;
       break;
+    }
+    if (def.settle_window > 0 && rep.steps - window_start >= def.settle_window) {
+      if (servo.max_relative_error(world.walls()) < def.stress_tolerance &&
+          std::abs(m.void_ratio - window_e) < def.settle_e_change) {
+        rep.settled = true;
+        break;
+      }
+      window_start = rep.steps;
+      window_e = m.void_ratio;
     }
   }
   world.walls().velocity = {};

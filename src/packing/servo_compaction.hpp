@@ -25,11 +25,18 @@ struct CompactionDef {
   /// > 0: also stop (not converged) as soon as the void ratio is at or below this, at a check:
   /// compaction arrested at a target void ratio (for packings that creep, e.g. frictionless).
   double stop_void_ratio = 0;
+  /// > 0: also done, "settled" (not converged), when at a check every axis is within
+  /// stress_tolerance and e has changed by less than settle_e_change over the last
+  /// settle_window steps: a packing that creeps on without meeting the unbalanced criterion
+  /// (used for index void ratios, where the quantity sought is the e at which compaction stops).
+  std::uint64_t settle_window = 0;
+  double settle_e_change = 1e-4;
 };
 
 struct CompactionReport {
   bool converged = false;
   bool stopped_at_void_ratio = false;  ///< ended by CompactionDef::stop_void_ratio
+  bool settled = false;                ///< ended by CompactionDef::settle_window
   std::uint64_t steps = 0;
   double wall_seconds = 0;
   dem::Measures final;

@@ -192,9 +192,17 @@ struct IndexVoidRatioDef {
   /// Inertial-number cap of the growth (GrowthDef::inertial_number, from the loose state on):
   /// at a low stress an uncapped growth reaches the stress by impacts far from jamming.
   double growth_inertial_number = 1e-3;
+  /// Each compaction ends at the SPEC §7 equilibrium or, if it creeps on without meeting the
+  /// unbalanced criterion (frictionless packings do, for millions of steps), once e changes by
+  /// less than settle_e_change over settle_inertial_times inertial times d̄·sqrt(ρ/σ) with the
+  /// stress on target (CompactionDef::settle_window).
+  double settle_inertial_times = 20;
+  double settle_e_change = 1e-4;
 };
 struct IndexVoidRatios {
   double e_min = 0, e_max = 0;
+  /// How each compaction ended: "equilibrium" (SPEC §7 tolerances), "settled" or "step cap".
+  std::string e_min_end, e_max_end;
   double phi_max = 0, phi_min = 0;   ///< solid fractions 1/(1+e)
   /// The same in the measurement sphere (MeasurementSphere: without the wall layers).
   double e_min_measurement_sphere = 0, e_max_measurement_sphere = 0;

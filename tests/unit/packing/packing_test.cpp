@@ -1,7 +1,10 @@
 // Unit tests of src/packing (CI-sized: a few hundred spheres at most, seconds each).
+#include <algorithm>
 #include <cmath>
 #include <filesystem>
 #include <numbers>
+#include <utility>
+#include <vector>
 
 #include <unistd.h>
 
@@ -109,6 +112,44 @@ TEST(Compaction, StopsAtTheRequestedVoidRatio) {
   EXPECT_FALSE(r->converged);
   EXPECT_LE(r->final.void_ratio, 1.5);
   EXPECT_GT(r->final.void_ratio, 1.47);  // walls at ≤ 0.5 m/s move ≤ 0.01 in e between checks
+}
+
+// The settle rule ends a compaction that never meets its unbalanced tolerance once e has changed
+// by less than settle_e_change over settle_window steps with the stress on target; without the
+// rule the same compaction runs to max_steps.
+TEST(Compaction, SettlesWhenTheVoidRatioStopsChanging) {
+  auto run = [](std::uint64_t window) {
+    gd::World w = small_world(200, 7);
+    gp::GrowthDef g;
+    g.target_stress = 400e3;
+    EXPECT_TRUE(gp::grow_to_stress(w, g));
+    gp::CompactionDef c;
+    c.target_stress = 400e3;
+    c.unbalanced_tolerance = 1e-12;  // never met
+    c.max_steps = 150000;
+    c.check_every = 100;
+    c.settle_window = window;
+    c.settle_e_change = 1e-4;
+    std::vector<std::pair<std::uint64_t, double>> e_at;
+    auto r = gp::compact_isotropically(w, c, [&](std::uint64_t s, const gd::Measures& m) { e_at.emplace_back(s, m.void_ratio); });
+    EXPECT_TRUE(r) << r.error().message;
+    return std::pair{*r, e_at};
+  };
+  const auto [settled, e_at] = run(5000);
+  EXPECT_TRUE(settled.settled);
+  EXPECT_FALSE(settled.converged);
+  EXPECT_LT(settled.steps, 150000u);  // measured: settled at 130 000 (e 0.93892), capped run to 150 000
+  // The contract, from the recorded checks: e at the end and one window earlier within 1e-4.
+  const std::uint64_t end = e_at.back().first;
+  ASSERT_GE(end, 5000u);
+  const auto earlier = std::find_if(e_at.begin(), e_at.end(), [&](const auto& p) { return p.first == end - 5000; });
+  ASSERT_NE(earlier, e_at.end());
+  EXPECT_LT(std::abs(e_at.back().second - earlier->second), 1e-4);
+  for (double s : {settled.final.wall_stress.x, settled.final.wall_stress.y, settled.final.wall_stress.z})
+    EXPECT_NEAR(s, 400e3, 0.005 * 400e3);
+  const auto [capped, unused] = run(0);
+  EXPECT_FALSE(capped.settled);
+  EXPECT_EQ(capped.steps, 150000u);
 }
 
 TEST(RelativeDensity, Definition) {
