@@ -60,21 +60,34 @@ double mean_q(const std::vector<std::pair<double, double>>& c, double from, doub
   return n ? s / n : NAN;
 }
 
+// The validation runs on Table 2 test 1's specimen (2429 spheres, 12 mm, e0 = 0.691 by the
+// friction-adjusted preparation): at the quick study's 500 spheres (9.5 grains between
+// frictionless walls) φ_cs came out at 18° and q fluctuated by ±5–10 % between 2 % windows
+// (docs/triaxial.md §7), so the check needs the paper's size. 2 /s and 1 /s from one
+// consolidated specimen (the second test starts from the first one's specimen.ckpt).
 TEST(Validation, DrainedCu11CriticalStateAndHalfRate) {
-  StudyDef d = default_def();
-  TestSpec spec = d.tests.front();  // test 1: Cu = 1.1, CIDC
+  auto c = config::Config::parse(default_study_toml(Fidelity::Paper), "default-paper");
+  ASSERT_TRUE(c);
+  auto d = parse_study(*c);
+  ASSERT_TRUE(d) << d.error().message;
+  TestSpec spec = d->tests.front();  // test 1: Cu = 1.1, CIDC, 2429 spheres
   ASSERT_EQ(spec.shear.drainage, triaxial::Drainage::Drained);
-  const double rate = spec.shear.strain_rate;
+  ASSERT_EQ(spec.specimen.spheres, 2429u);
+  spec.threads = 2;
+  spec.shear.strain_rate = 2.0;
   const fs::path a = temp("rate"), b = temp("half-rate");
   auto ra = run_test(spec, a, {});
   ASSERT_TRUE(ra) << ra.error().message;
   TestSpec half = spec;
-  half.shear.strain_rate = rate / 2;
+  half.specimen.source = SpecimenSource::Checkpoint;
+  half.specimen.path = a / "specimen.ckpt";
+  half.shear.strain_rate = spec.shear.strain_rate / 2;
   auto rb = run_test(half, b, {});
   ASSERT_TRUE(rb) << rb.error().message;
   const double phi = ra->summary["results"]["critical_state"]["phi_cs_deg"].get<double>();
   const double phi_half = rb->summary["results"]["critical_state"]["phi_cs_deg"].get<double>();
-  std::cout << "phi_cs = " << phi << " deg at " << rate << " /s, " << phi_half << " deg at " << rate / 2 << " /s\n";
+  std::cout << "phi_cs = " << phi << " deg at " << spec.shear.strain_rate << " /s, " << phi_half << " deg at "
+            << half.shear.strain_rate << " /s\n";
   // Spheres with mu ~ 0.45: phi_cs about 21-25 deg.
   EXPECT_GE(phi_half, 21.0);
   EXPECT_LE(phi_half, 25.0);
