@@ -85,8 +85,9 @@ checkpoint_every_s = 60.0
   // specimens are one radius growth with the preparation friction that the paper-size specimen
   // needs (same protocol, hence the same kind of fabric) and their e0 is what it is (reported
   // beside Table 2's). Measured at paper size (docs/performance.md): test 1 μ_prep = 0.0157;
-  // test 2 out of reach even at 0 (the densest is used); test 4 needs more than 0.05 (0.05 was
-  // heading below its e0). Tests 3 and 5 were not measured: 0.02 and 0 are guesses.
+  // test 2 out of reach even at 0 (the densest is used); test 4: 0.05, whose growth passes e0
+  // and is arrested there (docs/specimens.md §3); test 3: 0.0197 measured, 0.02 kept; test 5
+  // not measured: 0 is a guess.
   const Row rows[] = {{1, "cu1_1", 2429, 500, 12, 0.691, "CIDC", 0.0157, 0.0},
                       {2, "cu1_1", 2429, 500, 12, 0.660, "CIUC", 0.0, 0.0},
                       {3, "cu1_4", 10364, 600, 20, 0.635, "CIUC", 0.02, 0.0},
