@@ -161,8 +161,11 @@ Expected<Loaded> read_config(config::Config& c, const fs::path& config_path) {
     GET(s_kPa, c.number("index.stress_kPa", 10, Range::positive()));
     L.index_def.stress = s_kPa * 1e3;
     GET(L.index_def.mu_high, c.number("index.mu_high", 1.0, Range::positive()));
-    GET(L.index_def.settle_inertial_times, c.number("index.settle_inertial_times", 20, Range::positive()));
+    GET(L.index_def.settle_inertial_times, c.number("index.settle_inertial_times", 100, Range::positive()));
     GET(L.index_def.settle_e_change, c.number("index.settle_e_change", 1e-4, Range::positive()));
+    double cs_kPa;
+    GET(cs_kPa, c.number("index.compaction_stress_kPa", 400, Range::positive()));
+    L.index_def.compaction_stress = cs_kPa * 1e3;
     L.index_def.density = d.density;
     L.index_def.seed = d.seed;
     L.index_def.world = d.world;
@@ -211,6 +214,7 @@ int run_prepare(const PrepareOptions& o, const std::string& command_line) {
     auto iv = packing::index_void_ratios(idef, log);
     if (!iv) return fail(iv.error().message, exit_failure);
     j["index_void_ratios"] = {{"e_min", iv->e_min}, {"e_max", iv->e_max}, {"stress_kPa", idef.stress / 1e3},
+                              {"compaction_stress_kPa", std::max(idef.stress, idef.compaction_stress) / 1e3},
                               {"mu_high", idef.mu_high}, {"spheres", idef.spheres},
                               {"D_r", packing::relative_density(f.e0, iv->e_max, iv->e_min)},
                               {"e_min_measurement_sphere", iv->e_min_measurement_sphere},

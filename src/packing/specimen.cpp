@@ -534,6 +534,7 @@ Expected<IndexVoidRatios> index_void_ratios(const IndexVoidRatioDef& def, const 
   if (auto r = w0.save_checkpoint(ckpt); !r) return r.error();
   IndexVoidRatios out;
   out.steps = *ex;
+  const double sigma_c = std::max(def.stress, def.compaction_stress);
   CompactionDef comp;
   {
     const auto& p = w0.particles();
@@ -546,7 +547,7 @@ Expected<IndexVoidRatios> index_void_ratios(const IndexVoidRatioDef& def, const 
     d_mean /= std::max<std::size_t>(1, p.size());
     // The inertial time of the final state (radii grow by ≈ (1.5 + 1)/(0.6 + 1) in volume, so
     // d̄ by ≈ 1.16; the estimate need not be closer than that).
-    const double t_inertial = 1.16 * d_mean * std::sqrt(mass / solid / def.stress);
+    const double t_inertial = 1.16 * d_mean * std::sqrt(mass / solid / sigma_c);
     comp.settle_window = static_cast<std::uint64_t>(
         std::max(10000.0, std::ceil(def.settle_inertial_times * t_inertial / w0.time_step())));
     comp.settle_e_change = def.settle_e_change;
@@ -560,15 +561,23 @@ Expected<IndexVoidRatios> index_void_ratios(const IndexVoidRatioDef& def, const 
     const double mu = pass == 0 ? 0.0 : def.mu_high;
     // The law's μ is the one restored at the end: keep the compaction friction throughout.
     if (auto r = w.set_particle_law(with_mu(w.def().particle_law, mu)); !r) return r.error();
-    auto c = compact_with_friction(w, mu, def.stress, growth, comp, comp,
-                                   [&](const char* phase, std::uint64_t s, const dem::Measures& m) {
-                                     if (s % 200000 == 0 || std::string_view(phase) == "growth")
-                                       say(log, fmt::format("    {} {} step {}: sigma {:.2f} {:.2f} {:.2f} kPa, e = {:.5f}, "
-                                                            "unbalanced {:.2e}", pass == 0 ? "e_min" : "e_max", phase, s,
-                                                            m.wall_stress.x / 1e3, m.wall_stress.y / 1e3,
-                                                            m.wall_stress.z / 1e3, m.void_ratio, m.unbalanced_max_ratio));
-                                   });
+    auto tell = [&](const char* phase, std::uint64_t s, const dem::Measures& m) {
+      if (s % 200000 == 0 || std::string_view(phase) == "growth")
+        say(log, fmt::format("    {} {} step {}: sigma {:.2f} {:.2f} {:.2f} kPa, e = {:.5f}, unbalanced {:.2e}",
+                             pass == 0 ? "e_min" : "e_max", phase, s, m.wall_stress.x / 1e3, m.wall_stress.y / 1e3,
+                             m.wall_stress.z / 1e3, m.void_ratio, m.unbalanced_max_ratio));
+    };
+    auto c = compact_with_friction(w, mu, sigma_c, growth, comp, comp, tell);
     if (!c) return c.error();
+    if (sigma_c > def.stress) {  // unload to the index stress
+      CompactionDef unload = comp;
+      unload.target_stress = def.stress;
+      auto u = compact_isotropically(w, unload, [&](std::uint64_t s, const dem::Measures& m) { tell("unload", s, m); });
+      if (!u) return u.error();
+      const std::uint64_t before = c->steps;
+      *c = *u;
+      c->steps += before;
+    }
     out.steps += c->steps;
     const double e = c->final.void_ratio;
     const double e_ms = measurement_sphere(w).void_ratio;
@@ -576,9 +585,10 @@ Expected<IndexVoidRatios> index_void_ratios(const IndexVoidRatioDef& def, const 
     (pass == 0 ? out.e_min_measurement_sphere : out.e_max_measurement_sphere) = e_ms;
     const char* end = c->converged ? "equilibrium" : c->settled ? "settled" : "step cap";
     (pass == 0 ? out.e_min_end : out.e_max_end) = end;
-    say(log, fmt::format("  {} with mu = {}: e = {:.4f} at {:.1f} kPa, {:.4f} in the measurement sphere ({} steps, "
-                         "ended: {}; unbalanced max {:.2e}, mean {:.2e}; settle window {} steps)",
-                         pass == 0 ? "e_min" : "e_max", mu, e, def.stress / 1e3, e_ms, c->steps, end,
+    say(log, fmt::format("  {} with mu = {}: e = {:.4f} at {:.1f} kPa (compacted at {:.0f} kPa), {:.4f} in the "
+                         "measurement sphere ({} steps, ended: {}; unbalanced max {:.2e}, mean {:.2e}; settle window "
+                         "{} steps)",
+                         pass == 0 ? "e_min" : "e_max", mu, e, def.stress / 1e3, sigma_c / 1e3, e_ms, c->steps, end,
                          c->final.unbalanced_max_ratio, c->final.unbalanced_mean_ratio, comp.settle_window));
   }
   std::error_code ec;

@@ -196,8 +196,14 @@ struct IndexVoidRatioDef {
   /// unbalanced criterion (frictionless packings do, for millions of steps), once e changes by
   /// less than settle_e_change over settle_inertial_times inertial times d̄·sqrt(ρ/σ) with the
   /// stress on target (CompactionDef::settle_window).
-  double settle_inertial_times = 20;
+  double settle_inertial_times = 100;
   double settle_e_change = 1e-4;
+  /// The compaction runs at max(stress, compaction_stress) and is then unloaded to `stress` by
+  /// the servo. Grains this stiff are in the rigid limit at either stress (k_n/(σ·d) = 8e4 at
+  /// 400 kPa, 3e6 at 10 kPa), where the packing that forms depends on μ and the inertial
+  /// number, not on σ; but the inertial time d̄·sqrt(ρ/σ), and with it the steps a compaction
+  /// takes, falls as 1/sqrt(σ). Unloading changes e by the overlaps only (≈ σ/(k_n/d) ≈ 1e-5).
+  double compaction_stress = 400e3;  ///< [Pa]; ≤ stress: compacted at `stress` directly
 };
 struct IndexVoidRatios {
   double e_min = 0, e_max = 0;

@@ -22,7 +22,8 @@ gp::IndexVoidRatioDef jam_def(const GradingCurve& g, std::size_t n) {
 
 // Random close packing: frictionless spheres compressed to ≤ 10 kPa jam at φ ≈ 0.64 without
 // walls; the walls of a small box lower it (Issue 3: 0.60–0.645 in a wall box). A polydisperse
-// (Cu = 2.5) sample packs denser.
+// (Cu = 2.5) sample packs denser. index_void_ratios compacts at 400 kPa and unloads to 10 kPa
+// (rigid limit at both: the same packing in fewer steps, docs/specimens.md §4).
 TEST(Jamming, FrictionlessMonodisperseNearRandomClosePackingAndPolydisperseDenser) {
   auto mono = GradingCurve::from_points({0.9e-3, 0.9e-3 * 1.0001}, {0, 1});
   ASSERT_TRUE(mono);
