@@ -96,6 +96,14 @@ struct GrowthDef {
 };
 Expected<std::uint64_t> grow_to_stress(dem::World& world, const GrowthDef& def);
 
+/// Number-mean radius [m] and effective solid density (total mass / solid volume, density and
+/// mass scaling included) [kg/m³] of the spheres: the scales of the inertial number.
+struct MeanSizeAndDensity {
+  double r_mean = 0;
+  double density = 0;
+};
+MeanSizeAndDensity mean_size_and_density(const dem::World& world);
+
 /// A dense, confined assembly: N spheres drawn from a grading, placed at random at a low solid
 /// fraction in a cube, grown to near the target stress, then brought to it by the wall servo.
 /// With prep_friction < the law's μ the assembly is compacted with that friction and the law's μ

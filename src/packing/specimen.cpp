@@ -537,17 +537,10 @@ Expected<IndexVoidRatios> index_void_ratios(const IndexVoidRatioDef& def, const 
   const double sigma_c = std::max(def.stress, def.compaction_stress);
   CompactionDef comp;
   {
-    const auto& p = w0.particles();
-    double d_mean = 0, mass = 0, solid = 0;
-    for (std::size_t k = 0; k < p.size(); ++k) {
-      d_mean += 2 * p.r[k];
-      if (p.inv_m[k] > 0) mass += 1.0 / p.inv_m[k];
-      solid += 4.0 / 3.0 * std::numbers::pi * p.r[k] * p.r[k] * p.r[k];
-    }
-    d_mean /= std::max<std::size_t>(1, p.size());
+    const auto [r_mean, rho] = mean_size_and_density(w0);
     // The inertial time of the final state (radii grow by ≈ (1.5 + 1)/(0.6 + 1) in volume, so
     // d̄ by ≈ 1.16; the estimate need not be closer than that).
-    const double t_inertial = 1.16 * d_mean * std::sqrt(mass / solid / sigma_c);
+    const double t_inertial = 1.16 * 2 * r_mean * std::sqrt(rho / sigma_c);
     comp.settle_window = static_cast<std::uint64_t>(
         std::max(10000.0, std::ceil(def.settle_inertial_times * t_inertial / w0.time_step())));
     comp.settle_e_change = def.settle_e_change;
