@@ -262,8 +262,9 @@ int run_prepare(const PrepareOptions& o, const std::string& command_line) {
     fmt::print("  wall stress {:.1f} {:.1f} {:.1f} kPa; Love-Weber {:.1f} {:.1f} {:.1f} kPa\n", f.wall_stress.x / 1e3,
                f.wall_stress.y / 1e3, f.wall_stress.z / 1e3, f.love_weber_diagonal.x / 1e3,
                f.love_weber_diagonal.y / 1e3, f.love_weber_diagonal.z / 1e3);
-    fmt::print("  Z = {:.3f}, without rattlers {:.3f} ({} rattlers); unbalanced max/mean {:.2e}, mean/mean {:.2e}\n",
-               f.coordination, f.coordination_no_rattlers, f.rattlers, f.unbalanced_max_ratio, f.unbalanced_mean_ratio);
+    fmt::print("  Z = {:.3f}, without rattlers {:.3f} ({} rattlers); {:.2f} % of contacts sliding; unbalanced max/mean "
+               "{:.2e}, mean/mean {:.2e}\n", f.coordination, f.coordination_no_rattlers, f.rattlers,
+               100 * f.sliding_fraction, f.unbalanced_max_ratio, f.unbalanced_mean_ratio);
     fmt::print("  friction: test {:.3f}, preparation {:.4f}{}\n", f.mu_test, f.mu_prep,
                f.method == "study" ? fmt::format("; e_pre = {:.5f}", f.e_pre) : "");
     fmt::print("  {} preparations, {} steps (dt = {:.3g} s), {:.1f} s wall, {} threads\n", f.iterations.size(),

@@ -486,7 +486,7 @@ void block_pair_forces(const Law& law, std::uint32_t i0, std::uint32_t i1, doubl
         fi -= fj;
         ti -= arm_i * nxf;
         tj = -arm_j * nxf;
-        touching[q] = 1;
+        touching[q] = cf.sliding ? 2 : 1;  // 2: at the Coulomb limit (Measures::sliding_fraction)
       } else if (touching[q]) {
         // The contact has just opened: clear its history and reaction once; a pair that
         // stays apart then costs no writes at all.

@@ -92,6 +92,11 @@ struct Measures {
   double coordination = 0;           ///< Z = 2C/N (sphere–sphere contacts)
   double coordination_no_rattlers = 0;  ///< (2C − N1)/(N − N0 − N1), N0/N1: spheres with 0/1 contacts
   std::size_t rattlers = 0;          ///< spheres with fewer than 2 contacts
+  /// Share of the touching sphere–sphere contacts whose tangential force was at the Coulomb
+  /// limit (|F_s| = μ·F_n, the spring capped) in the last force evaluation [-]. A packing at
+  /// rest has ≈ 0; a network that creeps under a constant stress has a lasting share of sliding
+  /// contacts (docs/specimens.md §3). 0 before the first step.
+  double sliding_fraction = 0;
   Mat3 love_weber_stress;            ///< (1/V)Σ f⊗l over all contacts, V = box volume [Pa]
   Vec3 wall_stress;                  ///< normal stress on each axis from the wall forces [Pa]
   double solid_volume = 0;           ///< Σ 4/3πr³ [m³]
@@ -268,7 +273,7 @@ class World {
   std::vector<std::uint32_t> pair_j_;
   std::vector<Vec3> shear_;                // shear spring force on j from i [N] (history)
   std::vector<double> fn_;                 // normal force magnitude at t [N]
-  std::vector<std::uint8_t> touching_;     // 1 while a pair's history/reaction may be non-zero
+  std::vector<std::uint8_t> touching_;     // ≠ 0 while a pair's history/reaction may be non-zero; 2: sliding at the last force evaluation
   std::vector<Vec3> pf_, pt_;              // per-pair force / moment on j, for the gather
   std::vector<std::uint32_t> rev_start_, rev_pair_;  // pairs gathered by each sphere j
   std::vector<std::uint8_t> gathers_;      // deterministic mode: 1 = sphere j gathers all its incoming pairs

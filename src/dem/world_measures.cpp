@@ -127,6 +127,17 @@ Measures World::measure() const {
     n1 += c == 1;
   }
   m.rattlers = n0 + n1;
+  // Sliding contacts: the flag the force pass left on each pair (2), for the pairs that
+  // for_each_contact counted as touching (the same overlap test on the current positions).
+  std::size_t sliding = 0;
+  if (pair_start_.size() == n + 1)
+    for (std::uint32_t i = 0; i < n; ++i)
+      for (std::uint32_t q = pair_start_[i]; q < pair_start_[i + 1]; ++q) {
+        if (touching_[q] != 2) continue;
+        const std::uint32_t j = pair_j_[q];
+        if (p_.r[i] + p_.r[j] - norm(p_.x[j] - p_.x[i]) > 0) ++sliding;
+      }
+  if (m.contacts > 0) m.sliding_fraction = static_cast<double>(sliding) / static_cast<double>(m.contacts);
   if (n > 0) m.coordination = 2.0 * static_cast<double>(m.contacts) / static_cast<double>(n);
   if (n > n0 + n1)
     m.coordination_no_rattlers = (2.0 * static_cast<double>(m.contacts) - static_cast<double>(n1)) /

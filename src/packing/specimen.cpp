@@ -143,6 +143,7 @@ void fill_facts(SpecimenFacts& f, const dem::World& w, const SpecimenDef& def, c
   f.coordination = m.coordination;
   f.coordination_no_rattlers = m.coordination_no_rattlers;
   f.rattlers = m.rattlers;
+  f.sliding_fraction = m.sliding_fraction;
   f.unbalanced_max_ratio = m.unbalanced_max_ratio;
   f.unbalanced_mean_ratio = m.unbalanced_mean_ratio;
   f.e0 = m.void_ratio;
@@ -638,6 +639,7 @@ std::string facts_json(const SpecimenFacts& f, int indent) {
       {"coordination", f.coordination},
       {"coordination_no_rattlers", f.coordination_no_rattlers},
       {"rattlers", f.rattlers},
+      {"sliding_fraction", f.sliding_fraction},
       {"unbalanced_max_ratio", f.unbalanced_max_ratio},
       {"unbalanced_mean_ratio", f.unbalanced_mean_ratio},
       {"creep_rate_per_s", f.creep_rate},
@@ -693,6 +695,7 @@ Expected<SpecimenFacts> parse_facts_json(std::string_view text, std::string_view
     f.coordination = j.at("coordination").get<double>();
     f.coordination_no_rattlers = j.at("coordination_no_rattlers").get<double>();
     f.rattlers = j.at("rattlers").get<std::size_t>();
+    f.sliding_fraction = j.value("sliding_fraction", 0.0);  // absent in files written before the field existed
     f.unbalanced_max_ratio = j.at("unbalanced_max_ratio").get<double>();
     f.unbalanced_mean_ratio = j.at("unbalanced_mean_ratio").get<double>();
     f.creep_rate = j.value("creep_rate_per_s", 0.0);

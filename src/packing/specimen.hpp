@@ -142,6 +142,7 @@ struct SpecimenFacts {
   double p = 0;                    ///< mean wall stress [Pa]
   double coordination = 0, coordination_no_rattlers = 0;
   std::size_t rattlers = 0;
+  double sliding_fraction = 0;  ///< share of contacts at the Coulomb limit (dem::Measures), ≈ 0 at rest
   double unbalanced_max_ratio = 0, unbalanced_mean_ratio = 0;
   /// Volumetric creep rate at the end of the final servo [1/s], compression positive: ≈ 0 at
   /// rest; wide gradings creep at p0' although the stress is on target (docs/specimens.md).

@@ -133,6 +133,7 @@ json specimen_facts(const dem::World& w) {
           {"measurement_sphere_radius_mm", ms.radius * 1e3},
           {"z0", m.coordination},
           {"z0_no_rattlers", m.coordination_no_rattlers},
+          {"sliding_fraction0", m.sliding_fraction},
           {"density_kg_per_m3", triaxial::mean_density(w)},
           {"grading",
            {{"cu", ch.cu}, {"cc", ch.cc}, {"d10_mm", ch.d10 * 1e3}, {"d30_mm", ch.d30 * 1e3},

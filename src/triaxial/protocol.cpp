@@ -130,7 +130,8 @@ const std::vector<std::string>& history_columns() {
   static const std::vector<std::string> c = {
       "t_s",   "eps_a",  "eps_v",          "eps_d",           "sigma1_kPa",      "sigma2_kPa",
       "sigma3_kPa", "q_kPa", "p_kPa",      "du_kPa",          "e_void",          "z",
-      "unbalanced_max", "unbalanced_mean", "inertial_number", "kinetic_J",       "q_lw_kPa", "p_lw_kPa"};
+      "unbalanced_max", "unbalanced_mean", "inertial_number", "kinetic_J",       "q_lw_kPa", "p_lw_kPa",
+      "sliding_fraction"};
   return c;
 }
 
@@ -149,7 +150,7 @@ std::string history_csv(const std::vector<HistoryRow>& rows) {
     const double v[] = {r.t,           r.eps_a,        r.eps_v,        r.eps_d,          r.sigma1 / 1e3,
                         r.sigma2 / 1e3, r.sigma3 / 1e3, r.q / 1e3,      r.p / 1e3,        r.du / 1e3,
                         r.e,           r.z,            r.unbalanced_max, r.unbalanced_mean, r.inertial,
-                        r.kinetic,     r.q_lw / 1e3,   r.p_lw / 1e3};
+                        r.kinetic,     r.q_lw / 1e3,   r.p_lw / 1e3,   r.sliding};
     for (std::size_t k = 0; k < std::size(v); ++k) {
       if (k) s += ',';
       s += cell(v[k]);
@@ -208,6 +209,7 @@ HistoryRow ShearTest::measure_row(const dem::World& w, const ShearState& s) {
   const double s3lw = 0.5 * (lw(0, 0) + lw(1, 1));
   r.q_lw = lw(2, 2) - s3lw;
   r.p_lw = lw.trace() / 3.0;
+  r.sliding = m.sliding_fraction;
   return r;
 }
 
@@ -367,7 +369,7 @@ ShearSummary ShearTest::summary(const dem::World& w) const {
 
 namespace {
 constexpr char state_magic[16] = "GRAINLAB-TRIAX";
-constexpr std::uint32_t state_version = 2;
+constexpr std::uint32_t state_version = 3;  // 3: HistoryRow::sliding
 }  // namespace
 
 Expected<void> ShearTest::save(const std::filesystem::path& path) const {

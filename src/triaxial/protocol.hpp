@@ -117,6 +117,7 @@ struct HistoryRow {
   double e = 0, z = 0, unbalanced_max = 0, unbalanced_mean = 0;
   double inertial = 0, kinetic = 0;           ///< I [-], kinetic energy [J]
   double q_lw = 0, p_lw = 0;                  ///< from the Love–Weber stress [Pa]
+  double sliding = 0;                         ///< share of contacts at the Coulomb limit [-]
 };
 
 /// The history.csv columns (docs/analysis.md), in order, and one row as CSV text (kPa).

@@ -19,6 +19,7 @@ struct ContactGeom {
 struct ContactForce {
   double fn;  ///< [N], ≥ 0 for a law without tension
   Vec3 fs;    ///< [N], ⟂ n
+  bool sliding = false;  ///< the tangential force is at the law's limit (Coulomb: |fs| = μ·F_n)
 };
 
 }  // namespace grainlab::dem

@@ -53,13 +53,14 @@ struct LinearSpringCoulomb {
     const double fs_max = mu * fn_spring;
     const double fs2 = norm2(fs_spring);
     Vec3 fs = fs_spring;
-    if (fs2 > fs_max * fs_max) {
+    const bool sliding = fs2 > fs_max * fs_max;
+    if (sliding) {
       fs_spring *= fs_max / std::sqrt(fs2);  // sliding: back onto the Coulomb limit
       fs = fs_spring;
     } else if (damping_shear > 0.0) {
       fs -= (2.0 * damping_shear * std::sqrt(g.m_eff * k_s)) * g.vt;
     }
-    return {fn, fs};
+    return {fn, fs, sliding};
   }
 
   /// Elastic energy stored in a contact [J]: ½k_nδ² + ½|F_s|²/k_s.

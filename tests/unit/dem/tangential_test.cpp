@@ -32,11 +32,15 @@ TEST(TangentialLoading, ElasticBranchThenCoulombSliding) {
     });
     // The overlap shrinks by O(u²/2r) as b moves sideways: compare with the current F_n. The
     // contact view uses the positions after the step, one increment (Δθ ≈ 1e-5) past the force.
+    // The one contact is counted as sliding exactly when its spring was capped.
+    const double sliding = w->measure().sliding_fraction;
     if (u < 0.9 * u_slip) {
       EXPECT_NEAR(ft / (ks * u), 1.0, 0.01) << "u = " << u;
+      EXPECT_EQ(sliding, 0.0) << "u = " << u;
       ++checked_elastic;
     } else if (u > 1.1 * u_slip) {
       EXPECT_NEAR(ft / (mu * fnn), 1.0, 1e-4) << "u = " << u;
+      EXPECT_EQ(sliding, 1.0) << "u = " << u;
       ++checked_sliding;
     }
   }

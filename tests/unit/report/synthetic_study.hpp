@@ -49,9 +49,9 @@ inline void write_synthetic_run(const std::filesystem::path& dir, const Syntheti
     q += 1.0 * rng.normal();
     const double s3 = p - q / 3, s1 = s3 + q, du = t.drained ? 0 : p0 - s3;
     const double e = t.e0 - (1 + t.e0) * ev;
-    csv += fmt::format("{:.6g},{:.6g},{:.6g},{:.6g},{:.6g},{:.6g},{:.6g},{:.6g},{:.6g},{:.6g},{:.6g},{:.4g},{:.3g},{:.3g},{:.3g},{:.3g},{:.6g},{:.6g}\n",
+    csv += fmt::format("{:.6g},{:.6g},{:.6g},{:.6g},{:.6g},{:.6g},{:.6g},{:.6g},{:.6g},{:.6g},{:.6g},{:.4g},{:.3g},{:.3g},{:.3g},{:.3g},{:.6g},{:.6g},{:.3g}\n",
                        0.01 * i, ea, ev, ea - ev / 3, s1, s3, s3, q, p, du, e, 4.6 - 0.5 * ea, 2e-3, 3e-4, 2e-4, 1e-7,
-                       q * 1.01, p * 0.99);
+                       q * 1.01, p * 0.99, 0.01);
   }
   std::ofstream(dir / "history.csv") << csv;
   // Grading: a log-linear curve with d50 = 0.9 mm and the given Cu.
