@@ -34,6 +34,7 @@ struct Loaded {
   bool index = false;
   packing::IndexVoidRatioDef index_def;
   std::optional<double> lab_e_max, lab_e_min;
+  double rest_check_inertial_times = 10;  ///< 0: no rest check
   std::string name;
 };
 
@@ -152,6 +153,7 @@ Expected<Loaded> read_config(config::Config& c, const fs::path& config_path) {
   GET(d.compaction.settle_e_change, c.number("servo.settle_e_change", 1e-5, Range::positive()));
   d.compaction.check_every = d.check_every;
 
+  GET(L.rest_check_inertial_times, c.number("preparation.rest_check_inertial_times", 10, Range::non_negative()));
   GET(L.index, c.boolean("index.compute", false));
   GET(L.lab_e_max, c.optional_number("index.lab_e_max", Range::positive()));
   GET(L.lab_e_min, c.optional_number("index.lab_e_min", Range::positive()));
@@ -224,6 +226,15 @@ int run_prepare(const PrepareOptions& o, const std::string& command_line) {
                               {"e_min_end", iv->e_min_end}, {"e_max_end", iv->e_max_end},
                               {"wall_s", iv->wall_seconds}, {"steps", iv->steps}};
   }
+  if (loaded->rest_check_inertial_times > 0) {
+    // On a copy, before anything is saved: the specimen itself is not moved.
+    auto rc = packing::check_rest_at_constant_volume(spec->world, loaded->rest_check_inertial_times);
+    if (!rc) return fail(rc.error().message, exit_failure);
+    j["rest_check"] = {{"inertial_times", rc->inertial_times}, {"steps", rc->steps},
+                       {"p_start_kPa", rc->p_start / 1e3}, {"p_end_kPa", rc->p_end / 1e3},
+                       {"relaxation", rc->relaxation}, {"sliding_fraction_start", rc->sliding_start},
+                       {"sliding_fraction_end", rc->sliding_end}, {"wall_s", rc->wall_seconds}};
+  }
   if (loaded->lab_e_max)
     j["lab_index"] = {{"e_max", *loaded->lab_e_max}, {"e_min", *loaded->lab_e_min},
                       {"D_r", packing::relative_density(f.e0, *loaded->lab_e_max, *loaded->lab_e_min)}};
@@ -275,6 +286,13 @@ int run_prepare(const PrepareOptions& o, const std::string& command_line) {
                  j["index_void_ratios"]["e_max"].get<double>(), j["index_void_ratios"]["D_r"].get<double>());
     if (j.contains("lab_index"))
       fmt::print("  D_r from the lab e_max/e_min: {:.3f}\n", j["lab_index"]["D_r"].get<double>());
+    if (j.contains("rest_check")) {
+      const auto& rc = j["rest_check"];
+      fmt::print("  at rest? walls held still for {:g} inertial times ({} steps): p' {:.1f} -> {:.1f} kPa ({:+.2f} %), "
+                 "{:.2f} % of contacts sliding at the end\n", rc["inertial_times"].get<double>(),
+                 rc["steps"].get<std::uint64_t>(), rc["p_start_kPa"].get<double>(), rc["p_end_kPa"].get<double>(),
+                 -100 * rc["relaxation"].get<double>(), 100 * rc["sliding_fraction_end"].get<double>());
+    }
     fmt::print("results in {}\n", dir.string());
   }
   return f.e0_within_tolerance ? exit_ok : exit_failure;

@@ -242,6 +242,21 @@ Expected<CompactionReport> compact_with_friction(dem::World& world, double mu_pr
 /// D_r = (e_max − e)/(e_max − e_min).
 double relative_density(double e, double e_max, double e_min);
 
+/// Is a specimen at rest? A copy of it is run for `inertial_times` inertial times d̄·sqrt(ρ/p′)
+/// with its walls held still — the constant volume an undrained test starts from — and the mean
+/// wall stress is compared (docs/specimens.md §7). A packing in equilibrium keeps its stress; one
+/// whose contacts keep sliding at the Coulomb limit loses part of it (Table 2 test 4's specimen:
+/// 13 % in 7 t_i). The specimen itself is not touched.
+struct RestCheck {
+  double inertial_times = 0;
+  std::uint64_t steps = 0;
+  double p_start = 0, p_end = 0;            ///< mean wall stress at the start and end [Pa]
+  double relaxation = 0;                    ///< (p_start − p_end)/p_start [-]
+  double sliding_start = 0, sliding_end = 0;  ///< Measures::sliding_fraction [-]
+  double wall_seconds = 0;
+};
+Expected<RestCheck> check_rest_at_constant_volume(const dem::World& specimen, double inertial_times);
+
 // ---- Saving -------------------------------------------------------------------------------
 
 /// JSON of the facts (SI units with unit suffixes in the names, compression positive).
