@@ -230,10 +230,7 @@ int run_prepare(const PrepareOptions& o, const std::string& command_line) {
     // On a copy, before anything is saved: the specimen itself is not moved.
     auto rc = packing::check_rest_at_constant_volume(spec->world, loaded->rest_check_inertial_times);
     if (!rc) return fail(rc.error().message, exit_failure);
-    j["rest_check"] = {{"inertial_times", rc->inertial_times}, {"steps", rc->steps},
-                       {"p_start_kPa", rc->p_start / 1e3}, {"p_end_kPa", rc->p_end / 1e3},
-                       {"relaxation", rc->relaxation}, {"sliding_fraction_start", rc->sliding_start},
-                       {"sliding_fraction_end", rc->sliding_end}, {"wall_s", rc->wall_seconds}};
+    j["rest_check"] = nlohmann::json::parse(packing::rest_check_json(*rc));
   }
   if (loaded->lab_e_max)
     j["lab_index"] = {{"e_max", *loaded->lab_e_max}, {"e_min", *loaded->lab_e_min},

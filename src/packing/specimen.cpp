@@ -551,6 +551,14 @@ Expected<RestCheck> check_rest_at_constant_volume(const dem::World& specimen, do
   return r;
 }
 
+std::string rest_check_json(const RestCheck& r) {
+  const nlohmann::json j = {{"inertial_times", r.inertial_times},   {"steps", r.steps},
+                            {"p_start_kPa", r.p_start / 1e3},       {"p_end_kPa", r.p_end / 1e3},
+                            {"relaxation", r.relaxation},           {"sliding_fraction_start", r.sliding_start},
+                            {"sliding_fraction_end", r.sliding_end}, {"wall_s", r.wall_seconds}};
+  return j.dump();
+}
+
 Expected<IndexVoidRatios> index_void_ratios(const IndexVoidRatioDef& def, const Logger& log) {
   const auto t0 = Clock::now();
   // Sizes as the grading gives them; a box for a nominal e = 0.6 (the box is only the start).

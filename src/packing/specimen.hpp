@@ -246,7 +246,7 @@ double relative_density(double e, double e_max, double e_min);
 /// with its walls held still — the constant volume an undrained test starts from — and the mean
 /// wall stress is compared (docs/specimens.md §7). A packing in equilibrium keeps its stress; one
 /// whose contacts keep sliding at the Coulomb limit loses part of it (Table 2 test 4's specimen:
-/// 13 % in 7 t_i). The specimen itself is not touched.
+/// 13 % in 12.6 t_i). The specimen itself is not touched.
 struct RestCheck {
   double inertial_times = 0;
   std::uint64_t steps = 0;
@@ -256,6 +256,8 @@ struct RestCheck {
   double wall_seconds = 0;
 };
 Expected<RestCheck> check_rest_at_constant_volume(const dem::World& specimen, double inertial_times);
+/// JSON text of a rest check (kPa), as specimen.json and summary.json hold it.
+std::string rest_check_json(const RestCheck& r);
 
 // ---- Saving -------------------------------------------------------------------------------
 

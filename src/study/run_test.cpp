@@ -254,6 +254,11 @@ Expected<Specimen> prepare_specimen(const SpecimenSpec& s, const triaxial::Conso
   if (s.target_e0 > 0) facts["target_e0"] = s.target_e0;
   facts["consolidation"] = consolidation_json(*rep, c);
   facts["consolidation_csv"] = consolidation_csv(*rep);
+  if (c.rest_check_inertial_times > 0) {
+    auto rc = packing::check_rest_at_constant_volume(w, c.rest_check_inertial_times);
+    if (!rc) return make_error("rest check: {}", rc.error().message);
+    facts["rest_check"] = json::parse(packing::rest_check_json(*rc));
+  }
   return Specimen{std::move(w), std::move(facts)};
 }
 
@@ -473,6 +478,15 @@ Expected<RunOutcome> run_test(const TestSpec& spec, const fs::path& dir, const R
                                          "unbalanced max ratio {:.2e} above its tolerance)",
                                          spf["consolidation"].value("unbalanced_max", 0.0))
                            : std::string("consolidation did not converge within its step limit"));
+  // A specimen that loses p' at constant volume before any strain is not at rest: its undrained
+  // response begins with its own relaxation (docs/specimens.md §7). 1 %: the analogue that met the
+  // study's unbalanced criterion and still relaxed 0.3–1.2 % in 12.6 t_i; Table 2 test 3 0.0 % in 21.
+  if (spf.contains("rest_check") && spf["rest_check"].value("relaxation", 0.0) > 0.01)
+    warnings.push_back(fmt::format("specimen not at rest: p' fell {:.1f} % in {:g} inertial times at constant volume "
+                                   "before the shear ({:.1f} % of the contacts sliding)",
+                                   100 * spf["rest_check"].value("relaxation", 0.0),
+                                   spf["rest_check"].value("inertial_times", 0.0),
+                                   100 * spf["rest_check"].value("sliding_fraction_end", 0.0)));
   if (spec.shear.drainage == triaxial::Drainage::Undrained && sh.max_abs_eps_v >= 1e-6)
     warnings.push_back(fmt::format("max |eps_v| = {:.3g} >= 1e-6 in a constant-volume test", sh.max_abs_eps_v));
   summary["warnings"] = warnings;

@@ -164,6 +164,8 @@ Expected<triaxial::ConsolidationDef> read_consolidation_keys(config::Config& c, 
   cons.settle_inertial_times = sw;
   TRY_ASSIGN(se, c.number("consolidation.settle_e_change", cons.settle_e_change, Range::positive()));
   cons.settle_e_change = se;
+  TRY_ASSIGN(rc, c.number("consolidation.rest_check_inertial_times", cons.rest_check_inertial_times, Range::non_negative()));
+  cons.rest_check_inertial_times = rc;
   return cons;
 }
 

@@ -63,6 +63,10 @@ struct ConsolidationDef {
   /// specimen servos to max_steps (hours at Table 2 sizes) with its stresses on target. 0 = off.
   double settle_inertial_times = 100;
   double settle_e_change = 1e-5;
+  /// After the consolidation the study runner checks that the specimen is at rest: a copy held
+  /// at constant volume for this many inertial times (packing::check_rest_at_constant_volume,
+  /// docs/specimens.md §5). 0 = off.
+  double rest_check_inertial_times = 10;
   Expected<void> validate() const;
 };
 

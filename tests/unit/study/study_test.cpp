@@ -1,6 +1,8 @@
 // The study file: the built-in default is the paper's Table 2, overrides apply, unknown keys and
 // missing references are errors naming file, line and key; a tiny study runs end to end and a
 // second invocation does not recompute it.
+#include <cmath>
+
 #include <gtest/gtest.h>
 
 #include <filesystem>
@@ -141,6 +143,13 @@ TEST(Study, PreparedSpecimenCarriesItsPreparationFactsAndUnreachableTargetsStop)
   EXPECT_GE(prep.at("iterations").size(), 1u);
   EXPECT_NEAR(sp->facts.at("e0").get<double>(), prep.at("e0").get<double>(), 0.01);
   EXPECT_TRUE(sp->facts.at("consolidation").at("converged").get<bool>());
+  // The rest check ran on a copy after the consolidation: from the consolidated p', over the
+  // requested inertial times (packing_test.cpp checks its physics on exact equilibria).
+  const auto& rc = sp->facts.at("rest_check");
+  EXPECT_EQ(rc.at("inertial_times").get<double>(), c.rest_check_inertial_times);
+  EXPECT_GT(rc.at("steps").get<std::uint64_t>(), 0u);
+  EXPECT_NEAR(rc.at("p_start_kPa").get<double>(), c.p0 / 1e3, c.p0 / 1e3 * c.stress_tolerance);
+  EXPECT_TRUE(std::isfinite(rc.at("relaxation").get<double>()));
   s.target_e0 = 0.30;  // far denser than spheres pack
   s.e_tolerance = 0.003;
   auto none = prepare_specimen(s, c);
