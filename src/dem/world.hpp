@@ -176,6 +176,7 @@ struct ContactView {
   Vec3 normal;         ///< unit normal from a to b
   Vec3 force;          ///< force on b (the wall) from a [N]
   Vec3 branch;         ///< x_b − x_a (sphere pair) or contact point − x_a (wall) [m]
+  bool sliding = false;  ///< sphere pair at the Coulomb limit in the last force evaluation
 };
 
 /// Version of the checkpoint format this build writes and reads.

@@ -20,7 +20,7 @@ void World::for_each_contact(const std::function<void(const ContactView&)>& fn) 
       if (!(delta > 0)) continue;
       const Vec3 nrm = d * (1.0 / dist);
       ContactView c{i, j, false, p_.x[i] + (p_.r[i] - 0.5 * delta) * nrm, nrm,
-                    fn_[q] * nrm + shear_[q], d};
+                    fn_[q] * nrm + shear_[q], d, touching_[q] == 2};
       fn(c);
     }
     for (std::uint32_t q = wall_start_[i]; q < wall_start_[i + 1]; ++q) {
@@ -93,7 +93,7 @@ Measures World::measure() const {
   const std::size_t n = p_.size();
   std::vector<int> contacts_of(n, 0);
   double force_sum = 0;
-  std::size_t force_count = 0;
+  std::size_t force_count = 0, sliding = 0;
   Mat3 lw;
   for_each_contact([&](const ContactView& c) {
     force_sum += norm(c.force);
@@ -103,6 +103,7 @@ Measures World::measure() const {
       ++m.wall_contacts;
     } else {
       ++m.contacts;
+      sliding += c.sliding;
       ++contacts_of[c.a];
       ++contacts_of[c.b];
     }
@@ -127,16 +128,6 @@ Measures World::measure() const {
     n1 += c == 1;
   }
   m.rattlers = n0 + n1;
-  // Sliding contacts: the flag the force pass left on each pair (2), for the pairs that
-  // for_each_contact counted as touching (the same overlap test on the current positions).
-  std::size_t sliding = 0;
-  if (pair_start_.size() == n + 1)
-    for (std::uint32_t i = 0; i < n; ++i)
-      for (std::uint32_t q = pair_start_[i]; q < pair_start_[i + 1]; ++q) {
-        if (touching_[q] != 2) continue;
-        const std::uint32_t j = pair_j_[q];
-        if (p_.r[i] + p_.r[j] - norm(p_.x[j] - p_.x[i]) > 0) ++sliding;
-      }
   if (m.contacts > 0) m.sliding_fraction = static_cast<double>(sliding) / static_cast<double>(m.contacts);
   if (n > 0) m.coordination = 2.0 * static_cast<double>(m.contacts) / static_cast<double>(n);
   if (n > n0 + n1)

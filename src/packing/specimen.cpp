@@ -535,16 +535,17 @@ Expected<RestCheck> check_rest_at_constant_volume(const dem::World& specimen, do
   dem::World w = specimen;  // a copy: its hooks (servos of the caller) are dropped, its walls stopped
   w.clear_hooks();
   for (double& v : w.walls().velocity) v = 0.0;
+  auto mean_wall_stress = [](const dem::Measures& m) { return (m.wall_stress.x + m.wall_stress.y + m.wall_stress.z) / 3.0; };
   const dem::Measures m0 = w.measure();
   RestCheck r;
   r.inertial_times = inertial_times;
-  r.p_start = (m0.wall_stress.x + m0.wall_stress.y + m0.wall_stress.z) / 3.0;
+  r.p_start = mean_wall_stress(m0);
   if (!(r.p_start > 0)) return make_error("rest check: the specimen carries no stress (p = {} Pa)", r.p_start);
   r.sliding_start = m0.sliding_fraction;
   r.steps = std::max<std::uint64_t>(1, dem::inertial_window_steps(w, r.p_start, inertial_times));
   if (auto s = w.step(r.steps); !s) return s.error();
   const dem::Measures m1 = w.measure();
-  r.p_end = (m1.wall_stress.x + m1.wall_stress.y + m1.wall_stress.z) / 3.0;
+  r.p_end = mean_wall_stress(m1);
   r.relaxation = (r.p_start - r.p_end) / r.p_start;
   r.sliding_end = m1.sliding_fraction;
   r.wall_seconds = std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count();
