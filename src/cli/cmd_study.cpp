@@ -47,6 +47,7 @@ int run_study_command(const StudyArgs& a) {
     fmt::print(stderr, "grainlab study: {}\n", def.error().message);
     return exit_bad_input;
   }
+  for (const auto& n : def->notes) fmt::print(stderr, "grainlab study: note: {}\n", n);
   if (a.jobs >= 0) def->jobs = a.jobs;
   std::filesystem::path dir = a.out.empty() ? std::filesystem::path("grainlab-runs") / def->name : std::filesystem::path(a.out);
   if (a.force && std::filesystem::exists(dir)) dir = unused_path(dir);  // recompute, in a new folder

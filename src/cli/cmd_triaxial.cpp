@@ -90,6 +90,7 @@ int run_triaxial(const TriaxialArgs& a) {
     fmt::print(stderr, "grainlab triaxial: {}\n", def.error().message);
     return exit_bad_input;
   }
+  for (const auto& n : def->notes) fmt::print(stderr, "grainlab triaxial: note: {}\n", n);
   study::TestSpec spec = def->tests.front();
   spec.threads = a.threads;
   spec.command_line = "grainlab triaxial";

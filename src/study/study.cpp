@@ -192,6 +192,7 @@ Expected<StudyDef> parse_study(config::Config& c) {
   TRY_ASSIGN(ckpt, c.number("outputs.checkpoint_every_s", 60.0, Range::positive()));
 
   if (tests.empty()) return make_error("{}: the study has no [tests.NAME] table", c.source_name());
+  std::vector<std::string> used_gradings, used_materials, used_specimens;
   int auto_index = 0;
   for (const std::string& t : tests) {
     const std::string tp = "tests." + t + ".";
@@ -320,8 +321,24 @@ Expected<StudyDef> parse_study(config::Config& c) {
     s.world.threads = 1;
     spec.extra = {{"study", def.name}, {"fidelity", fidelity}, {"specimen", sname}, {"grading", gname},
                   {"material", mname}};
+    used_gradings.push_back(gname);
+    used_materials.push_back(mname);
+    used_specimens.push_back(sname);
     def.tests.push_back(std::move(spec));
   }
+  // A table that no test refers to is skipped with a note rather than reported key by key as
+  // unknown: its keys are not misspelt, only unused (a misspelt reference is an error above).
+  auto skip_unused = [&](const char* table, const std::vector<std::string>& names, const std::vector<std::string>& used) {
+    for (const std::string& n : names) {
+      if (std::find(used.begin(), used.end(), n) != used.end()) continue;
+      const std::string key = fmt::format("{}.{}", table, n);
+      def.notes.push_back(fmt::format("{}: [{}] is used by no test; skipped", c.origin(key), key));
+      c.mark_used(key);
+    }
+  };
+  skip_unused("specimens", specimens, used_specimens);
+  skip_unused("gradings", gradings, used_gradings);
+  skip_unused("materials", materials, used_materials);
   if (auto r = c.check_unknown(); !r) return r.error();
   std::sort(def.tests.begin(), def.tests.end(), [](const TestSpec& a, const TestSpec& b) {
     return a.index != b.index ? a.index < b.index : a.name < b.name;

@@ -43,6 +43,10 @@ struct StudyDef {
   int jobs = 0;                 ///< parallel tests; 0 = hardware threads
   std::vector<TestSpec> tests;  ///< in index order
   std::string resolved_toml;    ///< the configuration as used
+  /// "FILE:LINE: [gradings.x] is used by no test; skipped": tables no test refers to. They are
+  /// not errors (a study cut to some of its tests keeps its library of gradings and
+  /// materials), but they are not read either, so the runner prints them.
+  std::vector<std::string> notes;
 };
 
 /// Reads a study from a parsed config (overrides already applied); checks unknown keys.

@@ -90,6 +90,44 @@ TEST(StudyFile, ErrorsNameFileLineAndKey) {
   EXPECT_NE(loading.error().message.find("tests.test2.loading"), std::string::npos) << loading.error().message;
 }
 
+TEST(StudyFile, TablesNoTestUsesAreSkippedWithANoteNamingThem) {
+  // A study cut to one test keeps the gradings, materials and specimens of the others: they are
+  // not unknown keys, but the runner says that they were skipped, with their line.
+  const std::string text = R"([materials.glass]
+mu = 0.453
+[materials.steel]
+mu = 0.2
+[gradings.a]
+cu = 1.1
+[gradings.b]
+cu = 2.5
+[specimens.s1]
+grading = "a"
+material = "glass"
+spheres = 300
+[specimens.s2]
+grading = "b"
+material = "steel"
+[tests.t1]
+specimen = "s1"
+loading = "CIDC"
+)";
+  auto d = parse_text(text);
+  ASSERT_TRUE(d) << d.error().message;
+  ASSERT_EQ(d->tests.size(), 1u);
+  ASSERT_EQ(d->notes.size(), 3u);
+  EXPECT_EQ(d->notes[0], "s.toml:13: [specimens.s2] is used by no test; skipped");
+  EXPECT_EQ(d->notes[1], "s.toml:7: [gradings.b] is used by no test; skipped");
+  EXPECT_EQ(d->notes[2], "s.toml:3: [materials.steel] is used by no test; skipped");
+  // A misspelt key in a table that is used is still an error, and the default has no notes.
+  auto typo = parse_text(text, {"gradings.a.cuu=1.2"});
+  ASSERT_FALSE(typo);
+  EXPECT_NE(typo.error().message.find("unknown key 'gradings.a.cuu'"), std::string::npos) << typo.error().message;
+  auto def = parse_text(default_study_toml(Fidelity::Paper));
+  ASSERT_TRUE(def) << def.error().message;
+  EXPECT_TRUE(def->notes.empty());
+}
+
 TEST(StudyFile, SpecimenMethodsAndTabulatedGradings) {
   const std::string base = default_study_toml(Fidelity::Quick);
   // A specimen with e0 is prepared to it (friction-adjusted unless told otherwise).
