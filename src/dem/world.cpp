@@ -189,6 +189,14 @@ Expected<void> World::set_local_damping(double alpha) {
   def_.local_damping = alpha;
   return {};
 }
+Expected<void> World::set_time_step(double dt) {
+  const double crit = critical_time_step();
+  if (!(dt > 0) || !std::isfinite(dt)) return make_error("time_step must be > 0 s, got {}", dt);
+  if (dt > crit) return make_error("time_step {} s is above the critical time step {} s of these spheres", dt, crit);
+  def_.time_step = dt;
+  dt_ = dt;
+  return {};
+}
 void World::set_deterministic(bool on) {
   if (def_.deterministic == on) return;  // no-op: a resumed run must not rebuild (bit-identity)
   def_.deterministic = on;

@@ -227,6 +227,9 @@ class World {
   Expected<void> set_wall_law(const ContactLaw& law);
   /// Changes the local damping coefficient α in [0, 1).
   Expected<void> set_local_damping(double alpha);
+  /// Changes the time step Δt for the following steps (0 < Δt ≤ critical_time_step()); the
+  /// half-step velocities are kept as they are. For convergence checks in Δt on one state.
+  Expected<void> set_time_step(double dt);
   /// Changes the thread count (results stay identical in deterministic mode).
   void set_threads(int threads);
   /// Switches between deterministic (any thread count) and block-scatter accumulation.

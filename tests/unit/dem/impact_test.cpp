@@ -57,6 +57,42 @@ TEST(NormalImpact, DurationIsPiSqrtMeffOverKn) {
   EXPECT_NEAR(r.duration / expected, 1.0, 0.01);
 }
 
+TEST(NormalImpact, ATimeStepSetBeforeTheImpactIsTheOneUsed) {
+  // Built with a coarse Δt = T/20, then set to T/2000: the clock, the contact duration and the
+  // rebound follow the new step; a step above the critical one is refused and changes nothing.
+  const double t_contact = std::numbers::pi * std::sqrt(mass / 2 / kn);
+  WorldDef def;
+  def.particle_law = LinearSpringCoulomb{.k_n = kn, .k_s = ks, .mu = 0.5};
+  def.time_step = t_contact / 20;
+  std::vector<SphereInit> s = {{{0.01 - rad - 1e-9, 0.01, 0.01}, rad, rho, {0.05, 0, 0}},
+                               {{0.01 + rad + 1e-9, 0.01, 0.01}, rad, rho, {-0.05, 0, 0}}};
+  auto w = World::create(def, s, test::cube_box(0.02));
+  ASSERT_TRUE(w) << w.error().message;
+  const double crit = w->critical_time_step();
+  EXPECT_FALSE(w->set_time_step(1.01 * crit));
+  EXPECT_FALSE(w->set_time_step(0.0));
+  EXPECT_DOUBLE_EQ(w->time_step(), t_contact / 20);
+  ASSERT_TRUE(w->set_time_step(t_contact / 2000));
+  int in_contact = 0;
+  bool started = false, ended = false;
+  int steps = 0;
+  for (; steps < 20000 && !ended; ++steps) {
+    ASSERT_TRUE(w->step());
+    const bool touching = w->measure().contacts > 0;
+    if (touching) {
+      started = true;
+      ++in_contact;
+    } else if (started) {
+      ended = true;
+    }
+  }
+  ASSERT_TRUE(ended);
+  EXPECT_NEAR(w->time() / (steps * t_contact / 2000), 1.0, 1e-12);
+  EXPECT_NEAR(in_contact * (t_contact / 2000) / t_contact, 1.0, 0.01);
+  const auto& p = w->particles();
+  EXPECT_NEAR(std::abs(p.v[0].x) / 0.05, 1.0, 0.01);
+}
+
 TEST(NormalImpact, RestitutionIsOneWithoutDamping) {
   const ImpactResult r = head_on(0.0);
   EXPECT_NEAR(-r.v0_after.x / 0.05, 1.0, 0.01);
