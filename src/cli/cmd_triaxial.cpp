@@ -142,8 +142,10 @@ int run_triaxial(const TriaxialArgs& a) {
 void add_triaxial_command(CLI::App& app) {
   auto a = std::make_shared<TriaxialArgs>();
   auto* sub = app.add_subcommand("triaxial", "Run one triaxial test (CIDC or CIUC)");
-  sub->add_option("--specimen", a->specimen, "A saved specimen (World checkpoint, e.g. a run's specimen.ckpt)");
-  sub->add_option("--packing", a->packing, "An 'x y z r' text packing (re-consolidated to p0' first)");
+  sub->add_option("--specimen", a->specimen, "A saved specimen (World checkpoint, e.g. a run's specimen.ckpt)")
+      ->check(CLI::ExistingFile);
+  sub->add_option("--packing", a->packing, "An 'x y z r' text packing (re-consolidated to p0' first)")
+      ->check(CLI::ExistingFile);
   sub->add_option("--cu", a->cu, "Built specimen: Cu of the log-linear grading");
   sub->add_option("--d50-mm", a->d50_mm, "Built specimen: d50 [mm]");
   sub->add_option("--spheres", a->spheres, "Built specimen: number of spheres");

@@ -224,12 +224,17 @@ Expected<StudyDef> parse_study(config::Config& c) {
     TRY_ASSIGN(pack_path, c.optional_string(sp + "packing"));
     if (ckpt_path && pack_path)
       return make_error("{}: specimen '{}': give checkpoint or packing, not both", c.source_name(), sname);
-    if (ckpt_path) {
-      s.source = SpecimenSource::Checkpoint;
-      s.path = *ckpt_path;
-    } else if (pack_path) {
-      s.source = SpecimenSource::Packing;
-      s.path = *pack_path;
+    if (ckpt_path || pack_path) {
+      // Relative to the study file, as grading files are (a built-in or generated config has no
+      // folder: then relative to the working directory). Checked here, so that a misspelt path
+      // stops the study before its first test runs, not when this one starts.
+      s.source = ckpt_path ? SpecimenSource::Checkpoint : SpecimenSource::Packing;
+      const std::string key = sp + (ckpt_path ? "checkpoint" : "packing");
+      s.path = ckpt_path ? *ckpt_path : *pack_path;
+      if (s.path.is_relative()) s.path = fs::path(c.source_name()).parent_path() / s.path;
+      if (!fs::is_regular_file(s.path))
+        return make_error("{}: {}: cannot read '{}' (expected a {})", c.origin(key), key, s.path.string(),
+                          ckpt_path ? "World checkpoint, e.g. a run's specimen.ckpt" : "text packing 'x y z r'");
     }
     if (s.source != SpecimenSource::Build && !c.has(sp + "grading")) c.mark_used(sp + "grading");
     if (s.source == SpecimenSource::Build && !c.has(sp + "grading")) return make_error("{}: specimen '{}' needs 'grading'", c.source_name(), sname);

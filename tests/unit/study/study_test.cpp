@@ -128,6 +128,35 @@ loading = "CIDC"
   EXPECT_TRUE(def->notes.empty());
 }
 
+TEST(StudyFile, SpecimenFilesAreRelativeToTheStudyFileAndMustExist) {
+  // checkpoint = / packing = are found beside the study file, as grading files are, and a path
+  // that does not lead to a file stops the study at once, naming the line and key.
+  const fs::path dir = fs::temp_directory_path() / ("grainlab_study_paths_" + std::to_string(::getpid()));
+  fs::create_directories(dir);
+  std::ofstream(dir / "spec.ckpt") << "placeholder";
+  const std::string text =
+      "[materials.glass]\nmu = 0.453\n[specimens.s1]\nmaterial = \"glass\"\ncheckpoint = \"spec.ckpt\"\n"
+      "[tests.t1]\nspecimen = \"s1\"\nloading = \"CIUC\"\n";
+  auto c = config::Config::parse(text, (dir / "study.toml").string());
+  ASSERT_TRUE(c) << c.error().message;
+  auto d = parse_study(*c);
+  ASSERT_TRUE(d) << d.error().message;
+  EXPECT_EQ(d->tests[0].specimen.source, SpecimenSource::Checkpoint);
+  EXPECT_EQ(d->tests[0].specimen.path, dir / "spec.ckpt");
+  auto missing = parse_text(text, {"specimens.s1.checkpoint=\"nope.ckpt\""});
+  ASSERT_FALSE(missing);
+  EXPECT_NE(missing.error().message.find("--set specimens.s1.checkpoint=\"nope.ckpt\": specimens.s1.checkpoint: cannot read 'nope.ckpt'"),
+            std::string::npos)
+      << missing.error().message;
+  auto packing = parse_text("[materials.glass]\nmu = 0.453\n[specimens.s1]\nmaterial = \"glass\"\npacking = \"none.txt\"\n"
+                            "[tests.t1]\nspecimen = \"s1\"\nloading = \"CIUC\"\n");
+  ASSERT_FALSE(packing);
+  EXPECT_NE(packing.error().message.find("s.toml:5: specimens.s1.packing: cannot read 'none.txt' (expected a text packing"),
+            std::string::npos)
+      << packing.error().message;
+  fs::remove_all(dir);
+}
+
 TEST(StudyFile, SpecimenMethodsAndTabulatedGradings) {
   const std::string base = default_study_toml(Fidelity::Quick);
   // A specimen with e0 is prepared to it (friction-adjusted unless told otherwise).
