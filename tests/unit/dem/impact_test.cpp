@@ -19,6 +19,25 @@ struct ImpactResult {
   Vec3 v0_after, v1_after, w0_after;
 };
 
+// Steps a world until its one contact has closed and opened again (at most 20 000 steps);
+// returns the number of steps spent in contact.
+int steps_in_contact(World& w) {
+  int in_contact = 0;
+  bool started = false, ended = false;
+  for (int k = 0; k < 20000 && !ended; ++k) {
+    EXPECT_TRUE(w.step());
+    const bool touching = w.measure().contacts > 0;
+    if (touching) {
+      started = true;
+      ++in_contact;
+    } else if (started) {
+      ended = true;
+    }
+  }
+  EXPECT_TRUE(ended);
+  return in_contact;
+}
+
 // Head-on impact of two equal spheres at ±v along x, in a large box; dt = T/2000.
 ImpactResult head_on(double zeta, DashpotMode mode = DashpotMode::Full) {
   const double m_eff = mass / 2;
@@ -31,19 +50,7 @@ ImpactResult head_on(double zeta, DashpotMode mode = DashpotMode::Full) {
                                {{0.01 + rad + 1e-9, 0.01, 0.01}, rad, rho, {-v, 0, 0}}};
   auto w = World::create(def, s, test::cube_box(0.02));
   EXPECT_TRUE(w) << (w ? "" : w.error().message);
-  int in_contact = 0;
-  bool started = false, ended = false;
-  for (int k = 0; k < 20000 && !ended; ++k) {
-    EXPECT_TRUE(w->step());
-    const bool touching = w->measure().contacts > 0;
-    if (touching) {
-      started = true;
-      ++in_contact;
-    } else if (started) {
-      ended = true;
-    }
-  }
-  EXPECT_TRUE(ended);
+  const int in_contact = steps_in_contact(*w);
   const auto& p = w->particles();
   const int a = p.id[0] == 0 ? 0 : 1;
   return {in_contact * def.time_step, p.v[a], p.v[1 - a], p.w[a]};
@@ -73,21 +80,8 @@ TEST(NormalImpact, ATimeStepSetBeforeTheImpactIsTheOneUsed) {
   EXPECT_FALSE(w->set_time_step(0.0));
   EXPECT_DOUBLE_EQ(w->time_step(), t_contact / 20);
   ASSERT_TRUE(w->set_time_step(t_contact / 2000));
-  int in_contact = 0;
-  bool started = false, ended = false;
-  int steps = 0;
-  for (; steps < 20000 && !ended; ++steps) {
-    ASSERT_TRUE(w->step());
-    const bool touching = w->measure().contacts > 0;
-    if (touching) {
-      started = true;
-      ++in_contact;
-    } else if (started) {
-      ended = true;
-    }
-  }
-  ASSERT_TRUE(ended);
-  EXPECT_NEAR(w->time() / (steps * t_contact / 2000), 1.0, 1e-12);
+  const int in_contact = steps_in_contact(*w);
+  EXPECT_NEAR(w->time() / (w->step_count() * t_contact / 2000), 1.0, 1e-12);
   EXPECT_NEAR(in_contact * (t_contact / 2000) / t_contact, 1.0, 0.01);
   const auto& p = w->particles();
   EXPECT_NEAR(std::abs(p.v[0].x) / 0.05, 1.0, 0.01);
