@@ -528,12 +528,11 @@ Expected<Specimen> prepare_specimen(const SpecimenDef& def, const Logger& log) {
   return Specimen{std::move(*best), facts};
 }
 
-Expected<RestCheck> check_rest_at_constant_volume(const dem::World& specimen, double inertial_times) {
+Expected<RestCheck> hold_at_constant_volume(dem::World& w, double inertial_times) {
   if (!(inertial_times > 0) || !std::isfinite(inertial_times))
     return make_error("rest check: inertial_times must be > 0, got {}", inertial_times);
   const auto t0 = std::chrono::steady_clock::now();
-  dem::World w = specimen;  // a copy: its hooks (servos of the caller) are dropped, its walls stopped
-  w.clear_hooks();
+  w.clear_hooks();  // the caller's servos: the walls stay where they are
   for (double& v : w.walls().velocity) v = 0.0;
   auto mean_wall_stress = [](const dem::Measures& m) { return (m.wall_stress.x + m.wall_stress.y + m.wall_stress.z) / 3.0; };
   const dem::Measures m0 = w.measure();
@@ -550,6 +549,19 @@ Expected<RestCheck> check_rest_at_constant_volume(const dem::World& specimen, do
   r.sliding_end = m1.sliding_fraction;
   r.wall_seconds = std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count();
   return r;
+}
+
+Expected<RestCheck> check_rest_at_constant_volume(const dem::World& specimen, double inertial_times) {
+  dem::World w = specimen;  // a copy: the specimen itself is not touched
+  return hold_at_constant_volume(w, inertial_times);
+}
+
+Expected<RestCheck> relax_at_constant_volume(dem::World& w, double inertial_times, double damping) {
+  const double alpha = w.def().local_damping;
+  if (auto r = w.set_local_damping(damping); !r) return make_error("relaxation: {}", r.error().message);
+  auto held = hold_at_constant_volume(w, inertial_times);
+  if (auto r = w.set_local_damping(alpha); !r) return r.error();
+  return held;
 }
 
 std::string rest_check_json(const RestCheck& r) {

@@ -256,6 +256,16 @@ struct RestCheck {
   double wall_seconds = 0;
 };
 Expected<RestCheck> check_rest_at_constant_volume(const dem::World& specimen, double inertial_times);
+/// The same hold, on the world itself: its hooks are cleared and its walls stopped, and it is
+/// left in the held state.
+Expected<RestCheck> hold_at_constant_volume(dem::World& world, double inertial_times);
+/// Relaxation at constant volume (docs/specimens.md §7): the hold of hold_at_constant_volume with
+/// the local damping lowered to `damping` for its duration (then restored). A specimen that is
+/// not at rest — contacts still sliding, p′ falling at constant volume — reaches the state it is
+/// collapsing towards in fewer steps than under the study's α = 0.628, which only slows the
+/// collapse (Table 2 test 4: 5.5 % of p′ lost in 10 t_i at α = 0.1 against 2.3 % at 0.628, the
+/// same at Δt/4). The caller re-consolidates to p0′ afterwards. A specimen at rest is unchanged.
+Expected<RestCheck> relax_at_constant_volume(dem::World& world, double inertial_times, double damping);
 /// JSON text of a rest check (kPa), as specimen.json and summary.json hold it.
 std::string rest_check_json(const RestCheck& r);
 

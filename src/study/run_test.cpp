@@ -240,20 +240,41 @@ Expected<Specimen> prepare_specimen(const SpecimenSpec& s, const triaxial::Conso
   w.clear_hooks();
   w.walls().velocity = {};
   std::uint64_t n_checks = 0;
-  auto rep = triaxial::consolidate(w, c, [&](const triaxial::ConsolidationPoint& pt) {
+  auto on_point = [&](const triaxial::ConsolidationPoint& pt) {
     if (++n_checks % 40 == 0 && progress) {
       Progress pr{name, "consolidation", 0, pt.sigma[2] - 0.5 * (pt.sigma[0] + pt.sigma[1]),
                   (pt.sigma[0] + pt.sigma[1] + pt.sigma[2]) / 3, -1, {}};
       progress(pr);
     }
-  });
+  };
+  auto rep = triaxial::consolidate(w, c, on_point);
   if (!rep) return make_error("consolidation: {}", rep.error().message);
+  // Optional relaxation (off by default): held at constant volume with a low damping, then
+  // consolidated to p0' again; "consolidation" stays the first servo, "reconsolidation" is the
+  // state the shear starts from.
+  json relaxation, reconsolidation;
+  if (c.relax_inertial_times > 0) {
+    const double e_before = w.measure().void_ratio;
+    auto rx = packing::relax_at_constant_volume(w, c.relax_inertial_times, c.relax_damping);
+    if (!rx) return make_error("relaxation: {}", rx.error().message);
+    auto re = triaxial::consolidate(w, c, on_point);
+    if (!re) return make_error("consolidation after the relaxation: {}", re.error().message);
+    relaxation = json::parse(packing::rest_check_json(*rx));
+    relaxation["damping"] = c.relax_damping;
+    relaxation["e_before"] = e_before;
+    relaxation["e_after"] = w.measure().void_ratio;
+    reconsolidation = consolidation_json(*re, c);
+  }
   json facts = specimen_facts(w);
   facts["preparation"] = source;
   facts["preparation"]["wall_time_s"] = seconds_since(t0);
   if (s.target_e0 > 0) facts["target_e0"] = s.target_e0;
   facts["consolidation"] = consolidation_json(*rep, c);
   facts["consolidation_csv"] = consolidation_csv(*rep);
+  if (!relaxation.is_null()) {
+    facts["relaxation"] = relaxation;
+    facts["reconsolidation"] = reconsolidation;
+  }
   if (c.rest_check_inertial_times > 0) {
     auto rc = packing::check_rest_at_constant_volume(w, c.rest_check_inertial_times);
     if (!rc) return make_error("rest check: {}", rc.error().message);
@@ -472,12 +493,14 @@ Expected<RunOutcome> run_test(const TestSpec& spec, const fs::path& dir, const R
   json warnings = json::array();
   if (sh.max_inertial > 1e-3)
     warnings.push_back(fmt::format("max inertial number {:.3g} > 1e-3: the shear may not be quasi-static", sh.max_inertial));
-  if (spf.contains("consolidation") && !spf["consolidation"].value("converged", true))
-    warnings.push_back(spf["consolidation"].value("ended", "") == "settled"
-                           ? fmt::format("consolidation did not converge: settled (e steady over the settle window, "
+  // The consolidation the shear starts from: the one after the relaxation when there was one.
+  const char* last_consolidation = spf.contains("reconsolidation") ? "reconsolidation" : "consolidation";
+  if (spf.contains(last_consolidation) && !spf[last_consolidation].value("converged", true))
+    warnings.push_back(spf[last_consolidation].value("ended", "") == "settled"
+                           ? fmt::format("{} did not converge: settled (e steady over the settle window, "
                                          "unbalanced max ratio {:.2e} above its tolerance)",
-                                         spf["consolidation"].value("unbalanced_max", 0.0))
-                           : std::string("consolidation did not converge within its step limit"));
+                                         last_consolidation, spf[last_consolidation].value("unbalanced_max", 0.0))
+                           : fmt::format("{} did not converge within its step limit", last_consolidation));
   // A specimen that loses p' at constant volume before any strain is not at rest: its undrained
   // response begins with its own relaxation (docs/specimens.md §7). 1 %: the analogue that met the
   // study's unbalanced criterion and still relaxed 0.3–1.2 % in 12.6 t_i; Table 2 test 3 0.0 % in 21.

@@ -166,6 +166,10 @@ Expected<triaxial::ConsolidationDef> read_consolidation_keys(config::Config& c, 
   cons.settle_e_change = se;
   TRY_ASSIGN(rc, c.number("consolidation.rest_check_inertial_times", cons.rest_check_inertial_times, Range::non_negative()));
   cons.rest_check_inertial_times = rc;
+  TRY_ASSIGN(ri, c.number("consolidation.relax_inertial_times", cons.relax_inertial_times, Range::non_negative()));
+  cons.relax_inertial_times = ri;
+  TRY_ASSIGN(rd, c.number("consolidation.relax_damping", cons.relax_damping, Range::closed_open(0, 1)));
+  cons.relax_damping = rd;
   return cons;
 }
 

@@ -40,6 +40,8 @@ Expected<void> ConsolidationDef::validate() const {
   if (check_every == 0) return make_error("check_every must be >= 1");
   if (!(settle_inertial_times >= 0)) return make_error("settle_inertial_times must be >= 0, got {}", settle_inertial_times);
   if (!(settle_e_change > 0)) return make_error("settle_e_change must be > 0, got {}", settle_e_change);
+  if (!(relax_inertial_times >= 0)) return make_error("relax_inertial_times must be >= 0, got {}", relax_inertial_times);
+  if (!(relax_damping >= 0 && relax_damping < 1)) return make_error("relax_damping must be in [0, 1), got {}", relax_damping);
   return servo.validate();
 }
 

@@ -67,6 +67,13 @@ struct ConsolidationDef {
   /// at constant volume for this many inertial times (packing::check_rest_at_constant_volume,
   /// docs/specimens.md §5). 0 = off.
   double rest_check_inertial_times = 10;
+  /// Optional relaxation before the rest check (packing::relax_at_constant_volume): the
+  /// consolidated specimen is held at constant volume for this many inertial times with the
+  /// local damping lowered to relax_damping, then consolidated to p0' again. Off (0) by default:
+  /// not part of the study's protocol; for specimens that are not at rest (wide gradings,
+  /// docs/specimens.md §7).
+  double relax_inertial_times = 0;
+  double relax_damping = 0.1;
   Expected<void> validate() const;
 };
 

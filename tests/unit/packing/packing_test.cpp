@@ -316,3 +316,23 @@ TEST(RestCheck, ALatticeOverPressedAtItsWallsRelaxesToTheSeriesSpringEquilibrium
   ASSERT_TRUE(rc) << rc.error().message;
   EXPECT_NEAR(rc->relaxation, 1.0 - (n + 3.0) / (2.0 * (n + 1.0)), 1e-6);
 }
+
+TEST(Relaxation, TheLowDampingHoldReachesTheSameEquilibriumInPlaceAndRestoresTheDamping) {
+  // The over-pressed lattice of the test above, relaxed in place with α = 0.1 instead of its
+  // own: the equilibrium a hold reaches does not depend on the damping (only how fast), the
+  // world is left in it, and its damping is its own again.
+  const int n = 4;
+  const double r = 0.45e-3, delta = 1e-7;
+  gd::World w = pressed_lattice(n, r, delta, 2 * delta, 0.453);
+  ASSERT_TRUE(w.set_local_damping(0.628));
+  auto rx = gp::relax_at_constant_volume(w, 10, 0.1);
+  ASSERT_TRUE(rx) << rx.error().message;
+  EXPECT_NEAR(rx->relaxation, 1.0 - (n + 3.0) / (2.0 * (n + 1.0)), 1e-4);
+  EXPECT_DOUBLE_EQ(w.def().local_damping, 0.628);
+  // In place: a rest check of the relaxed world finds it at rest.
+  auto rc = gp::check_rest_at_constant_volume(w, 10);
+  ASSERT_TRUE(rc) << rc.error().message;
+  EXPECT_LT(std::abs(rc->relaxation), 1e-6);
+  EXPECT_FALSE(gp::relax_at_constant_volume(w, 10, 1.0));  // damping outside [0, 1)
+  EXPECT_DOUBLE_EQ(w.def().local_damping, 0.628);
+}

@@ -217,6 +217,23 @@ TEST(Study, PreparedSpecimenCarriesItsPreparationFactsAndUnreachableTargetsStop)
   EXPECT_GT(rc.at("steps").get<std::uint64_t>(), 0u);
   EXPECT_NEAR(rc.at("p_start_kPa").get<double>(), c.p0 / 1e3, c.p0 / 1e3 * c.stress_tolerance);
   EXPECT_TRUE(std::isfinite(rc.at("relaxation").get<double>()));
+  EXPECT_FALSE(sp->facts.contains("relaxation"));  // off by default
+  // With the relaxation on, the specimen is held at constant volume with the lower damping,
+  // consolidated again, and both steps are reported; the rest check comes after them.
+  triaxial::ConsolidationDef cr = c;
+  cr.relax_inertial_times = 5;
+  cr.relax_damping = 0.2;
+  auto relaxed = prepare_specimen(s, cr);
+  ASSERT_TRUE(relaxed) << relaxed.error().message;
+  const auto& rx = relaxed->facts.at("relaxation");
+  EXPECT_EQ(rx.at("inertial_times").get<double>(), 5.0);
+  EXPECT_EQ(rx.at("damping").get<double>(), 0.2);
+  EXPECT_NEAR(rx.at("p_start_kPa").get<double>(), c.p0 / 1e3, c.p0 / 1e3 * c.stress_tolerance);
+  EXPECT_NEAR(rx.at("e_after").get<double>(), relaxed->facts.at("e0").get<double>(), 1e-12);
+  EXPECT_TRUE(relaxed->facts.at("reconsolidation").at("converged").get<bool>());
+  EXPECT_NEAR(relaxed->facts.at("rest_check").at("p_start_kPa").get<double>(), c.p0 / 1e3,
+              c.p0 / 1e3 * c.stress_tolerance);
+  EXPECT_DOUBLE_EQ(relaxed->world.def().local_damping, 0.628);  // restored for the shear
   s.target_e0 = 0.30;  // far denser than spheres pack
   s.e_tolerance = 0.003;
   auto none = prepare_specimen(s, c);
