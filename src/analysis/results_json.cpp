@@ -1,5 +1,6 @@
 #include "analysis/results_json.hpp"
 
+#include <algorithm>
 #include <cmath>
 
 #include <fmt/format.h>
@@ -21,6 +22,38 @@ std::string cell(double v, const char* f = "{:.6g}") {
 }
 
 }  // namespace
+
+json to_json(const CriticalState& c) {
+  return {{"status", c.valid ? "ok" : "too_few_points"},
+          {"M", num(c.M)},
+          {"phi_cs_deg", num(c.phi_cs * 180.0 / M_PI)},
+          {"e_cs", num(c.e_cs)},
+          {"e_cs_status", std::isfinite(c.e_cs) ? "ok" : "unknown (no void ratio and no e0)"},
+          {"eps_a_from", num(c.eps_from)},
+          {"eps_a_to", num(c.eps_to)},
+          {"n_points", c.n},
+          {"dq_deps_a_kPa", kpa(c.dq_deps)},
+          {"deps_v_deps_a", num(c.deps_v_deps)}};
+}
+
+json interior_critical_state_json(const std::vector<double>& eps_a, const std::vector<double>& eps_v,
+                                  const std::vector<double>& q, const std::vector<double>& p,
+                                  const std::vector<double>& e, const AnalysisOptions& o) {
+  TestCurve c;
+  const std::size_t n = std::min({eps_a.size(), eps_v.size(), q.size(), p.size(), e.size()});
+  for (std::size_t k = 0; k < n; ++k) {
+    if (!(std::isfinite(q[k]) && std::isfinite(p[k]) && std::isfinite(e[k]))) continue;
+    c.eps_a.push_back(eps_a[k]);
+    c.eps_v.push_back(eps_v[k]);
+    c.q.push_back(q[k]);
+    c.p.push_back(p[k]);
+    c.e.push_back(e[k]);
+  }
+  if (c.eps_a.size() < 2) return {{"status", "no_measurement_sphere"}};
+  json j = to_json(critical_state(c, o));
+  j["source"] = "measurement sphere (q_ms_kPa, p_ms_kPa, e_ms)";
+  return j;
+}
 
 json to_json(const TestResults& r) {
   json j;
@@ -68,18 +101,7 @@ json to_json(const TestResults& r) {
   }
   j["characteristic_state"] = cs;
 
-  const CriticalState& c = r.critical;
-  json crit = {{"status", c.valid ? "ok" : "too_few_points"},
-               {"M", num(c.M)},
-               {"phi_cs_deg", num(c.phi_cs * 180.0 / M_PI)},
-               {"e_cs", num(c.e_cs)},
-               {"e_cs_status", std::isfinite(c.e_cs) ? "ok" : "unknown (no void ratio and no e0)"},
-               {"eps_a_from", num(c.eps_from)},
-               {"eps_a_to", num(c.eps_to)},
-               {"n_points", c.n},
-               {"dq_deps_a_kPa", kpa(c.dq_deps)},
-               {"deps_v_deps_a", num(c.deps_v_deps)}};
-  j["critical_state"] = crit;
+  j["critical_state"] = to_json(r.critical);
 
   double dmin = 0, nmin = 0;
   std::size_t nneg = 0;

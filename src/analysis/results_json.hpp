@@ -17,6 +17,14 @@ inline constexpr const char* results_schema = "grainlab.results/1";
 
 nlohmann::json to_json(const TestResults& r);
 nlohmann::json to_json(const ExpFit& f);
+nlohmann::json to_json(const CriticalState& c);  ///< the "critical_state" object
+
+/// The critical-state rule on the interior's q, p' [Pa] and e (the measurement-sphere columns of
+/// history.csv), rows with a non-finite value left out: "critical_state_interior" of a test's
+/// results (docs/triaxial.md §3). Status "no_measurement_sphere" when fewer than 2 rows remain.
+nlohmann::json interior_critical_state_json(const std::vector<double>& eps_a, const std::vector<double>& eps_v,
+                                            const std::vector<double>& q, const std::vector<double>& p,
+                                            const std::vector<double>& e, const AnalysisOptions& o = {});
 
 /// analyze() + to_json(): what a runner writes under "results" in summary.json.
 Expected<nlohmann::json> results_json(const TestCurve& c, const AnalysisOptions& o = {});

@@ -138,6 +138,15 @@ int run_analyze(const AnalyzeArgs& a) {
       return exit_failure;
     }
     json tj = analysis::to_json(*r);
+    // A grainlab run also has the interior's stresses (measurement sphere, docs/triaxial.md §3).
+    const auto& col = run->columns;
+    if (col.count("q_ms_kPa") && col.count("p_ms_kPa") && col.count("e_ms")) {
+      std::vector<double> q = col.at("q_ms_kPa"), p = col.at("p_ms_kPa");
+      for (double& v : q) v *= 1e3;
+      for (double& v : p) v *= 1e3;
+      tj["critical_state_interior"] =
+          analysis::interior_critical_state_json(col.at("eps_a"), col.at("eps_v"), q, p, col.at("e_ms"), a.opt);
+    }
     tj["file"] = files[i];
     tj["format"] = run->read.format;
     out["tests"].push_back(tj);

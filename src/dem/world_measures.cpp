@@ -4,6 +4,7 @@
 #include <numbers>
 
 #include "core/hash.hpp"
+#include "dem/region_measures.hpp"
 #include "dem/world.hpp"
 
 namespace grainlab::dem {
@@ -85,6 +86,43 @@ RegionPorosity porosity_in_sphere(const World& w, const Vec3& centre, double rad
   RegionPorosity out;
   out.solid_fraction = solid / region;
   out.void_ratio = solid > 0 ? (region - solid) / solid : 0.0;
+  return out;
+}
+
+SphereRegion central_sphere_region(const World& w) {
+  const WallBox& b = w.walls();
+  const auto& r = w.particles().r;
+  const double d_max = r.empty() ? 0.0 : 2.0 * *std::max_element(r.begin(), r.end());
+  const double radius = 0.5 * std::min({b.length(0), b.length(1), b.length(2)}) - d_max;
+  if (!(radius > 0)) return {};
+  return {0.5 * (b.lo + b.hi), radius};
+}
+
+RegionMeasures measure_in_sphere(const World& w, const SphereRegion& region) {
+  RegionMeasures out;
+  if (!(region.radius > 0)) return out;
+  const auto& p = w.particles();
+  const double r2 = region.radius * region.radius;
+  std::vector<char> inside(p.size(), 0);
+  double v_inside = 0;
+  for (std::size_t k = 0; k < p.size(); ++k)
+    if (norm2(p.x[k] - region.centre) < r2) {
+      inside[k] = 1;
+      ++out.spheres;
+      v_inside += 4.0 / 3.0 * std::numbers::pi * p.r[k] * p.r[k] * p.r[k];
+    }
+  const RegionPorosity por = porosity_in_sphere(w, region.centre, region.radius);
+  out.solid_fraction = por.solid_fraction;
+  out.void_ratio = por.void_ratio;
+  if (out.spheres == 0) return out;
+  // view.force is the force a exerts on b: a's term is F ⊗ (x_c − x_a), b's is (−F) ⊗ (x_c − x_b).
+  Mat3 s;
+  w.for_each_contact([&](const ContactView& c) {
+    if (inside[c.a]) s += outer(c.force, c.point - p.x[c.a]);
+    if (!c.is_wall && inside[c.b]) s += outer(c.force, p.x[c.b] - c.point);
+  });
+  s *= out.solid_fraction / v_inside;
+  out.stress = s;
   return out;
 }
 

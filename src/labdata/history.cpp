@@ -12,7 +12,7 @@ const std::vector<std::string>& history_columns() {
       "t_s",        "eps_a",     "eps_v",        "eps_d",          "sigma1_kPa",      "sigma2_kPa",
       "sigma3_kPa", "q_kPa",     "p_kPa",        "du_kPa",         "e_void",          "z",
       "unbalanced_max", "unbalanced_mean", "inertial_number", "kinetic_J", "q_lw_kPa", "p_lw_kPa",
-      "sliding_fraction"};
+      "sliding_fraction", "q_ms_kPa", "p_ms_kPa", "e_ms"};
   return c;
 }
 

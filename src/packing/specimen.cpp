@@ -14,6 +14,7 @@
 #include <nlohmann/json.hpp>
 
 #include "core/output_dir.hpp"
+#include "dem/region_measures.hpp"
 #include "grading/sampler.hpp"
 #include "packing/random_placement.hpp"
 
@@ -158,12 +159,9 @@ void fill_facts(SpecimenFacts& f, const dem::World& w, const SpecimenDef& def, c
 }  // namespace
 
 MeasurementSphere measurement_sphere(const dem::World& w) {
-  const auto& b = w.walls();
-  const auto& r = w.particles().r;
-  const double d_max = r.empty() ? 0.0 : 2.0 * *std::max_element(r.begin(), r.end());
+  const dem::SphereRegion region = dem::central_sphere_region(w);
   MeasurementSphere ms;
-  const double radius = 0.5 * std::min({b.length(0), b.length(1), b.length(2)}) - d_max;
-  if (radius > 0) ms = {radius, dem::porosity_in_sphere(w, 0.5 * (b.lo + b.hi), radius).void_ratio};
+  if (region.radius > 0) ms = {region.radius, dem::porosity_in_sphere(w, region.centre, region.radius).void_ratio};
   return ms;
 }
 

@@ -519,7 +519,15 @@ Expected<RunOutcome> run_test(const TestSpec& spec, const fs::path& dir, const R
   const double e0 = spf.value("e0", analysis::nan);
   const double cu = spf.contains("grading") ? spf["grading"].value("cu", analysis::nan) : analysis::nan;
   auto res = analysis::results_json(curve_of(st.history(), spec, e0, cu));
-  if (res) summary["results"] = *res;
+  if (res) {
+    summary["results"] = *res;
+    std::vector<double> ea, ev, q, p, e;
+    for (const auto& row : st.history()) {
+      ea.push_back(row.eps_a), ev.push_back(row.eps_v), q.push_back(row.q_ms), p.push_back(row.p_ms);
+      e.push_back(row.e_ms);
+    }
+    summary["results"]["critical_state_interior"] = analysis::interior_critical_state_json(ea, ev, q, p, e);
+  }
   else summary["results"] = {{"status", "failed"}, {"error", res.error().message}};
   if (auto r = snaps.write_pvd(); !r) return r.error();
   if (auto r = write_text_file_atomic(dir / "history.csv", triaxial::history_csv(st.history())); !r) return r.error();

@@ -6,10 +6,12 @@
 #include <cmath>
 #include <cstring>
 #include <fstream>
+#include <limits>
 #include <numbers>
 
 #include <fmt/core.h>
 
+#include "dem/region_measures.hpp"
 #include "dem/wall_servo.hpp"
 #include "grading/grading.hpp"
 
@@ -133,7 +135,7 @@ const std::vector<std::string>& history_columns() {
       "t_s",   "eps_a",  "eps_v",          "eps_d",           "sigma1_kPa",      "sigma2_kPa",
       "sigma3_kPa", "q_kPa", "p_kPa",      "du_kPa",          "e_void",          "z",
       "unbalanced_max", "unbalanced_mean", "inertial_number", "kinetic_J",       "q_lw_kPa", "p_lw_kPa",
-      "sliding_fraction"};
+      "sliding_fraction", "q_ms_kPa", "p_ms_kPa", "e_ms"};
   return c;
 }
 
@@ -152,7 +154,8 @@ std::string history_csv(const std::vector<HistoryRow>& rows) {
     const double v[] = {r.t,           r.eps_a,        r.eps_v,        r.eps_d,          r.sigma1 / 1e3,
                         r.sigma2 / 1e3, r.sigma3 / 1e3, r.q / 1e3,      r.p / 1e3,        r.du / 1e3,
                         r.e,           r.z,            r.unbalanced_max, r.unbalanced_mean, r.inertial,
-                        r.kinetic,     r.q_lw / 1e3,   r.p_lw / 1e3,   r.sliding};
+                        r.kinetic,     r.q_lw / 1e3,   r.p_lw / 1e3,   r.sliding,
+                        r.q_ms / 1e3,  r.p_ms / 1e3,   r.e_ms};
     for (std::size_t k = 0; k < std::size(v); ++k) {
       if (k) s += ',';
       s += cell(v[k]);
@@ -212,6 +215,17 @@ HistoryRow ShearTest::measure_row(const dem::World& w, const ShearState& s) {
   r.q_lw = lw(2, 2) - s3lw;
   r.p_lw = lw.trace() / 3.0;
   r.sliding = m.sliding_fraction;
+  const dem::SphereRegion region = dem::central_sphere_region(w);
+  if (region.radius > 0) {
+    const dem::RegionMeasures ms = dem::measure_in_sphere(w, region);
+    const Mat3& sm = ms.stress;
+    const double s3ms = 0.5 * (sm(0, 0) + sm(1, 1));
+    r.q_ms = sm(2, 2) - s3ms;
+    r.p_ms = sm.trace() / 3.0;
+    r.e_ms = ms.void_ratio;
+  } else {
+    r.q_ms = r.p_ms = r.e_ms = std::numeric_limits<double>::quiet_NaN();
+  }
   return r;
 }
 
@@ -371,7 +385,12 @@ ShearSummary ShearTest::summary(const dem::World& w) const {
 
 namespace {
 constexpr char state_magic[16] = "GRAINLAB-TRIAX";
-constexpr std::uint32_t state_version = 3;  // 3: HistoryRow::sliding
+constexpr std::uint32_t state_version = 4;  // 3: HistoryRow::sliding; 4: q_ms, p_ms, e_ms
+// A version-3 row is a HistoryRow without its last three doubles (all members are doubles, the
+// new ones appended), so a test saved by an older build resumes: its earlier rows get NaN there.
+constexpr std::size_t row_doubles = sizeof(HistoryRow) / sizeof(double);
+constexpr std::size_t row_doubles_v3 = row_doubles - 3;
+static_assert(sizeof(HistoryRow) == row_doubles * sizeof(double), "HistoryRow must hold doubles only");
 }  // namespace
 
 Expected<void> ShearTest::save(const std::filesystem::path& path) const {
@@ -405,14 +424,24 @@ Expected<ShearTest> ShearTest::resume(dem::World& world, const std::filesystem::
   std::uint64_t n = 0;
   if (!i.read(magic, sizeof magic) || std::memcmp(magic, state_magic, sizeof magic) != 0)
     return make_error("'{}' is not a triaxial state file", path.string());
-  if (!i.read(reinterpret_cast<char*>(&version), sizeof version) || version != state_version)
-    return make_error("'{}': unsupported state version {}", path.string(), version);
+  if (!i.read(reinterpret_cast<char*>(&version), sizeof version) || (version != state_version && version != 3))
+    return make_error("'{}': unsupported state version {} (this build reads 3 and {})", path.string(), version,
+                      state_version);
   if (!i.read(reinterpret_cast<char*>(t.state_.get()), sizeof(ShearState)) ||
       !i.read(reinterpret_cast<char*>(&n), sizeof n) || n > 100'000'000)
     return make_error("'{}' is truncated", path.string());
   t.rows_->resize(n);
-  if (n && !i.read(reinterpret_cast<char*>(t.rows_->data()), static_cast<std::streamsize>(n * sizeof(HistoryRow))))
+  const std::size_t per_row = version == 3 ? row_doubles_v3 : row_doubles;
+  std::vector<double> raw(n * per_row);
+  if (n && !i.read(reinterpret_cast<char*>(raw.data()), static_cast<std::streamsize>(raw.size() * sizeof(double))))
     return make_error("'{}' is truncated", path.string());
+  const double nan = std::numeric_limits<double>::quiet_NaN();
+  for (std::size_t k = 0; k < n; ++k) {
+    double v[row_doubles];
+    std::fill(std::begin(v), std::end(v), nan);
+    std::copy_n(raw.data() + k * per_row, per_row, v);
+    std::memcpy(&(*t.rows_)[k], v, sizeof v);
+  }
   t.install(world);
   return t;
 }

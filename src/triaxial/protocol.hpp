@@ -129,6 +129,9 @@ struct HistoryRow {
   double inertial = 0, kinetic = 0;           ///< I [-], kinetic energy [J]
   double q_lw = 0, p_lw = 0;                  ///< from the Love–Weber stress [Pa]
   double sliding = 0;                         ///< share of contacts at the Coulomb limit [-]
+  /// q, p' and e in the central measurement sphere (dem::central_sphere_region): the interior
+  /// without the wall layers [Pa], [Pa], [-]; NaN (an empty cell) when the box has no room for one.
+  double q_ms = 0, p_ms = 0, e_ms = 0;
 };
 
 /// The history.csv columns (docs/analysis.md), in order, and one row as CSV text (kPa).

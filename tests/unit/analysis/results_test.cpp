@@ -2,6 +2,8 @@
 #include <gtest/gtest.h>
 
 #include <cmath>
+#include <limits>
+#include <vector>
 
 #include "analysis/results.hpp"
 #include "analysis/results_json.hpp"
@@ -276,6 +278,32 @@ TEST(CriticalState, SlopeAngleAndVoidRatio) {
   EXPECT_NEAR(cs.phi_cs * 180 / M_PI, 25.377, 1e-3);
   EXPECT_NEAR(cs.e_cs, e0 - (1 + e0) * 0.02, 1e-12);
   EXPECT_NEAR(cs.dq_deps, 0.0, 1e-9);
+}
+
+TEST(CriticalState, InteriorFromMeasurementSphereColumnsSkipsEmptyRows) {
+  // q = 0.8·p' and e = 0.70 in the interior over the last 2 %; the rows a build without the
+  // columns wrote (the first 50) are NaN and left out; the rows between are another state.
+  std::vector<double> ea, ev, q, p, e;
+  const double nan = std::numeric_limits<double>::quiet_NaN();
+  for (int k = 0; k <= 200; ++k) {
+    const double x = k * 1e-3;
+    ea.push_back(x);
+    ev.push_back(0.01);
+    const bool old = k < 50, last = x >= 0.18 - 1e-12;
+    p.push_back(old ? nan : 500 * kPa);
+    q.push_back(old ? nan : (last ? 0.8 : 0.5) * 500 * kPa);
+    e.push_back(old ? nan : (last ? 0.70 : 0.72));
+  }
+  const auto j = interior_critical_state_json(ea, ev, q, p, e);
+  EXPECT_EQ(j["status"], "ok");
+  EXPECT_NEAR(j["M"].get<double>(), 0.8, 1e-12);
+  EXPECT_NEAR(j["phi_cs_deg"].get<double>(), std::asin(2.4 / 6.8) * 180 / M_PI, 1e-9);
+  EXPECT_NEAR(j["e_cs"].get<double>(), 0.70, 1e-12);
+  EXPECT_EQ(j["n_points"].get<int>(), 20);  // rows 181–200: the window's start 0.2 − 0.02 rounds above 0.180
+  EXPECT_TRUE(j.contains("source"));
+  // No interior rows at all (a box too small for a measurement sphere).
+  std::vector<double> none(ea.size(), nan);
+  EXPECT_EQ(interior_critical_state_json(ea, ev, none, none, none)["status"], "no_measurement_sphere");
 }
 
 TEST(ResultsJson, StatusesAndNoNaN) {

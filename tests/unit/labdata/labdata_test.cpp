@@ -258,9 +258,9 @@ std::string history_text(int n, bool gap_in_optional = false) {
   s += "\n";
   for (int i = 0; i < n; ++i) {
     const double ea = 0.001 * i, q = 500 * ea / (0.01 + ea), p = 400 - 50 * ea / (0.01 + ea) + q / 3;
-    s += fmt::format("{},{},0,{},{},{},{},{},{},{},0.66,4.5,1e-3,1e-4,1e-4,1e-6,{},{},0.02\n", 1e-3 * i, ea, ea,
-                     400 + q * 2 / 3, 400 - q / 3, 400 - q / 3, q, p, 400 - p + q / 3,
-                     gap_in_optional && i == 3 ? std::string() : fmt::format("{}", q * 1.01), p);
+    s += fmt::format("{},{},0,{},{},{},{},{},{},{},0.66,4.5,1e-3,1e-4,1e-4,1e-6,{},{},0.02,{},{},0.6\n", 1e-3 * i, ea,
+                     ea, 400 + q * 2 / 3, 400 - q / 3, 400 - q / 3, q, p, 400 - p + q / 3,
+                     gap_in_optional && i == 3 ? std::string() : fmt::format("{}", q * 1.01), p, q * 0.98, p * 1.01);
   }
   return s;
 }

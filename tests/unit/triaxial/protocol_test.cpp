@@ -7,6 +7,8 @@
 #include <chrono>
 #include <cmath>
 #include <cstdlib>
+#include <cstring>
+#include <iterator>
 #include <iostream>
 #include <numbers>
 
@@ -256,6 +258,37 @@ TEST(Cidc, LateralStressHeldAtP0AndWallsAgreeWithLoveWeber) {
     EXPECT_NEAR(r.q_lw, r.q, 0.05 * p0) << "eps_a " << r.eps_a;
   }
   EXPECT_GT(t.history().back().q, 0.3 * p0);  // drained: q rises towards ~ p0'·(M·...)
+  {
+    // Why the two differ in shear: Σ_p over every sphere of (force on it) ⊗ (x_p − x_c) turns the
+    // boundary tractions into the contact (Love–Weber) stress, so σ_wall − σ_LW = −(1/V)Σ_p f_p ⊗
+    // (x_p − x_c) with f_p the contact force on p (exact up to the wall overlap, ~1e-6 here).
+    // f_p = m·a_p − F_damp,p: the local damping's resistance to the mean flow (it acts on the
+    // absolute velocity, which grows with the distance from the centre) and inertia. Measured on
+    // 2429 spheres at 1 /s: the damping part is 95–100 % of it, 3 % of q (docs/triaxial.md §7).
+    const dem::Measures m = w->measure();
+    const auto& pp = w->particles();
+    const dem::WallBox& b = w->walls();
+    const Vec3 c = 0.5 * (b.lo + b.hi);
+    const double alpha = w->def().local_damping;
+    Mat3 a, d;
+    for (std::size_t k = 0; k < pp.size(); ++k) {
+      a += outer(pp.f[k], pp.x[k] - c);
+      Vec3 fd;  // the damping force of the last step, with the sign of the velocity it used
+      for (int i = 0; i < 3; ++i) fd[i] = -alpha * std::abs(pp.f[k][i]) * ((pp.v[k][i] > 0) - (pp.v[k][i] < 0));
+      d += outer(fd, pp.x[k] - c);
+    }
+    const double vol = b.volume();
+    auto qof = [](double zz, double xx, double yy) { return zz - 0.5 * (xx + yy); };
+    const double q_wall = qof(m.wall_stress.z, m.wall_stress.x, m.wall_stress.y);
+    const Mat3& lw = m.love_weber_stress;
+    const double q_lw = qof(lw(2, 2), lw(0, 0), lw(1, 1));
+    const double q_a = qof(a(2, 2), a(0, 0), a(1, 1)) / vol, q_d = qof(d(2, 2), d(0, 0), d(1, 1)) / vol;
+    std::cout << "q_wall - q_lw = " << q_wall - q_lw << " Pa, -q_A = " << -q_a << " Pa, damping part " << q_d << " Pa\n";
+    EXPECT_NEAR(q_wall - q_lw, -q_a, 1e-4 * p0);
+    EXPECT_GT(q_wall - q_lw, 0.0);  // the walls see more: compression against the damping
+    // Most of it is the damping's (measured here: 97 %; the rest is inertia).
+    EXPECT_NEAR(q_d, -q_a, 0.2 * std::abs(q_a));
+  }
   EXPECT_GT(sm.max_inertial, 0.0);
   // I = ε̇·d50·√(ρ/p'): check the first row by hand.
   const auto& s = t.state();
@@ -275,6 +308,68 @@ TEST(History, ColumnsAreTheAnalysisContractAndReadBack) {
   for (std::size_t k = 0; k < t.history().size(); ++k) {
     EXPECT_DOUBLE_EQ(run->read.curve.q[k], t.history()[k].q);  // shortest round-trip text, kPa → Pa
   }
+}
+
+TEST(History, InteriorColumnsAreFilledAndAVersion3StateFileResumes) {
+  auto w = dem::World::load_checkpoint(consolidated().path);
+  ASSERT_TRUE(w);
+  auto t = shear(*w, Drainage::Undrained, 0.004);
+  // The 300-sphere box has room for a measurement sphere: the interior columns are finite.
+  for (const HistoryRow& r : t.history()) {
+    EXPECT_TRUE(std::isfinite(r.q_ms) && std::isfinite(r.p_ms) && std::isfinite(r.e_ms));
+    EXPECT_GT(r.p_ms, 0.0);
+    EXPECT_GT(r.e_ms, 0.0);
+  }
+  // A state file as the build before the interior columns wrote it (version 3: each row without
+  // its last three doubles) resumes, with those three empty (NaN) in its rows.
+  const fs::path v4 = temp_dir() / "v4.state", v3 = temp_dir() / "v3.state", ck = temp_dir() / "v.ckpt";
+  ASSERT_TRUE(t.save(v4));
+  ASSERT_TRUE(w->save_checkpoint(ck));
+  std::string bytes;
+  {
+    std::ifstream i(v4, std::ios::binary);
+    bytes.assign(std::istreambuf_iterator<char>(i), {});
+  }
+  const std::size_t head = 16 + sizeof(std::uint32_t) + sizeof(ShearState) + sizeof(std::uint64_t);
+  const std::size_t row = sizeof(HistoryRow), row3 = row - 3 * sizeof(double);
+  const std::size_t n = t.history().size();
+  ASSERT_EQ(bytes.size(), head + n * row);
+  std::string old = bytes.substr(0, head);
+  const std::uint32_t three = 3;
+  std::memcpy(old.data() + 16, &three, sizeof three);
+  for (std::size_t k = 0; k < n; ++k) old += bytes.substr(head + k * row, row3);
+  {
+    std::ofstream o(v3, std::ios::binary);
+    o << old;
+  }
+  auto w3 = dem::World::load_checkpoint(ck);
+  ASSERT_TRUE(w3);
+  auto t3 = ShearTest::resume(*w3, v3);
+  ASSERT_TRUE(t3) << t3.error().message;
+  ASSERT_EQ(t3->history().size(), n);
+  for (std::size_t k = 0; k < n; ++k) {
+    const HistoryRow &a = t.history()[k], &b = t3->history()[k];
+    EXPECT_EQ(std::memcmp(&a, &b, row3), 0) << "row " << k;
+    EXPECT_TRUE(std::isnan(b.q_ms) && std::isnan(b.p_ms) && std::isnan(b.e_ms));
+  }
+  // Their cells are empty, and the analysis reads the file without them.
+  const std::string csv = history_csv(t3->history());
+  EXPECT_EQ(csv.find("nan"), std::string::npos);
+  auto run = labdata::parse_history(csv, "history.csv");
+  ASSERT_TRUE(run) << run.error().message;
+  EXPECT_EQ(run->columns.count("q_ms_kPa"), 0u);
+  EXPECT_EQ(run->read.curve.size(), n);
+  // Another version is refused, naming the file and the versions this build reads.
+  std::string bad = bytes;
+  const std::uint32_t two = 2;
+  std::memcpy(bad.data() + 16, &two, sizeof two);
+  {
+    std::ofstream o(v3, std::ios::binary | std::ios::trunc);
+    o << bad;
+  }
+  auto tb = ShearTest::resume(*w3, v3);
+  ASSERT_FALSE(tb);
+  EXPECT_NE(tb.error().message.find("unsupported state version 2"), std::string::npos) << tb.error().message;
 }
 
 study::TestSpec small_spec(Drainage d, double final_strain) {
