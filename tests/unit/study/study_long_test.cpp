@@ -111,7 +111,7 @@ TEST(Validation, DrainedCu11HalfRateIsQuasiStatic) {
 // critical state without a peak or a shear band, in a box large enough for the wall layers not
 // to decide it: 10 000 spheres, ≈ 23 grains wide. Measured with the CLI (docs/triaxial.md §7): φ_cs
 // 19.2° at 2429 spheres (1 /s); at 10 000, 21.4° at 2 /s but ≈ 19.6° at 1 /s (a rate effect), so
-// this test is expected to fail on the bound. Spheres with μ ≈ 0.45: about 21°–25°. At the
+// this test is expected to fail on the bound. The contact stress gives less still (18.5–19°). Spheres with μ ≈ 0.45: about 21°–25°. At the
 // paper's rate 0.5 /s (the rate shown quasi-static above); ≈ 1 h on 2 threads.
 TEST(Validation, DrainedCu11CriticalStateFrictionAngle) {
   const std::string toml = R"([study]
@@ -164,6 +164,10 @@ loading = "CIDC"
   const double phi = cs["phi_cs_deg"].get<double>();
   std::cout << "phi_cs = " << phi << " deg, e_cs = " << cs["e_cs"] << ", deps_v/deps_a = " << cs["deps_v_deps_a"]
             << ", dq/deps_a = " << cs["dq_deps_a_kPa"] << " kPa\n";
+  // The interior (measurement sphere) beside it: at 1 /s on this recipe 18.3° against the walls'
+  // 20.1°; the walls carry a local-damping stress that grows with the box (docs/triaxial.md §7).
+  const auto& ci = r->summary["results"]["critical_state_interior"];
+  std::cout << "interior: phi_cs = " << ci["phi_cs_deg"] << " deg, e_cs = " << ci["e_cs"] << "\n";
   EXPECT_GE(phi, 21.0);
   EXPECT_LE(phi, 25.0);
   // A critical state: the volume has stopped changing over the last 2 % (measured 0.019 at 2 /s).
