@@ -242,7 +242,10 @@ PhaseTransformation phase_transformation(const TestCurve& c, const AnalysisOptio
         r.point = point_at(c, i);
         break;
       }
-  } else if (f.value[im] >= (1.0 - o.pt_tolerance) * p0) {
+  } else if (f.value[im] >= (1.0 - o.pt_tolerance) * p0 || pmin >= (1.0 - o.pt_tolerance) * p0) {
+    // The raw readings decide too: at the first reading the local fit of a p' that rises ever
+    // faster (a dilative start) extrapolates below p'0 although no reading is below it
+    // (Table 2 test 3 at paper size: smoothed 364 kPa at ε_a = 0, raw min p'0).
     r.kind = PtKind::None;
   } else if (im + 1 == n) {
     r.kind = PtKind::NotReached;

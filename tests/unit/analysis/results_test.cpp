@@ -52,6 +52,12 @@ TEST(PhaseTransformation, NoneLiquefiedAndNotReached) {
   auto rising = sample([](double e) { return 1e6 * e; }, [](double e) { return p0 + 1e6 * e / 3; }, zero, 0.2, 1e-3,
                        Loading::Drained);
   EXPECT_EQ(phase_transformation(rising).kind, PtKind::None);
+  // A dilative undrained start that steepens: p' = p'0 + a·ε + b·ε². The local fit at ε = 0 (three
+  // readings 0, h, 2h) extrapolates below p'0 by b·h²/3 (4 % here), but no reading is below p'0.
+  auto steepening = sample([](double e) { return 1e10 * e * e; }, [](double e) { return p0 + 2e8 * e + 5e10 * e * e; },
+                           zero, 0.2, 1e-3, Loading::Undrained);
+  ASSERT_LT(local_linear_fit(steepening.eps_a, steepening.p, 0.0025).value[0], 0.998 * p0);  // the trap
+  EXPECT_EQ(phase_transformation(steepening).kind, PtKind::None);
   // p' falls to 0.5 % of p'0: liquefied (SPEC: below 1 %).
   auto liq = sample([](double e) { return 1e5 * e; },
                     [](double e) { return p0 * std::max(0.005, 1 - 10 * e); }, zero, 0.2, 1e-3, Loading::Undrained);
