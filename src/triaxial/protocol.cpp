@@ -189,6 +189,14 @@ double rate_from_inertial_number(double inertial, double d50, double density, do
   return inertial / (d50 * std::sqrt(density / p0));
 }
 
+namespace {
+// q = σ_zz − (σ_xx + σ_yy)/2 and p' = tr σ / 3 of a stress tensor (SPEC §7, axis z axial).
+struct QandP {
+  double q, p;
+};
+QandP q_and_p(const Mat3& s) { return {s(2, 2) - 0.5 * (s(0, 0) + s(1, 1)), s.trace() / 3.0}; }
+}  // namespace
+
 HistoryRow ShearTest::measure_row(const dem::World& w, const ShearState& s) {
   const dem::Measures m = w.measure();
   const dem::WallBox& b = w.walls();
@@ -210,18 +218,16 @@ HistoryRow ShearTest::measure_row(const dem::World& w, const ShearState& s) {
   r.unbalanced_mean = m.unbalanced_mean_ratio;
   r.inertial = r.p > 0 ? s.rate * s.d50 * std::sqrt(s.density / r.p) : std::numeric_limits<double>::quiet_NaN();
   r.kinetic = m.kinetic_translational + m.kinetic_rotational;
-  const Mat3& lw = m.love_weber_stress;
-  const double s3lw = 0.5 * (lw(0, 0) + lw(1, 1));
-  r.q_lw = lw(2, 2) - s3lw;
-  r.p_lw = lw.trace() / 3.0;
+  const QandP lw = q_and_p(m.love_weber_stress);
+  r.q_lw = lw.q;
+  r.p_lw = lw.p;
   r.sliding = m.sliding_fraction;
   const dem::SphereRegion region = dem::central_sphere_region(w);
   if (region.radius > 0) {
     const dem::RegionMeasures ms = dem::measure_in_sphere(w, region);
-    const Mat3& sm = ms.stress;
-    const double s3ms = 0.5 * (sm(0, 0) + sm(1, 1));
-    r.q_ms = sm(2, 2) - s3ms;
-    r.p_ms = sm.trace() / 3.0;
+    const QandP qp = q_and_p(ms.stress);
+    r.q_ms = qp.q;
+    r.p_ms = qp.p;
     r.e_ms = ms.void_ratio;
   } else {
     r.q_ms = r.p_ms = r.e_ms = std::numeric_limits<double>::quiet_NaN();
@@ -386,6 +392,7 @@ ShearSummary ShearTest::summary(const dem::World& w) const {
 namespace {
 constexpr char state_magic[16] = "GRAINLAB-TRIAX";
 constexpr std::uint32_t state_version = 4;  // 3: HistoryRow::sliding; 4: q_ms, p_ms, e_ms
+constexpr std::uint32_t state_version_v3 = 3;
 // A version-3 row is a HistoryRow without its last three doubles (all members are doubles, the
 // new ones appended), so a test saved by an older build resumes: its earlier rows get NaN there.
 constexpr std::size_t row_doubles = sizeof(HistoryRow) / sizeof(double);
@@ -424,14 +431,14 @@ Expected<ShearTest> ShearTest::resume(dem::World& world, const std::filesystem::
   std::uint64_t n = 0;
   if (!i.read(magic, sizeof magic) || std::memcmp(magic, state_magic, sizeof magic) != 0)
     return make_error("'{}' is not a triaxial state file", path.string());
-  if (!i.read(reinterpret_cast<char*>(&version), sizeof version) || (version != state_version && version != 3))
-    return make_error("'{}': unsupported state version {} (this build reads 3 and {})", path.string(), version,
-                      state_version);
+  if (!i.read(reinterpret_cast<char*>(&version), sizeof version) || (version != state_version && version != state_version_v3))
+    return make_error("'{}': unsupported state version {} (this build reads {} and {})", path.string(), version,
+                      state_version_v3, state_version);
   if (!i.read(reinterpret_cast<char*>(t.state_.get()), sizeof(ShearState)) ||
       !i.read(reinterpret_cast<char*>(&n), sizeof n) || n > 100'000'000)
     return make_error("'{}' is truncated", path.string());
   t.rows_->resize(n);
-  const std::size_t per_row = version == 3 ? row_doubles_v3 : row_doubles;
+  const std::size_t per_row = version == state_version_v3 ? row_doubles_v3 : row_doubles;
   std::vector<double> raw(n * per_row);
   if (n && !i.read(reinterpret_cast<char*>(raw.data()), static_cast<std::streamsize>(raw.size() * sizeof(double))))
     return make_error("'{}' is truncated", path.string());
