@@ -15,6 +15,8 @@
 #include "grading/grading.hpp"
 #include "packing/specimen.hpp"
 #include "packing/text_packing.hpp"
+#include "study/specimen_state.hpp"
+#include "study/study.hpp"
 
 namespace grainlab::cli {
 namespace {
@@ -27,12 +29,13 @@ struct PrepareOptions {
   std::vector<std::string> sets;
   bool json = false;
   std::string out;
+  std::string cache;
 };
 
 struct Loaded {
   packing::SpecimenDef def;
-  bool index = false;
-  packing::IndexVoidRatioDef index_def;
+  study::StateTarget state;        ///< e0 or relative_density (specimen.*)
+  study::IndexSettings index;      ///< [index] (the study's reader)
   std::optional<double> lab_e_max, lab_e_min;
   double rest_check_inertial_times = 10;  ///< 0: no rest check
   std::string name;
@@ -55,7 +58,17 @@ Expected<Loaded> read_config(config::Config& c, const fs::path& config_path) {
   std::int64_t n, seed;
   GET(n, c.integer("specimen.spheres", 2429, Range::closed(2, 5e7)));
   d.spheres = static_cast<std::size_t>(n);
-  GET(d.e0, c.number("specimen.e0", 0.66, Range::open(0, 3)));
+  std::optional<double> e0, d_r;
+  GET(e0, c.optional_number("specimen.e0", Range::open(0, 3)));
+  GET(d_r, c.optional_number("specimen.relative_density", Range::closed(0, 1)));
+  if (e0 && d_r) return make_error("{}: give specimen.e0 or specimen.relative_density, not both", c.origin("specimen.relative_density"));
+  if (c.has("specimen.state_parameter"))
+    return make_error("{}: specimen.state_parameter: a state parameter needs the grading's critical state line, which "
+                      "grainlab prepare does not measure; use a study with [csl] or specimen.e0 / relative_density",
+                      c.origin("specimen.state_parameter"));
+  d.e0 = e0 ? *e0 : 0.66;
+  L.state = d_r ? study::StateTarget{study::StateKind::RelativeDensity, *d_r}
+                : study::StateTarget{study::StateKind::VoidRatio, d.e0};
   GET(seed, c.integer("specimen.seed", 1, Range::closed(0, 9e15)));
   d.seed = static_cast<std::uint64_t>(seed);
   double p0_kPa, box_mm;
@@ -154,26 +167,9 @@ Expected<Loaded> read_config(config::Config& c, const fs::path& config_path) {
   d.compaction.check_every = d.check_every;
 
   GET(L.rest_check_inertial_times, c.number("preparation.rest_check_inertial_times", 10, Range::non_negative()));
-  GET(L.index, c.boolean("index.compute", false));
   GET(L.lab_e_max, c.optional_number("index.lab_e_max", Range::positive()));
   GET(L.lab_e_min, c.optional_number("index.lab_e_min", Range::positive()));
-  if (L.index) {
-    std::int64_t in;
-    GET(in, c.integer("index.spheres", std::min<std::int64_t>(n, 2000), Range::closed(10, 5e7)));
-    L.index_def.spheres = static_cast<std::size_t>(in);
-    double s_kPa;
-    GET(s_kPa, c.number("index.stress_kPa", 10, Range::positive()));
-    L.index_def.stress = s_kPa * 1e3;
-    GET(L.index_def.mu_high, c.number("index.mu_high", 1.0, Range::positive()));
-    GET(L.index_def.settle_inertial_times, c.number("index.settle_inertial_times", 100, Range::positive()));
-    GET(L.index_def.settle_e_change, c.number("index.settle_e_change", 1e-4, Range::positive()));
-    double cs_kPa;
-    GET(cs_kPa, c.number("index.compaction_stress_kPa", 400, Range::positive()));
-    L.index_def.compaction_stress = cs_kPa * 1e3;
-    L.index_def.density = d.density;
-    L.index_def.seed = d.seed;
-    L.index_def.world = d.world;
-  }
+  GET(L.index, study::read_index_keys(c));
 #undef GET
   if (L.lab_e_max.has_value() != L.lab_e_min.has_value())
     return make_error("{}: index.lab_e_max and index.lab_e_min go together", c.source_name());
@@ -199,39 +195,40 @@ int run_prepare(const PrepareOptions& o, const std::string& command_line) {
   if (!made) return fail(made.error().message, exit_bad_input);
 
   auto log = [](const std::string& s) { fmt::print(stderr, "{}\n", s); };
-  auto spec = packing::prepare_specimen(loaded->def, log);
+  // The state asked for: a D_r target (or index.compute) needs the grading's own index void
+  // ratios at this sphere count, from the cache or computed (study/specimen_state.hpp).
+  packing::SpecimenDef def = loaded->def;
+  study::StateReference ref;
+  ref.target = loaded->state;
+  ref.p0 = def.p0;
+  ref.e0_target = def.e0;
+  if (loaded->state.kind == study::StateKind::RelativeDensity || loaded->index.compute) {
+    const auto req = study::index_request(def.grading, def.spheres, def.density, def.mass_scaling_d_m, def.world,
+                                          loaded->index);
+    const fs::path cache = o.cache.empty() ? dir / "cache" : fs::path(o.cache);
+    auto iv = study::cached_index_void_ratios(req, cache, log);
+    if (!iv) return fail(iv.error().message, exit_failure);
+    ref.index = *iv;
+    if (loaded->state.kind == study::StateKind::RelativeDensity) {
+      def.e0 = ref.e0_target = study::void_ratio_at_relative_density(loaded->state.value, iv->values.e_max, iv->values.e_min);
+      log(fmt::format("relative_density {} against e_min {:.4f}, e_max {:.4f}: target e0 = {:.4f}", loaded->state.value,
+                      iv->values.e_min, iv->values.e_max, def.e0));
+    }
+  }
+  auto spec = packing::prepare_specimen(def, log);
   if (!spec) return fail(spec.error().message, exit_failure);
   const auto& f = spec->facts;
   nlohmann::json j = nlohmann::json::parse(packing::facts_json(f));
   j["name"] = loaded->name;
-  if (loaded->index) {
-    auto idef = loaded->index_def;
-    // The index void ratios of the specimen's own (scaled) sizes.
-    std::vector<double> d, p;
-    for (std::size_t k = 0; k < loaded->def.grading.diameters().size(); ++k) {
-      d.push_back(loaded->def.grading.diameters()[k] * f.size_scale);
-      p.push_back(loaded->def.grading.passing()[k]);
-    }
-    auto g = grading::GradingCurve::from_points(d, p);
-    if (!g) return fail(g.error().message, exit_failure);
-    idef.grading = *g;
-    auto iv = packing::index_void_ratios(idef, log);
-    if (!iv) return fail(iv.error().message, exit_failure);
-    j["index_void_ratios"] = {{"e_min", iv->e_min}, {"e_max", iv->e_max}, {"stress_kPa", idef.stress / 1e3},
-                              {"compaction_stress_kPa", std::max(idef.stress, idef.compaction_stress) / 1e3},
-                              {"mu_high", idef.mu_high}, {"spheres", idef.spheres},
-                              {"D_r", packing::relative_density(f.e0, iv->e_max, iv->e_min)},
-                              {"e_min_measurement_sphere", iv->e_min_measurement_sphere},
-                              {"e_max_measurement_sphere", iv->e_max_measurement_sphere},
-                              {"e_min_end", iv->e_min_end}, {"e_max_end", iv->e_max_end},
-                              {"wall_s", iv->wall_seconds}, {"steps", iv->steps}};
-  }
+  j["state"] = study::state_json(ref, f.e0);
   if (loaded->rest_check_inertial_times > 0) {
     // On a copy, before anything is saved: the specimen itself is not moved.
     auto rc = packing::check_rest_at_constant_volume(spec->world, loaded->rest_check_inertial_times);
     if (!rc) return fail(rc.error().message, exit_failure);
     j["rest_check"] = nlohmann::json::parse(packing::rest_check_json(*rc));
   }
+  if (!f.e0_within_tolerance && loaded->state.kind == study::StateKind::RelativeDensity)
+    j["limit_note"] = fmt::format("relative_density {} asks for e0 = {:.4f}: {}", loaded->state.value, def.e0, f.limit_note);
   if (loaded->lab_e_max)
     j["lab_index"] = {{"e_max", *loaded->lab_e_max}, {"e_min", *loaded->lab_e_min},
                       {"D_r", packing::relative_density(f.e0, *loaded->lab_e_max, *loaded->lab_e_min)}};
@@ -277,10 +274,15 @@ int run_prepare(const PrepareOptions& o, const std::string& command_line) {
                f.method == "study" ? fmt::format("; e_pre = {:.5f}", f.e_pre) : "");
     fmt::print("  {} preparations, {} steps (dt = {:.3g} s), {:.1f} s wall, {} threads\n", f.iterations.size(),
                f.steps, f.time_step, f.wall_seconds, f.threads);
-    if (j.contains("index_void_ratios"))
-      fmt::print("  index void ratios (DEM, {:.0f} kPa): e_min = {:.4f}, e_max = {:.4f}, D_r = {:.3f}\n",
-                 j["index_void_ratios"]["stress_kPa"].get<double>(), j["index_void_ratios"]["e_min"].get<double>(),
-                 j["index_void_ratios"]["e_max"].get<double>(), j["index_void_ratios"]["D_r"].get<double>());
+    if (j["state"].contains("index_void_ratios")) {
+      const auto& iv = j["state"]["index_void_ratios"];
+      fmt::print("  index void ratios (DEM, {} spheres, {:.0f} kPa{}): e_min = {:.4f} ({}), e_max = {:.4f} ({}), "
+                 "D_r = {:.3f}\n",
+                 iv["inputs"]["spheres"].get<std::size_t>(), iv["inputs"]["stress_Pa"].get<double>() / 1e3,
+                 iv["from_cache"].get<bool>() ? ", cached" : "", iv["e_min"].get<double>(),
+                 iv["e_min_end"].get<std::string>(), iv["e_max"].get<double>(), iv["e_max_end"].get<std::string>(),
+                 j["state"]["D_r"].get<double>());
+    }
     if (j.contains("lab_index"))
       fmt::print("  D_r from the lab e_max/e_min: {:.3f}\n", j["lab_index"]["D_r"].get<double>());
     if (j.contains("rest_check")) {
@@ -306,6 +308,8 @@ void add_prepare_command(CLI::App& app) {
   sub->add_option("--set", opts->sets, "override a key: --set specimen.e0=0.66 (repeatable)");
   sub->add_flag("--json", opts->json, "print the facts as one JSON document");
   sub->add_option("-o", opts->out, "result folder (default runs/specimen-NAME, a new one if it exists)");
+  sub->add_option("--cache", opts->cache,
+                  "folder of cached index void ratios (default RESULT/cache); give one folder to reuse them across runs");
   register_command(app, sub, [opts] {
     std::string cl = "grainlab prepare " + opts->config;
     for (const auto& s : opts->sets) cl += " --set " + s;

@@ -18,9 +18,12 @@ namespace {
 struct StudyArgs {
   std::string file;
   std::string fidelity = "quick";
+  std::string builtin = "table2";
+  std::string cache;
   std::vector<std::string> sets;
   std::string out;
   bool resume = false, force = false, json = false, print_default = false;
+  bool fidelity_given = false, builtin_given = false;
   int jobs = -1;
 };
 
@@ -28,11 +31,18 @@ void print_progress(const study::Progress& p) { fmt::print(stderr, "{}\n", study
 
 int run_study_command(const StudyArgs& a) {
   const study::Fidelity fid = a.fidelity == "paper" ? study::Fidelity::Paper : study::Fidelity::Quick;
+  const study::Builtin which = a.builtin == "table2-e0" ? study::Builtin::Table2LiteralE0 : study::Builtin::Table2;
+  if (!a.file.empty() && (a.fidelity_given || a.builtin_given)) {
+    fmt::print(stderr, "grainlab study: --fidelity and --builtin choose a built-in study; they cannot be used with FILE "
+                       "'{}' (set sizes and rates in the file, or --set KEY=VALUE)\n", a.file);
+    return exit_bad_input;
+  }
   if (a.print_default) {
-    fmt::print("{}", study::default_study_toml(fid));
+    fmt::print("{}", study::default_study_toml(fid, which));
     return exit_ok;
   }
-  auto cfg = a.file.empty() ? config::Config::parse(study::default_study_toml(fid), "<built-in default study>")
+  auto cfg = a.file.empty() ? config::Config::parse(study::default_study_toml(fid, which),
+                                                    fmt::format("<built-in study {}>", a.builtin))
                             : config::Config::load(a.file);
   if (!cfg) {
     fmt::print(stderr, "grainlab study: {}\n", cfg.error().message);
@@ -54,6 +64,7 @@ int run_study_command(const StudyArgs& a) {
   fmt::print(stderr, "grainlab study: {} tests of '{}' in {}\n", def->tests.size(), def->name, dir.string());
   study::StudyOptions o;
   o.resume = a.resume;
+  o.cache_dir = a.cache;
   o.stop = study::install_stop_handler();
   o.progress = print_progress;
   o.command_line = "grainlab study " + a.file;
@@ -79,8 +90,15 @@ void add_study_command(CLI::App& app) {
   auto a = std::make_shared<StudyArgs>();
   auto* sub = app.add_subcommand("study", "Run a study (TOML; default: the paper's Table 2 at quick fidelity)");
   sub->add_option("file", a->file, "Study file (TOML); none = the built-in default");
-  sub->add_option("--fidelity", a->fidelity, "Built-in default: quick (<= 15 min on 2 cores) or paper (Table 2 sizes)")
-      ->check(CLI::IsMember({"quick", "paper"}));
+  auto* fid = sub->add_option("--fidelity", a->fidelity,
+                               "Built-in study: quick (<= 20 min on 2 cores) or paper (Table 2 sphere counts)")
+                  ->check(CLI::IsMember({"quick", "paper"}));
+  auto* bi = sub->add_option("--builtin", a->builtin,
+                             "Built-in study: table2 (Table 2's gradings at D_r = 0.42 against their own index void "
+                             "ratios; the default) or table2-e0 (Table 2's literal e0, the glass balls' lab values)")
+                 ->check(CLI::IsMember({"table2", "table2-e0"}));
+  sub->add_option("--cache", a->cache,
+                  "Folder of cached index void ratios (default <study folder>/cache); share it between studies");
   sub->add_option("--set", a->sets, "Override a key: --set shear.strain_rate_per_s=2 (repeatable)");
   sub->add_option("-o,--output", a->out, "Study folder (default grainlab-runs/<name>)");
   sub->add_flag("--resume", a->resume, "Continue interrupted tests (finished ones are never recomputed)");
@@ -88,7 +106,11 @@ void add_study_command(CLI::App& app) {
   sub->add_option("--jobs", a->jobs, "Tests run in parallel (0 = one per core)");
   sub->add_flag("--print-default", a->print_default, "Print the built-in default study file and exit");
   sub->add_flag("--json", a->json, "Print the study results as one JSON document");
-  register_command(app, sub, [a] { return run_study_command(*a); });
+  register_command(app, sub, [a, fid, bi] {
+    a->fidelity_given = fid->count() > 0;
+    a->builtin_given = bi->count() > 0;
+    return run_study_command(*a);
+  });
 }
 
 }  // namespace grainlab::cli

@@ -23,6 +23,9 @@ struct TriaxialArgs {
   long spheres = 500;
   long seed = 1;
   double prep_friction = -1, mass_scaling_d_mm = 0;
+  double e0 = -1, relative_density = -1;  ///< the state of a built specimen (< 0: not given)
+  std::string method;                     ///< friction | study | growth (default: friction with a state, else growth)
+  std::string cache;
   std::string type = "CIUC";
   double p0_kpa = 400, rate = 0, inertial = 0, final_strain = 0.20, output_interval = 0.002;
   double kn = 3.0e7, ks = 1.0e7, mu = 0.453, mu_wall = 0.0, damping = 0.628, density = 2500, density_scale = 1;
@@ -53,6 +56,9 @@ std::string as_study(const TriaxialArgs& a) {
                    a.d50_mm);
   s += fmt::format("spheres = {}\nseed = {}\nprep_friction = {}\nmass_scaling_d_mm = {}\n", a.spheres, a.seed,
                    a.prep_friction, a.mass_scaling_d_mm);
+  if (a.e0 >= 0) s += fmt::format("e0 = {}\n", a.e0);
+  if (a.relative_density >= 0) s += fmt::format("relative_density = {}\n", a.relative_density);
+  if (!a.method.empty()) s += fmt::format("method = \"{}\"\n", a.method);
   if (!a.specimen.empty()) s += "checkpoint = " + toml_string(a.specimen) + "\n";
   if (!a.packing.empty()) s += "packing = " + toml_string(a.packing) + "\n";
   s += fmt::format("\n[consolidation]\nunbalanced_tolerance = {}\n\n[shear]\np0_kPa = {}\nfinal_strain = {}\n"
@@ -70,6 +76,10 @@ std::string as_study(const TriaxialArgs& a) {
 int run_triaxial(const TriaxialArgs& a) {
   if (!a.specimen.empty() && !a.packing.empty()) {
     fmt::print(stderr, "grainlab triaxial: give --specimen or --packing, not both\n");
+    return exit_bad_input;
+  }
+  if (a.e0 >= 0 && a.relative_density >= 0) {
+    fmt::print(stderr, "grainlab triaxial: give --e0 or --relative-density, not both\n");
     return exit_bad_input;
   }
   if (a.rate > 0 && a.inertial > 0) {
@@ -91,7 +101,18 @@ int run_triaxial(const TriaxialArgs& a) {
     return exit_bad_input;
   }
   for (const auto& n : def->notes) fmt::print(stderr, "grainlab triaxial: note: {}\n", n);
-  study::TestSpec spec = def->tests.front();
+  // A state target (D_r) is resolved against the grading's index void ratios, cached in
+  // <run>/cache unless --cache names a shared folder.
+  study::StudyOptions so;
+  so.stop = study::install_stop_handler();
+  so.progress = [](const study::Progress& p) { fmt::print(stderr, "{}\n", study::format_progress(p)); };
+  so.cache_dir = a.cache.empty() ? std::filesystem::path(a.out) / "cache" : std::filesystem::path(a.cache);
+  auto resolved = study::resolve_specimen_states(*def, so.cache_dir, a.threads, so);
+  if (!resolved) {
+    fmt::print(stderr, "grainlab triaxial: {}\n", resolved.error().message);
+    return exit_failure;
+  }
+  study::TestSpec spec = resolved->front();
   spec.threads = a.threads;
   spec.command_line = "grainlab triaxial";
   std::filesystem::path dir = a.out;
@@ -151,6 +172,15 @@ void add_triaxial_command(CLI::App& app) {
   sub->add_option("--spheres", a->spheres, "Built specimen: number of spheres");
   sub->add_option("--seed", a->seed, "Built specimen: seed");
   sub->add_option("--prep-friction", a->prep_friction, "Built specimen: friction during radius growth (< 0: mu)");
+  sub->add_option("--e0", a->e0, "Built specimen: void ratio at p0' to prepare to (friction-adjusted)")
+      ->check(CLI::Range(1e-6, 3.0));
+  sub->add_option("--relative-density", a->relative_density,
+                  "Built specimen: relative density D_r in [0, 1] against the grading's own index void ratios")
+      ->check(CLI::Range(0.0, 1.0));
+  sub->add_option("--method", a->method, "Built specimen: friction, study or growth (default: friction when a state is "
+                                         "given, else growth)")
+      ->check(CLI::IsMember({"friction", "study", "growth"}));
+  sub->add_option("--cache", a->cache, "Folder of cached index void ratios (default RUN/cache)");
   sub->add_option("--mass-scaling-d-mm", a->mass_scaling_d_mm, "Spheres below this diameter get its mass (0 = off)");
   sub->add_option("--type", a->type, "CIDC or CIUC")->check(CLI::IsMember({"CIDC", "CIUC"}));
   sub->add_option("--p0-kPa", a->p0_kpa, "Isotropic consolidation stress p0' [kPa]");

@@ -176,6 +176,19 @@ std::string_view prep_method_name(PrepMethod m) {
 
 double relative_density(double e, double e_max, double e_min) { return (e_max - e) / (e_max - e_min); }
 
+SizeCheck check_size(double side, double d_max, double d50, const SizeRule& rule) {
+  SizeCheck c;
+  c.box_over_d_max = d_max > 0 ? side / d_max : 0;
+  c.box_over_d50 = d50 > 0 ? side / d50 : 0;
+  c.representative = c.box_over_d_max >= rule.min_box_over_d_max && c.box_over_d50 >= rule.min_box_over_d50;
+  return c;
+}
+
+std::size_t spheres_for_size_rule(double d_max, double d50, double mean_volume, double e, const SizeRule& rule) {
+  const double side = std::max(rule.min_box_over_d_max * d_max, rule.min_box_over_d50 * d50);
+  return static_cast<std::size_t>(std::ceil(side * side * side / (1.0 + e) / mean_volume));
+}
+
 Expected<std::uint64_t> expand_to_void_ratio(dem::World& world, double e_target, double rate,
                                              std::optional<double> snapshot_at,
                                              const std::function<Expected<void>(dem::World&)>& on_snapshot) {
@@ -202,6 +215,7 @@ Expected<std::uint64_t> expand_to_void_ratio(dem::World& world, double e_target,
   }
   return steps;
 }
+
 
 Expected<RelaxReport> relax_fixed_walls(dem::World& world, double tolerance, std::uint64_t max_steps,
                                         std::uint64_t check_every) {
@@ -573,7 +587,8 @@ std::string rest_check_json(const RestCheck& r) {
 Expected<IndexVoidRatios> index_void_ratios(const IndexVoidRatioDef& def, const Logger& log) {
   const auto t0 = Clock::now();
   // Sizes as the grading gives them; a box for a nominal e = 0.6 (the box is only the start).
-  auto cloud = make_cloud(def.grading, def.spheres, 0.6, Sizing::Grading, 0, 0.30, def.density, def.seed);
+  auto cloud = make_cloud(def.grading, def.spheres, 0.6, Sizing::Grading, 0, 0.30, def.density, def.seed,
+                          def.mass_scaling_d_m);
   if (!cloud) return cloud.error();
   auto created = dem::World::create(def.world, cloud->spheres, cloud->box);
   if (!created) return created.error();
@@ -629,6 +644,21 @@ Expected<IndexVoidRatios> index_void_ratios(const IndexVoidRatioDef& def, const 
     (pass == 0 ? out.e_min_measurement_sphere : out.e_max_measurement_sphere) = e_ms;
     const char* end = c->converged ? "equilibrium" : c->settled ? "settled" : "step cap";
     (pass == 0 ? out.e_min_end : out.e_max_end) = end;
+    // How far from rest: e = V/V_s − 1, so de/dt = −(1 + e)·ε̇_v.
+    const double de_window = (1 + e) * c->creep_rate * static_cast<double>(comp.settle_window) * w.time_step();
+    (pass == 0 ? out.e_min_creep_rate : out.e_max_creep_rate) = c->creep_rate;
+    (pass == 0 ? out.e_min_creep_steps : out.e_max_creep_steps) = c->creep_steps;
+    (pass == 0 ? out.e_min_change_per_window : out.e_max_change_per_window) = de_window;
+    (pass == 0 ? out.e_min_unbalanced : out.e_max_unbalanced) = c->final.unbalanced_max_ratio;
+    if (pass == 0) {
+      out.box_length = w.walls().length(0);
+      double dmax = 0;
+      std::vector<double> dd(w.particles().size());
+      for (std::size_t k = 0; k < dd.size(); ++k) dmax = std::max(dmax, dd[k] = 2 * w.particles().r[k]);
+      out.d_max = dmax;
+      out.d50 = grading::realised_characteristics(dd).d50;
+      out.time_step = w.time_step();
+    }
     say(log, fmt::format("  {} with mu = {}: e = {:.4f} at {:.1f} kPa (compacted at {:.0f} kPa), {:.4f} in the "
                          "measurement sphere ({} steps, ended: {}; unbalanced max {:.2e}, mean {:.2e}; settle window "
                          "{} steps)",
@@ -637,6 +667,7 @@ Expected<IndexVoidRatios> index_void_ratios(const IndexVoidRatioDef& def, const 
   }
   std::error_code ec;
   std::filesystem::remove(ckpt, ec);
+  out.settle_window = comp.settle_window;
   out.phi_max = 1.0 / (1.0 + out.e_min);
   out.phi_min = def.with_e_max ? 1.0 / (1.0 + out.e_max) : 0.0;
   out.wall_seconds = seconds_since(t0);

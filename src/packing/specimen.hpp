@@ -193,6 +193,9 @@ struct IndexVoidRatioDef {
   double stress = 10e3;           ///< [Pa]
   double mu_high = 1.0;           ///< friction for e_max
   double density = 2500.0;
+  /// Mass scaling of the fines as in SpecimenDef (explicit, recorded): the index void ratios of a
+  /// mass-scaled specimen are measured with the same scaling.
+  double mass_scaling_d_m = 0;
   std::uint64_t seed = 1;
   dem::WorldDef world;            ///< stiffness, damping, threads (μ replaced)
   double loose_void_ratio = 1.5;  ///< the expansion's end state, before the growth [-]
@@ -220,6 +223,18 @@ struct IndexVoidRatios {
   double phi_max = 0, phi_min = 0;   ///< solid fractions 1/(1+e)
   /// The same in the measurement sphere (MeasurementSphere: without the wall layers).
   double e_min_measurement_sphere = 0, e_max_measurement_sphere = 0;
+  /// How far each compaction was from rest when it ended: the volumetric creep rate over its
+  /// last window [1/s] (compression positive, CompactionReport::creep_rate), that window [steps],
+  /// and the change of e it implies over one settle window (≈ 0 at equilibrium; a "step cap"
+  /// end with a change above settle_e_change was still compacting).
+  double e_min_creep_rate = 0, e_max_creep_rate = 0;
+  std::uint64_t e_min_creep_steps = 0, e_max_creep_steps = 0;
+  double e_min_change_per_window = 0, e_max_change_per_window = 0;
+  double e_min_unbalanced = 0, e_max_unbalanced = 0;  ///< max/mean unbalanced ratio at the end
+  std::uint64_t settle_window = 0;  ///< [steps]
+  double box_length = 0;            ///< side of the (cubic) box at e_min [m]
+  double d_max = 0, d50 = 0;        ///< of the spheres [m]
+  double time_step = 0;             ///< [s]
   std::uint64_t steps = 0;
   double wall_seconds = 0;
 };
@@ -241,6 +256,27 @@ Expected<CompactionReport> compact_with_friction(dem::World& world, double mu_pr
 
 /// D_r = (e_max − e)/(e_max − e_min).
 double relative_density(double e, double e_max, double e_min);
+
+/// When is a specimen a sample, not a handful of grains (docs/specimens.md §8)? Its shortest box
+/// side must hold at least `min_box_over_d_max` of its largest grains, so that no grain spans a
+/// sizeable part of the box and a central measurement sphere one d_max clear of the walls has
+/// room (radius ≥ 1.5 d_max at 5), and at least `min_box_over_d50` median grains, so that the
+/// looser wall layers (about one d50 thick) are a small part of the volume (≤ about 40 % of it at
+/// 10: (1 − 2/10)³ = 0.51 of the box is more than one d50 from every wall). Table 2 meets it for
+/// tests 1, 2, 3 and 5 (12, 12, 20, 10 mm boxes: 12.6, 12.6, 16.7, 5 d_max) and test 4
+/// (16 mm, 7.1 d_max of the log-linear Cu 2.5 curve).
+struct SizeRule {
+  double min_box_over_d_max = 5.0;
+  double min_box_over_d50 = 10.0;
+};
+struct SizeCheck {
+  double box_over_d_max = 0, box_over_d50 = 0;
+  bool representative = false;
+};
+SizeCheck check_size(double shortest_side, double d_max, double d50, const SizeRule& rule = {});
+/// The fewest spheres of a grading (number-mean sphere volume `mean_volume`) at void ratio e
+/// whose cubic box meets the rule.
+std::size_t spheres_for_size_rule(double d_max, double d50, double mean_volume, double e, const SizeRule& rule = {});
 
 /// Is a specimen at rest? A copy of it is run for `inertial_times` inertial times d̄·sqrt(ρ/p′)
 /// with its walls held still — the constant volume an undrained test starts from — and the mean

@@ -126,8 +126,18 @@ json specimen_facts(const dem::World& w) {
   const dem::Measures m = w.measure();
   const auto& b = w.walls();
   const auto ms = packing::measurement_sphere(w);
+  // The size rule (packing::SizeRule, docs/specimens.md §8): is this a sample or a handful of grains?
+  const double side = std::min({b.length(0), b.length(1), b.length(2)});
+  const packing::SizeRule rule;
+  const auto size = packing::check_size(side, ch.d_max, ch.d50, rule);
   return {{"n_spheres", p.size()},
           {"box_mm", {b.length(0) * 1e3, b.length(1) * 1e3, b.length(2) * 1e3}},
+          {"size",
+           {{"box_over_d_max", size.box_over_d_max},
+            {"box_over_d50", size.box_over_d50},
+            {"representative", size.representative},
+            {"rule", fmt::format("shortest box side >= {} d_max and >= {} d50", rule.min_box_over_d_max,
+                                 rule.min_box_over_d50)}}},
           {"e0", m.void_ratio},
           {"e0_measurement_sphere", ms.void_ratio},
           {"measurement_sphere_radius_mm", ms.radius * 1e3},
@@ -171,8 +181,17 @@ Expected<Specimen> prepare_specimen(const SpecimenSpec& s, const triaxial::Conso
         world.emplace(std::move(prepared->world));
         source = json::parse(packing::facts_json(prepared->facts));
         source["source"] = "prepared";
-        if (!prepared->facts.e0_within_tolerance)
-          return make_error("specimen preparation: {}", prepared->facts.limit_note);
+        if (!prepared->facts.e0_within_tolerance) {
+          // A D_r or ψ target says what it asked for in the grading's own terms too.
+          std::string asked;
+          if (s.state_ref && s.state.kind != StateKind::VoidRatio)
+            asked = fmt::format(" ({} = {} asks for e0 = {:.4f}{})", state_key(s.state.kind), s.state.value, s.target_e0,
+                                s.state_ref->index ? fmt::format(" from e_min {:.4f}, e_max {:.4f}",
+                                                                 s.state_ref->index->values.e_min,
+                                                                 s.state_ref->index->values.e_max)
+                                                   : std::string());
+          return make_error("specimen preparation{}: {}", asked, prepared->facts.limit_note);
+        }
         break;
       }
       // As packing::build_dense_assembly (sample by number, random placement at a low solid
@@ -266,6 +285,7 @@ Expected<Specimen> prepare_specimen(const SpecimenSpec& s, const triaxial::Conso
     reconsolidation = consolidation_json(*re, c);
   }
   json facts = specimen_facts(w);
+  if (s.state_ref) facts["state"] = state_json(*s.state_ref, facts["e0"].get<double>());
   facts["preparation"] = source;
   facts["preparation"]["wall_time_s"] = seconds_since(t0);
   if (s.target_e0 > 0) facts["target_e0"] = s.target_e0;
@@ -510,6 +530,11 @@ Expected<RunOutcome> run_test(const TestSpec& spec, const fs::path& dir, const R
                                    100 * spf["rest_check"].value("relaxation", 0.0),
                                    spf["rest_check"].value("inertial_times", 0.0),
                                    100 * spf["rest_check"].value("sliding_fraction_end", 0.0)));
+  if (spf.contains("size") && !spf["size"].value("representative", true))
+    warnings.push_back(fmt::format("specimen below the size rule ({}): box = {:.1f} d_max = {:.1f} d50; its result says "
+                                   "as much about the box as about the grading",
+                                   spf["size"].value("rule", ""), spf["size"].value("box_over_d_max", 0.0),
+                                   spf["size"].value("box_over_d50", 0.0)));
   if (spec.shear.drainage == triaxial::Drainage::Undrained && sh.max_abs_eps_v >= 1e-6)
     warnings.push_back(fmt::format("max |eps_v| = {:.3g} >= 1e-6 in a constant-volume test", sh.max_abs_eps_v));
   summary["warnings"] = warnings;

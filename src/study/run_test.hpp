@@ -26,6 +26,7 @@
 #include "dem/world.hpp"
 #include "grading/grading.hpp"
 #include "packing/specimen.hpp"
+#include "study/specimen_state.hpp"
 #include "triaxial/protocol.hpp"
 
 namespace grainlab::study {
@@ -58,6 +59,11 @@ struct SpecimenSpec {
   enum class Method { Prepared, Growth } method = Method::Growth;
   packing::PrepMethod prep_method = packing::PrepMethod::FrictionAdjusted;
   double target_e0 = -1;               ///< Prepared: e0 at p0' to reach; Growth: reported beside the realised one (< 0: none)
+  /// The state asked for (e0, D_r or ψ; study/specimen_state.hpp). A D_r or ψ target becomes
+  /// target_e0 once its references are known (resolve_target); they are kept in state_ref and
+  /// reported with the realised e0, D_r and ψ.
+  StateTarget state;
+  std::optional<StateReference> state_ref;
   double e_tolerance = 0.003;          ///< Prepared: |e0 − target| accepted
   double box_length = 0;               ///< Prepared: cube side [m] (sizing a); 0 = from d50 and e0 (sizing b)
   /// Build: a tabulated grading (sieve file or points); when set it replaces `grading`.

@@ -17,15 +17,18 @@ namespace grainlab::study {
 namespace fs = std::filesystem;
 using nlohmann::json;
 
-std::string default_study_toml(Fidelity f) {
+std::string default_study_toml(Fidelity f, Builtin b) {
   // The paper's Table 2 (SPEC §11): p0' = 400 kPa, μ = 0.453, k_n = 3e7, k_s = 1e7 N/m, local
   // damping 0.628, glass (2500 kg/m³), d50 = 0.9 mm, log-linear gradings. The quick fidelity
   // keeps every test, its Cu, loading and p0', with fewer spheres and a faster (still
   // quasi-static-checked) strain rate; docs/triaxial.md gives the reasons and the evidence.
   const bool quick = f == Fidelity::Quick;
-  std::string s = fmt::format(R"(# grainlab default study: the paper's Table 2 at "{0}" fidelity.
+  const bool at_dr = b == Builtin::Table2;
+  const char* fid = quick ? "quick" : "paper";
+  std::string s = fmt::format(R"(# grainlab built-in study '{4}': the paper's Table 2 at "{0}" fidelity.
+{5}
 [study]
-name = "table2-{0}"
+name = "{4}-{0}"
 fidelity = "{0}"
 jobs = 0
 
@@ -51,7 +54,7 @@ d50_mm = 0.9
 # Cu = 5 up to 60 % passing, the coarse 40 % compressed into 1.2418-2.0 mm (d_max = 2 mm).
 d_mm = [0.18, 0.2484, 0.4728, 0.9, 1.2418, 2.0]
 passing_percent = [0, 10, 30, 50, 60, 100]
-
+{6}
 [consolidation]
 stress_tolerance = 0.005
 unbalanced_tolerance = {1}
@@ -67,8 +70,20 @@ snapshots = [0.0, 0.05, 0.10, 0.20]
 contact_network = false
 checkpoint_every_s = 60.0
 )",
-                              quick ? "quick" : "paper", quick ? "5e-3" : "1e-3", quick ? "2.0" : "0.5",
-                              quick ? "0.002" : "0.001");
+                              fid, quick ? "5e-3" : "1e-3", quick ? "2.0" : "0.5", quick ? "0.002" : "0.001",
+                              at_dr ? "table2" : "table2-e0",
+                              at_dr ? "# Every specimen at D_r = 0.42, the glass balls' relative density (the study's section 3.4),\n"
+                                      "# against its own grading's numerical index void ratios (e_min frictionless, e_max with\n"
+                                      "# mu = 1, at the specimen's own sphere count; docs/specimens.md §4 and §8). Table 2's literal\n"
+                                      "# e0 are the built-in study 'table2-e0' (grainlab study --builtin table2-e0)."
+                                    : "# Table 2's literal e0: the glass balls' lab values (its Table 1). For these spheres they give\n"
+                                      "# strongly dilative fabrics (q_s of tens of MPa) and test 2's is denser than the frictionless\n"
+                                      "# limit of its box (docs/specimens.md §3, docs/triaxial.md §6): the default study 'table2'\n"
+                                      "# prepares every grading at the study's D_r = 0.42 instead.",
+                              at_dr ? "\n[index]\n# Index void ratios of every specimen's grading at its own sphere count (cached in\n"
+                                      "# <study>/cache; --cache DIR shares them between studies).\ncompute = true\nstress_kPa = 10.0\n"
+                                      "compaction_stress_kPa = 400.0\nmu_high = 1.0\n"
+                                    : "");
   struct Row {
     int index;
     const char* grading;
@@ -76,32 +91,42 @@ checkpoint_every_s = 60.0
     double box_mm;
     double e0;
     const char* loading;
-    double prep_friction;  // quick: μ during radius growth (denser for the wider gradings)
+    double prep_friction;  // literal e0, quick: μ during radius growth (denser for the wider gradings)
     double quick_mass_scaling_mm;
   };
-  // Paper: the friction-adjusted preparation to Table 2's e0 in Table 2's box (docs/specimens.md).
-  // Quick: a few hundred spheres cannot reach those e0 in a wall box (the walls loosen a small
-  // specimen: 400 Cu = 1.1 spheres compacted frictionless end at e = 0.77), so the quick
-  // specimens are one radius growth with the preparation friction that the paper-size specimen
-  // needs (same protocol, hence the same kind of fabric) and their e0 is what it is (reported
-  // beside Table 2's). Measured at paper size (docs/performance.md): test 1 μ_prep = 0.0157;
-  // test 2 out of reach even at 0 (the densest is used); test 4: 0.05, whose growth passes e0
-  // and is arrested there (docs/specimens.md §3); test 3: 0.0197 measured, 0.02 kept; test 5
-  // not measured: 0 is a guess.
+  // Literal e0, paper: the friction-adjusted preparation to Table 2's e0 in Table 2's box
+  // (docs/specimens.md). Literal e0, quick: a few hundred spheres cannot reach those e0 in a wall
+  // box (the walls loosen a small specimen: 400 Cu = 1.1 spheres compacted frictionless end at
+  // e = 0.77), so the quick specimens are one radius growth with the preparation friction that
+  // the paper-size specimen needs (same protocol, hence the same kind of fabric) and their e0 is
+  // what it is (reported beside Table 2's). Measured at paper size (docs/performance.md): test 1
+  // μ_prep = 0.0157; test 2 out of reach even at 0 (the densest is used); test 4: 0.05, whose
+  // growth passes e0 and is arrested there (docs/specimens.md §3); test 3: 0.0197 measured, 0.02
+  // kept; test 5 not measured: 0 is a guess.
+  // At D_r = 0.42 (the default) every specimen is friction-adjusted to the e0 of that D_r; tests
+  // 1 and 2 (both Cu = 1.1) share one specimen definition, as they then ask for the same state.
   const Row rows[] = {{1, "cu1_1", 2429, 500, 12, 0.691, "CIDC", 0.0157, 0.0},
                       {2, "cu1_1", 2429, 500, 12, 0.660, "CIUC", 0.0, 0.0},
                       {3, "cu1_4", 10364, 600, 20, 0.635, "CIUC", 0.02, 0.0},
                       {4, "cu2_5", 18122, 800, 16, 0.539, "CIUC", 0.05, 0.5},
                       {5, "cu5", 16417, 1000, 10, 0.443, "CIUC", 0.0, 0.5}};
   for (const Row& r : rows) {
-    s += fmt::format("\n[specimens.s{}]\ngrading = \"{}\"\nmaterial = \"glass\"\nspheres = {}\nseed = {}\ne0 = {}\n",
-                     r.index, r.grading, quick ? r.quick_spheres : r.paper_spheres, r.index, r.e0);
-    if (quick)
-      s += fmt::format("method = \"growth\"\nprep_friction = {}\n", r.prep_friction);
-    else
-      s += fmt::format("method = \"friction\"\nbox_mm = {}\n", r.box_mm);
-    if (quick && r.quick_mass_scaling_mm > 0) s += fmt::format("mass_scaling_d_mm = {}\n", r.quick_mass_scaling_mm);
-    s += fmt::format("\n[tests.test{0}]\nindex = {0}\nspecimen = \"s{0}\"\nloading = \"{1}\"\n", r.index, r.loading);
+    const std::size_t n = quick ? r.quick_spheres : r.paper_spheres;
+    const int spec = at_dr && r.index == 2 ? 1 : r.index;
+    if (!(at_dr && r.index == 2)) {
+      s += fmt::format("\n[specimens.s{}]\ngrading = \"{}\"\nmaterial = \"glass\"\nspheres = {}\nseed = {}\n", spec,
+                       r.grading, n, spec);
+      if (at_dr) {
+        s += "method = \"friction\"\nrelative_density = 0.42\n";
+        if (!quick) s += fmt::format("box_mm = {}\n", r.box_mm);
+      } else {
+        s += fmt::format("e0 = {}\n", r.e0);
+        if (quick) s += fmt::format("method = \"growth\"\nprep_friction = {}\n", r.prep_friction);
+        else s += fmt::format("method = \"friction\"\nbox_mm = {}\n", r.box_mm);
+      }
+      if (quick && r.quick_mass_scaling_mm > 0) s += fmt::format("mass_scaling_d_mm = {}\n", r.quick_mass_scaling_mm);
+    }
+    s += fmt::format("\n[tests.test{0}]\nindex = {0}\nspecimen = \"s{2}\"\nloading = \"{1}\"\n", r.index, r.loading, spec);
   }
   return s;
 }
@@ -145,6 +170,31 @@ struct ShearKeys {
 };
 
 }  // namespace
+
+Expected<IndexSettings> read_index_keys(config::Config& c) {
+  using config::Range;
+  IndexSettings d;
+  TRY_ASSIGN(compute, c.boolean("index.compute", d.compute));
+  d.compute = compute;
+  TRY_ASSIGN(n, c.integer("index.spheres", 0, Range::closed(0, 5e7)));
+  if (n > 0 && n < 10) return make_error("{}: index.spheres: expected 0 (the specimen's own) or at least 10, got {}", c.origin("index.spheres"), n);
+  d.spheres = static_cast<std::size_t>(n);
+  TRY_ASSIGN(st, c.number("index.stress_kPa", d.stress / 1e3, Range::positive()));
+  d.stress = st * 1e3;
+  TRY_ASSIGN(cs, c.number("index.compaction_stress_kPa", d.compaction_stress / 1e3, Range::positive()));
+  d.compaction_stress = cs * 1e3;
+  TRY_ASSIGN(mh, c.number("index.mu_high", d.mu_high, Range::positive()));
+  d.mu_high = mh;
+  TRY_ASSIGN(sw, c.number("index.settle_inertial_times", d.settle_inertial_times, Range::positive()));
+  d.settle_inertial_times = sw;
+  TRY_ASSIGN(se, c.number("index.settle_e_change", d.settle_e_change, Range::positive()));
+  d.settle_e_change = se;
+  TRY_ASSIGN(gi, c.number("index.growth_inertial_number", d.growth_inertial_number, Range::non_negative()));
+  d.growth_inertial_number = gi;
+  TRY_ASSIGN(seed, c.integer("index.seed", static_cast<std::int64_t>(d.seed), Range::closed(0, 9e15)));
+  d.seed = static_cast<std::uint64_t>(seed);
+  return d;
+}
 
 Expected<triaxial::ConsolidationDef> read_consolidation_keys(config::Config& c, triaxial::ConsolidationDef cons) {
   using config::Range;
@@ -194,6 +244,8 @@ Expected<StudyDef> parse_study(config::Config& c) {
   TRY_ASSIGN(snaps, c.numbers("outputs.snapshots", {0.0, 0.05, 0.10, 0.20}, Range::closed(0, 0.9)));
   TRY_ASSIGN(contacts, c.boolean("outputs.contact_network", false));
   TRY_ASSIGN(ckpt, c.number("outputs.checkpoint_every_s", 60.0, Range::positive()));
+  TRY_ASSIGN(index, read_index_keys(c));
+  def.index = index;
 
   if (tests.empty()) return make_error("{}: the study has no [tests.NAME] table", c.source_name());
   std::vector<std::string> used_gradings, used_materials, used_specimens;
@@ -253,15 +305,29 @@ Expected<StudyDef> parse_study(config::Config& c) {
     s.spheres = static_cast<std::size_t>(n);
     TRY_ASSIGN(seed, c.integer(sp + "seed", 1, Range::closed(0, 9e15)));
     s.seed = static_cast<std::uint64_t>(seed);
-    // How a built specimen is made: to a target e0 (packing::prepare_specimen, friction-adjusted
-    // by default, or the study's method), or one radius growth with a given friction.
+    // How a built specimen is made: to a target state — e0, or D_r against the grading's own
+    // index void ratios, or ψ against its critical state line (study/specimen_state.hpp) — by
+    // packing::prepare_specimen (friction-adjusted by default, or the study's method); or one
+    // radius growth with a given friction (e0 is what it is; a given e0 is only reported).
     TRY_ASSIGN(e0, c.optional_number(sp + "e0", Range::open(0, 3)));
-    TRY_ASSIGN(method, c.choice(sp + "method", e0 ? "friction" : "growth", {"friction", "study", "growth"}));
-    if (method != "growth" && !e0)
-      return make_error("{}: specimen '{}': method '{}' needs e0", c.origin(sp + "method"), sname, method);
+    TRY_ASSIGN(d_r, c.optional_number(sp + "relative_density", Range::closed(0, 1)));
+    TRY_ASSIGN(psi, c.optional_number(sp + "state_parameter", Range::open(-0.5, 0.5)));
+    if ((e0 ? 1 : 0) + (d_r ? 1 : 0) + (psi ? 1 : 0) > 1)
+      return make_error("{}: specimen '{}': give one of e0, relative_density and state_parameter", c.origin(sp + (e0 ? "e0" : "relative_density")), sname);
+    const bool has_target = e0 || d_r || psi;
+    TRY_ASSIGN(method, c.choice(sp + "method", has_target ? "friction" : "growth", {"friction", "study", "growth"}));
+    if (method != "growth" && !has_target)
+      return make_error("{}: specimen '{}': method '{}' needs e0, relative_density or state_parameter",
+                        c.origin(sp + "method"), sname, method);
+    if (method == "growth" && (d_r || psi))
+      return make_error("{}: specimen '{}': method 'growth' cannot aim at a {}; use method = \"friction\" or \"study\"",
+                        c.origin(sp + "method"), sname, d_r ? "relative_density" : "state_parameter");
     s.method = method == "growth" ? SpecimenSpec::Method::Growth : SpecimenSpec::Method::Prepared;
     s.prep_method = method == "study" ? packing::PrepMethod::Study : packing::PrepMethod::FrictionAdjusted;
     s.target_e0 = e0 ? *e0 : -1.0;
+    if (d_r) s.state = {StateKind::RelativeDensity, *d_r};
+    else if (psi) s.state = {StateKind::StateParameter, *psi};
+    else s.state = {StateKind::VoidRatio, s.target_e0};
     TRY_ASSIGN(etol, c.number(sp + "e_tolerance", 0.003, Range::positive()));
     s.e_tolerance = etol;
     TRY_ASSIGN(box, c.number(sp + "box_mm", 0.0, Range::non_negative()));
@@ -367,16 +433,107 @@ std::string opt(const json& j, const char* fmtstr, double scale = 1.0) {
 
 }  // namespace
 
-Expected<StudyOutcome> run_study(const StudyDef& def, const fs::path& dir, const StudyOptions& o) {
+// The references of every test's state (docs/specimens.md §8): the index void ratios of each
+// distinct (grading, sphere count, numerics) once, from the cache or computed in parallel (the
+// costliest first), then each test's e0 target. Tests whose folders are finished get their
+// references too (from the cache), so that the table reports them.
+Expected<std::vector<TestSpec>> resolve_specimen_states(const StudyDef& def, const fs::path& cache, int jobs,
+                                                        const StudyOptions& o) {
+  std::vector<TestSpec> tests = def.tests;
+  struct Request {
+    packing::IndexVoidRatioDef def;
+    std::string key;
+    double cost = 0;
+    std::optional<CachedIndex> result;
+    std::optional<Error> error;
+  };
+  std::vector<Request> requests;
+  std::vector<int> request_of(tests.size(), -1);
+  for (std::size_t k = 0; k < tests.size(); ++k) {
+    const SpecimenSpec& s = tests[k].specimen;
+    const bool needs = s.source == SpecimenSource::Build &&
+                       (s.state.kind == StateKind::RelativeDensity || def.index.compute);
+    if (!needs) continue;
+    auto req = index_request(s, def.index, 1);
+    if (!req) return make_error("test {}: {}", tests[k].name, req.error().message);
+    const std::string key = index_cache_name(index_inputs_json(*req));
+    auto it = std::find_if(requests.begin(), requests.end(), [&](const Request& r) { return r.key == key; });
+    if (it == requests.end()) {
+      requests.push_back({*req, key, static_cast<double>(req->spheres) * (1.0 + s.grading.cu), {}, {}});
+      it = requests.end() - 1;
+    }
+    request_of[k] = static_cast<int>(it - requests.begin());
+  }
+  if (!requests.empty()) {
+    std::vector<std::size_t> order(requests.size());
+    for (std::size_t k = 0; k < order.size(); ++k) order[k] = k;
+    std::stable_sort(order.begin(), order.end(),
+                     [&](std::size_t a, std::size_t b) { return requests[a].cost > requests[b].cost; });
+    const int workers = std::max(1, std::min<int>(jobs, static_cast<int>(requests.size())));
+    const int threads = std::max(1, jobs / workers);  // `jobs` threads in all
+    std::mutex m;
+    std::size_t next = 0;
+    auto work = [&] {
+      for (;;) {
+        std::size_t k;
+        {
+          std::lock_guard<std::mutex> lock(m);
+          if (next >= order.size() || (o.stop && o.stop->load())) return;
+          k = order[next++];
+        }
+        Request& r = requests[k];
+        r.def.world.threads = threads;
+        auto log = [&](const std::string& line) {
+          if (o.progress) o.progress({r.key, "index", 0, 0, 0, -1, line});
+        };
+        auto c = cached_index_void_ratios(r.def, cache, log);
+        std::lock_guard<std::mutex> lock(m);
+        if (c) r.result = *c;
+        else r.error = c.error();
+      }
+    };
+    std::vector<std::thread> pool;
+    for (int j = 0; j < workers; ++j) pool.emplace_back(work);
+    for (auto& t : pool) t.join();
+    for (const Request& r : requests)
+      if (r.error) return make_error("index void ratios ({}): {}", r.key, r.error->message);
+  }
+  for (std::size_t k = 0; k < tests.size(); ++k) {
+    SpecimenSpec& s = tests[k].specimen;
+    if (s.source != SpecimenSource::Build) continue;
+    StateReference ref;
+    ref.target = s.state;
+    ref.p0 = tests[k].consolidation.p0;
+    if (request_of[k] >= 0) {
+      if (!requests[request_of[k]].result) continue;  // stopped before it was computed
+      ref.index = *requests[request_of[k]].result;
+    }
+    if (auto r = resolve_target(s, ref); !r) return make_error("test {}: {}", tests[k].name, r.error().message);
+    s.state_ref = ref;
+  }
+  return tests;
+}
+
+Expected<StudyOutcome> run_study(const StudyDef& def_in, const fs::path& dir, const StudyOptions& o) {
   const auto t0 = std::chrono::steady_clock::now();
   std::error_code ec;
   fs::create_directories(dir, ec);
   if (ec) return make_error("cannot create '{}': {}", dir.string(), ec.message());
   if (!fs::exists(dir / "config.resolved.toml"))
-    if (auto r = write_text_file_atomic(dir / "config.resolved.toml", def.resolved_toml); !r) return r.error();
-  int jobs = def.jobs > 0 ? def.jobs : static_cast<int>(std::max(1u, std::thread::hardware_concurrency()));
-  jobs = std::min<int>(jobs, static_cast<int>(def.tests.size()));
+    if (auto r = write_text_file_atomic(dir / "config.resolved.toml", def_in.resolved_toml); !r) return r.error();
+  int jobs = def_in.jobs > 0 ? def_in.jobs : static_cast<int>(std::max(1u, std::thread::hardware_concurrency()));
   StudyOutcome out;
+  StudyDef def = def_in;
+  {
+    auto tests = resolve_specimen_states(def_in, o.cache_dir.empty() ? dir / "cache" : o.cache_dir, jobs, o);
+    if (!tests) return tests.error();
+    def.tests = std::move(*tests);
+    if (o.stop && o.stop->load()) {
+      out.interrupted = true;
+      return out;
+    }
+  }
+  jobs = std::min<int>(jobs, static_cast<int>(def.tests.size()));
   out.runs.resize(def.tests.size());
   std::vector<std::optional<Error>> errors(def.tests.size());
   std::mutex m;
@@ -422,14 +579,14 @@ Expected<StudyOutcome> run_study(const StudyDef& def, const fs::path& dir, const
   out.wall_time_s = std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count();
   if (out.interrupted) return out;
 
-  // The study table: Table 2 as run, with the SPEC §8 results.
+  // The study table: Table 2 as run, with each specimen's state (e0, D_r against its grading's
+  // index void ratios, ψ against its critical state line) and the SPEC §8 results.
   std::string t = fmt::format("Study '{}' ({} tests; p0' in kPa, q in kPa, strains in %)\n", def.name, def.tests.size());
-  t += fmt::format("{:<8} {:>4} {:>5} {:>16} {:>6} {:>6} {:>6} {:>5} {:>7} {:>8} {:>8} {:>8} {:>12} {:>8} {:>8}\n", "test",
-                   "type", "Cu", "box (mm)", "N", "e0*", "e0", "Z0", "rate/s", "max I", "q_s", "q_pt", "d2W<0 at %",
-                   "phi_cs", "wall s");
+  t += fmt::format("{:<8} {:>4} {:>5} {:>16} {:>6} {:>11} {:>6} {:>6} {:>7} {:>5} {:>7} {:>8} {:>9} {:>9} {:>9} {:>11} {:>6} {:>6}\n",
+                   "test", "type", "Cu", "box (mm)", "N", "asked", "e0", "D_r", "psi", "Z0", "rate/s", "max I", "q_s",
+                   "q_pt", "q_peak1", "d2W<0 at %", "phi_cs", "wall s");
   std::vector<double> cu_u, qs_u, cu_pt, qpt_u;
   json tests = json::array();
-  std::string csv = analysis::results_csv_header();
   for (std::size_t k = 0; k < out.runs.size(); ++k) {
     const json& s = out.runs[k].summary;
     const json& sp = s["specimen"];
@@ -442,19 +599,37 @@ Expected<StudyOutcome> run_study(const StudyDef& def, const fs::path& dir, const
         (res["phase_transformation"].value("status", "") == "found" ||
          res["phase_transformation"].value("status", "") == "liquefied"))
       qpt = res["phase_transformation"].value("q_kPa", json());
+    const json qpk = res.contains("first_local_peak") ? res["first_local_peak"].value("q_kPa", json()) : json();
     std::string onset = "-";
     if (res.contains("instability_onset"))
       onset = res["instability_onset"].value("status", "") == "found"
                   ? opt(res["instability_onset"]["eps_a"], "{:.2f}", 100)
                   : res["instability_onset"].value("status", "-");
     const std::string phi = res.contains("critical_state") ? opt(res["critical_state"]["phi_cs_deg"], "{:.1f}") : "-";
-    t += fmt::format("{:<8} {:>4} {:>5.2f} {:>16} {:>6} {:>6} {:>6.3f} {:>5.2f} {:>7.3g} {:>8.2e} {:>8} {:>8} {:>12} {:>8} {:>8.0f}\n",
+    // What the specimen was asked for: "D_r 0.42", "psi -0.05", "e0 0.691" (a growth specimen's
+    // e0 is only a reported reference: "(e0 0.691)").
+    std::string asked = "-";
+    const json st = sp.value("state", json());
+    if (st.is_object()) {
+      const std::string kind = st["target"].value("kind", "");
+      const json v = st["target"].value("value", json());
+      if (kind == "relative_density") asked = "D_r " + opt(v, "{:.2f}");
+      else if (kind == "state_parameter") asked = "psi " + opt(v, "{:+.3f}");
+      else if (v.is_number() && v.get<double>() > 0) asked = "e0 " + opt(v, "{:.3f}");
+    } else if (sp.contains("target_e0")) {
+      asked = "e0 " + opt(sp["target_e0"], "{:.3f}");
+    }
+    if (sp.contains("preparation") && sp["preparation"].value("source", "") == "built" && asked != "-")
+      asked = "(" + asked + ")";
+    const json d_r = st.is_object() ? st.value("D_r", json()) : json();
+    const json psi = st.is_object() ? st.value("psi", json()) : json();
+    t += fmt::format("{:<8} {:>4} {:>5.2f} {:>16} {:>6} {:>11} {:>6.3f} {:>6} {:>7} {:>5.2f} {:>7.3g} {:>8.2e} {:>9} {:>9} {:>9} {:>11} {:>6} {:>6.0f}\n",
                      def.tests[k].name, s["test"].value("loading", ""), cu,
                      fmt::format("{:.1f}x{:.1f}x{:.1f}", box[0].get<double>(), box[1].get<double>(), box[2].get<double>()),
-                     sp.value("n_spheres", 0), sp.contains("target_e0") ? opt(sp["target_e0"], "{:.3f}") : "-",
-                     sp.value("e0", 0.0), sp.value("z0", 0.0), s["test"].value("strain_rate_per_s", 0.0),
-                     s["numerics"].value("max_inertial_number", 0.0), opt(qs, "{:.1f}"), opt(qpt, "{:.1f}"), onset, phi,
-                     s.value("wall_time_s", 0.0));
+                     sp.value("n_spheres", 0), asked, sp.value("e0", 0.0), opt(d_r, "{:.3f}"), opt(psi, "{:+.3f}"),
+                     sp.value("z0", 0.0), s["test"].value("strain_rate_per_s", 0.0),
+                     s["numerics"].value("max_inertial_number", 0.0), opt(qs, "{:.1f}"), opt(qpt, "{:.1f}"),
+                     opt(qpk, "{:.1f}"), onset, phi, s.value("wall_time_s", 0.0));
     if (s["test"].value("loading", "") == "CIUC") {
       if (qs.is_number()) {
         cu_u.push_back(cu);
@@ -467,8 +642,9 @@ Expected<StudyOutcome> run_study(const StudyDef& def, const fs::path& dir, const
     }
     tests.push_back({{"name", def.tests[k].name}, {"dir", out.runs[k].dir.string()}, {"summary", s}});
   }
-  t += "e0* = the study's Table 2 value (the target of prepared specimens, method friction|study; a growth "
-       "specimen only reports it); e0 = realised at p0'.\n";
+  t += "asked = the state the specimen was prepared to (in brackets: a growth specimen, which only reports it); "
+       "e0, D_r, psi = realised at p0' (D_r against the grading's own index void ratios at the specimen's size, "
+       "psi against its critical state line; '-' where none was computed).\n";
   json fits = json::object();
   auto fit = [&](const char* name, const std::vector<double>& x, const std::vector<double>& y) {
     auto f = analysis::fit_exponential(x, y);
@@ -492,7 +668,6 @@ Expected<StudyOutcome> run_study(const StudyDef& def, const fs::path& dir, const
   json slim = out.json;
   for (auto& x : slim["tests"]) x.erase("summary");
   if (auto r = write_text_file_atomic(dir / "study.json", out.json.dump(1)); !r) return r.error();
-  (void)csv;
   return out;
 }
 

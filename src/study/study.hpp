@@ -10,8 +10,12 @@
 //   [materials.M]  density_kg_per_m3, kn_N_per_m, ks_N_per_m, mu, mu_wall, damping,
 //                  density_scale, time_step_safety
 //   [gradings.G]   family ("log-linear" | "lognormal"), d50_mm, cu
-//   [specimens.S]  grading (required), material (required), spheres, seed, prep_friction,
-//                  initial_solid_fraction, e0 (the study's value, reported), mass_scaling_d_mm
+//   [specimens.S]  grading (required), material (required), spheres, seed, method, box_mm,
+//                  one of e0 | relative_density | state_parameter (the state it is prepared to;
+//                  study/specimen_state.hpp), prep_friction, initial_solid_fraction,
+//                  mass_scaling_d_mm, e_tolerance
+//   [index]        compute, spheres, stress_kPa, compaction_stress_kPa, mu_high, seed, ...:
+//                  the index void ratios of every built specimen's grading (cached)
 //   [shear]        defaults for every test: p0_kPa, final_strain, strain_rate_per_s or
 //                  inertial_number, output_interval, servo_relaxation, servo_max_wall_speed,
 //                  servo_integral_steps
@@ -34,13 +38,18 @@
 namespace grainlab::study {
 
 enum class Fidelity { Quick, Paper };
+/// The built-in studies: Table 2's gradings at D_r = 0.42 against their own index void ratios
+/// (the study's intent, its §3.4; the default), or at Table 2's literal e0, which are the glass
+/// balls' lab values and give strongly dilative sphere fabrics (docs/triaxial.md §6).
+enum class Builtin { Table2, Table2LiteralE0 };
 
-/// The built-in default study: the paper's Table 2 (SPEC §11) at the given fidelity.
-std::string default_study_toml(Fidelity f);
+/// A built-in study (SPEC §11) at the given fidelity.
+std::string default_study_toml(Fidelity f, Builtin b = Builtin::Table2);
 
 struct StudyDef {
   std::string name = "study";
   int jobs = 0;                 ///< parallel tests; 0 = hardware threads
+  IndexSettings index;          ///< [index]: how index void ratios are measured
   std::vector<TestSpec> tests;  ///< in index order
   std::string resolved_toml;    ///< the configuration as used
   /// "FILE:LINE: [gradings.x] is used by no test; skipped": tables no test refers to. They are
@@ -52,6 +61,11 @@ struct StudyDef {
 /// Reads a study from a parsed config (overrides already applied); checks unknown keys.
 Expected<StudyDef> parse_study(config::Config& cfg);
 
+/// Reads the [index] keys (compute, spheres, stress_kPa, compaction_stress_kPa, mu_high,
+/// settle_inertial_times, settle_e_change, growth_inertial_number, seed): how index void ratios
+/// are measured (study/specimen_state.hpp).
+Expected<IndexSettings> read_index_keys(config::Config& c);
+
 /// Reads the [consolidation] keys (stress_tolerance, unbalanced_tolerance, relaxation,
 /// max_wall_speed, integral_steps, max_steps) over `defaults`; shared by every config that
 /// consolidates specimens (study, calibration).
@@ -59,6 +73,8 @@ Expected<triaxial::ConsolidationDef> read_consolidation_keys(config::Config& c, 
 
 struct StudyOptions {
   bool resume = false;
+  /// Where index void ratios (and critical state lines) are cached; empty = <study dir>/cache.
+  std::filesystem::path cache_dir;
   const std::atomic<bool>* stop = nullptr;
   ProgressFn progress;
   std::string command_line;
@@ -71,6 +87,12 @@ struct StudyOutcome {
   bool interrupted = false;
   double wall_time_s = 0;
 };
+
+/// Each built test's state references (index void ratios, from `cache_dir` or computed with
+/// by up to `jobs` threads in all) and its resolved e0 target (study/specimen_state.hpp); run_study calls it
+/// first, grainlab triaxial for its one test.
+Expected<std::vector<TestSpec>> resolve_specimen_states(const StudyDef& def, const std::filesystem::path& cache_dir,
+                                                        int jobs, const StudyOptions& o);
 
 /// Runs every test of the study under `dir` (one sub-folder per test), then writes
 /// study_table.txt, study.json, results.csv and config.resolved.toml into `dir`.

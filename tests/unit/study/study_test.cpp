@@ -26,42 +26,57 @@ Expected<StudyDef> parse_text(const std::string& text, const std::vector<std::st
 }
 
 TEST(DefaultStudy, IsThePapersTable2) {
-  for (Fidelity f : {Fidelity::Quick, Fidelity::Paper}) {
-    auto d = parse_text(default_study_toml(f));
-    ASSERT_TRUE(d) << d.error().message;
-    ASSERT_EQ(d->tests.size(), 5u);
-    const double cu[] = {1.1, 1.1, 1.4, 2.5, 5.0};
-    const double e0[] = {0.691, 0.660, 0.635, 0.539, 0.443};
-    const std::size_t n_paper[] = {2429, 2429, 10364, 18122, 16417};
-    const double box_mm[] = {12, 12, 20, 16, 10};
-    for (int k = 0; k < 5; ++k) {
-      const TestSpec& t = d->tests[k];
-      EXPECT_EQ(t.index, k + 1);
-      EXPECT_NEAR(t.specimen.grading.cu, cu[k], 1e-3);  // Cu = 5: the tabulated DEM curve, 4.9992
-      EXPECT_DOUBLE_EQ(t.specimen.target_e0, e0[k]);
-      EXPECT_EQ(t.shear.drainage, k == 0 ? triaxial::Drainage::Drained : triaxial::Drainage::Undrained);
-      EXPECT_DOUBLE_EQ(t.shear.p0, 400e3);
-      EXPECT_DOUBLE_EQ(t.shear.final_strain, 0.20);
-      EXPECT_NEAR(t.specimen.grading.d50_m, 0.9e-3, 1e-12);
-      EXPECT_EQ(t.specimen.curve.has_value(), k == 4);
-      const auto& law = std::get<dem::LinearSpringCoulomb>(t.specimen.world.particle_law);
-      EXPECT_DOUBLE_EQ(law.k_n, 3.0e7);
-      EXPECT_DOUBLE_EQ(law.k_s, 1.0e7);
-      EXPECT_DOUBLE_EQ(law.mu, 0.453);
-      EXPECT_DOUBLE_EQ(t.specimen.world.local_damping, 0.628);
-      if (f == Fidelity::Paper) {
-        EXPECT_EQ(t.specimen.spheres, n_paper[k]);
-        EXPECT_DOUBLE_EQ(t.specimen.mass_scaling_d_m, 0.0);  // the paper's runs: no scaling
-        // Prepared to Table 2's e0 in Table 2's box by the friction-adjusted method.
-        EXPECT_EQ(t.specimen.method, SpecimenSpec::Method::Prepared);
-        EXPECT_EQ(t.specimen.prep_method, packing::PrepMethod::FrictionAdjusted);
-        EXPECT_DOUBLE_EQ(t.specimen.box_length, box_mm[k] * 1e-3);
-      } else {
-        EXPECT_LT(t.specimen.spheres, n_paper[k]);
-        EXPECT_EQ(t.specimen.method, SpecimenSpec::Method::Growth);
+  // Both built-in studies hold Table 2's tests (Cu, loading, p0', material, sizes); the default
+  // prepares every specimen at D_r = 0.42 against its own index void ratios, 'table2-e0' at the
+  // literal e0 of Table 2.
+  for (Builtin b : {Builtin::Table2, Builtin::Table2LiteralE0})
+    for (Fidelity f : {Fidelity::Quick, Fidelity::Paper}) {
+      auto d = parse_text(default_study_toml(f, b));
+      ASSERT_TRUE(d) << d.error().message;
+      ASSERT_EQ(d->tests.size(), 5u);
+      EXPECT_EQ(d->index.compute, b == Builtin::Table2);
+      const double cu[] = {1.1, 1.1, 1.4, 2.5, 5.0};
+      const double e0[] = {0.691, 0.660, 0.635, 0.539, 0.443};
+      const std::size_t n_paper[] = {2429, 2429, 10364, 18122, 16417};
+      const double box_mm[] = {12, 12, 20, 16, 10};
+      for (int k = 0; k < 5; ++k) {
+        const TestSpec& t = d->tests[k];
+        EXPECT_EQ(t.index, k + 1);
+        EXPECT_NEAR(t.specimen.grading.cu, cu[k], 1e-3);  // Cu = 5: the tabulated DEM curve, 4.9992
+        if (b == Builtin::Table2) {
+          EXPECT_EQ(t.specimen.state.kind, StateKind::RelativeDensity);
+          EXPECT_DOUBLE_EQ(t.specimen.state.value, 0.42);
+          EXPECT_EQ(t.specimen.method, SpecimenSpec::Method::Prepared);
+          EXPECT_EQ(t.specimen.prep_method, packing::PrepMethod::FrictionAdjusted);
+        } else {
+          EXPECT_EQ(t.specimen.state.kind, StateKind::VoidRatio);
+          EXPECT_DOUBLE_EQ(t.specimen.target_e0, e0[k]);
+        }
+        EXPECT_EQ(t.shear.drainage, k == 0 ? triaxial::Drainage::Drained : triaxial::Drainage::Undrained);
+        EXPECT_DOUBLE_EQ(t.shear.p0, 400e3);
+        EXPECT_DOUBLE_EQ(t.shear.final_strain, 0.20);
+        EXPECT_NEAR(t.specimen.grading.d50_m, 0.9e-3, 1e-12);
+        EXPECT_EQ(t.specimen.curve.has_value(), k == 4);
+        const auto& law = std::get<dem::LinearSpringCoulomb>(t.specimen.world.particle_law);
+        EXPECT_DOUBLE_EQ(law.k_n, 3.0e7);
+        EXPECT_DOUBLE_EQ(law.k_s, 1.0e7);
+        EXPECT_DOUBLE_EQ(law.mu, 0.453);
+        EXPECT_DOUBLE_EQ(t.specimen.world.local_damping, 0.628);
+        if (f == Fidelity::Paper) {
+          EXPECT_EQ(t.specimen.spheres, n_paper[k]);
+          EXPECT_DOUBLE_EQ(t.specimen.mass_scaling_d_m, 0.0);  // the paper's runs: no scaling
+          // Prepared in Table 2's box by the friction-adjusted method.
+          EXPECT_EQ(t.specimen.method, SpecimenSpec::Method::Prepared);
+          EXPECT_EQ(t.specimen.prep_method, packing::PrepMethod::FrictionAdjusted);
+          EXPECT_DOUBLE_EQ(t.specimen.box_length, box_mm[k] * 1e-3);
+        } else {
+          EXPECT_LT(t.specimen.spheres, n_paper[k]);
+          if (b == Builtin::Table2LiteralE0) EXPECT_EQ(t.specimen.method, SpecimenSpec::Method::Growth);
+        }
       }
+      // Tests 1 and 2 ask for the same state of the same grading: one specimen definition.
+      if (b == Builtin::Table2) EXPECT_EQ(d->tests[0].extra.at("specimen"), d->tests[1].extra.at("specimen"));
     }
-  }
 }
 
 TEST(StudyFile, OverridesApply) {
@@ -158,7 +173,7 @@ TEST(StudyFile, SpecimenFilesAreRelativeToTheStudyFileAndMustExist) {
 }
 
 TEST(StudyFile, SpecimenMethodsAndTabulatedGradings) {
-  const std::string base = default_study_toml(Fidelity::Quick);
+  const std::string base = default_study_toml(Fidelity::Quick, Builtin::Table2LiteralE0);
   // A specimen with e0 is prepared to it (friction-adjusted unless told otherwise).
   auto d = parse_text(base, {"specimens.s1.method=friction", "specimens.s1.box_mm=12", "specimens.s2.method=study"});
   ASSERT_TRUE(d) << d.error().message;

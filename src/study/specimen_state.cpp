@@ -1,0 +1,264 @@
+#include "study/specimen_state.hpp"
+
+#include <chrono>
+#include <cmath>
+#include <fstream>
+
+#include <fmt/format.h>
+
+#include "core/hash.hpp"
+#include "core/output_dir.hpp"
+#include "core/version.hpp"
+#include "grading/grading.hpp"
+#include "io/provenance.hpp"
+#include "study/run_test.hpp"
+
+namespace grainlab::study {
+namespace fs = std::filesystem;
+using nlohmann::json;
+
+std::string_view state_key(StateKind k) {
+  switch (k) {
+    case StateKind::VoidRatio: return "e0";
+    case StateKind::RelativeDensity: return "relative_density";
+    case StateKind::StateParameter: return "state_parameter";
+  }
+  return "e0";
+}
+
+packing::IndexVoidRatioDef index_request(const grading::GradingCurve& grading, std::size_t spheres, double density,
+                                         double mass_scaling_d_m, const dem::WorldDef& world,
+                                         const IndexSettings& st) {
+  packing::IndexVoidRatioDef d;
+  d.grading = grading;
+  d.spheres = st.spheres > 0 ? st.spheres : spheres;
+  d.stress = st.stress;
+  d.compaction_stress = st.compaction_stress;
+  d.mu_high = st.mu_high;
+  d.density = density;
+  d.mass_scaling_d_m = mass_scaling_d_m;
+  d.seed = st.seed;
+  d.world = world;
+  d.settle_inertial_times = st.settle_inertial_times;
+  d.settle_e_change = st.settle_e_change;
+  d.growth_inertial_number = st.growth_inertial_number;
+  return d;
+}
+
+Expected<packing::IndexVoidRatioDef> index_request(const SpecimenSpec& s, const IndexSettings& st, int threads) {
+  if (s.source != SpecimenSource::Build)
+    return make_error("index void ratios need a specimen built from a grading (not a checkpoint or packing)");
+  dem::WorldDef w = s.world;
+  w.threads = std::max(1, threads);
+  if (s.curve) return index_request(*s.curve, s.spheres, s.density, s.mass_scaling_d_m, w, st);
+  auto c = grading::make_grading(s.grading);
+  if (!c) return c.error();
+  return index_request(*c, s.spheres, s.density, s.mass_scaling_d_m, w, st);
+}
+
+json index_inputs_json(const packing::IndexVoidRatioDef& d) {
+  json dm = json::array(), pass = json::array();
+  for (double x : d.grading.diameters()) dm.push_back(x);
+  for (double x : d.grading.passing()) pass.push_back(x);
+  const auto& w = d.world;
+  // Bump "method" when index_void_ratios changes in a way that changes its results: old records
+  // are then never taken for new ones.
+  return {{"method", "grainlab.index_void_ratios/1"},
+          {"grading", {{"d_m", dm}, {"passing", pass}}},
+          {"spheres", d.spheres},
+          {"seed", d.seed},
+          {"stress_Pa", d.stress},
+          {"compaction_stress_Pa", d.compaction_stress},
+          {"mu_high", d.mu_high},
+          {"density_kg_per_m3", d.density},
+          {"mass_scaling_d_m", d.mass_scaling_d_m},
+          {"loose_void_ratio", d.loose_void_ratio},
+          {"with_e_max", d.with_e_max},
+          {"growth_inertial_number", d.growth_inertial_number},
+          {"settle_inertial_times", d.settle_inertial_times},
+          {"settle_e_change", d.settle_e_change},
+          {"particle_law", io::law_json(w.particle_law)},
+          {"wall_law", io::law_json(w.wall_law)},
+          {"time_step_s", w.time_step},
+          {"time_step_safety", w.time_step_safety},
+          {"local_damping", w.local_damping},
+          {"density_scale", w.density_scale},
+          {"skin_m", w.skin},
+          {"resort_every", w.resort_every}};
+}
+
+json index_result_json(const packing::IndexVoidRatios& r) {
+  return {{"e_min", r.e_min},
+          {"e_max", r.e_max},
+          {"e_min_end", r.e_min_end},
+          {"e_max_end", r.e_max_end},
+          {"e_min_measurement_sphere", r.e_min_measurement_sphere},
+          {"e_max_measurement_sphere", r.e_max_measurement_sphere},
+          {"e_min_creep_rate_per_s", r.e_min_creep_rate},
+          {"e_max_creep_rate_per_s", r.e_max_creep_rate},
+          {"e_min_creep_steps", r.e_min_creep_steps},
+          {"e_max_creep_steps", r.e_max_creep_steps},
+          {"e_min_change_per_settle_window", r.e_min_change_per_window},
+          {"e_max_change_per_settle_window", r.e_max_change_per_window},
+          {"e_min_unbalanced_max_ratio", r.e_min_unbalanced},
+          {"e_max_unbalanced_max_ratio", r.e_max_unbalanced},
+          {"settle_window_steps", r.settle_window},
+          {"box_mm", r.box_length * 1e3},
+          {"d_max_mm", r.d_max * 1e3},
+          {"d50_mm", r.d50 * 1e3},
+          {"box_over_d_max", r.d_max > 0 ? r.box_length / r.d_max : 0.0},
+          {"box_over_d50", r.d50 > 0 ? r.box_length / r.d50 : 0.0},
+          {"time_step_s", r.time_step},
+          {"steps", r.steps},
+          {"wall_time_s", r.wall_seconds}};
+}
+
+Expected<packing::IndexVoidRatios> parse_index_result_json(const json& j, std::string_view source) {
+  packing::IndexVoidRatios r;
+  try {
+    r.e_min = j.at("e_min").get<double>();
+    r.e_max = j.at("e_max").get<double>();
+    r.e_min_end = j.at("e_min_end").get<std::string>();
+    r.e_max_end = j.at("e_max_end").get<std::string>();
+    r.e_min_measurement_sphere = j.at("e_min_measurement_sphere").get<double>();
+    r.e_max_measurement_sphere = j.at("e_max_measurement_sphere").get<double>();
+    r.e_min_creep_rate = j.at("e_min_creep_rate_per_s").get<double>();
+    r.e_max_creep_rate = j.at("e_max_creep_rate_per_s").get<double>();
+    r.e_min_creep_steps = j.at("e_min_creep_steps").get<std::uint64_t>();
+    r.e_max_creep_steps = j.at("e_max_creep_steps").get<std::uint64_t>();
+    r.e_min_change_per_window = j.at("e_min_change_per_settle_window").get<double>();
+    r.e_max_change_per_window = j.at("e_max_change_per_settle_window").get<double>();
+    r.e_min_unbalanced = j.at("e_min_unbalanced_max_ratio").get<double>();
+    r.e_max_unbalanced = j.at("e_max_unbalanced_max_ratio").get<double>();
+    r.settle_window = j.at("settle_window_steps").get<std::uint64_t>();
+    r.box_length = j.at("box_mm").get<double>() * 1e-3;
+    r.d_max = j.at("d_max_mm").get<double>() * 1e-3;
+    r.d50 = j.at("d50_mm").get<double>() * 1e-3;
+    r.time_step = j.at("time_step_s").get<double>();
+    r.steps = j.at("steps").get<std::uint64_t>();
+    r.wall_seconds = j.at("wall_time_s").get<double>();
+  } catch (const std::exception& e) {
+    return make_error("{}: not an index void ratio record ({})", source, e.what());
+  }
+  if (!(std::isfinite(r.e_min) && std::isfinite(r.e_max) && r.e_min > 0 && r.e_max > r.e_min))
+    return make_error("{}: e_min {} and e_max {}: expected 0 < e_min < e_max", source, r.e_min, r.e_max);
+  r.phi_max = 1.0 / (1.0 + r.e_min);
+  r.phi_min = 1.0 / (1.0 + r.e_max);
+  return r;
+}
+
+std::string index_cache_name(const json& inputs) {
+  const std::string text = inputs.dump();
+  StateHasher h;
+  h.add_bytes(text.data(), text.size());
+  return fmt::format("index-{:016x}", h.value());
+}
+
+Expected<CachedIndex> cached_index_void_ratios(const packing::IndexVoidRatioDef& def, const fs::path& cache_dir,
+                                               const packing::Logger& log) {
+  const auto t0 = std::chrono::steady_clock::now();
+  CachedIndex out;
+  out.inputs = index_inputs_json(def);
+  const fs::path folder = cache_dir / index_cache_name(out.inputs);
+  out.file = folder / "index.json";
+  auto since = [&] { return std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count(); };
+  if (fs::exists(out.file)) {
+    std::ifstream in(out.file);
+    json rec;
+    try {
+      rec = json::parse(in);
+    } catch (const std::exception& e) {
+      return make_error("{}: unreadable cache record ({}); remove it to recompute", out.file.string(), e.what());
+    }
+    // The folder name is only a hash: the record is used only for exactly these inputs.
+    if (!rec.contains("inputs") || rec["inputs"] != out.inputs)
+      return make_error("{}: the cache record's inputs differ from this request's (hash collision or an edited "
+                        "file); remove the folder to recompute",
+                        out.file.string());
+    auto v = parse_index_result_json(rec.value("result", json::object()), out.file.string());
+    if (!v) return v.error();
+    out.values = *v;
+    out.from_cache = true;
+    out.lookup_seconds = since();
+    if (log)
+      log(fmt::format("index void ratios from the cache {}: e_min {:.4f}, e_max {:.4f} (computed in {:.0f} s)",
+                      out.file.string(), out.values.e_min, out.values.e_max, out.values.wall_seconds));
+    return out;
+  }
+  if (log)
+    log(fmt::format("index void ratios: computing for {} spheres (cached in {})", def.spheres, folder.string()));
+  auto v = packing::index_void_ratios(def, log);
+  if (!v) return v.error();
+  out.values = *v;
+  std::error_code ec;
+  fs::create_directories(folder, ec);
+  if (ec) return make_error("cannot create '{}': {}", folder.string(), ec.message());
+  json rec = {{"schema", "grainlab.index_void_ratios/1"},
+              {"inputs", out.inputs},
+              {"result", index_result_json(out.values)},
+              {"provenance", io::provenance_json("index void ratios")}};
+  if (auto r = write_text_file_atomic(out.file, rec.dump(1) + "\n"); !r) return r.error();
+  out.lookup_seconds = since();
+  return out;
+}
+
+double void_ratio_at_relative_density(double d_r, double e_max, double e_min) {
+  return e_max - d_r * (e_max - e_min);
+}
+
+Expected<void> resolve_target(SpecimenSpec& s, StateReference& ref) {
+  switch (ref.target.kind) {
+    case StateKind::VoidRatio:
+      ref.e0_target = s.target_e0;
+      return {};
+    case StateKind::RelativeDensity: {
+      if (!ref.index) return make_error("relative_density: no index void ratios were computed");
+      const auto& v = ref.index->values;
+      if (!(v.e_max > v.e_min)) return make_error("relative_density: e_max {} is not above e_min {}", v.e_max, v.e_min);
+      s.target_e0 = ref.e0_target = void_ratio_at_relative_density(ref.target.value, v.e_max, v.e_min);
+      return {};
+    }
+    case StateKind::StateParameter: {
+      if (!ref.csl) return make_error("state_parameter: no critical state line for this grading");
+      const json& c = *ref.csl;
+      const double e_cs = c.at("e_gamma").get<double>() -
+                          c.at("lambda").get<double>() * std::pow(ref.p0 / (1e3 * c.at("p_ref_kPa").get<double>()),
+                                                                  c.at("xi").get<double>());
+      s.target_e0 = ref.e0_target = e_cs + ref.target.value;
+      if (!(s.target_e0 > 0)) return make_error("state_parameter {}: e0 = e_cs {} + psi is not positive", ref.target.value, e_cs);
+      return {};
+    }
+  }
+  return {};
+}
+
+json state_json(const StateReference& ref, double e0) {
+  json j = {{"target", {{"kind", std::string(state_key(ref.target.kind))}, {"value", ref.target.value}}},
+            {"e0_target", ref.e0_target},
+            {"e0", e0}};
+  if (ref.index) {
+    const auto& v = ref.index->values;
+    j["D_r"] = (v.e_max - e0) / (v.e_max - v.e_min);
+    j["index_void_ratios"] = index_result_json(v);
+    j["index_void_ratios"]["cache_file"] = ref.index->file.string();
+    j["index_void_ratios"]["from_cache"] = ref.index->from_cache;
+    j["index_void_ratios"]["lookup_time_s"] = ref.index->lookup_seconds;
+    j["index_void_ratios"]["inputs"] = ref.index->inputs;
+  } else {
+    j["D_r"] = nullptr;
+  }
+  if (ref.csl) {
+    const json& c = *ref.csl;
+    const double e_cs = c.at("e_gamma").get<double>() -
+                        c.at("lambda").get<double>() * std::pow(ref.p0 / (1e3 * c.at("p_ref_kPa").get<double>()),
+                                                                c.at("xi").get<double>());
+    j["e_cs_at_p0"] = e_cs;
+    j["psi"] = e0 - e_cs;
+    j["csl"] = c;
+  } else {
+    j["psi"] = nullptr;
+  }
+  return j;
+}
+
+}  // namespace grainlab::study

@@ -1,0 +1,106 @@
+#pragma once
+// Specimens asked for at a state, not at a number (docs/specimens.md §8).
+//
+// A built specimen can be asked for at one of
+//   e0                the void ratio at p0' (SPEC §6, the box void ratio);
+//   relative_density  D_r = (e_max − e0)/(e_max − e_min) against the grading's own numerical
+//                     index void ratios (packing::index_void_ratios: e_min frictionless, e_max with
+//                     μ = mu_high, both in the wall box), measured with the specimen's own grading,
+//                     sphere count, box (the same N at the same solid fraction gives the same
+//                     box-to-grain ratio), mass scaling and stiffness;
+//   state_parameter   ψ = e0 − e_cs(p0') against the grading's critical state line (a CslFit).
+// The target is turned into an e0 target here, before the specimen is prepared by the existing
+// methods, and the realised e0, D_r and ψ are reported with the references used.
+//
+// Index void ratios cost millions of steps, so they are cached by their inputs: one folder per
+// set of inputs, <cache>/index-<hash>/index.json, holding the inputs in full, the result, the
+// grainlab version and the wall time. A cached record is used only when its inputs equal the
+// request's exactly (the hash only names the folder), so changed inputs are computed afresh.
+#include <cstdint>
+#include <filesystem>
+#include <optional>
+#include <string>
+#include <string_view>
+
+#include <nlohmann/json.hpp>
+
+#include "core/expected.hpp"
+#include "packing/specimen.hpp"
+
+namespace grainlab::study {
+
+struct SpecimenSpec;
+
+enum class StateKind { VoidRatio, RelativeDensity, StateParameter };
+/// The key that asks for it in a specimen table: "e0", "relative_density", "state_parameter".
+std::string_view state_key(StateKind k);
+
+struct StateTarget {
+  StateKind kind = StateKind::VoidRatio;
+  double value = -1;  ///< e0, D_r or ψ; < 0 with VoidRatio: no target
+};
+
+/// How index void ratios are measured (the [index] table; docs/specimens.md §4). Defaults are the
+/// ones measured in the fourth to seventh sessions.
+struct IndexSettings {
+  /// Also for specimens asked for at an e0 (their D_r is then reported); D_r targets always
+  /// compute them.
+  bool compute = false;
+  std::size_t spheres = 0;              ///< 0 = the specimen's own sphere count
+  double stress = 10e3;                 ///< index stress [Pa]
+  double compaction_stress = 400e3;     ///< compacted here, then unloaded to `stress` [Pa]
+  double mu_high = 1.0;                 ///< friction of the e_max compaction (tan 45°)
+  double settle_inertial_times = 100;
+  double settle_e_change = 1e-4;
+  double growth_inertial_number = 1e-3;
+  std::uint64_t seed = 1;               ///< one reference per grading, shared by specimens of any seed
+};
+
+/// The index void ratio request of a built specimen (its grading before any box scaling: index
+/// void ratios of rigid spheres do not change when all sizes are scaled by one factor).
+Expected<packing::IndexVoidRatioDef> index_request(const SpecimenSpec& s, const IndexSettings& settings, int threads);
+/// The same from its parts (grainlab prepare): the target grading, N, solid density, mass scaling
+/// and the world's laws and numerics.
+packing::IndexVoidRatioDef index_request(const grading::GradingCurve& grading, std::size_t spheres, double density,
+                                         double mass_scaling_d_m, const dem::WorldDef& world,
+                                         const IndexSettings& settings);
+
+/// Everything that decides the result, as canonical JSON (the cache key). Threads are left out:
+/// the engine is deterministic across thread counts.
+nlohmann::json index_inputs_json(const packing::IndexVoidRatioDef& d);
+nlohmann::json index_result_json(const packing::IndexVoidRatios& r);
+Expected<packing::IndexVoidRatios> parse_index_result_json(const nlohmann::json& j, std::string_view source);
+
+struct CachedIndex {
+  packing::IndexVoidRatios values;
+  nlohmann::json inputs;
+  std::filesystem::path file;  ///< the cache record
+  bool from_cache = false;
+  double lookup_seconds = 0;   ///< the time this call took (the computation's own is in values)
+};
+/// The folder name of a request in the cache: "index-" + 16 hex digits of FNV-1a over the inputs.
+std::string index_cache_name(const nlohmann::json& inputs);
+/// Reads the record of `def` from `cache_dir`, or computes and writes it (atomically).
+Expected<CachedIndex> cached_index_void_ratios(const packing::IndexVoidRatioDef& def,
+                                               const std::filesystem::path& cache_dir,
+                                               const packing::Logger& log = {});
+
+/// e0 of a relative density: e_max − D_r (e_max − e_min).
+double void_ratio_at_relative_density(double d_r, double e_max, double e_min);
+
+/// The state reference of a specimen: what its target was, the e0 it asks for, and the index
+/// void ratios and CSL it was measured against (specimen.json / summary.json "state").
+struct StateReference {
+  StateTarget target;
+  double e0_target = -1;
+  std::optional<CachedIndex> index;
+  std::optional<nlohmann::json> csl;  ///< analysis::csl_json of the grading's line
+  double p0 = 0;                      ///< [Pa]
+};
+/// Sets s.target_e0 and ref.e0_target from the target and the references (an error when a
+/// reference it needs is missing or the e0 it gives is not positive).
+Expected<void> resolve_target(SpecimenSpec& s, StateReference& ref);
+/// The "state" record: target, references, and the realised e0, D_r and ψ.
+nlohmann::json state_json(const StateReference& ref, double e0_realised);
+
+}  // namespace grainlab::study
