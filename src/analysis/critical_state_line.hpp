@@ -14,7 +14,7 @@
 // grid cell pair around the best node. Both are deterministic. With 2 or 3 levels ξ is fixed at
 // xi_fixed: three parameters through three points would be an exact fit that tests nothing
 // (r² = 1 whatever the data), and two levels cannot determine a curvature at all. docs/analysis.md
-// §4 states the rule and the tolerances the tests check.
+// (§4, "Critical state line of a grading") states the rule and the tolerances the tests check.
 #include <cstddef>
 #include <string>
 #include <string_view>
@@ -45,7 +45,7 @@ struct CslFitOptions {
   double xi_max = 1.5;      ///< free ξ: upper end of the scan [-], > xi_min
   int xi_steps = 280;       ///< free ξ: grid intervals over [xi_min, xi_max] (0.005 by default), ≥ 2
   /// ξ used with 2–3 distinct p′ levels (or always, with fix_xi) [-], > 0. 0.7 is the value
-  /// Li & Wang (1998) found for Toyoura sand and the usual choice for sands and DEM spheres.
+  /// Li & Wang (1998) gave for Toyoura sand, since used for many other sands.
   double xi_fixed = 0.7;
   bool fix_xi = false;      ///< true: use xi_fixed whatever the number of levels
   /// Two p′ count as one level when the larger is below this ratio times the smallest of the level
