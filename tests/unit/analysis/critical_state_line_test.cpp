@@ -41,8 +41,10 @@ double pts_residual(const CslFit& f, const Line& l, double p, double noise) { re
 bool contains(const std::string& s, const std::string& what) { return s.find(what) != std::string::npos; }
 
 TEST(CriticalStateLine, RecoversExactLinesWithFreeXi) {
-  // The line and two others, so that the scan is not tuned to the default ξ.
-  for (const Line l : {Line{0.90, 0.05, 0.7}, Line{0.75, 0.02, 0.35}, Line{1.00, 0.10, 1.2}}) {
+  // The line and two others, so that the scan is not tuned to the default ξ. Their ξ lie
+  // between the scan's grid nodes (0.1 + 0.005·k), so only the golden-section refinement gets
+  // them to 1e-6.
+  for (const Line l : {Line{0.90, 0.05, 0.7}, Line{0.75, 0.02, 0.3837}, Line{1.00, 0.10, 1.2163}}) {
     SCOPED_TRACE(testing::Message() << "xi = " << l.xi);
     auto f = fit_critical_state_line(points_on(l, pressures()));
     ASSERT_TRUE(f) << f.error().message;
