@@ -211,6 +211,7 @@ int run_prepare(const PrepareOptions& o, const std::string& command_line) {
     ref.index = *iv;
     if (loaded->state.kind == study::StateKind::RelativeDensity) {
       def.e0 = ref.e0_target = study::void_ratio_at_relative_density(loaded->state.value, iv->values.e_max, iv->values.e_min);
+      def.e_tolerance = std::min(def.e_tolerance, study::relative_density_tolerance * (iv->values.e_max - iv->values.e_min));
       log(fmt::format("relative_density {} against e_min {:.4f}, e_max {:.4f}: target e0 = {:.4f}", loaded->state.value,
                       iv->values.e_min, iv->values.e_max, def.e0));
     }

@@ -6,6 +6,7 @@
 
 #include <fmt/format.h>
 
+#include "analysis/critical_state_line.hpp"
 #include "core/hash.hpp"
 #include "core/output_dir.hpp"
 #include "core/version.hpp"
@@ -216,14 +217,15 @@ Expected<void> resolve_target(SpecimenSpec& s, StateReference& ref) {
       const auto& v = ref.index->values;
       if (!(v.e_max > v.e_min)) return make_error("relative_density: e_max {} is not above e_min {}", v.e_max, v.e_min);
       s.target_e0 = ref.e0_target = void_ratio_at_relative_density(ref.target.value, v.e_max, v.e_min);
+      // The tolerance in e that keeps D_r within ±relative_density_tolerance of the target.
+      s.e_tolerance = std::min(s.e_tolerance, relative_density_tolerance * (v.e_max - v.e_min));
       return {};
     }
     case StateKind::StateParameter: {
       if (!ref.csl) return make_error("state_parameter: no critical state line for this grading");
-      const json& c = *ref.csl;
-      const double e_cs = c.at("e_gamma").get<double>() -
-                          c.at("lambda").get<double>() * std::pow(ref.p0 / (1e3 * c.at("p_ref_kPa").get<double>()),
-                                                                  c.at("xi").get<double>());
+      auto fit = analysis::parse_csl_json(*ref.csl, "critical state line");
+      if (!fit) return fit.error();
+      const double e_cs = (*fit)(ref.p0);
       s.target_e0 = ref.e0_target = e_cs + ref.target.value;
       if (!(s.target_e0 > 0)) return make_error("state_parameter {}: e0 = e_cs {} + psi is not positive", ref.target.value, e_cs);
       return {};
@@ -248,13 +250,15 @@ json state_json(const StateReference& ref, double e0) {
     j["D_r"] = nullptr;
   }
   if (ref.csl) {
-    const json& c = *ref.csl;
-    const double e_cs = c.at("e_gamma").get<double>() -
-                        c.at("lambda").get<double>() * std::pow(ref.p0 / (1e3 * c.at("p_ref_kPa").get<double>()),
-                                                                c.at("xi").get<double>());
-    j["e_cs_at_p0"] = e_cs;
-    j["psi"] = e0 - e_cs;
-    j["csl"] = c;
+    auto fit = analysis::parse_csl_json(*ref.csl, "critical state line");
+    if (fit) {
+      j["e_cs_at_p0"] = (*fit)(ref.p0);
+      j["psi"] = fit->state_parameter(e0, ref.p0);
+    } else {
+      j["psi"] = nullptr;
+      j["psi_error"] = fit.error().message;
+    }
+    j["csl"] = *ref.csl;
   } else {
     j["psi"] = nullptr;
   }

@@ -85,6 +85,10 @@ Expected<CachedIndex> cached_index_void_ratios(const packing::IndexVoidRatioDef&
                                                const std::filesystem::path& cache_dir,
                                                const packing::Logger& log = {});
 
+/// A specimen asked for at a D_r is prepared to within this of it: its e tolerance is at most
+/// this × (e_max − e_min) (0.02 × 0.1–0.15 = 0.002–0.003, the e0 tolerance of the e0 targets).
+inline constexpr double relative_density_tolerance = 0.02;
+
 /// e0 of a relative density: e_max − D_r (e_max − e_min).
 double void_ratio_at_relative_density(double d_r, double e_max, double e_min);
 

@@ -196,6 +196,34 @@ Expected<IndexSettings> read_index_keys(config::Config& c) {
   return d;
 }
 
+Expected<CslSettings> read_csl_keys(config::Config& c) {
+  using config::Range;
+  CslSettings d;
+  const bool present = c.has("csl");
+  TRY_ASSIGN(compute, c.boolean("csl.compute", present));
+  d.compute = compute;
+  std::vector<double> p0_kpa;
+  for (double p : d.p0) p0_kpa.push_back(p / 1e3);
+  TRY_ASSIGN(p0, c.numbers("csl.p0_kPa", p0_kpa, Range::positive()));
+  if (p0.size() < 2)
+    return make_error("{}: csl.p0_kPa: expected at least 2 stresses (a line needs 2 levels; 4 or more fit its "
+                      "curvature), got {}", c.origin("csl.p0_kPa"), p0.size());
+  d.p0.clear();
+  for (double p : p0) d.p0.push_back(p * 1e3);
+  TRY_ASSIGN(e0, c.optional_number("csl.e0", Range::open(0, 3)));
+  TRY_ASSIGN(d_r, c.optional_number("csl.relative_density", Range::closed(0, 1)));
+  if (e0 && d_r) return make_error("{}: csl: give e0 or relative_density, not both", c.origin("csl.e0"));
+  if (e0) d.initial = {StateKind::VoidRatio, *e0};
+  if (d_r) d.initial = {StateKind::RelativeDensity, *d_r};
+  TRY_ASSIGN(fs_, c.number("csl.final_strain", d.final_strain, Range::open(0, 0.9)));
+  d.final_strain = fs_;
+  TRY_ASSIGN(rate, c.number("csl.strain_rate_per_s", 0.0, Range::non_negative()));
+  d.strain_rate = rate;
+  TRY_ASSIGN(oi, c.number("csl.output_interval", 0.0, Range::closed_open(0, 0.9)));
+  d.output_interval = oi;
+  return d;
+}
+
 Expected<triaxial::ConsolidationDef> read_consolidation_keys(config::Config& c, triaxial::ConsolidationDef cons) {
   using config::Range;
   TRY_ASSIGN(st, c.number("consolidation.stress_tolerance", cons.stress_tolerance, Range::open(0, 1)));
@@ -246,6 +274,8 @@ Expected<StudyDef> parse_study(config::Config& c) {
   TRY_ASSIGN(ckpt, c.number("outputs.checkpoint_every_s", 60.0, Range::positive()));
   TRY_ASSIGN(index, read_index_keys(c));
   def.index = index;
+  TRY_ASSIGN(csl, read_csl_keys(c));
+  def.csl = csl;
 
   if (tests.empty()) return make_error("{}: the study has no [tests.NAME] table", c.source_name());
   std::vector<std::string> used_gradings, used_materials, used_specimens;
@@ -325,6 +355,9 @@ Expected<StudyDef> parse_study(config::Config& c) {
     s.method = method == "growth" ? SpecimenSpec::Method::Growth : SpecimenSpec::Method::Prepared;
     s.prep_method = method == "study" ? packing::PrepMethod::Study : packing::PrepMethod::FrictionAdjusted;
     s.target_e0 = e0 ? *e0 : -1.0;
+    if (psi && !def.csl.compute)
+      return make_error("{}: specimen '{}': state_parameter needs the grading's critical state line: add a [csl] "
+                        "table (docs/specimens.md §8)", c.origin(sp + "state_parameter"), sname);
     if (d_r) s.state = {StateKind::RelativeDensity, *d_r};
     else if (psi) s.state = {StateKind::StateParameter, *psi};
     else s.state = {StateKind::VoidRatio, s.target_e0};
@@ -438,7 +471,7 @@ std::string opt(const json& j, const char* fmtstr, double scale = 1.0) {
 // costliest first), then each test's e0 target. Tests whose folders are finished get their
 // references too (from the cache), so that the table reports them.
 Expected<std::vector<TestSpec>> resolve_specimen_states(const StudyDef& def, const fs::path& cache, int jobs,
-                                                        const StudyOptions& o) {
+                                                        const StudyOptions& o, const std::map<std::string, json>& csls) {
   std::vector<TestSpec> tests = def.tests;
   struct Request {
     packing::IndexVoidRatioDef def;
@@ -508,6 +541,10 @@ Expected<std::vector<TestSpec>> resolve_specimen_states(const StudyDef& def, con
       if (!requests[request_of[k]].result) continue;  // stopped before it was computed
       ref.index = *requests[request_of[k]].result;
     }
+    if (tests[k].extra.is_object()) {
+      const auto c = csls.find(tests[k].extra.value("grading", ""));
+      if (c != csls.end()) ref.csl = c->second;
+    }
     if (auto r = resolve_target(s, ref); !r) return make_error("test {}: {}", tests[k].name, r.error().message);
     s.state_ref = ref;
   }
@@ -524,8 +561,39 @@ Expected<StudyOutcome> run_study(const StudyDef& def_in, const fs::path& dir, co
   int jobs = def_in.jobs > 0 ? def_in.jobs : static_cast<int>(std::max(1u, std::thread::hardware_concurrency()));
   StudyOutcome out;
   StudyDef def = def_in;
+  const fs::path cache = o.cache_dir.empty() ? dir / "cache" : o.cache_dir;
+  // The critical state line of every grading a built test uses, before the tests: their ψ (and
+  // state_parameter targets) need it.
+  std::map<std::string, json> csls;
+  if (def_in.csl.compute) {
+    std::map<std::string, TestSpec> gradings;
+    for (const TestSpec& t : def_in.tests)
+      if (t.specimen.source == SpecimenSource::Build && t.extra.is_object())
+        gradings.emplace(t.extra.value("grading", ""), t);
+    auto resolve = [&](std::vector<TestSpec> tests) {
+      StudyDef d = def_in;
+      d.tests = std::move(tests);
+      return resolve_specimen_states(d, cache, jobs, o);
+    };
+    RunOptions ro;
+    ro.resume = true;  // a line's drained tests are cached folders: continue them
+    ro.stop = o.stop;
+    ro.progress = o.progress;
+    auto lines = run_csls(gradings, def_in.csl, cache, jobs, resolve, ro);
+    if (!lines) return lines.error();
+    if (o.stop && o.stop->load()) {
+      out.interrupted = true;
+      return out;
+    }
+    for (const auto& [g, rec] : *lines) {
+      csls[g] = rec.csl;
+      csls[g]["dir"] = rec.dir.string();
+      csls[g]["from_cache"] = rec.from_cache;
+    }
+    out.csl = *lines;
+  }
   {
-    auto tests = resolve_specimen_states(def_in, o.cache_dir.empty() ? dir / "cache" : o.cache_dir, jobs, o);
+    auto tests = resolve_specimen_states(def_in, cache, jobs, o, csls);
     if (!tests) return tests.error();
     def.tests = std::move(*tests);
     if (o.stop && o.stop->load()) {

@@ -14,6 +14,9 @@
 //                  one of e0 | relative_density | state_parameter (the state it is prepared to;
 //                  study/specimen_state.hpp), prep_friction, initial_solid_fraction,
 //                  mass_scaling_d_mm, e_tolerance
+//   [csl]          compute, p0_kPa (list), relative_density | e0, final_strain, strain_rate_per_s,
+//                  output_interval: drained tests per grading and the fitted critical state line
+//                  (study/csl_runs.hpp), for ψ
 //   [index]        compute, spheres, stress_kPa, compaction_stress_kPa, mu_high, seed, ...:
 //                  the index void ratios of every built specimen's grading (cached)
 //   [shear]        defaults for every test: p0_kPa, final_strain, strain_rate_per_s or
@@ -27,12 +30,14 @@
 //
 // Unknown keys are errors naming file, line and key (config::Config::check_unknown).
 #include <filesystem>
+#include <map>
 #include <string>
 #include <vector>
 
 #include <nlohmann/json.hpp>
 
 #include "config/config.hpp"
+#include "study/csl_runs.hpp"
 #include "study/run_test.hpp"
 
 namespace grainlab::study {
@@ -50,6 +55,7 @@ struct StudyDef {
   std::string name = "study";
   int jobs = 0;                 ///< parallel tests; 0 = hardware threads
   IndexSettings index;          ///< [index]: how index void ratios are measured
+  CslSettings csl;              ///< [csl]: the critical state line of every grading (for ψ)
   std::vector<TestSpec> tests;  ///< in index order
   std::string resolved_toml;    ///< the configuration as used
   /// "FILE:LINE: [gradings.x] is used by no test; skipped": tables no test refers to. They are
@@ -65,6 +71,9 @@ Expected<StudyDef> parse_study(config::Config& cfg);
 /// settle_inertial_times, settle_e_change, growth_inertial_number, seed): how index void ratios
 /// are measured (study/specimen_state.hpp).
 Expected<IndexSettings> read_index_keys(config::Config& c);
+
+/// Reads the [csl] keys (the table's presence turns it on; compute = false turns it off).
+Expected<CslSettings> read_csl_keys(config::Config& c);
 
 /// Reads the [consolidation] keys (stress_tolerance, unbalanced_tolerance, relaxation,
 /// max_wall_speed, integral_steps, max_steps) over `defaults`; shared by every config that
@@ -86,13 +95,17 @@ struct StudyOutcome {
   nlohmann::json json;          ///< study.json
   bool interrupted = false;
   double wall_time_s = 0;
+  std::map<std::string, CslRecord> csl;  ///< the critical state lines used (grading → record)
 };
 
 /// Each built test's state references (index void ratios, from `cache_dir` or computed with
 /// by up to `jobs` threads in all) and its resolved e0 target (study/specimen_state.hpp); run_study calls it
 /// first, grainlab triaxial for its one test.
+/// `csls` (grading name → analysis::csl_json) gives each test of that grading its ψ and resolves
+/// state_parameter targets.
 Expected<std::vector<TestSpec>> resolve_specimen_states(const StudyDef& def, const std::filesystem::path& cache_dir,
-                                                        int jobs, const StudyOptions& o);
+                                                        int jobs, const StudyOptions& o,
+                                                        const std::map<std::string, nlohmann::json>& csls = {});
 
 /// Runs every test of the study under `dir` (one sub-folder per test), then writes
 /// study_table.txt, study.json, results.csv and config.resolved.toml into `dir`.
