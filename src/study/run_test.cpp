@@ -421,6 +421,11 @@ Expected<RunOutcome> run_test(const TestSpec& spec, const fs::path& dir, const R
   if (!fs::exists(dir / "shear.state"))
     if (auto r = checkpoint(); !r) return r.error();
 
+  const dem::StepProfile profile_at_start = w.profile();
+  auto shear_counts = [&] {
+    out.shear_pair_rebuilds = w.profile().pair_rebuilds - profile_at_start.pair_rebuilds;
+    out.shear_resorts = w.profile().resorts - profile_at_start.resorts;
+  };
   auto last_ckpt = Clock::now(), last_progress = Clock::now();
   std::uint64_t chunk = 2000;
   const std::uint64_t step_at_start = w.step_count();
@@ -450,6 +455,7 @@ Expected<RunOutcome> run_test(const TestSpec& spec, const fs::path& dir, const R
       if (auto c = checkpoint(); !c) return c.error();
       out.status = RunOutcome::Status::Interrupted;
       out.final_state_hash = w.state_hash();
+      shear_counts();
       return out;
     }
     if (!done && seconds_since(last_ckpt) >= spec.checkpoint_every_s) {
@@ -458,6 +464,7 @@ Expected<RunOutcome> run_test(const TestSpec& spec, const fs::path& dir, const R
     }
   }
   out.final_state_hash = w.state_hash();
+  shear_counts();
 
   // Results.
   const triaxial::ShearSummary sh = st.summary(w);

@@ -103,6 +103,9 @@ struct RunOutcome {
   std::filesystem::path dir;
   nlohmann::json summary;              ///< summary.json (Finished / AlreadyDone)
   std::uint64_t final_state_hash = 0;  ///< World::state_hash at the end (or at the interruption)
+  /// Neighbour rebuilds and spatial re-sorts of the World during this call's shear steps (tests:
+  /// that a determinism check really crosses rebuilds and re-sorts).
+  std::uint64_t shear_pair_rebuilds = 0, shear_resorts = 0;
 };
 
 /// A consolidated specimen ready for shear, with its facts for summary.json.
