@@ -198,15 +198,28 @@ Expected<void> World::set_time_step(double dt) {
   return {};
 }
 void World::set_deterministic(bool on) {
-  if (def_.deterministic == on) return;  // no-op: a resumed run must not rebuild (bit-identity)
+  if (def_.deterministic == on) return;
   def_.deterministic = on;
-  force_rebuild_ = true;
+  repartition();
 }
 void World::set_threads(int threads) {
   threads = std::max(1, threads);
   if (threads == def_.threads) return;
   def_.threads = threads;
-  force_rebuild_ = true;  // thread blocks (and the gather lists) follow the thread count
+  repartition();
+}
+
+void World::repartition() {
+  // Only the thread blocks and the gather lists follow the thread count and the mode. The pair
+  // list, the rebuild bookkeeping and the slot order must not: the re-sort comes every
+  // resort_every-th rebuild and sets the summation order, so a rebuild forced here (as before)
+  // shifted every later re-sort and a run at 2 threads left the one at 1 thread in the last
+  // bits at its next re-sort (docs/dem.md, Reproducibility). The per-pair reactions start at
+  // zero, as after a rebuild or a checkpoint load: a touching pair rewrites its own before the
+  // gather, an open one that the new partition gathers must read zero.
+  pf_.assign(pair_j_.size(), Vec3{});
+  pt_.assign(pair_j_.size(), Vec3{});
+  partition_blocks();
 }
 
 // ---------------------------------------------------------------------------------------------

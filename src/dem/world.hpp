@@ -19,6 +19,9 @@
 // a sphere that receives a reaction from another thread's block has all its incoming reactions
 // written per pair and gathers them in the same order when it is moved, and every other sphere
 // is scattered into directly (the same sum). Results are bit-identical at any thread count.
+// The sums run in slot order, which the re-sort at every resort_every-th rebuild changes, so the
+// rebuild schedule is independent of the thread count too: set_threads (and set_deterministic)
+// only re-partition the thread blocks and the gather lists, never rebuild the neighbour list.
 // With deterministic = false a thread adds a pair's reaction directly into spheres of its own
 // block and gathers only the pairs that cross blocks: cheaper, and bit-identical for a fixed
 // thread count, but not across thread counts.
@@ -230,9 +233,12 @@ class World {
   /// Changes the time step Δt for the following steps (0 < Δt ≤ critical_time_step()); the
   /// half-step velocities are kept as they are. For convergence checks in Δt on one state.
   Expected<void> set_time_step(double dt);
-  /// Changes the thread count (results stay identical in deterministic mode).
+  /// Changes the thread count (results stay identical in deterministic mode). Re-partitions the
+  /// thread blocks only: no neighbour rebuild, so the rebuild and re-sort schedule, and with it
+  /// every later sum, is that of a run that never changed its thread count.
   void set_threads(int threads);
-  /// Switches between deterministic (any thread count) and block-scatter accumulation.
+  /// Switches between deterministic (any thread count) and block-scatter accumulation; like
+  /// set_threads, without a neighbour rebuild.
   void set_deterministic(bool on);
   /// Candidate pairs in the Verlet list (touching or within the skin).
   std::size_t neighbour_pairs() const { return pair_j_.size(); }
@@ -259,6 +265,7 @@ class World {
   void rebuild_walls();
   void resort_particles();
   void partition_blocks();
+  void repartition();  // new thread count or mode: blocks and gather lists only, no rebuild
   template <class Law, class WallLaw>
   void forces_and_motion(const Law& law, const WallLaw& wall_law);
   void sum_wall_forces();

@@ -402,8 +402,8 @@ Expected<RunOutcome> run_test(const TestSpec& spec, const fs::path& dir, const R
   }
   dem::World& w = *world;
   triaxial::ShearTest& st = *test;
-  // set_threads forces a neighbour rebuild (and re-sort): only when the count changes, so that
-  // a resumed test continues exactly as the uninterrupted one would.
+  // A different thread count re-partitions the thread blocks only (no neighbour rebuild), so a
+  // test sheared, or resumed, at any thread count continues exactly as one at the specimen's.
   if (w.def().threads != spec.threads) w.set_threads(spec.threads);
   const double wall_before = run.value("wall_time_s", 0.0);
   const auto t_shear = Clock::now();

@@ -47,16 +47,33 @@ TEST(Determinism, DeterministicModeIsIdenticalAtOneAndTwoThreads) {
   ASSERT_TRUE(one.step(3000));
   ASSERT_TRUE(two.step(3000));
   EXPECT_EQ(one.state_hash(), two.state_hash());
-  // Changing the thread count of a running world keeps it identical too.
+  // Changing the thread count of a running world keeps it identical to one that never changed
+  // it: set_threads re-partitions without a neighbour rebuild, so the rebuild and re-sort
+  // schedule (and with it the summation order) is untouched, and no per-pair reaction of one
+  // partition is gathered by the next. Switched every 100 steps, between rebuilds.
   World switched = squeezed_assembly(1, true);
-  ASSERT_TRUE(switched.step(1500));
-  switched.set_threads(2);
-  ASSERT_TRUE(switched.step(1500));
-  World ref = squeezed_assembly(1, true);
-  ASSERT_TRUE(ref.step(1500));
-  ref.notify_moved();  // the same forced rebuild as set_threads() makes
-  ASSERT_TRUE(ref.step(1500));
-  EXPECT_EQ(switched.state_hash(), ref.state_hash());
+  for (int k = 0; k < 30; ++k) {
+    switched.set_threads(k % 2 == 0 ? 2 : 1);
+    ASSERT_TRUE(switched.step(100));
+  }
+  EXPECT_EQ(switched.profile().pair_rebuilds, one.profile().pair_rebuilds);
+  EXPECT_EQ(switched.profile().resorts, one.profile().resorts);
+  EXPECT_EQ(switched.state_hash(), one.state_hash());
+}
+
+TEST(Determinism, SwitchingTheModeDoesNotRebuild) {
+  // On one thread the block scatter and the deterministic sums are the same sums, so a world
+  // that switches its mode every 100 steps stays identical to one that never does, which it
+  // could not if the switch rebuilt the neighbour list (the re-sorts would move).
+  World a = squeezed_assembly(1, true), b = squeezed_assembly(1, true);
+  for (int k = 0; k < 10; ++k) {
+    a.set_deterministic(k % 2 == 1);
+    ASSERT_TRUE(a.step(100));
+  }
+  ASSERT_TRUE(b.step(1000));
+  EXPECT_EQ(a.profile().pair_rebuilds, b.profile().pair_rebuilds);
+  EXPECT_EQ(a.profile().resorts, b.profile().resorts);
+  EXPECT_EQ(a.state_hash(), b.state_hash());
 }
 
 TEST(Checkpoint, RestoredRunContinuesBitIdentically) {

@@ -1,2 +1,9 @@
 grainlab_add_test(NAME triaxial_tests SOURCES protocol_test.cpp
   LIBS grainlab::triaxial grainlab::study grainlab::packing grainlab::labdata grainlab::io)
+
+# Whole tests at 1 and 2 threads: serial in ctest, as dem_threads_tests (an oversubscribed OpenMP
+# barrier costs a scheduler time slice).
+add_executable(triaxial_threads_tests determinism_test.cpp)
+target_link_libraries(triaxial_threads_tests PRIVATE grainlab_flags grainlab::triaxial grainlab::study grainlab::packing
+  GTest::gtest_main)
+gtest_discover_tests(triaxial_threads_tests PROPERTIES LABELS "unit;threads" RUN_SERIAL TRUE DISCOVERY_TIMEOUT 60)
