@@ -422,8 +422,8 @@ Expected<RunOutcome> run_test(const TestSpec& spec, const fs::path& dir, const R
   }
   dem::World& w = *world;
   triaxial::ShearTest& st = *test;
-  // set_threads forces a neighbour rebuild (and re-sort): only when the count changes, so that
-  // a resumed test continues exactly as the uninterrupted one would.
+  // A different thread count re-partitions the thread blocks only (no neighbour rebuild), so a
+  // test sheared, or resumed, at any thread count continues exactly as one at the specimen's.
   if (w.def().threads != spec.threads) w.set_threads(spec.threads);
   const double wall_before = run.value("wall_time_s", 0.0);
   const auto t_shear = Clock::now();
@@ -441,6 +441,11 @@ Expected<RunOutcome> run_test(const TestSpec& spec, const fs::path& dir, const R
   if (!fs::exists(dir / "shear.state"))
     if (auto r = checkpoint(); !r) return r.error();
 
+  const dem::StepProfile profile_at_start = w.profile();
+  auto shear_counts = [&] {
+    out.shear_pair_rebuilds = w.profile().pair_rebuilds - profile_at_start.pair_rebuilds;
+    out.shear_resorts = w.profile().resorts - profile_at_start.resorts;
+  };
   auto last_ckpt = Clock::now(), last_progress = Clock::now();
   std::uint64_t chunk = 2000;
   const std::uint64_t step_at_start = w.step_count();
@@ -470,6 +475,7 @@ Expected<RunOutcome> run_test(const TestSpec& spec, const fs::path& dir, const R
       if (auto c = checkpoint(); !c) return c.error();
       out.status = RunOutcome::Status::Interrupted;
       out.final_state_hash = w.state_hash();
+      shear_counts();
       return out;
     }
     if (!done && seconds_since(last_ckpt) >= spec.checkpoint_every_s) {
@@ -478,6 +484,7 @@ Expected<RunOutcome> run_test(const TestSpec& spec, const fs::path& dir, const R
     }
   }
   out.final_state_hash = w.state_hash();
+  shear_counts();
 
   // Results.
   const triaxial::ShearSummary sh = st.summary(w);
