@@ -67,7 +67,7 @@ Expected<std::vector<Row>> split_rows(std::string_view text, const std::string& 
     Row r;
     r.line = start_line;
     std::string field;
-    bool quoted = false, was_quoted = false;
+    bool quoted = false, was_quoted = false, after_quote = false;
     std::size_t quote_line = 0, quote_col = 0;
     bool end_of_row = false;
     while (!end_of_row) {
@@ -87,6 +87,7 @@ Expected<std::vector<Row>> split_rows(std::string_view text, const std::string& 
             continue;
           }
           quoted = false;
+          after_quote = true;
           ++pos;
           continue;
         }
@@ -106,7 +107,7 @@ Expected<std::vector<Row>> split_rows(std::string_view text, const std::string& 
       if (c == delim) {
         r.fields.push_back(was_quoted ? field : trim(field));
         field.clear();
-        was_quoted = false;
+        was_quoted = after_quote = false;
         ++pos;
         continue;
       }
@@ -115,6 +116,11 @@ Expected<std::vector<Row>> split_rows(std::string_view text, const std::string& 
         ++line;
         end_of_row = true;
         break;
+      }
+      // Between a closing quote and the delimiter: blanks and the CR of a CRLF are not data.
+      if (after_quote && (c == ' ' || c == '\t' || c == '\r')) {
+        ++pos;
+        continue;
       }
       field += c;
       ++pos;
@@ -156,7 +162,7 @@ Expected<std::size_t> Table::require(std::string_view name, std::string_view rol
 }
 
 Expected<double> parse_number(const Table& t, const Row& r, std::size_t col) {
-  const std::string& s = r.fields[col];
+  const std::string s = trim(r.fields[col]);  // a quoted cell keeps its blanks: " 12.5" is 12.5
   const std::string colname = col < t.header.fields.size() ? t.header.fields[col] : std::string("?");
   double v = 0;
   const char* b = s.data();
@@ -221,7 +227,7 @@ Expected<Columns> numeric_columns(const Table& t, const std::vector<std::size_t>
     std::string missing;
     for (std::size_t k = 0; k < cols.size(); ++k) {
       const std::size_t c = cols[k];
-      if (c >= r->fields.size() || r->fields[c].empty())
+      if (c >= r->fields.size() || trim(r->fields[c]).empty())
         missing += (missing.empty() ? "'" : ", '") + t.header.fields[c] + "' (column " + std::to_string(c + 1) + ")";
     }
     if (!missing.empty()) {

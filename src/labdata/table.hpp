@@ -20,6 +20,8 @@ struct Row {
 
 /// Splits text into rows of fields. `delimiter` 0: detected from the first non-comment line
 /// (tab, then semicolon, then comma). An unterminated quote is an error naming line and column.
+/// Blanks and a CR between a closing quote and the next delimiter or line end are dropped, so a
+/// CRLF file with quoted fields splits exactly as its LF twin.
 Expected<std::vector<Row>> split_rows(std::string_view text, const std::string& file_name, char delimiter = 0,
                                       bool skip_comments = true);
 

@@ -4,8 +4,10 @@
 #include <unistd.h>
 
 #include <cmath>
+#include <cstring>
 #include <filesystem>
 #include <fstream>
+#include <sstream>
 
 #include <fmt/format.h>
 
@@ -250,6 +252,134 @@ TEST(Gdslab, GapsReportedAndBadFilesNamed) {
   auto miss = parse_gdslab(t, "m.gds");
   ASSERT_FALSE(miss);
   EXPECT_THAT(miss.error().message, HasSubstr("m.gds:5: missing column 'Deviator Stress'"));
+}
+
+// ---- Windows exports: CRLF, BOM, quoted numbers, trailing separators --------------------------
+
+// The shipped example mapping (examples/lab/mapping.toml): [units] strain_unit = "%",
+// stress_unit = "kPa".
+ColumnMap example_mapping() {
+  auto m = read_mapping_file(fs::path(GRAINLAB_SOURCE_DIR) / "examples" / "lab" / "mapping.toml");
+  EXPECT_TRUE(m) << m.error().message;
+  return m ? *m : ColumnMap{};
+}
+
+std::string read_file(const fs::path& p) {
+  std::ifstream in(p, std::ios::binary);
+  std::stringstream ss;
+  ss << in.rdbuf();
+  return ss.str();
+}
+
+// The variants a Windows program writes of the same LF file.
+struct Variant {
+  bool crlf = false, bom = false, quote_all = false, trailing_sep = false;
+};
+
+std::string windows_variant(const std::string& lf, const Variant& v, char sep = ',') {
+  std::string out = v.bom ? "\xEF\xBB\xBF" : "";
+  std::size_t pos = 0;
+  while (pos < lf.size()) {
+    std::size_t nl = lf.find('\n', pos);
+    if (nl == std::string::npos) nl = lf.size();
+    std::string line = lf.substr(pos, nl - pos);
+    pos = nl + 1;
+    if (v.quote_all && !line.empty() && line[0] != '#') {
+      // Quote every field that is not quoted yet (the fields here hold no separator).
+      std::string q;
+      std::size_t a = 0;
+      while (true) {
+        const std::size_t b = line.find(sep, a);
+        std::string f = line.substr(a, b == std::string::npos ? std::string::npos : b - a);
+        q += (f.size() >= 2 && f.front() == '"' && f.back() == '"') ? f : "\"" + f + "\"";
+        if (b == std::string::npos) break;
+        q += sep;
+        a = b + 1;
+      }
+      line = q;
+    }
+    if (v.trailing_sep && !line.empty()) line += sep;
+    out += line + (v.crlf ? "\r\n" : "\n");
+  }
+  return out;
+}
+
+::testing::AssertionResult same_bits(const std::vector<double>& a, const std::vector<double>& b, const char* what) {
+  if (a.size() != b.size())
+    return ::testing::AssertionFailure() << what << ": " << a.size() << " vs " << b.size() << " values";
+  if (!a.empty() && std::memcmp(a.data(), b.data(), a.size() * sizeof(double)) != 0)
+    return ::testing::AssertionFailure() << what << ": values differ";
+  return ::testing::AssertionSuccess();
+}
+
+void expect_same_curve(const LabRead& a, const LabRead& b) {
+  EXPECT_TRUE(same_bits(a.curve.eps_a, b.curve.eps_a, "eps_a"));
+  EXPECT_TRUE(same_bits(a.curve.eps_v, b.curve.eps_v, "eps_v"));
+  EXPECT_TRUE(same_bits(a.curve.q, b.curve.q, "q"));
+  EXPECT_TRUE(same_bits(a.curve.p, b.curve.p, "p"));
+  EXPECT_TRUE(same_bits(a.curve.du, b.curve.du, "du"));
+  EXPECT_TRUE(same_bits(a.curve.e, b.curve.e, "e"));
+  EXPECT_TRUE(same_bits({a.curve.p0, a.curve.e0, a.curve.cu}, {b.curve.p0, b.curve.e0, b.curve.cu}, "p0, e0, cu"));
+  EXPECT_EQ(a.curve.loading, b.curve.loading);
+  EXPECT_EQ(a.curve.name, b.curve.name);
+  EXPECT_EQ(a.warnings, b.warnings);
+}
+
+std::vector<std::pair<std::string, Variant>> windows_variants() {
+  return {{"CRLF", {true, false, false, false}},         {"BOM", {false, true, false, false}},
+          {"quoted", {false, false, true, false}},       {"trailing separators", {false, false, false, true}},
+          {"CRLF + quoted", {true, false, true, false}}, {"all four", {true, true, true, true}}};
+}
+
+TEST(Gdslab, WindowsExportReadsExactlyAsItsLfTwin) {
+  const fs::path example = fs::path(GRAINLAB_SOURCE_DIR) / "examples" / "lab" / "synthetic_gdslab.csv";
+  const std::string lf = read_file(example);
+  ASSERT_EQ(lf.find('\r'), std::string::npos) << "the example is expected to be an LF file";
+  for (bool raw : {false, true}) {
+    GdsOptions o;
+    o.raw = raw;
+    auto twin = parse_gdslab(lf, "synthetic_gdslab.csv", o);
+    ASSERT_TRUE(twin) << twin.error().message;
+    for (const auto& [name, v] : windows_variants()) {
+      SCOPED_TRACE(name + (raw ? " (raw)" : " (reduced)"));
+      const std::string text = windows_variant(lf, v);
+      EXPECT_TRUE(looks_like_gdslab(text));
+      auto r = parse_gdslab(text, "synthetic_gdslab.csv", o);
+      ASSERT_TRUE(r) << r.error().message;
+      expect_same_curve(*r, *twin);
+      EXPECT_EQ(r->header, twin->header);
+      EXPECT_EQ(r->stages, twin->stages);
+      EXPECT_EQ(r->stage, twin->stage);
+    }
+  }
+  // Through the file reader and the format detection too.
+  InputOptions io;
+  auto from_file = read_test(write("win/synthetic_gdslab.csv", windows_variant(lf, {true, true, true, true})), io);
+  ASSERT_TRUE(from_file) << from_file.error().message;
+  auto twin_file = read_test(write("lf/synthetic_gdslab.csv", lf), io);
+  ASSERT_TRUE(twin_file) << twin_file.error().message;
+  EXPECT_TRUE(same_bits(from_file->read.curve.q, twin_file->read.curve.q, "q"));
+  EXPECT_TRUE(same_bits(from_file->read.curve.p, twin_file->read.curve.p, "p"));
+}
+
+TEST(LabCsv, WindowsExportReadsExactlyAsItsLfTwin) {
+  const std::string lf =
+      "# lab export\nAxial strain (%),Deviator stress (kPa),Pore pressure (kPa),Cell pressure (kPa)\n"
+      "0,0,100,500\n0.5,80.25,140.5,500\n1.0,150,160,500\n1.5,,175,500\n2.0,210.125,190,500\n3,220,200,500\n";
+  for (char sep : {',', ';', '\t'}) {
+    std::string lfs = lf;
+    if (sep != ',')
+      for (char& ch : lfs)
+        if (ch == ',') ch = sep;
+    auto twin = parse_lab_csv(lfs, "lab.csv", example_mapping());
+    ASSERT_TRUE(twin) << twin.error().message;
+    for (const auto& [name, v] : windows_variants()) {
+      SCOPED_TRACE(name + " sep " + std::string(1, sep == '\t' ? 'T' : sep));
+      auto r = parse_lab_csv(windows_variant(lfs, v, sep), "lab.csv", example_mapping());
+      ASSERT_TRUE(r) << r.error().message;
+      expect_same_curve(*r, *twin);
+    }
+  }
 }
 
 std::string history_text(int n, bool gap_in_optional = false) {
