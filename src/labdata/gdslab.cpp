@@ -67,12 +67,12 @@ Expected<GdsRead> parse_gdslab(std::string_view text, const std::string& file, c
   for (const Row& r : t.rows) {
     if (*stage_col >= r.fields.size() || r.fields[*stage_col].empty())
       return make_error("{}:{}: column {} ('{}') is empty: every reading needs its stage", file, r.line, *stage_col + 1,
-                        t.header.fields[*stage_col]);
+                        printable(t.header.fields[*stage_col]));
     auto v = parse_number(t, r, *stage_col);
     if (!v) return v.error();
     if (*v != std::floor(*v) || std::abs(*v) > 1e6)
-      return make_error("{}:{}: column {} ('{}'): expected a whole stage number, got '{}'", file, r.line, *stage_col + 1,
-                        t.header.fields[*stage_col], r.fields[*stage_col]);
+      return make_error("{}:{}: column {} ('{}'): expected a whole stage number, got '{}'", file, r.line,
+                        *stage_col + 1, printable(t.header.fields[*stage_col]), printable(r.fields[*stage_col], 40));
     row_stage.push_back(static_cast<int>(*v));
     if (std::find(out.stages.begin(), out.stages.end(), row_stage.back()) == out.stages.end())
       out.stages.push_back(row_stage.back());

@@ -62,7 +62,7 @@ Expected<RunData> parse_history(std::string_view text, const std::string& file) 
     if (!opt) return opt.error();
     if (!opt->gaps.empty()) {
       run.read.warnings.push_back(fmt::format("{}: column '{}' has {} empty cells (first: {}); column not used", file,
-                                              names[k], opt->gaps.size(), opt->gaps.front()));
+                                              printable(names[k]), opt->gaps.size(), opt->gaps.front()));
       continue;
     }
     run.columns[names[k]] = opt->values[0];

@@ -33,7 +33,7 @@ Expected<std::vector<IndexRow>> read_index_table(const std::filesystem::path& pa
       return {};
     };
     if (*cu >= r.fields.size() || r.fields[*cu].empty())
-      return make_error("{}:{}: column {} ('{}') is empty", t.file, r.line, *cu + 1, t.header.fields[*cu]);
+      return make_error("{}:{}: column {} ('{}') is empty", t.file, r.line, *cu + 1, printable(t.header.fields[*cu]));
     for (auto res : {get(std::optional<std::size_t>(*cu), 1, x.cu), get(e0, 1, x.e0), get(emax, 1, x.e_max), get(emin, 1, x.e_min),
                      get(dr, 0.01, x.dr)})
       if (!res) return res.error();

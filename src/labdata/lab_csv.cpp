@@ -29,7 +29,7 @@ Expected<void> check_row_widths(const Table& t) {
 
 Expected<void> apply_mapping(ColumnMap& m, std::string_view kv) {
   const std::size_t eq = kv.find('=');
-  if (eq == std::string_view::npos) return make_error("mapping '{}': expected key=value", kv);
+  if (eq == std::string_view::npos) return make_error("mapping '{}': expected key=value", printable(kv));
   const std::string k = trim(kv.substr(0, eq)), v = trim(kv.substr(eq + 1));
   auto num = [&](double scale, double& out) -> Expected<void> {
     try {
@@ -37,7 +37,7 @@ Expected<void> apply_mapping(ColumnMap& m, std::string_view kv) {
       out = std::stod(v, &used) * scale;
       if (used != v.size() || !std::isfinite(out)) throw std::invalid_argument("");
     } catch (...) {
-      return make_error("mapping key '{}': expected a number, got '{}'", k, v);
+      return make_error("mapping key '{}': expected a number, got '{}'", k, printable(v));
     }
     return {};
   };
@@ -68,27 +68,30 @@ Expected<void> apply_mapping(ColumnMap& m, std::string_view kv) {
   if (k == "e0") return num(1, m.e0);
   if (k == "cu") return num(1, m.cu);
   if (k == "raw") {
-    if (v != "true" && v != "false") return make_error("mapping key 'raw': expected true or false, got '{}'", v);
+    if (v != "true" && v != "false")
+      return make_error("mapping key 'raw': expected true or false, got '{}'", printable(v));
     m.raw = v == "true";
     return {};
   }
   if (k == "zero_load") {
-    if (v != "true" && v != "false") return make_error("mapping key 'zero_load': expected true or false, got '{}'", v);
+    if (v != "true" && v != "false")
+      return make_error("mapping key 'zero_load': expected true or false, got '{}'", printable(v));
     m.zero_load = v == "true";
     return {};
   }
   if (k == "loading") {
     m.loading = analysis::loading_from_string(v);
-    if (m.loading == Loading::Unknown) return make_error("mapping key 'loading': expected CIDC or CIUC, got '{}'", v);
+    if (m.loading == Loading::Unknown)
+      return make_error("mapping key 'loading': expected CIDC or CIUC, got '{}'", printable(v));
     return {};
   }
   if (k == "delimiter") {
     if (v == "tab" || v == "\\t") m.delimiter = '\t';
     else if (v.size() == 1) m.delimiter = v[0];
-    else return make_error("mapping key 'delimiter': expected one character or 'tab', got '{}'", v);
+    else return make_error("mapping key 'delimiter': expected one character or 'tab', got '{}'", printable(v));
     return {};
   }
-  return make_error("unknown mapping key '{}' (see docs/analysis.md, 'Lab files')", k);
+  return make_error("unknown mapping key '{}' (see docs/analysis.md, 'Lab files')", printable(k));
 }
 
 Expected<ColumnMap> read_mapping_file(const std::filesystem::path& path) {
@@ -116,14 +119,15 @@ Expected<ColumnMap> parse_mapping_toml(std::string_view text, const std::string&
           if (auto r = self(*sub, self, k); !r) return r;
           continue;
         }
-        return make_error("{}:{}: unknown table '{}'", path.string(), node.source().begin.line, k);
+        return make_error("{}:{}: unknown table '{}'", path.string(), node.source().begin.line, printable(k));
       }
       std::string v;
       if (auto s = node.template value<std::string>()) v = *s;
       else if (auto d = node.template value<double>()) v = fmt::format("{:.17g}", *d);
       else if (auto b = node.template value<bool>()) v = *b ? "true" : "false";
-      else return make_error("{}:{}: key '{}': expected a string, number or boolean", path.string(),
-                             node.source().begin.line, k);
+      else
+        return make_error("{}:{}: key '{}': expected a string, number or boolean", path.string(),
+                          node.source().begin.line, printable(k));
       if (auto r = apply_mapping(m, k + "=" + v); !r)
         return make_error("{}:{}: {}", path.string(), node.source().begin.line, r.error().message);
     }

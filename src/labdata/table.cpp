@@ -44,7 +44,80 @@ static char detect_delimiter(std::string_view line) {
   return ',';
 }
 
+std::optional<std::size_t> find_binary(std::string_view text) {
+  for (std::size_t i = 0; i < text.size(); ++i) {
+    const auto c = static_cast<unsigned char>(text[i]);
+    if ((c < 0x20 && c != '\t' && c != '\n' && c != '\r') || c == 0x7F) return i;
+  }
+  return std::nullopt;
+}
+
+namespace {
+
+// Length of the valid UTF-8 sequence at s[i], 0 if the bytes there are not UTF-8.
+std::size_t utf8_length(std::string_view s, std::size_t i) {
+  const auto b = [&](std::size_t k) { return static_cast<unsigned char>(s[k]); };
+  const unsigned c = b(i);
+  if (c < 0x80) return 1;
+  std::size_t n = 0;
+  unsigned lo = 0x80, hi = 0xBF;  // range of the first continuation byte
+  if (c >= 0xC2 && c <= 0xDF) {
+    n = 2;
+  } else if (c >= 0xE0 && c <= 0xEF) {
+    n = 3;
+    if (c == 0xE0) lo = 0xA0;  // no overlong forms
+    if (c == 0xED) hi = 0x9F;  // no UTF-16 surrogates
+  } else if (c >= 0xF0 && c <= 0xF4) {
+    n = 4;
+    if (c == 0xF0) lo = 0x90;  // no overlong forms
+    if (c == 0xF4) hi = 0x8F;  // nothing above U+10FFFF
+  } else {
+    return 0;
+  }
+  if (i + n > s.size()) return 0;
+  if (b(i + 1) < lo || b(i + 1) > hi) return 0;
+  for (std::size_t k = 2; k < n; ++k)
+    if (b(i + k) < 0x80 || b(i + k) > 0xBF) return 0;
+  return n;
+}
+
+}  // namespace
+
+std::string printable(std::string_view s, std::size_t max_bytes) {
+  std::string out;
+  std::size_t i = 0;
+  while (i < s.size()) {
+    if (i >= max_bytes) {
+      out += "…";
+      break;
+    }
+    const auto c = static_cast<unsigned char>(s[i]);
+    const std::size_t n = utf8_length(s, i);
+    if (n == 1 && c >= 0x20 && c != 0x7F) {
+      out += static_cast<char>(c);
+    } else if (n == 1 || n == 0) {
+      out += c == '\t' ? std::string("\\t") : fmt::format("\\x{:02X}", c);
+    } else if (n == 2 && c == 0xC2 && static_cast<unsigned char>(s[i + 1]) < 0xA0) {
+      out += fmt::format("\\u{:04X}", static_cast<unsigned char>(s[i + 1]));  // C1 control (e.g. CSI)
+    } else {
+      out.append(s.substr(i, n));
+    }
+    i += n == 0 ? 1 : n;
+  }
+  return out;
+}
+
 Expected<std::vector<Row>> split_rows(std::string_view text, const std::string& file, char delim, bool skip_comments) {
+  if (text.size() >= 2 &&
+      ((static_cast<unsigned char>(text[0]) == 0xFF && static_cast<unsigned char>(text[1]) == 0xFE) ||
+       (static_cast<unsigned char>(text[0]) == 0xFE && static_cast<unsigned char>(text[1]) == 0xFF)))
+    return make_error(
+        "{}: UTF-16 text (byte-order mark at byte 1): expected UTF-8 or ASCII text; save the file as "
+        "UTF-8 (or \"CSV UTF-8\")",
+        file);
+  if (auto b = find_binary(text))
+    return make_error("{}: binary data at byte {} (0x{:02X}): expected delimited text (CSV/TSV)", file, *b + 1,
+                      static_cast<unsigned char>(text[*b]));
   if (text.size() >= 3 && static_cast<unsigned char>(text[0]) == 0xEF && static_cast<unsigned char>(text[1]) == 0xBB &&
       static_cast<unsigned char>(text[2]) == 0xBF)
     text.remove_prefix(3);
@@ -157,13 +230,14 @@ std::optional<std::size_t> Table::find(std::string_view name) const {
 Expected<std::size_t> Table::require(std::string_view name, std::string_view role) const {
   if (auto i = find(name)) return *i;
   std::string have;
-  for (const auto& f : header.fields) have += (have.empty() ? "'" : ", '") + f + "'";
-  return make_error("{}:{}: missing column '{}' ({}); the header has: {}", file, header.line, name, role, have);
+  for (const auto& f : header.fields) have += (have.empty() ? "'" : ", '") + printable(f) + "'";
+  return make_error("{}:{}: missing column '{}' ({}); the header has: {}", file, header.line, printable(name), role,
+                    have);
 }
 
 Expected<double> parse_number(const Table& t, const Row& r, std::size_t col) {
   const std::string s = trim(r.fields[col]);  // a quoted cell keeps its blanks: " 12.5" is 12.5
-  const std::string colname = col < t.header.fields.size() ? t.header.fields[col] : std::string("?");
+  const std::string colname = col < t.header.fields.size() ? printable(t.header.fields[col]) : std::string("?");
   double v = 0;
   const char* b = s.data();
   const char* e = s.data() + s.size();
@@ -171,7 +245,7 @@ Expected<double> parse_number(const Table& t, const Row& r, std::size_t col) {
   auto [ptr, ec] = std::from_chars(b, e, v);
   if (ec != std::errc() || ptr != e || !std::isfinite(v))
     return make_error("{}:{}: column {} ('{}'): expected a finite number, got '{}'", t.file, r.line, col + 1, colname,
-                      s.size() > 40 ? s.substr(0, 40) + "…" : s);
+                      printable(s, 40));
   return v;
 }
 
@@ -228,7 +302,8 @@ Expected<Columns> numeric_columns(const Table& t, const std::vector<std::size_t>
     for (std::size_t k = 0; k < cols.size(); ++k) {
       const std::size_t c = cols[k];
       if (c >= r->fields.size() || trim(r->fields[c]).empty())
-        missing += (missing.empty() ? "'" : ", '") + t.header.fields[c] + "' (column " + std::to_string(c + 1) + ")";
+        missing += (missing.empty() ? "'" : ", '") + printable(t.header.fields[c]) + "' (column " +
+                   std::to_string(c + 1) + ")";
     }
     if (!missing.empty()) {
       out.gaps.push_back(fmt::format("{}:{}: empty {}: row skipped", t.file, r->line, missing));

@@ -21,7 +21,9 @@ struct Row {
 /// Splits text into rows of fields. `delimiter` 0: detected from the first non-comment line
 /// (tab, then semicolon, then comma). An unterminated quote is an error naming line and column.
 /// Blanks and a CR between a closing quote and the next delimiter or line end are dropped, so a
-/// CRLF file with quoted fields splits exactly as its LF twin.
+/// CRLF file with quoted fields splits exactly as its LF twin. Binary data (a control byte other
+/// than tab, LF and CR, e.g. NUL) and UTF-16 text are errors naming the byte; nothing of the
+/// data is echoed.
 Expected<std::vector<Row>> split_rows(std::string_view text, const std::string& file_name, char delimiter = 0,
                                       bool skip_comments = true);
 
@@ -50,6 +52,13 @@ std::string unit_of(std::string_view column_name);
 /// Factor from a unit to SI for a quantity kind, or an error naming the unit.
 enum class Quantity { Strain, Stress, Force, Length, Volume };
 Expected<double> unit_factor(std::string_view unit, Quantity q);
+
+/// Offset of the first byte that makes `text` binary (a control byte other than tab, LF, CR),
+/// if any.
+std::optional<std::size_t> find_binary(std::string_view text);
+/// The text as it can be shown in a message: control characters, C1 controls and bytes that are
+/// not UTF-8 become \xNN (or \u00NN); at most `max_bytes` bytes of input, then "…".
+std::string printable(std::string_view s, std::size_t max_bytes = 60);
 
 /// Numeric columns of a table with gaps reported: a row whose cell is empty in any requested
 /// column is skipped and listed in `gaps` (file:line: which columns). A non-numeric cell is an error.

@@ -382,6 +382,54 @@ TEST(LabCsv, WindowsExportReadsExactlyAsItsLfTwin) {
   }
 }
 
+// ---- Binary input ---------------------------------------------------------------------------
+
+// True when the text holds nothing a terminal would act on: no control bytes but LF and tab, no
+// byte outside valid UTF-8.
+bool terminal_safe(const std::string& s) {
+  for (std::size_t i = 0; i < s.size(); ++i) {
+    const auto c = static_cast<unsigned char>(s[i]);
+    if ((c < 0x20 && c != '\n' && c != '\t') || c == 0x7F) return false;
+    if (c >= 0x80) {
+      std::size_t n = c >= 0xF0 ? 4 : c >= 0xE0 ? 3 : c >= 0xC2 ? 2 : 0;
+      if (n == 0 || i + n > s.size()) return false;
+      for (std::size_t k = 1; k < n; ++k)
+        if ((static_cast<unsigned char>(s[i + k]) & 0xC0) != 0x80) return false;
+      if (c == 0xC2 && static_cast<unsigned char>(s[i + 1]) < 0xA0) return false;  // C1 control
+      i += n - 1;
+    }
+  }
+  return true;
+}
+
+TEST(LabCsv, BinaryFileIsRefusedWithoutEchoingIt) {
+  const std::string png("\x89PNG\r\n\x1a\n\0\0\0\rIHDR\0\0N \0\0N \b\0\0\0\0\x1b[2J", 33);
+  for (const auto& [text, at] : {std::pair{png, 7}, std::pair{std::string("eps_a,q,p\n0,0,1\n1,\x1b[31m2,3\n"), 19}}) {
+    auto r = parse_lab_csv(text, "scan.csv", reduced_map());
+    ASSERT_FALSE(r);
+    EXPECT_THAT(r.error().message, HasSubstr(fmt::format("scan.csv: binary data at byte {}", at)));
+    EXPECT_THAT(r.error().message, HasSubstr("expected delimited text"));
+    EXPECT_TRUE(terminal_safe(r.error().message)) << r.error().message;
+    auto g = parse_gdslab(text, "scan.gds");
+    ASSERT_FALSE(g);
+    EXPECT_TRUE(terminal_safe(g.error().message)) << g.error().message;
+  }
+  auto u16 = parse_lab_csv(std::string("\xFF\xFE"
+                                       "e\0p\0s\0",
+                                       8),
+                           "u16.csv", reduced_map());
+  ASSERT_FALSE(u16);
+  EXPECT_THAT(u16.error().message, HasSubstr("u16.csv: UTF-16 text"));
+  // Text that is not UTF-8 (a Latin-1 'µ') reaches messages escaped.
+  auto latin = parse_lab_csv(
+      "Axial strain (%),Deviator (kPa),p' (kPa)\n0,0,400\n1,1\xB5"
+      "5,380\n2,3,4\n",
+      "l.csv", reduced_map());
+  ASSERT_FALSE(latin);
+  EXPECT_THAT(latin.error().message, HasSubstr("got '1\\xB55'"));
+  EXPECT_TRUE(terminal_safe(latin.error().message)) << latin.error().message;
+}
+
 std::string history_text(int n, bool gap_in_optional = false) {
   std::string s;
   for (const auto& c : history_columns()) s += (s.empty() ? "" : ",") + c;
