@@ -13,12 +13,11 @@ bool looks_like_gdslab(std::string_view text) {
 
 namespace {
 
+// The unit written in the header, else the GDSLAB default; an unknown or wrong unit is an error.
 Expected<double> col_factor(const Table& t, std::size_t col, const char* dflt, Quantity q) {
-  std::string u = unit_of(t.header.fields[col]);
-  if (u.empty() || !unit_factor(u, q)) u = dflt;
-  auto f = unit_factor(u, q);
-  if (!f) return make_error("{}: column '{}': {}", t.file, t.header.fields[col], f.error().message);
-  return *f;
+  auto u = column_unit(t, col, q, "", "", dflt);
+  if (!u) return u.error();
+  return u->factor;
 }
 
 // Reads a header value such as "Initial Height (mm)" → metres.

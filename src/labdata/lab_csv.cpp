@@ -59,6 +59,12 @@ Expected<void> apply_mapping(ColumnMap& m, std::string_view kv) {
   else if (k == "length_unit") s = &m.length_unit;
   else if (k == "volume_unit") s = &m.volume_unit;
   if (s) {
+    const Quantity unit_kind[] = {Quantity::Strain, Quantity::Stress, Quantity::Force, Quantity::Length,
+                                  Quantity::Volume};
+    const std::string* unit_keys[] = {&m.strain_unit, &m.stress_unit, &m.force_unit, &m.length_unit, &m.volume_unit};
+    for (int i = 0; i < 5; ++i)
+      if (s == unit_keys[i] && !v.empty())
+        if (auto f = unit_factor(v, unit_kind[i]); !f) return make_error("mapping key '{}': {}", k, f.error().message);
     *s = v;
     return {};
   }
@@ -162,23 +168,6 @@ Expected<TestCurve> curve_from_raw(const RawReadings& r) {
   return c;
 }
 
-namespace {
-
-Expected<double> factor(const Table& t, std::size_t col, const std::string& given, const char* dflt, Quantity q) {
-  std::string u = given;
-  if (u.empty()) {
-    u = unit_of(t.header.fields[col]);
-    // A name like "eps_a" has no unit: its "unit" is "a". Only recognised units count.
-    if (!u.empty() && !unit_factor(u, q)) u.clear();
-  }
-  if (u.empty()) u = dflt;
-  auto f = unit_factor(u, q);
-  if (!f) return make_error("{}: column '{}': {}", t.file, t.header.fields[col], f.error().message);
-  return *f;
-}
-
-}  // namespace
-
 Expected<LabRead> parse_lab_csv(std::string_view text, const std::string& file, const ColumnMap& m) {
   auto rows = split_rows(text, file, m.delimiter);
   if (!rows) return rows.error();
@@ -196,40 +185,47 @@ Expected<LabRead> parse_lab_csv(std::string_view text, const std::string& file, 
     Quantity q;
     const std::string* unit;
     const char* dflt;
+    const char* key;  ///< the mapping key of `unit`
   };
   std::vector<Want> wants;
   if (m.raw) {
     if (m.load.empty() || m.disp.empty() || m.cell.empty() || m.u.empty())
       return make_error("{}: raw mode needs the columns load, disp, cell and u in the mapping", file);
-    wants = {{&m.load, "axial load", Quantity::Force, &m.force_unit, "kN"},
-             {&m.disp, "axial displacement", Quantity::Length, &m.length_unit, "mm"},
-             {&m.cell, "cell pressure", Quantity::Stress, &m.stress_unit, "kPa"},
-             {&m.u, "pore pressure", Quantity::Stress, &m.stress_unit, "kPa"}};
-    if (!m.vol.empty()) wants.push_back({&m.vol, "volume change", Quantity::Volume, &m.volume_unit, "mm3"});
+    wants = {{&m.load, "axial load", Quantity::Force, &m.force_unit, "kN", "force_unit"},
+             {&m.disp, "axial displacement", Quantity::Length, &m.length_unit, "mm", "length_unit"},
+             {&m.cell, "cell pressure", Quantity::Stress, &m.stress_unit, "kPa", "stress_unit"},
+             {&m.u, "pore pressure", Quantity::Stress, &m.stress_unit, "kPa", "stress_unit"}};
+    if (!m.vol.empty())
+      wants.push_back({&m.vol, "volume change", Quantity::Volume, &m.volume_unit, "mm3", "volume_unit"});
   } else {
     if (m.eps_a.empty() || m.q.empty())
       return make_error("{}: the mapping must name the axial strain (eps_a=…) and deviator stress (q=…) columns", file);
-    wants = {{&m.eps_a, "axial strain", Quantity::Strain, &m.strain_unit, "%"},
-             {&m.q, "deviator stress", Quantity::Stress, &m.stress_unit, "kPa"}};
-    if (!m.p.empty()) wants.push_back({&m.p, "p'", Quantity::Stress, &m.stress_unit, "kPa"});
-    if (!m.u.empty()) wants.push_back({&m.u, "pore pressure", Quantity::Stress, &m.stress_unit, "kPa"});
-    if (!m.cell.empty()) wants.push_back({&m.cell, "cell pressure", Quantity::Stress, &m.stress_unit, "kPa"});
-    if (!m.du.empty()) wants.push_back({&m.du, "excess pore pressure", Quantity::Stress, &m.stress_unit, "kPa"});
-    if (!m.eps_v.empty()) wants.push_back({&m.eps_v, "volumetric strain", Quantity::Strain, &m.strain_unit, "%"});
-    if (!m.e.empty()) wants.push_back({&m.e, "void ratio", Quantity::Strain, nullptr, "-"});
+    wants = {{&m.eps_a, "axial strain", Quantity::Strain, &m.strain_unit, "%", "strain_unit"},
+             {&m.q, "deviator stress", Quantity::Stress, &m.stress_unit, "kPa", "stress_unit"}};
+    if (!m.p.empty()) wants.push_back({&m.p, "p'", Quantity::Stress, &m.stress_unit, "kPa", "stress_unit"});
+    if (!m.u.empty()) wants.push_back({&m.u, "pore pressure", Quantity::Stress, &m.stress_unit, "kPa", "stress_unit"});
+    if (!m.cell.empty())
+      wants.push_back({&m.cell, "cell pressure", Quantity::Stress, &m.stress_unit, "kPa", "stress_unit"});
+    if (!m.du.empty())
+      wants.push_back({&m.du, "excess pore pressure", Quantity::Stress, &m.stress_unit, "kPa", "stress_unit"});
+    if (!m.eps_v.empty())
+      wants.push_back({&m.eps_v, "volumetric strain", Quantity::Strain, &m.strain_unit, "%", "strain_unit"});
+    if (!m.e.empty()) wants.push_back({&m.e, "void ratio", Quantity::Strain, nullptr, "-", ""});
     if (m.p.empty() && (m.u.empty() || m.cell.empty()) && (m.du.empty() || !std::isfinite(m.p0)))
       return make_error("{}: p' cannot be formed: map p, or u and cell, or du together with p0_kPa", file);
   }
   std::vector<std::size_t> cols;
   std::vector<double> scale;
+  std::vector<std::string> notes;
   static const std::string empty;
   for (const auto& w : wants) {
     auto c = t.require(*w.name, w.role);
     if (!c) return c.error();
     cols.push_back(*c);
-    auto f = factor(t, *c, w.unit ? *w.unit : empty, w.dflt, w.q);
+    auto f = column_unit(t, *c, w.q, w.unit ? *w.unit : empty, w.key, w.dflt);
     if (!f) return f.error();
-    scale.push_back(*f);
+    scale.push_back(f->factor);
+    if (!f->note.empty()) notes.push_back(f->note);
   }
   std::vector<const Row*> rp;
   for (const Row& r : t.rows) rp.push_back(&r);
@@ -239,7 +235,8 @@ Expected<LabRead> parse_lab_csv(std::string_view text, const std::string& file, 
     for (double& v : data->values[k]) v *= scale[k];
   LabRead out;
   out.format = "csv";
-  out.warnings = data->gaps;
+  out.warnings = notes;
+  out.warnings.insert(out.warnings.end(), data->gaps.begin(), data->gaps.end());
   if (data->lines.size() < 3) return make_error("{}: only {} complete data rows; at least 3 are needed", file, data->lines.size());
   TestCurve c;
   auto col = [&](const std::string& name) -> std::vector<double>* {

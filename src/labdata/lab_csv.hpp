@@ -38,7 +38,8 @@ struct ColumnMap {
   std::string vol;     ///< specimen volume decrease (optional; absent: constant volume)
   double h0 = analysis::nan, d0 = analysis::nan;  ///< specimen height and diameter at the start of shear [m]
   bool zero_load = true;                          ///< subtract the load of the first reading
-  // Units: empty = the unit written in the column name, else the default (%, kPa, kN, mm, mm3).
+  // Units of the columns whose header names none (a unit in the header always wins, docs/analysis.md
+  // "Units"); empty = the default (%, kPa, kN, mm, mm3). apply_mapping() checks them.
   std::string strain_unit, stress_unit, force_unit, length_unit, volume_unit;
   double p0 = analysis::nan;  ///< p'0 [Pa] (needed only with du and no p/u/cell)
   double e0 = analysis::nan;

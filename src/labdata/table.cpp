@@ -261,36 +261,139 @@ std::string unit_of(std::string_view column_name) {
   return {};
 }
 
-Expected<double> unit_factor(std::string_view unit, Quantity q) {
-  const std::string u = trim(unit);
+namespace {
+
+struct UnitSpelling {
+  const char* name;  ///< matched case-insensitively
+  Quantity q;
+  double factor;  ///< to SI (fraction, Pa, N, m, m³)
+};
+
+constexpr double kPsi = 4.4482216152605 / (0.0254 * 0.0254);  // lbf/in² [Pa]
+// clang-format off
+constexpr UnitSpelling kUnits[] = {
+    {"%", Quantity::Strain, 0.01},         {"percent", Quantity::Strain, 0.01},    {"pct", Quantity::Strain, 0.01},
+    {"-", Quantity::Strain, 1.0},          {"fraction", Quantity::Strain, 1.0},    {"1", Quantity::Strain, 1.0},
+    {"mm/mm", Quantity::Strain, 1.0},      {"m/m", Quantity::Strain, 1.0},
+    {"Pa", Quantity::Stress, 1.0},         {"kPa", Quantity::Stress, 1e3},         {"MPa", Quantity::Stress, 1e6},
+    {"GPa", Quantity::Stress, 1e9},        {"N/m2", Quantity::Stress, 1.0},        {"N/m²", Quantity::Stress, 1.0},
+    {"N/m^2", Quantity::Stress, 1.0},      {"kN/m2", Quantity::Stress, 1e3},       {"kN/m²", Quantity::Stress, 1e3},
+    {"kN/m^2", Quantity::Stress, 1e3},     {"bar", Quantity::Stress, 1e5},         {"psi", Quantity::Stress, kPsi},
+    {"ksi", Quantity::Stress, 1e3 * kPsi}, {"kgf/cm2", Quantity::Stress, 98066.5},
+    {"kgf/cm²", Quantity::Stress, 98066.5}, {"kgf/cm^2", Quantity::Stress, 98066.5},
+    {"N", Quantity::Force, 1.0},           {"kN", Quantity::Force, 1e3},           {"kgf", Quantity::Force, 9.80665},
+    {"lbf", Quantity::Force, 4.4482216152605},
+    {"mm", Quantity::Length, 1e-3},        {"cm", Quantity::Length, 1e-2},         {"m", Quantity::Length, 1.0},
+    {"um", Quantity::Length, 1e-6},        {"µm", Quantity::Length, 1e-6},         {"in", Quantity::Length, 0.0254},
+    {"mm3", Quantity::Volume, 1e-9},       {"mm³", Quantity::Volume, 1e-9},        {"mm^3", Quantity::Volume, 1e-9},
+    {"cm3", Quantity::Volume, 1e-6},       {"cm³", Quantity::Volume, 1e-6},        {"cm^3", Quantity::Volume, 1e-6},
+    {"cc", Quantity::Volume, 1e-6},        {"ml", Quantity::Volume, 1e-6},         {"m3", Quantity::Volume, 1.0},
+    {"m³", Quantity::Volume, 1.0},         {"m^3", Quantity::Volume, 1.0},
+};
+// clang-format on
+
+const char* unit_list(Quantity q) {
   switch (q) {
-    case Quantity::Strain:
-      if (u == "%" || u == "percent") return 0.01;
-      if (u == "-" || u == "" || u == "fraction" || u == "1") return 1.0;
-      break;
-    case Quantity::Stress:
-      if (u == "kPa") return 1e3;
-      if (u == "Pa") return 1.0;
-      if (u == "MPa") return 1e6;
-      break;
-    case Quantity::Force:
-      if (u == "N") return 1.0;
-      if (u == "kN") return 1e3;
-      break;
-    case Quantity::Length:
-      if (u == "mm") return 1e-3;
-      if (u == "m") return 1.0;
-      if (u == "cm") return 1e-2;
-      break;
-    case Quantity::Volume:
-      if (u == "mm3" || u == "mm³" || u == "mm^3") return 1e-9;
-      if (u == "cm3" || u == "cm³" || u == "cc" || u == "ml" || u == "mL") return 1e-6;
-      if (u == "m3" || u == "m³") return 1.0;
-      break;
+    case Quantity::Strain: return "%, fraction, -";
+    case Quantity::Stress: return "Pa, kPa, MPa, kN/m2, bar, psi, ksi, kgf/cm2";
+    case Quantity::Force: return "N, kN, lbf, kgf";
+    case Quantity::Length: return "mm, cm, m, in";
+    case Quantity::Volume: return "mm3, cm3, ml, m3";
   }
-  static const char* kinds[] = {"strain (%, fraction)", "stress (Pa, kPa, MPa)", "force (N, kN)",
-                                "length (mm, cm, m)", "volume (mm3, cm3, m3)"};
-  return make_error("unknown unit '{}' for {}", u, kinds[static_cast<int>(q)]);
+  return "";
+}
+
+const UnitSpelling* find_unit(std::string_view unit) {
+  const std::string u = lower(trim(unit));
+  for (const auto& k : kUnits)
+    if (lower(k.name) == u) return &k;
+  return nullptr;
+}
+
+// The text inside a trailing "(…)" or "[…]" of a column name, if there is one.
+std::optional<std::string> bracketed_unit(std::string_view column_name) {
+  std::string n = trim(column_name);
+  if (!n.empty() && (n.back() == ')' || n.back() == ']')) {
+    const char open = n.back() == ')' ? '(' : '[';
+    const std::size_t k = n.rfind(open);
+    if (k != std::string::npos) return trim(std::string_view(n).substr(k + 1, n.size() - k - 2));
+  }
+  return std::nullopt;
+}
+
+}  // namespace
+
+const char* quantity_name(Quantity q) {
+  switch (q) {
+    case Quantity::Strain: return "strain";
+    case Quantity::Stress: return "stress";
+    case Quantity::Force: return "force";
+    case Quantity::Length: return "length";
+    case Quantity::Volume: return "volume";
+  }
+  return "";
+}
+
+std::optional<Quantity> unit_quantity(std::string_view unit) {
+  if (const auto* k = find_unit(unit)) return k->q;
+  return std::nullopt;
+}
+
+Expected<double> unit_factor(std::string_view unit, Quantity q) {
+  const std::string u = printable(trim(unit), 40);
+  const UnitSpelling* k = find_unit(unit);
+  if (k && k->q == q) return k->factor;
+  if (k && k->q == Quantity::Force && q == Quantity::Stress)
+    return make_error(
+        "'{}' is a force unit: a stress cannot be read from a force without the specimen's area, which "
+        "only raw mode has (raw=true with load=COLUMN, h0_mm and d0_mm: q = F/A with the area "
+        "correction); expected a stress unit ({})",
+        u, unit_list(q));
+  if (k)
+    return make_error("'{}' is a {} unit; expected a {} unit ({})", u, quantity_name(k->q), quantity_name(q),
+                      unit_list(q));
+  return make_error("unknown unit '{}'; expected a {} unit ({})", u, quantity_name(q), unit_list(q));
+}
+
+Expected<ColumnUnit> column_unit(const Table& t, std::size_t col, Quantity q, std::string_view given,
+                                 std::string_view given_key, std::string_view dflt) {
+  const std::string& name = t.header.fields[col];
+  auto fail = [&](const std::string& why) {
+    return make_error("{}:{}: column {} ('{}'): {}", t.file, t.header.line, col + 1, printable(name), why);
+  };
+  ColumnUnit out;
+  std::optional<std::string> header = bracketed_unit(name);
+  if (!header) {
+    // history.csv style ("q_kPa"); "eps_a" has no unit, so only a unit of this quantity counts.
+    const std::size_t us = name.rfind('_');
+    if (us != std::string::npos && us + 1 < name.size()) {
+      const std::string suffix = name.substr(us + 1);
+      if (const auto* k = find_unit(suffix); k && k->q == q) header = suffix;
+    }
+  }
+  if (header) {
+    auto f = unit_factor(*header, q);
+    if (!f) return fail(f.error().message);
+    out.unit = *header;
+    out.factor = *f;
+    if (!trim(given).empty()) {
+      auto g = unit_factor(given, q);
+      if (g && *g != *f)
+        out.note = fmt::format("{}:{}: column {} ('{}') read in {} as its header says, not in the mapping's {} = {}",
+                               t.file, t.header.line, col + 1, printable(name), printable(*header, 40), given_key,
+                               printable(given, 40));
+    }
+    return out;
+  }
+  const std::string_view u = trim(given).empty() ? dflt : given;
+  auto f = unit_factor(u, q);
+  if (!f) {
+    if (trim(given).empty()) return fail(f.error().message);
+    return fail(fmt::format("{} = {}: {}", given_key, printable(given, 40), f.error().message));
+  }
+  out.unit = std::string(u);
+  out.factor = *f;
+  return out;
 }
 
 Expected<Columns> numeric_columns(const Table& t, const std::vector<std::size_t>& cols,

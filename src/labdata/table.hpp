@@ -49,9 +49,32 @@ Expected<double> parse_number(const Table& t, const Row& r, std::size_t col);
 /// last '_' (history.csv style, e.g. "sigma1_kPa"). Empty when there is none.
 std::string unit_of(std::string_view column_name);
 
-/// Factor from a unit to SI for a quantity kind, or an error naming the unit.
+/// Factor from a unit to SI for a quantity kind, or an error naming the unit. Units match
+/// case-insensitively ("kpa", "KPa" = kPa). Known: strain %, percent, pct, -, fraction, 1,
+/// mm/mm, m/m; stress Pa, kPa, MPa, GPa, kN/m2, N/m2, bar, psi, ksi, kgf/cm2; force N, kN, lbf,
+/// kgf; length mm, cm, m, um/µm, in; volume mm3, cm3, cc, ml, m3 (also ³ and ^3).
+/// A unit of another quantity is an error that says so (e.g. "'kN' is a force unit").
 enum class Quantity { Strain, Stress, Force, Length, Volume };
 Expected<double> unit_factor(std::string_view unit, Quantity q);
+/// The quantity a unit measures, if it is a known unit.
+std::optional<Quantity> unit_quantity(std::string_view unit);
+/// "strain", "stress", "force", "length", "volume".
+const char* quantity_name(Quantity q);
+
+/// How a column is read: its unit, the factor to SI, and a note for the reader's warnings when the
+/// header's unit overrode a different unit from the mapping.
+struct ColumnUnit {
+  std::string unit;
+  double factor = 1.0;
+  std::string note;
+};
+/// The unit of column `col` for quantity `q`. The unit written in the header wins: a trailing
+/// "(…)" or "[…]" must be a unit of `q`, else it is an error naming file, header line, column and
+/// unit (a force unit for a stress column says that a stress needs an area, which only raw mode
+/// has); a history-style suffix ("q_kPa") counts only when it is a unit of `q` ("eps_a" has
+/// none). Then `given` (the mapping's `given_key`, e.g. stress_unit), then `dflt`.
+Expected<ColumnUnit> column_unit(const Table& t, std::size_t col, Quantity q, std::string_view given,
+                                 std::string_view given_key, std::string_view dflt);
 
 /// Offset of the first byte that makes `text` binary (a control byte other than tab, LF, CR),
 /// if any.

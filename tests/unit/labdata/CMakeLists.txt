@@ -11,3 +11,8 @@ if(TARGET grainlab)
   set_tests_properties(cli_analyze_bad_stage_is_exit_2 PROPERTIES LABELS unit)
 endif()
 target_compile_definitions(labdata_tests PRIVATE GRAINLAB_SOURCE_DIR="${PROJECT_SOURCE_DIR}")
+if(TARGET grainlab)
+  add_test(NAME LabCli.HeaderUnitsAndExitCodes
+           COMMAND sh ${CMAKE_CURRENT_SOURCE_DIR}/cli_test.sh $<TARGET_FILE:grainlab> ${PROJECT_SOURCE_DIR})
+  set_tests_properties(LabCli.HeaderUnitsAndExitCodes PROPERTIES LABELS unit)
+endif()

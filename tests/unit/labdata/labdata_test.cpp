@@ -1,4 +1,5 @@
 // Readers of lab files and of grainlab's own history.csv / summary.json.
+#include <fmt/format.h>
 #include <gmock/gmock.h>
 #include <gtest/gtest.h>
 #include <unistd.h>
@@ -8,8 +9,6 @@
 #include <filesystem>
 #include <fstream>
 #include <sstream>
-
-#include <fmt/format.h>
 
 #include "labdata/history.hpp"
 
@@ -428,6 +427,123 @@ TEST(LabCsv, BinaryFileIsRefusedWithoutEchoingIt) {
   ASSERT_FALSE(latin);
   EXPECT_THAT(latin.error().message, HasSubstr("got '1\\xB55'"));
   EXPECT_TRUE(terminal_safe(latin.error().message)) << latin.error().message;
+}
+
+// ---- Units written in the header (docs/analysis.md, "Units") --------------------------------
+
+// The example mapping says stress_unit = "kPa"; a column whose header names another unit is read
+// in that unit.
+
+ColumnMap example_mapping_with_p() {
+  ColumnMap m = example_mapping();
+  m.u.clear();
+  m.cell.clear();
+  EXPECT_TRUE(apply_mapping(m, "p=p'"));
+  return m;
+}
+
+TEST(LabUnits, HeaderUnitWinsOverTheMappingsUnitKey) {
+  const ColumnMap m = example_mapping();
+  ASSERT_EQ(m.stress_unit, "kPa");
+  const auto p = write("mpa.csv",
+                       "Axial strain (%),Deviator stress (MPa),Pore pressure [kPa],Cell pressure (kpa)\n"
+                       "0,0,100,500\n1,0.15,160,500\n2,0.21,190,500\n3,0.22,200,500\n");
+  auto r = read_lab_csv(p, m);
+  ASSERT_TRUE(r) << r.error().message;
+  const auto& c = r->curve;
+  ASSERT_EQ(c.size(), 4u);
+  EXPECT_EQ(c.q[1], 0.15 * 1e6);  // MPa, not kPa: the old reader gave 150 Pa
+  EXPECT_EQ(c.q[3], 0.22 * 1e6);
+  EXPECT_EQ(c.p[1], 500 * 1e3 - 160 * 1e3 + c.q[1] / 3.0);  // [kPa] brackets and "kpa" read as kPa
+  std::string all;
+  for (const auto& w : r->warnings) all += w + "\n";
+  EXPECT_THAT(all, HasSubstr(p.string() + ":1: column 2 ('Deviator stress (MPa)') read in MPa as its header says, "
+                                          "not in the mapping's stress_unit = kPa"));
+}
+
+TEST(LabUnits, PsiAndPercentFromTheHeader) {
+  ColumnMap m;
+  for (auto kv : {"eps_a=Axial strain", "q=Deviator stress", "p=p'", "strain_unit=fraction", "stress_unit=kPa"})
+    ASSERT_TRUE(apply_mapping(m, kv));
+  auto r = read_lab_csv(
+      write("psi.csv", "Axial strain [%],Deviator stress (psi),p' (PSI)\n0,0,58\n1,20,64.7\n2,29,67.7\n"), m);
+  ASSERT_TRUE(r) << r.error().message;
+  const double psi = 4.4482216152605 / (0.0254 * 0.0254);
+  EXPECT_NEAR(psi, 6894.757293168361, 1e-9);
+  EXPECT_EQ(r->curve.eps_a[1], 0.01);  // the header's %, not the mapping's fraction
+  EXPECT_EQ(r->curve.q[1], 20 * psi);
+  EXPECT_EQ(r->curve.p[2], 67.7 * psi);
+}
+
+TEST(LabUnits, UnknownUnitIsAnErrorNamingFileColumnAndUnit) {
+  const auto p = write("unk.csv", "Axial strain (%),Deviator stress (kPaa),p' (kPa)\n0,0,400\n1,150,380\n2,210,350\n");
+  auto r = read_lab_csv(p, example_mapping_with_p());
+  ASSERT_FALSE(r);
+  EXPECT_THAT(r.error().message,
+              HasSubstr(p.string() + ":1: column 2 ('Deviator stress (kPaa)'): unknown unit 'kPaa'"));
+  EXPECT_THAT(r.error().message, HasSubstr("expected a stress unit (Pa, kPa, MPa"));
+  // A unit of the wrong kind says which kind it is.
+  auto len = read_lab_csv(write("len.csv", "Axial strain (mm),Deviator stress (kPa),p' (kPa)\n0,0,400\n1,1,1\n2,2,2\n"),
+                          example_mapping_with_p());
+  ASSERT_FALSE(len);
+  EXPECT_THAT(len.error().message,
+              HasSubstr("column 1 ('Axial strain (mm)'): 'mm' is a length unit; expected a strain unit"));
+  // The *_unit keys are checked when they are set.
+  ColumnMap m;
+  auto bad = apply_mapping(m, "stress_unit=kPaa");
+  ASSERT_FALSE(bad);
+  EXPECT_THAT(bad.error().message, HasSubstr("mapping key 'stress_unit': unknown unit 'kPaa'"));
+}
+
+TEST(LabUnits, ForceUnitForAStressColumnNeedsAnAreaAndIsAnError) {
+  const auto p = write("kn.csv", "Axial strain (%),Deviator stress (kN),p' (kPa)\n0,0,400\n1,1.2,380\n2,1.6,350\n");
+  auto r = read_lab_csv(p, example_mapping_with_p());
+  ASSERT_FALSE(r);
+  EXPECT_THAT(r.error().message, HasSubstr(p.string() + ":1: column 2 ('Deviator stress (kN)'): 'kN' is a force unit"));
+  EXPECT_THAT(r.error().message, HasSubstr("area"));
+  EXPECT_THAT(r.error().message, HasSubstr("raw=true"));
+  for (const char* unit : {"N", "lbf"}) {
+    auto f = read_lab_csv(
+        write("f.csv", fmt::format("Axial strain (%),Deviator stress ({}),p' (kPa)\n0,0,400\n1,1,1\n2,2,2\n", unit)),
+        example_mapping_with_p());
+    ASSERT_FALSE(f) << unit;
+    EXPECT_THAT(f.error().message, HasSubstr(fmt::format("'{}' is a force unit", unit)));
+  }
+  ColumnMap m;
+  auto key = apply_mapping(m, "stress_unit=kN");
+  ASSERT_FALSE(key);
+  EXPECT_THAT(key.error().message, HasSubstr("mapping key 'stress_unit': 'kN' is a force unit"));
+  // In raw mode a load in kN is what it should be: divided by the area-corrected section.
+  ColumnMap raw;
+  for (auto kv : {"raw=true", "load=Load", "disp=Disp", "cell=Cell", "u=Pore", "h0_mm=200", "d0_mm=100"})
+    ASSERT_TRUE(apply_mapping(raw, kv));
+  auto ok = read_lab_csv(
+      write("rawkn.csv", "Load (kN),Disp (mm),Cell (kPa),Pore (kPa)\n0,0,600,200\n1,2,600,210\n2,4,600,220\n"), raw);
+  ASSERT_TRUE(ok) << ok.error().message;
+  EXPECT_NEAR(ok->curve.q[1], 1e3 / (M_PI * 0.1 * 0.1 / 4) * (1 - 0.01), 1e-6);
+}
+
+TEST(Gdslab, UnitsFromTheHeaderAndUnknownUnitsAreErrors) {
+  auto with = [](const char* from, const char* to) {
+    std::string t = gds_text();
+    t.replace(t.find(from), std::strlen(from), to);
+    return t;
+  };
+  auto kpa = parse_gdslab(gds_text(), "k.gds");
+  ASSERT_TRUE(kpa) << kpa.error().message;
+  // The same numbers labelled psi are psi (the old reader fell back to kPa for any unit it did
+  // not know).
+  auto psi = parse_gdslab(with("\"Deviator Stress (kPa)\"", "\"Deviator Stress (psi)\""), "p.gds");
+  ASSERT_TRUE(psi) << psi.error().message;
+  const double f = 4.4482216152605 / (0.0254 * 0.0254) / 1e3;
+  for (std::size_t i = 0; i < kpa->curve.size(); ++i)
+    EXPECT_NEAR(psi->curve.q[i], kpa->curve.q[i] * f, 1e-9 * 3e5) << i;
+  auto unk = parse_gdslab(with("\"Deviator Stress (kPa)\"", "\"Deviator Stress (kPaa)\""), "u.gds");
+  ASSERT_FALSE(unk);
+  EXPECT_THAT(unk.error().message, HasSubstr("u.gds:5: column 8 ('Deviator Stress (kPaa)'): unknown unit 'kPaa'"));
+  auto kn = parse_gdslab(with("\"Deviator Stress (kPa)\"", "\"Deviator Stress (kN)\""), "n.gds");
+  ASSERT_FALSE(kn);
+  EXPECT_THAT(kn.error().message, HasSubstr("n.gds:5: column 8 ('Deviator Stress (kN)'): 'kN' is a force unit"));
 }
 
 std::string history_text(int n, bool gap_in_optional = false) {
