@@ -78,6 +78,63 @@ std::vector<std::string> split_csv_line(std::string_view line) {
   return out;
 }
 
+// Length of the valid UTF-8 sequence at s[i], 0 if the bytes there are not UTF-8.
+std::size_t utf8_length(std::string_view s, std::size_t i) {
+  const auto b = [&](std::size_t k) { return static_cast<unsigned char>(s[k]); };
+  const unsigned c = b(i);
+  if (c < 0x80) return 1;
+  std::size_t n = 0;
+  unsigned lo = 0x80, hi = 0xBF;  // range of the first continuation byte
+  if (c >= 0xC2 && c <= 0xDF) {
+    n = 2;
+  } else if (c >= 0xE0 && c <= 0xEF) {
+    n = 3;
+    if (c == 0xE0) lo = 0xA0;  // no overlong forms
+    if (c == 0xED) hi = 0x9F;  // no UTF-16 surrogates
+  } else if (c >= 0xF0 && c <= 0xF4) {
+    n = 4;
+    if (c == 0xF0) lo = 0x90;  // no overlong forms
+    if (c == 0xF4) hi = 0x8F;  // nothing above U+10FFFF
+  } else {
+    return 0;
+  }
+  if (i + n > s.size() || b(i + 1) < lo || b(i + 1) > hi) return 0;
+  for (std::size_t k = 2; k < n; ++k)
+    if (b(i + k) < 0x80 || b(i + k) > 0xBF) return 0;
+  return n;
+}
+
+// Text from the file as it may appear in a message: control characters (C0 and C1) and bytes
+// that are not UTF-8 become \xNN / \u00NN, so nothing reaches a terminal that it would act on;
+// at most `max_bytes` bytes, then "…".
+std::string printable(std::string_view s, std::size_t max_bytes = 60) {
+  std::string out;
+  for (std::size_t i = 0; i < s.size();) {
+    if (i >= max_bytes) {
+      out += "…";
+      break;
+    }
+    const auto c = static_cast<unsigned char>(s[i]);
+    const std::size_t n = utf8_length(s, i);
+    if (n == 1 && c >= 0x20 && c != 0x7F) out += static_cast<char>(c);
+    else if (n <= 1) out += fmt::format("\\x{:02X}", c);
+    else if (n == 2 && c == 0xC2 && static_cast<unsigned char>(s[i + 1]) < 0xA0)
+      out += fmt::format("\\u{:04X}", static_cast<unsigned char>(s[i + 1]));
+    else out.append(s.substr(i, n));
+    i += n == 0 ? 1 : n;
+  }
+  return out;
+}
+
+// The first byte that makes the text binary: a control byte other than tab, LF and CR.
+std::optional<std::size_t> find_binary(std::string_view text) {
+  for (std::size_t i = 0; i < text.size(); ++i) {
+    const auto c = static_cast<unsigned char>(text[i]);
+    if ((c < 0x20 && c != '\t' && c != '\n' && c != '\r') || c == 0x7F) return i;
+  }
+  return std::nullopt;
+}
+
 bool parse_double(const std::string& s, double& v) {
   if (s.empty()) return false;
   char* end = nullptr;
@@ -332,6 +389,15 @@ Expected<GradingCurve> parse_sieve_csv(std::string_view text, std::string_view s
   std::vector<std::size_t> lines;
   std::size_t line_no = 0, pos = 0;
   bool header_done = false;
+  constexpr const char* kExpected =
+      "expected a text CSV sieve table (a header such as size_mm,percent_passing, "
+      "then one row per sieve)";
+  if (text.substr(0, 2) == "\xFF\xFE" || text.substr(0, 2) == "\xFE\xFF")
+    return make_error("{}: UTF-16 text (byte-order mark at byte 1): {}, in UTF-8 or ASCII; save the file as UTF-8", src,
+                      kExpected);
+  if (auto b = find_binary(text))
+    return make_error("{}: binary data at byte {} (0x{:02X}): {}", src, *b + 1, static_cast<unsigned char>(text[*b]),
+                      kExpected);
   if (text.substr(0, 3) == "\xEF\xBB\xBF") pos = 3;  // UTF-8 BOM
   while (pos <= text.size()) {
     const std::size_t nl = text.find('\n', pos);
@@ -357,14 +423,14 @@ Expected<GradingCurve> parse_sieve_csv(std::string_view text, std::string_view s
           else if (unit == "mm") scale = 1e-3;
           else if (unit == "um" || unit == "\xC2\xB5m" || unit == "micron") scale = 1e-6;
           else
-            return make_error("{}:{}: column {} ('{}'): unknown size unit '{}': expected _m, _mm or _um",
-                              src, line_no, c + 1, fields[c], unit);
+            return make_error("{}:{}: column {} ('{}'): unknown size unit '{}': expected _m, _mm or _um", src, line_no,
+                              c + 1, printable(fields[c]), printable(unit));
           if (size_col >= 0)
-            return make_error("{}:{}: column {} ('{}'): a second size column (the first is column {} '{}')",
-                              src, line_no, c + 1, fields[c], size_col + 1, size_name);
+            return make_error("{}:{}: column {} ('{}'): a second size column (the first is column {} '{}')", src,
+                              line_no, c + 1, printable(fields[c]), size_col + 1, size_name);
           size_col = static_cast<int>(c);
           size_scale = scale;
-          size_name = fields[c];
+          size_name = printable(fields[c]);
           continue;
         }
         double scale = 0;
@@ -376,17 +442,18 @@ Expected<GradingCurve> parse_sieve_csv(std::string_view text, std::string_view s
           scale = 0.01;
         if (scale > 0) {
           if (pass_col >= 0)
-            return make_error("{}:{}: column {} ('{}'): a second passing column (the first is column {} '{}')",
-                              src, line_no, c + 1, fields[c], pass_col + 1, pass_name);
+            return make_error("{}:{}: column {} ('{}'): a second passing column (the first is column {} '{}')", src,
+                              line_no, c + 1, printable(fields[c]), pass_col + 1, pass_name);
           pass_col = static_cast<int>(c);
           pass_scale = scale;
-          pass_name = fields[c];
+          pass_name = printable(fields[c]);
         }
       }
       if (size_col < 0 || pass_col < 0)
-        return make_error("{}:{}: bad header '{}': expected a size column (e.g. diameter_m, size_mm) "
-                          "and a passing column (fraction_passing or percent_passing)",
-                          src, line_no, line);
+        return make_error(
+            "{}:{}: bad header '{}': expected a size column (e.g. diameter_m, size_mm) "
+            "and a passing column (fraction_passing or percent_passing)",
+            src, line_no, printable(line, 80));
       header_done = true;
       continue;
     }
@@ -395,11 +462,11 @@ Expected<GradingCurve> parse_sieve_csv(std::string_view text, std::string_view s
       return make_error("{}:{}: expected at least {} columns, got {}", src, line_no, need, fields.size());
     double dv = 0, pv = 0;
     if (!parse_double(fields[static_cast<std::size_t>(size_col)], dv))
-      return make_error("{}:{}: column {} ({}): expected a number, got '{}'", src, line_no, size_col + 1,
-                        size_name, fields[static_cast<std::size_t>(size_col)]);
+      return make_error("{}:{}: column {} ({}): expected a number, got '{}'", src, line_no, size_col + 1, size_name,
+                        printable(fields[static_cast<std::size_t>(size_col)], 40));
     if (!parse_double(fields[static_cast<std::size_t>(pass_col)], pv))
-      return make_error("{}:{}: column {} ({}): expected a number, got '{}'", src, line_no, pass_col + 1,
-                        pass_name, fields[static_cast<std::size_t>(pass_col)]);
+      return make_error("{}:{}: column {} ({}): expected a number, got '{}'", src, line_no, pass_col + 1, pass_name,
+                        printable(fields[static_cast<std::size_t>(pass_col)], 40));
     if (!(dv > 0))
       return make_error("{}:{}: column {} ({}): size must be > 0, got {}", src, line_no, size_col + 1,
                         size_name, fields[static_cast<std::size_t>(size_col)]);

@@ -35,4 +35,12 @@ grep -q 'bad.csv:4: column 2' "$tmp/c.err" || fail "bad file message: $(cat "$tm
 [ $rc -eq 2 ] || fail "D_r in percent: exit $rc, expected 2"
 "$exe" grading -o "$tmp/f" >/dev/null 2>&1; rc=$?
 [ $rc -eq 2 ] || fail "no grading given: exit $rc, expected 2"
+# A binary file as a sieve table: exit 2, the file and the byte named, none of its bytes printed.
+printf '\211PNG\r\n\032\n\000\000\000\rIHDR\033[2J' > "$tmp/scan.csv"
+"$exe" grading "$tmp/scan.csv" -o "$tmp/g" >/dev/null 2>"$tmp/g.err"; rc=$?
+[ $rc -eq 2 ] || fail "binary file: exit $rc, expected 2"
+grep -q 'scan.csv: binary data at byte 7 (0x1A): expected a text CSV sieve table' "$tmp/g.err" \
+  || fail "binary file message: $(cat "$tmp/g.err")"
+LC_ALL=C tr -d '\n\040-\176' < "$tmp/g.err" > "$tmp/g.rest"
+[ ! -s "$tmp/g.rest" ] || fail "stderr holds non-printable bytes: $(od -c "$tmp/g.rest" | head -3)"
 echo "cli_test: all checks passed"

@@ -277,3 +277,55 @@ TEST(GradingCurve, ExtraPointsDoNotChangeTheCurve) {
   for (double d : {0.37e-3, 0.45e-3, 0.8e-3, 1.7e-3}) EXPECT_NEAR(t.passing_at(d), c.passing_at(d), 1e-14);
   EXPECT_NEAR(t.characteristics().cu / c.characteristics().cu, 1.0, 1e-13);
 }
+
+namespace {
+// True when the text holds nothing a terminal would act on: no control bytes but LF and tab, no
+// C1 control, no byte outside valid UTF-8.
+bool terminal_safe(const std::string& s) {
+  for (std::size_t i = 0; i < s.size(); ++i) {
+    const auto c = static_cast<unsigned char>(s[i]);
+    if ((c < 0x20 && c != '\n' && c != '\t') || c == 0x7F) return false;
+    if (c >= 0x80) {
+      const std::size_t n = c >= 0xF0 ? 4 : c >= 0xE0 ? 3 : c >= 0xC2 ? 2 : 0;
+      if (n == 0 || i + n > s.size()) return false;
+      for (std::size_t k = 1; k < n; ++k)
+        if ((static_cast<unsigned char>(s[i + k]) & 0xC0) != 0x80) return false;
+      if (c == 0xC2 && static_cast<unsigned char>(s[i + 1]) < 0xA0) return false;
+      i += n - 1;
+    }
+  }
+  return true;
+}
+}  // namespace
+
+// A binary file given as a sieve table is refused with its name, the first binary byte and what
+// was expected, and none of its bytes reaches the message.
+TEST(GradingSieveCsv, BinaryFileIsRefusedWithoutEchoingIt) {
+  const std::string png("\x89PNG\r\n\x1a\n\0\0\0\rIHDR\x1b[2J", 20);
+  std::string e = error_of(png);
+  EXPECT_EQ(e,
+            "test.csv: binary data at byte 7 (0x1A): expected a text CSV sieve table (a header such as "
+            "size_mm,percent_passing, then one row per sieve)");
+  e =
+      error_of(std::string("size_mm,percent_passing\n0.25,0\n2,1\0"
+                           "00\n",
+                           38));
+  EXPECT_NE(e.find("test.csv: binary data at byte 35 (0x00)"), std::string::npos) << e;
+  e =
+      error_of(std::string("\xFF\xFE"
+                           "s\0i\0",
+                           6));
+  EXPECT_NE(e.find("test.csv: UTF-16 text"), std::string::npos) << e;
+  // Text that is not UTF-8 (Latin-1 'µ', 0xB5) or holds a C1 control is quoted escaped.
+  e = error_of("size_\xB5m,percent_passing\n250,0\n2000,100\n");
+  EXPECT_NE(e.find("test.csv:1: column 1 ('size_\\xB5m'): unknown size unit '\\xB5m'"), std::string::npos) << e;
+  EXPECT_TRUE(terminal_safe(e)) << e;
+  e = error_of(
+      "size_mm,percent_passing\n0.25,0\n2,1\xC2\x9B"
+      "31m\n");
+  EXPECT_NE(e.find("got '1\\u009B31m'"), std::string::npos) << e;
+  EXPECT_TRUE(terminal_safe(e)) << e;
+  e = error_of("mm\xFF,passing\n0.25,0\n");
+  EXPECT_NE(e.find("bad header 'mm\\xFF,passing'"), std::string::npos) << e;
+  EXPECT_TRUE(terminal_safe(e)) << e;
+}
