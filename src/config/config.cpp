@@ -34,9 +34,70 @@ bool valid_key(std::string_view key) {
 
 std::string fmt_num(double v) { return fmt::format("{}", v); }
 
+// Length of the valid UTF-8 sequence at s[i], 0 if the bytes there are not UTF-8.
+std::size_t utf8_length(std::string_view s, std::size_t i) {
+  const auto b = [&](std::size_t k) { return static_cast<unsigned char>(s[k]); };
+  const unsigned c = b(i);
+  if (c < 0x80) return 1;
+  std::size_t n = 0;
+  unsigned lo = 0x80, hi = 0xBF;  // range of the first continuation byte
+  if (c >= 0xC2 && c <= 0xDF) {
+    n = 2;
+  } else if (c >= 0xE0 && c <= 0xEF) {
+    n = 3;
+    if (c == 0xE0) lo = 0xA0;  // no overlong forms
+    if (c == 0xED) hi = 0x9F;  // no UTF-16 surrogates
+  } else if (c >= 0xF0 && c <= 0xF4) {
+    n = 4;
+    if (c == 0xF0) lo = 0x90;  // no overlong forms
+    if (c == 0xF4) hi = 0x8F;  // nothing above U+10FFFF
+  } else {
+    return 0;
+  }
+  if (i + n > s.size() || b(i + 1) < lo || b(i + 1) > hi) return 0;
+  for (std::size_t k = 2; k < n; ++k)
+    if (b(i + k) < 0x80 || b(i + k) > 0xBF) return 0;
+  return n;
+}
+
+// Text from a config as it may appear in a message: control characters (C0 and C1, which TOML
+// strings and quoted keys can hold as \u escapes) and bytes that are not UTF-8 become \xNN /
+// \u00NN, so nothing reaches a terminal that it would act on; at most `max_bytes` bytes, then "…".
+std::string printable(std::string_view s, std::size_t max_bytes = 80) {
+  std::string out;
+  for (std::size_t i = 0; i < s.size();) {
+    if (i >= max_bytes) {
+      out += "…";
+      break;
+    }
+    const auto c = static_cast<unsigned char>(s[i]);
+    const std::size_t n = utf8_length(s, i);
+    if (n == 1 && c >= 0x20 && c != 0x7F) out += static_cast<char>(c);
+    else if (n <= 1) out += fmt::format("\\x{:02X}", c);
+    else if (n == 2 && c == 0xC2 && static_cast<unsigned char>(s[i + 1]) < 0xA0)
+      out += fmt::format("\\u{:04X}", static_cast<unsigned char>(s[i + 1]));
+    else out.append(s.substr(i, n));
+    i += n == 0 ? 1 : n;
+  }
+  return out;
+}
+
+// The first byte of `text` that cannot be in a TOML file: a control byte other than tab, LF and
+// CR, or a byte that is not part of valid UTF-8.
+std::optional<std::size_t> find_binary(std::string_view text) {
+  for (std::size_t i = 0; i < text.size();) {
+    const auto c = static_cast<unsigned char>(text[i]);
+    if ((c < 0x20 && c != '\t' && c != '\n' && c != '\r') || c == 0x7F) return i;
+    const std::size_t n = utf8_length(text, i);
+    if (n == 0) return i;
+    i += n;
+  }
+  return std::nullopt;
+}
+
 std::string type_phrase(const toml::node& n) {
   switch (n.type()) {
-    case toml::node_type::string: return fmt::format("a string \"{}\"", *n.value<std::string>());
+    case toml::node_type::string: return fmt::format("a string \"{}\"", printable(*n.value<std::string>()));
     case toml::node_type::integer: return fmt::format("{}", *n.value<std::int64_t>());
     case toml::node_type::floating_point: return fmt_num(*n.value<double>());
     case toml::node_type::boolean: return *n.value<bool>() ? "true" : "false";
@@ -166,6 +227,13 @@ Config& Config::operator=(const Config& o) {
 Expected<Config> Config::parse(std::string_view text, std::string source_name) {
   Config c;
   c.impl_->source = std::move(source_name);
+  if (text.substr(0, 2) == "\xFF\xFE" || text.substr(0, 2) == "\xFE\xFF")
+    return make_error("{}: UTF-16 text (byte-order mark at byte 1): expected a TOML file in UTF-8; save it as UTF-8",
+                      c.impl_->source);
+  if (auto b = find_binary(text))
+    return make_error("{}: binary data at byte {} (0x{:02X}, line {}): expected a TOML text file (UTF-8)",
+                      c.impl_->source, *b + 1, static_cast<unsigned char>(text[*b]),
+                      1 + std::count(text.begin(), text.begin() + static_cast<std::ptrdiff_t>(*b), '\n'));
   try {
     c.impl_->root = toml::parse(text, c.impl_->source);
   } catch (const toml::parse_error& e) {
@@ -185,7 +253,7 @@ Expected<Config> Config::load(const std::filesystem::path& path) {
 
 Expected<void> Config::apply_override(std::string_view assignment) {
   const auto eq = assignment.find('=');
-  const std::string origin = fmt::format("--set {}", assignment);
+  const std::string origin = fmt::format("--set {}", printable(assignment));
   if (eq == std::string_view::npos)
     return make_error("{}: expected KEY=VALUE (e.g. specimen.e0=0.66)", origin);
   auto trim = [](std::string_view s) {
@@ -195,8 +263,8 @@ Expected<void> Config::apply_override(std::string_view assignment) {
   };
   const std::string key(trim(assignment.substr(0, eq)));
   const std::string value(trim(assignment.substr(eq + 1)));
-  if (!valid_key(key)) return make_error("{}: '{}' is not a dotted key (a.b.c)", origin, key);
-  if (value.empty()) return make_error("{}: empty value for '{}'", origin, key);
+  if (!valid_key(key)) return make_error("{}: '{}' is not a dotted key (a.b.c)", origin, printable(key));
+  if (value.empty()) return make_error("{}: empty value for '{}'", origin, printable(key));
   toml::table parsed;
   bool ok = true;
   try {
@@ -312,7 +380,7 @@ Expected<std::string> Config::choice(std::string_view key, std::string def,
   if (!v) return make_error("{}: {}: expected one of {}, got {}", impl_->where(key), key, list,
                             n ? type_phrase(*n) : "nothing");
   if (std::find(allowed.begin(), allowed.end(), *v) == allowed.end())
-    return make_error("{}: {}: expected one of {}, got \"{}\"", impl_->where(key), key, list, *v);
+    return make_error("{}: {}: expected one of {}, got \"{}\"", impl_->where(key), key, list, printable(*v));
   return v;
 }
 
@@ -378,7 +446,7 @@ std::vector<std::string> Config::child_names(std::string_view table, bool tables
 Expected<void> Config::check_unknown() const {
   std::string msg;
   for (const auto& k : unknown_keys())
-    msg += (msg.empty() ? "" : "\n") + fmt::format("{}: unknown key '{}'", impl_->where(k), k);
+    msg += (msg.empty() ? "" : "\n") + fmt::format("{}: unknown key '{}'", impl_->where(k), printable(k));
   if (!msg.empty()) return Error{msg};
   return {};
 }

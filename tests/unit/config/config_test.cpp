@@ -1,8 +1,12 @@
 #include "config/config.hpp"
 
 #include <gtest/gtest.h>
+#include <unistd.h>
 
 #include <cmath>
+#include <filesystem>
+#include <fstream>
+#include <string>
 
 using grainlab::config::Config;
 using grainlab::config::Range;
@@ -152,4 +156,72 @@ TEST(Config, RangeDescriptions) {
   EXPECT_FALSE(Range::positive().contains(0));
   EXPECT_TRUE(Range::non_negative().contains(0));
   EXPECT_FALSE(Range::any().contains(std::nan("")));
+}
+
+namespace {
+// True when the text holds nothing a terminal would act on: no control bytes but LF and tab, no
+// C1 control, no byte outside valid UTF-8.
+bool terminal_safe(const std::string& s) {
+  for (std::size_t i = 0; i < s.size(); ++i) {
+    const auto c = static_cast<unsigned char>(s[i]);
+    if ((c < 0x20 && c != '\n' && c != '\t') || c == 0x7F) return false;
+    if (c >= 0x80) {
+      const std::size_t n = c >= 0xF0 ? 4 : c >= 0xE0 ? 3 : c >= 0xC2 ? 2 : 0;
+      if (n == 0 || i + n > s.size()) return false;
+      for (std::size_t k = 1; k < n; ++k)
+        if ((static_cast<unsigned char>(s[i + k]) & 0xC0) != 0x80) return false;
+      if (c == 0xC2 && static_cast<unsigned char>(s[i + 1]) < 0xA0) return false;
+      i += n - 1;
+    }
+  }
+  return true;
+}
+}  // namespace
+
+// A binary file given as a config is refused with its name and the first binary byte, and none
+// of its bytes is echoed.
+TEST(Config, BinaryFileIsRefusedWithoutEchoingIt) {
+  const auto dir = std::filesystem::temp_directory_path() / ("grainlab_config_test_" + std::to_string(::getpid()));
+  std::filesystem::create_directories(dir);
+  const auto png = dir / "specimen.toml";
+  std::ofstream(png, std::ios::binary) << std::string("\x89PNG\r\n\x1a\n\0\0\0\rIHDR\x1b[2J", 20);
+  auto c = Config::load(png);
+  ASSERT_FALSE(c);
+  EXPECT_EQ(c.error().message,
+            png.string() + ": binary data at byte 1 (0x89, line 1): expected a TOML text file (UTF-8)");
+  // Text first, then a NUL: the byte and its line are named.
+  auto nul = Config::parse(std::string("a = 1\nb = \"x\0y\"\n", 16), "n.toml");
+  ASSERT_FALSE(nul);
+  EXPECT_EQ(nul.error().message, "n.toml: binary data at byte 13 (0x00, line 2): expected a TOML text file (UTF-8)");
+  auto u16 = Config::parse(std::string("\xFF\xFE"
+                                       "a\0 \0=\0",
+                                       8),
+                           "w.toml");
+  ASSERT_FALSE(u16);
+  EXPECT_NE(u16.error().message.find("w.toml: UTF-16 text"), std::string::npos) << u16.error().message;
+  for (const auto* m : {&c.error().message, &nul.error().message, &u16.error().message})
+    EXPECT_TRUE(terminal_safe(*m)) << *m;
+  std::filesystem::remove_all(dir);
+}
+
+// TOML strings and quoted keys may hold control characters as \u escapes: messages that quote
+// them escape them again instead of sending them to the terminal.
+TEST(Config, ControlCharactersInValuesAndKeysAreEscapedInMessages) {
+  auto c = Config::parse("[specimen]\nmethod = \"\\u001b[2Jstudy\\u009b\"\n\"\\u001b[31m\" = 1\n", "e.toml");
+  ASSERT_TRUE(c) << c.error().message;
+  auto n = c->number("specimen.method", 0);
+  ASSERT_FALSE(n);
+  EXPECT_EQ(n.error().message, "e.toml:2: specimen.method: expected a number, got a string \"\\x1B[2Jstudy\\u009B\"");
+  auto ch = c->choice("specimen.method", "study", {"study", "friction"});
+  ASSERT_FALSE(ch);
+  EXPECT_TRUE(terminal_safe(ch.error().message)) << ch.error().message;
+  auto u = c->check_unknown();
+  ASSERT_FALSE(u);
+  EXPECT_EQ(u.error().message, "e.toml:3: unknown key 'specimen.\\x1B[31m'");
+  ASSERT_TRUE(
+      c->apply_override("specimen.x=\x07"
+                        "bell"));
+  auto o = c->number("specimen.x", 0);
+  ASSERT_FALSE(o);
+  EXPECT_TRUE(terminal_safe(o.error().message)) << o.error().message;
 }
