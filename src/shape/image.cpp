@@ -31,7 +31,10 @@ std::uint16_t luma(unsigned r, unsigned g, unsigned b) {
 struct PngErr {
   std::jmp_buf jump;
   char message[256] = {0};
+  bool too_large = false;  ///< the header's dimensions exceed max_image_pixels (in out.width/height)
 };
+
+bool too_many_pixels(std::uint64_t w, std::uint64_t h) { return w * h > max_image_pixels; }
 
 void png_error_fn(png_structp png, png_const_charp msg) {
   auto* e = static_cast<PngErr*>(png_get_error_ptr(png));
@@ -57,6 +60,13 @@ bool read_png_raw(std::FILE* f, PngErr& err, GreyImage& out, std::vector<std::ui
   png_read_info(png, info);
   const png_uint_32 w = png_get_image_width(png, info);
   const png_uint_32 h = png_get_image_height(png, info);
+  if (too_many_pixels(w, h)) {  // before any pixel memory is allocated
+    out.width = static_cast<int>(w);
+    out.height = static_cast<int>(h);
+    err.too_large = true;
+    png_destroy_read_struct(&png, &info, nullptr);
+    return false;
+  }
   const int depth = png_get_bit_depth(png, info);
   const int ctype = png_get_color_type(png, info);
   if (ctype == PNG_COLOR_TYPE_PALETTE) png_set_palette_to_rgb(png);
@@ -113,7 +123,8 @@ struct JpegErr {
   jpeg_error_mgr mgr;
   std::jmp_buf jump;
   char message[JMSG_LENGTH_MAX] = {0};
-  bool corrupt = false;  ///< libjpeg warned about corrupt or truncated data
+  bool corrupt = false;    ///< libjpeg warned about corrupt or truncated data
+  bool too_large = false;  ///< the header's dimensions exceed max_image_pixels (in out.width/height)
 };
 
 void jpeg_error_exit_fn(j_common_ptr cinfo) {
@@ -143,6 +154,13 @@ bool read_jpeg_raw(std::FILE* f, JpegErr& err, GreyImage& out, std::vector<std::
   jpeg_create_decompress(&cinfo);
   jpeg_stdio_src(&cinfo, f);
   jpeg_read_header(&cinfo, TRUE);
+  if (too_many_pixels(cinfo.image_width, cinfo.image_height)) {  // before libjpeg's buffers and ours
+    out.width = static_cast<int>(cinfo.image_width);
+    out.height = static_cast<int>(cinfo.image_height);
+    err.too_large = true;
+    jpeg_destroy_decompress(&cinfo);
+    return false;
+  }
   cinfo.out_color_space = JCS_GRAYSCALE;  // libjpeg converts YCbCr/RGB to luma (Rec. 601)
   jpeg_start_decompress(&cinfo);
   const auto w = cinfo.output_width, h = cinfo.output_height;
@@ -180,14 +198,25 @@ Expected<GreyImage> read_image(const fs::path& path) {
   std::rewind(f.get());
   GreyImage img;
   std::vector<std::uint8_t> row_buf;
+  auto too_large = [&](const char* kind) {
+    return make_error(
+        "{}: the {} header claims {} x {} pixels ({}), more than the {} pixels (max_image_pixels, "
+        "docs/shape.md) grainlab reads; the file has {} bytes. Crop or downscale the image",
+        path.string(), kind, img.width, img.height,
+        static_cast<std::uint64_t>(img.width) * static_cast<std::uint64_t>(img.height), max_image_pixels, size);
+  };
   if (n >= 8 && png_sig_cmp(sig, 0, 8) == 0) {
     PngErr err;
-    if (!read_png_raw(f.get(), err, img, row_buf))
+    if (!read_png_raw(f.get(), err, img, row_buf)) {
+      if (err.too_large) return too_large("PNG");
       return make_error("{}: unreadable PNG ({}): the file is damaged or truncated", path.string(), err.message);
+    }
   } else if (n >= 3 && sig[0] == 0xFF && sig[1] == 0xD8 && sig[2] == 0xFF) {
     JpegErr err;
-    if (!read_jpeg_raw(f.get(), err, img, row_buf))
+    if (!read_jpeg_raw(f.get(), err, img, row_buf)) {
+      if (err.too_large) return too_large("JPEG");
       return make_error("{}: unreadable JPEG ({}): the file is damaged or truncated", path.string(), err.message);
+    }
   } else {
     return make_error("{}: not a PNG or JPEG image (unrecognised file signature)", path.string());
   }

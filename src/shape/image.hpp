@@ -44,10 +44,19 @@ struct RgbImage {
   }
 };
 
+/// The largest image read_image() accepts, in pixels (width × height): 100 Mpixel. The header's
+/// dimensions are checked before any pixel memory is allocated, so a file that claims huge
+/// dimensions (20000 × 20000 in a few hundred bytes) is refused at once. Within the bound the
+/// reader needs at most 2 bytes per pixel for the image (200 MB) plus, while decoding an
+/// interlaced PNG, up to 6 bytes per pixel for the decoded rows (600 MB): under 1 GiB in all.
+/// docs/shape.md, "Memory".
+inline constexpr std::uint64_t max_image_pixels = 100'000'000;
+
 /// Reads a PNG or JPEG file (recognised by its signature, not its name). Colour is converted to
 /// grey with the Rec. 601 luma weights (0.299 R + 0.587 G + 0.114 B); alpha is ignored; palette
 /// and 1/2/4-bit images are expanded to 8 bits; 16-bit PNG stays 16-bit. Errors name the file and
-/// say what was expected (missing, empty, not PNG/JPEG, truncated or corrupt data, zero size).
+/// say what was expected (missing, empty, not PNG/JPEG, truncated or corrupt data, zero size, more
+/// than max_image_pixels: the message gives the dimensions and the bound).
 Expected<GreyImage> read_image(const std::filesystem::path& path);
 
 /// Writes a grey PNG of the image's bit depth (8 or 16).

@@ -1,10 +1,16 @@
 // PNG variants written with libpng directly: interlaced (Adam7) RGBA, 2-bit palette, 16-bit
-// grey + alpha; each read back as the grey value the reader promises.
-#include <cstdio>
-#include <vector>
-
+// grey + alpha; each read back as the grey value the reader promises. Headers that claim more
+// pixels than the reader's memory bound.
 #include <gtest/gtest.h>
 #include <png.h>
+#include <sys/resource.h>
+
+#include <cstdint>
+#include <cstdio>
+#include <fstream>
+#include <iterator>
+#include <string>
+#include <vector>
 
 #include "shape/image.hpp"
 #include "synth.hpp"
@@ -85,5 +91,87 @@ TEST(ShapeImage, ReadsInterlacedRgbaPaletteAndGreyAlpha) {
     EXPECT_EQ(r->bit_depth, 16);
     for (int i = 0; i < w * h; ++i) ASSERT_EQ(r->pixels[i], static_cast<unsigned>(i * 997) % 65536);
   }
+  std::filesystem::remove_all(dir);
+}
+
+namespace {
+std::uint32_t crc32(const unsigned char* p, std::size_t n, std::uint32_t c = 0xFFFFFFFFu) {
+  for (std::size_t i = 0; i < n; ++i) {
+    c ^= p[i];
+    for (int k = 0; k < 8; ++k) c = (c >> 1) ^ (0xEDB88320u & (0u - (c & 1u)));
+  }
+  return c;
+}
+void put32(std::string& s, std::uint32_t v) {
+  for (int k = 3; k >= 0; --k) s += static_cast<char>((v >> (8 * k)) & 0xFF);
+}
+void chunk(std::string& s, const char* type, const std::string& data) {
+  put32(s, static_cast<std::uint32_t>(data.size()));
+  const std::string td = std::string(type, 4) + data;
+  s += td;
+  put32(s, crc32(reinterpret_cast<const unsigned char*>(td.data()), td.size()) ^ 0xFFFFFFFFu);
+}
+// A PNG whose IHDR claims w x h 8-bit grey pixels, followed by `idat_bytes` of (not decodable)
+// image data: what a damaged or hostile file looks like.
+std::string crafted_png(std::uint32_t w, std::uint32_t h, std::size_t idat_bytes) {
+  std::string s = "\x89PNG\r\n\x1a\n";
+  std::string ihdr;
+  put32(ihdr, w);
+  put32(ihdr, h);
+  ihdr += std::string("\x08\x00\x00\x00\x00", 5);  // depth 8, grey, deflate, filter 0, no interlace
+  chunk(s, "IHDR", ihdr);
+  chunk(s, "IDAT", std::string(idat_bytes, '\0'));
+  chunk(s, "IEND", "");
+  return s;
+}
+long peak_rss_kb() {
+  rusage u{};
+  getrusage(RUSAGE_SELF, &u);
+  return u.ru_maxrss;
+}
+}  // namespace
+
+// A header that claims more than max_image_pixels is refused before the pixels are allocated:
+// 20000 x 20000 in a 400 kB file would otherwise take 800 MB for the grey image alone.
+TEST(ShapeImage, HugeDimensionsAreRefusedBeforeAllocating) {
+  auto dir = test::temp_dir("huge");
+  static_assert(max_image_pixels == 100'000'000);
+  const long rss0 = peak_rss_kb();
+  {
+    const auto path = dir / "huge.png";
+    const std::string bytes = crafted_png(20000, 20000, 400'000);
+    std::ofstream(path, std::ios::binary) << bytes;
+    auto r = read_image(path);
+    ASSERT_FALSE(r);
+    const std::string& m = r.error().message;
+    EXPECT_NE(m.find(path.string()), std::string::npos) << m;
+    EXPECT_NE(m.find("20000 x 20000 pixels"), std::string::npos) << m;
+    EXPECT_NE(m.find("100000000 pixels (max_image_pixels"), std::string::npos) << m;
+    EXPECT_NE(m.find(std::to_string(bytes.size()) + " bytes"), std::string::npos) << m;
+  }
+  {  // Just over the bound, in a JPEG: a real 16 x 16 JPEG whose frame header is edited.
+    GreyImage small(16, 16);
+    const auto path = dir / "huge.jpg";
+    ASSERT_TRUE(write_jpeg(small, path));
+    std::string bytes;
+    {
+      std::ifstream in(path, std::ios::binary);
+      bytes.assign(std::istreambuf_iterator<char>(in), {});
+    }
+    const auto sof = bytes.find("\xFF\xC0");
+    ASSERT_NE(sof, std::string::npos);
+    const unsigned h = 10001, w = 10000;  // 100 010 000 pixels
+    bytes[sof + 5] = static_cast<char>(h >> 8), bytes[sof + 6] = static_cast<char>(h & 0xFF);
+    bytes[sof + 7] = static_cast<char>(w >> 8), bytes[sof + 8] = static_cast<char>(w & 0xFF);
+    std::ofstream(path, std::ios::binary) << bytes;
+    auto r = read_image(path);
+    ASSERT_FALSE(r);
+    const std::string& m = r.error().message;
+    EXPECT_NE(m.find(path.string()), std::string::npos) << m;
+    EXPECT_NE(m.find("JPEG header claims 10000 x 10001 pixels (100010000)"), std::string::npos) << m;
+    EXPECT_NE(m.find("100000000 pixels"), std::string::npos) << m;
+  }
+  // Nothing near the claimed size was allocated (peak resident memory, kB).
+  EXPECT_LT(peak_rss_kb() - rss0, 100'000);
   std::filesystem::remove_all(dir);
 }
