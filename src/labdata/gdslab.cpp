@@ -13,12 +13,11 @@ bool looks_like_gdslab(std::string_view text) {
 
 namespace {
 
+// The unit written in the header, else the GDSLAB default; an unknown or wrong unit is an error.
 Expected<double> col_factor(const Table& t, std::size_t col, const char* dflt, Quantity q) {
-  std::string u = unit_of(t.header.fields[col]);
-  if (u.empty() || !unit_factor(u, q)) u = dflt;
-  auto f = unit_factor(u, q);
-  if (!f) return make_error("{}: column '{}': {}", t.file, t.header.fields[col], f.error().message);
-  return *f;
+  auto u = column_unit(t, col, q, "", "", dflt);
+  if (!u) return u.error();
+  return u->factor;
 }
 
 // Reads a header value such as "Initial Height (mm)" → metres.
@@ -67,12 +66,12 @@ Expected<GdsRead> parse_gdslab(std::string_view text, const std::string& file, c
   for (const Row& r : t.rows) {
     if (*stage_col >= r.fields.size() || r.fields[*stage_col].empty())
       return make_error("{}:{}: column {} ('{}') is empty: every reading needs its stage", file, r.line, *stage_col + 1,
-                        t.header.fields[*stage_col]);
+                        printable(t.header.fields[*stage_col]));
     auto v = parse_number(t, r, *stage_col);
     if (!v) return v.error();
     if (*v != std::floor(*v) || std::abs(*v) > 1e6)
-      return make_error("{}:{}: column {} ('{}'): expected a whole stage number, got '{}'", file, r.line, *stage_col + 1,
-                        t.header.fields[*stage_col], r.fields[*stage_col]);
+      return make_error("{}:{}: column {} ('{}'): expected a whole stage number, got '{}'", file, r.line,
+                        *stage_col + 1, printable(t.header.fields[*stage_col]), printable(r.fields[*stage_col], 40));
     row_stage.push_back(static_cast<int>(*v));
     if (std::find(out.stages.begin(), out.stages.end(), row_stage.back()) == out.stages.end())
       out.stages.push_back(row_stage.back());

@@ -1,13 +1,14 @@
 // Readers of lab files and of grainlab's own history.csv / summary.json.
+#include <fmt/format.h>
 #include <gmock/gmock.h>
 #include <gtest/gtest.h>
 #include <unistd.h>
 
 #include <cmath>
+#include <cstring>
 #include <filesystem>
 #include <fstream>
-
-#include <fmt/format.h>
+#include <sstream>
 
 #include "labdata/history.hpp"
 
@@ -250,6 +251,299 @@ TEST(Gdslab, GapsReportedAndBadFilesNamed) {
   auto miss = parse_gdslab(t, "m.gds");
   ASSERT_FALSE(miss);
   EXPECT_THAT(miss.error().message, HasSubstr("m.gds:5: missing column 'Deviator Stress'"));
+}
+
+// ---- Windows exports: CRLF, BOM, quoted numbers, trailing separators --------------------------
+
+// The shipped example mapping (examples/lab/mapping.toml): [units] strain_unit = "%",
+// stress_unit = "kPa".
+ColumnMap example_mapping() {
+  auto m = read_mapping_file(fs::path(GRAINLAB_SOURCE_DIR) / "examples" / "lab" / "mapping.toml");
+  EXPECT_TRUE(m) << m.error().message;
+  return m ? *m : ColumnMap{};
+}
+
+std::string read_file(const fs::path& p) {
+  std::ifstream in(p, std::ios::binary);
+  std::stringstream ss;
+  ss << in.rdbuf();
+  return ss.str();
+}
+
+// The variants a Windows program writes of the same LF file.
+struct Variant {
+  bool crlf = false, bom = false, quote_all = false, trailing_sep = false;
+};
+
+std::string windows_variant(const std::string& lf, const Variant& v, char sep = ',') {
+  std::string out = v.bom ? "\xEF\xBB\xBF" : "";
+  std::size_t pos = 0;
+  while (pos < lf.size()) {
+    std::size_t nl = lf.find('\n', pos);
+    if (nl == std::string::npos) nl = lf.size();
+    std::string line = lf.substr(pos, nl - pos);
+    pos = nl + 1;
+    if (v.quote_all && !line.empty() && line[0] != '#') {
+      // Quote every field that is not quoted yet (the fields here hold no separator).
+      std::string q;
+      std::size_t a = 0;
+      while (true) {
+        const std::size_t b = line.find(sep, a);
+        std::string f = line.substr(a, b == std::string::npos ? std::string::npos : b - a);
+        q += (f.size() >= 2 && f.front() == '"' && f.back() == '"') ? f : "\"" + f + "\"";
+        if (b == std::string::npos) break;
+        q += sep;
+        a = b + 1;
+      }
+      line = q;
+    }
+    if (v.trailing_sep && !line.empty()) line += sep;
+    out += line + (v.crlf ? "\r\n" : "\n");
+  }
+  return out;
+}
+
+::testing::AssertionResult same_bits(const std::vector<double>& a, const std::vector<double>& b, const char* what) {
+  if (a.size() != b.size())
+    return ::testing::AssertionFailure() << what << ": " << a.size() << " vs " << b.size() << " values";
+  if (!a.empty() && std::memcmp(a.data(), b.data(), a.size() * sizeof(double)) != 0)
+    return ::testing::AssertionFailure() << what << ": values differ";
+  return ::testing::AssertionSuccess();
+}
+
+void expect_same_curve(const LabRead& a, const LabRead& b) {
+  EXPECT_TRUE(same_bits(a.curve.eps_a, b.curve.eps_a, "eps_a"));
+  EXPECT_TRUE(same_bits(a.curve.eps_v, b.curve.eps_v, "eps_v"));
+  EXPECT_TRUE(same_bits(a.curve.q, b.curve.q, "q"));
+  EXPECT_TRUE(same_bits(a.curve.p, b.curve.p, "p"));
+  EXPECT_TRUE(same_bits(a.curve.du, b.curve.du, "du"));
+  EXPECT_TRUE(same_bits(a.curve.e, b.curve.e, "e"));
+  EXPECT_TRUE(same_bits({a.curve.p0, a.curve.e0, a.curve.cu}, {b.curve.p0, b.curve.e0, b.curve.cu}, "p0, e0, cu"));
+  EXPECT_EQ(a.curve.loading, b.curve.loading);
+  EXPECT_EQ(a.curve.name, b.curve.name);
+  EXPECT_EQ(a.warnings, b.warnings);
+}
+
+std::vector<std::pair<std::string, Variant>> windows_variants() {
+  return {{"CRLF", {true, false, false, false}},         {"BOM", {false, true, false, false}},
+          {"quoted", {false, false, true, false}},       {"trailing separators", {false, false, false, true}},
+          {"CRLF + quoted", {true, false, true, false}}, {"all four", {true, true, true, true}}};
+}
+
+TEST(Gdslab, WindowsExportReadsExactlyAsItsLfTwin) {
+  const fs::path example = fs::path(GRAINLAB_SOURCE_DIR) / "examples" / "lab" / "synthetic_gdslab.csv";
+  const std::string lf = read_file(example);
+  ASSERT_EQ(lf.find('\r'), std::string::npos) << "the example is expected to be an LF file";
+  for (bool raw : {false, true}) {
+    GdsOptions o;
+    o.raw = raw;
+    auto twin = parse_gdslab(lf, "synthetic_gdslab.csv", o);
+    ASSERT_TRUE(twin) << twin.error().message;
+    for (const auto& [name, v] : windows_variants()) {
+      SCOPED_TRACE(name + (raw ? " (raw)" : " (reduced)"));
+      const std::string text = windows_variant(lf, v);
+      EXPECT_TRUE(looks_like_gdslab(text));
+      auto r = parse_gdslab(text, "synthetic_gdslab.csv", o);
+      ASSERT_TRUE(r) << r.error().message;
+      expect_same_curve(*r, *twin);
+      EXPECT_EQ(r->header, twin->header);
+      EXPECT_EQ(r->stages, twin->stages);
+      EXPECT_EQ(r->stage, twin->stage);
+    }
+  }
+  // Through the file reader and the format detection too.
+  InputOptions io;
+  auto from_file = read_test(write("win/synthetic_gdslab.csv", windows_variant(lf, {true, true, true, true})), io);
+  ASSERT_TRUE(from_file) << from_file.error().message;
+  auto twin_file = read_test(write("lf/synthetic_gdslab.csv", lf), io);
+  ASSERT_TRUE(twin_file) << twin_file.error().message;
+  EXPECT_TRUE(same_bits(from_file->read.curve.q, twin_file->read.curve.q, "q"));
+  EXPECT_TRUE(same_bits(from_file->read.curve.p, twin_file->read.curve.p, "p"));
+}
+
+TEST(LabCsv, WindowsExportReadsExactlyAsItsLfTwin) {
+  const std::string lf =
+      "# lab export\nAxial strain (%),Deviator stress (kPa),Pore pressure (kPa),Cell pressure (kPa)\n"
+      "0,0,100,500\n0.5,80.25,140.5,500\n1.0,150,160,500\n1.5,,175,500\n2.0,210.125,190,500\n3,220,200,500\n";
+  for (char sep : {',', ';', '\t'}) {
+    std::string lfs = lf;
+    if (sep != ',')
+      for (char& ch : lfs)
+        if (ch == ',') ch = sep;
+    auto twin = parse_lab_csv(lfs, "lab.csv", example_mapping());
+    ASSERT_TRUE(twin) << twin.error().message;
+    for (const auto& [name, v] : windows_variants()) {
+      SCOPED_TRACE(name + " sep " + std::string(1, sep == '\t' ? 'T' : sep));
+      auto r = parse_lab_csv(windows_variant(lfs, v, sep), "lab.csv", example_mapping());
+      ASSERT_TRUE(r) << r.error().message;
+      expect_same_curve(*r, *twin);
+    }
+  }
+}
+
+// ---- Binary input ---------------------------------------------------------------------------
+
+// True when the text holds nothing a terminal would act on: no control bytes but LF and tab, no
+// byte outside valid UTF-8.
+bool terminal_safe(const std::string& s) {
+  for (std::size_t i = 0; i < s.size(); ++i) {
+    const auto c = static_cast<unsigned char>(s[i]);
+    if ((c < 0x20 && c != '\n' && c != '\t') || c == 0x7F) return false;
+    if (c >= 0x80) {
+      std::size_t n = c >= 0xF0 ? 4 : c >= 0xE0 ? 3 : c >= 0xC2 ? 2 : 0;
+      if (n == 0 || i + n > s.size()) return false;
+      for (std::size_t k = 1; k < n; ++k)
+        if ((static_cast<unsigned char>(s[i + k]) & 0xC0) != 0x80) return false;
+      if (c == 0xC2 && static_cast<unsigned char>(s[i + 1]) < 0xA0) return false;  // C1 control
+      i += n - 1;
+    }
+  }
+  return true;
+}
+
+TEST(LabCsv, BinaryFileIsRefusedWithoutEchoingIt) {
+  const std::string png("\x89PNG\r\n\x1a\n\0\0\0\rIHDR\0\0N \0\0N \b\0\0\0\0\x1b[2J", 33);
+  for (const auto& [text, at] : {std::pair{png, 7}, std::pair{std::string("eps_a,q,p\n0,0,1\n1,\x1b[31m2,3\n"), 19}}) {
+    auto r = parse_lab_csv(text, "scan.csv", reduced_map());
+    ASSERT_FALSE(r);
+    EXPECT_THAT(r.error().message, HasSubstr(fmt::format("scan.csv: binary data at byte {}", at)));
+    EXPECT_THAT(r.error().message, HasSubstr("expected delimited text"));
+    EXPECT_TRUE(terminal_safe(r.error().message)) << r.error().message;
+    auto g = parse_gdslab(text, "scan.gds");
+    ASSERT_FALSE(g);
+    EXPECT_TRUE(terminal_safe(g.error().message)) << g.error().message;
+  }
+  auto u16 = parse_lab_csv(std::string("\xFF\xFE"
+                                       "e\0p\0s\0",
+                                       8),
+                           "u16.csv", reduced_map());
+  ASSERT_FALSE(u16);
+  EXPECT_THAT(u16.error().message, HasSubstr("u16.csv: UTF-16 text"));
+  // Text that is not UTF-8 (a Latin-1 'µ') reaches messages escaped.
+  auto latin = parse_lab_csv(
+      "Axial strain (%),Deviator (kPa),p' (kPa)\n0,0,400\n1,1\xB5"
+      "5,380\n2,3,4\n",
+      "l.csv", reduced_map());
+  ASSERT_FALSE(latin);
+  EXPECT_THAT(latin.error().message, HasSubstr("got '1\\xB55'"));
+  EXPECT_TRUE(terminal_safe(latin.error().message)) << latin.error().message;
+}
+
+// ---- Units written in the header (docs/analysis.md, "Units") --------------------------------
+
+// The example mapping says stress_unit = "kPa"; a column whose header names another unit is read
+// in that unit.
+
+ColumnMap example_mapping_with_p() {
+  ColumnMap m = example_mapping();
+  m.u.clear();
+  m.cell.clear();
+  EXPECT_TRUE(apply_mapping(m, "p=p'"));
+  return m;
+}
+
+TEST(LabUnits, HeaderUnitWinsOverTheMappingsUnitKey) {
+  const ColumnMap m = example_mapping();
+  ASSERT_EQ(m.stress_unit, "kPa");
+  const auto p = write("mpa.csv",
+                       "Axial strain (%),Deviator stress (MPa),Pore pressure [kPa],Cell pressure (kpa)\n"
+                       "0,0,100,500\n1,0.15,160,500\n2,0.21,190,500\n3,0.22,200,500\n");
+  auto r = read_lab_csv(p, m);
+  ASSERT_TRUE(r) << r.error().message;
+  const auto& c = r->curve;
+  ASSERT_EQ(c.size(), 4u);
+  EXPECT_EQ(c.q[1], 0.15 * 1e6);  // MPa, not kPa: the old reader gave 150 Pa
+  EXPECT_EQ(c.q[3], 0.22 * 1e6);
+  EXPECT_EQ(c.p[1], 500 * 1e3 - 160 * 1e3 + c.q[1] / 3.0);  // [kPa] brackets and "kpa" read as kPa
+  std::string all;
+  for (const auto& w : r->warnings) all += w + "\n";
+  EXPECT_THAT(all, HasSubstr(p.string() + ":1: column 2 ('Deviator stress (MPa)') read in MPa as its header says, "
+                                          "not in the mapping's stress_unit = kPa"));
+}
+
+TEST(LabUnits, PsiAndPercentFromTheHeader) {
+  ColumnMap m;
+  for (auto kv : {"eps_a=Axial strain", "q=Deviator stress", "p=p'", "strain_unit=fraction", "stress_unit=kPa"})
+    ASSERT_TRUE(apply_mapping(m, kv));
+  auto r = read_lab_csv(
+      write("psi.csv", "Axial strain [%],Deviator stress (psi),p' (PSI)\n0,0,58\n1,20,64.7\n2,29,67.7\n"), m);
+  ASSERT_TRUE(r) << r.error().message;
+  const double psi = 4.4482216152605 / (0.0254 * 0.0254);
+  EXPECT_NEAR(psi, 6894.757293168361, 1e-9);
+  EXPECT_EQ(r->curve.eps_a[1], 0.01);  // the header's %, not the mapping's fraction
+  EXPECT_EQ(r->curve.q[1], 20 * psi);
+  EXPECT_EQ(r->curve.p[2], 67.7 * psi);
+}
+
+TEST(LabUnits, UnknownUnitIsAnErrorNamingFileColumnAndUnit) {
+  const auto p = write("unk.csv", "Axial strain (%),Deviator stress (kPaa),p' (kPa)\n0,0,400\n1,150,380\n2,210,350\n");
+  auto r = read_lab_csv(p, example_mapping_with_p());
+  ASSERT_FALSE(r);
+  EXPECT_THAT(r.error().message,
+              HasSubstr(p.string() + ":1: column 2 ('Deviator stress (kPaa)'): unknown unit 'kPaa'"));
+  EXPECT_THAT(r.error().message, HasSubstr("expected a stress unit (Pa, kPa, MPa"));
+  // A unit of the wrong kind says which kind it is.
+  auto len = read_lab_csv(write("len.csv", "Axial strain (mm),Deviator stress (kPa),p' (kPa)\n0,0,400\n1,1,1\n2,2,2\n"),
+                          example_mapping_with_p());
+  ASSERT_FALSE(len);
+  EXPECT_THAT(len.error().message,
+              HasSubstr("column 1 ('Axial strain (mm)'): 'mm' is a length unit; expected a strain unit"));
+  // The *_unit keys are checked when they are set.
+  ColumnMap m;
+  auto bad = apply_mapping(m, "stress_unit=kPaa");
+  ASSERT_FALSE(bad);
+  EXPECT_THAT(bad.error().message, HasSubstr("mapping key 'stress_unit': unknown unit 'kPaa'"));
+}
+
+TEST(LabUnits, ForceUnitForAStressColumnNeedsAnAreaAndIsAnError) {
+  const auto p = write("kn.csv", "Axial strain (%),Deviator stress (kN),p' (kPa)\n0,0,400\n1,1.2,380\n2,1.6,350\n");
+  auto r = read_lab_csv(p, example_mapping_with_p());
+  ASSERT_FALSE(r);
+  EXPECT_THAT(r.error().message, HasSubstr(p.string() + ":1: column 2 ('Deviator stress (kN)'): 'kN' is a force unit"));
+  EXPECT_THAT(r.error().message, HasSubstr("area"));
+  EXPECT_THAT(r.error().message, HasSubstr("raw=true"));
+  for (const char* unit : {"N", "lbf"}) {
+    auto f = read_lab_csv(
+        write("f.csv", fmt::format("Axial strain (%),Deviator stress ({}),p' (kPa)\n0,0,400\n1,1,1\n2,2,2\n", unit)),
+        example_mapping_with_p());
+    ASSERT_FALSE(f) << unit;
+    EXPECT_THAT(f.error().message, HasSubstr(fmt::format("'{}' is a force unit", unit)));
+  }
+  ColumnMap m;
+  auto key = apply_mapping(m, "stress_unit=kN");
+  ASSERT_FALSE(key);
+  EXPECT_THAT(key.error().message, HasSubstr("mapping key 'stress_unit': 'kN' is a force unit"));
+  // In raw mode a load in kN is what it should be: divided by the area-corrected section.
+  ColumnMap raw;
+  for (auto kv : {"raw=true", "load=Load", "disp=Disp", "cell=Cell", "u=Pore", "h0_mm=200", "d0_mm=100"})
+    ASSERT_TRUE(apply_mapping(raw, kv));
+  auto ok = read_lab_csv(
+      write("rawkn.csv", "Load (kN),Disp (mm),Cell (kPa),Pore (kPa)\n0,0,600,200\n1,2,600,210\n2,4,600,220\n"), raw);
+  ASSERT_TRUE(ok) << ok.error().message;
+  EXPECT_NEAR(ok->curve.q[1], 1e3 / (M_PI * 0.1 * 0.1 / 4) * (1 - 0.01), 1e-6);
+}
+
+TEST(Gdslab, UnitsFromTheHeaderAndUnknownUnitsAreErrors) {
+  auto with = [](const char* from, const char* to) {
+    std::string t = gds_text();
+    t.replace(t.find(from), std::strlen(from), to);
+    return t;
+  };
+  auto kpa = parse_gdslab(gds_text(), "k.gds");
+  ASSERT_TRUE(kpa) << kpa.error().message;
+  // The same numbers labelled psi are psi (the old reader fell back to kPa for any unit it did
+  // not know).
+  auto psi = parse_gdslab(with("\"Deviator Stress (kPa)\"", "\"Deviator Stress (psi)\""), "p.gds");
+  ASSERT_TRUE(psi) << psi.error().message;
+  const double f = 4.4482216152605 / (0.0254 * 0.0254) / 1e3;
+  for (std::size_t i = 0; i < kpa->curve.size(); ++i)
+    EXPECT_NEAR(psi->curve.q[i], kpa->curve.q[i] * f, 1e-9 * 3e5) << i;
+  auto unk = parse_gdslab(with("\"Deviator Stress (kPa)\"", "\"Deviator Stress (kPaa)\""), "u.gds");
+  ASSERT_FALSE(unk);
+  EXPECT_THAT(unk.error().message, HasSubstr("u.gds:5: column 8 ('Deviator Stress (kPaa)'): unknown unit 'kPaa'"));
+  auto kn = parse_gdslab(with("\"Deviator Stress (kPa)\"", "\"Deviator Stress (kN)\""), "n.gds");
+  ASSERT_FALSE(kn);
+  EXPECT_THAT(kn.error().message, HasSubstr("n.gds:5: column 8 ('Deviator Stress (kN)'): 'kN' is a force unit"));
 }
 
 std::string history_text(int n, bool gap_in_optional = false) {
