@@ -467,6 +467,24 @@ std::string render_svg(const Figure& fig) {
   }
   o += "</g>\n";
 
+  // Point labels: outside the clip group (a label near the frame may run past it), but only for
+  // points inside the plot area.
+  if (!fig.labels.empty()) {
+    o += fmt::format("<g class=\"labels\" font-size=\"{}\">\n", kTickFontSize);
+    for (const auto& l : fig.labels) {
+      const double lx = X(l.x), ly = Y(l.y, uses_y2(fig, l.on_secondary_y));
+      if (!std::isfinite(lx) || !std::isfinite(ly) || lx < x0 - 0.5 || lx > x1 + 0.5 || ly < yt - 0.5 || ly > yb + 0.5)
+        continue;
+      const double tx = lx + l.dx, ty = ly + l.dy;
+      o += fmt::format("<text x=\"{}\" y=\"{}\" fill=\"{}\">{}</text>\n", px(tx), px(ty), xml_escape(l.color),
+                       xml_escape(l.text));
+      // The text's extent counts as drawn for the legend's choice of corner.
+      const double w = 6.2 * static_cast<double>(text_length(l.text));
+      for (int k = 0; k <= 4; ++k) samples.emplace_back(tx + w * k / 4.0, ty - 4);
+    }
+    o += "</g>\n";
+  }
+
   // Frame, ticks, tick labels.
   o += fmt::format("<rect x=\"{}\" y=\"{}\" width=\"{}\" height=\"{}\" fill=\"none\" stroke=\"black\" stroke-width=\"1\"/>\n",
                    px(x0), px(yt), px(A.width), px(A.height));

@@ -43,6 +43,17 @@ struct Bars {
   bool on_secondary_y = false;
 };
 
+/// A text placed at a data point (e.g. the value of a marker), offset by (dx, dy) pixels from it
+/// (dy positive downwards), left-aligned there. Drawn over the series; left out when the point is
+/// not finite or lies outside the plot area. Labels do not widen the automatic axis ranges.
+struct Label {
+  double x = 0.0, y = 0.0;           ///< data coordinates (against Figure::y2 if on_secondary_y)
+  std::string text;
+  std::string color = "#333333";     ///< CSS colour
+  double dx = 5.0, dy = -5.0;        ///< offset from the point [px]
+  bool on_secondary_y = false;
+};
+
 /// Where the legend box goes inside the plot area; Auto picks the corner that covers least data.
 enum class LegendCorner { Auto, TopLeft, TopRight, BottomLeft, BottomRight };
 
@@ -52,6 +63,7 @@ struct Figure {
   std::optional<Axis> y2;            ///< secondary (right) axis, e.g. cumulative frequency
   std::vector<Bars> bars;            ///< drawn first
   std::vector<Series> series;        ///< drawn over the bars
+  std::vector<Label> labels;         ///< drawn over the series, under the legend
   int width_px = 640, height_px = 440;
   bool legend = true;
   LegendCorner legend_corner = LegendCorner::Auto;

@@ -427,3 +427,37 @@ TEST(PlotRenderSvg, DensePointsCollapse) {
   const gp::PlotArea A = gp::plot_area(f);
   EXPECT_NE(d.find("L" + fmt_px(A.left + A.width) + "," + fmt_px(A.top)), std::string::npos) << d;
 }
+
+namespace {
+
+TEST(PlotLabels, TextAtDataPointWithOffsetEscapedAndClippedToArea) {
+  gp::Figure f;
+  f.x = axis("", 0.0, 10.0);
+  f.y = axis("", 0.0, 100.0);
+  f.legend = false;
+  f.series.push_back(series("", {2.0}, {50.0}, gp::SeriesStyle::Markers));
+  f.labels.push_back({2.0, 50.0, "q_s = 1.2 MPa <&>", "#d62728", 5.0, -5.0, false});
+  f.labels.push_back({20.0, 50.0, "outside", "#000000", 5.0, -5.0, false});   // beyond x max
+  f.labels.push_back({NAN, 50.0, "not finite", "#000000", 5.0, -5.0, false});
+  const gp::FigureLayout without = gp::layout_figure([&] { gp::Figure g = f; g.labels.clear(); return g; }());
+  const gp::FigureLayout with = gp::layout_figure(f);
+  EXPECT_EQ(with.x.lo, without.x.lo);
+  EXPECT_EQ(with.x.hi, without.x.hi);
+  const std::string svg = gp::render_svg(f);
+  EXPECT_EQ(xml_problem(svg), "") << svg;
+  const gp::PlotArea A = gp::plot_area(f);
+  const double ex = A.left + A.width * 0.2 + 5.0, ey = A.top + A.height * 0.5 - 5.0;
+  const std::regex re("<text x=\"([0-9.]+)\" y=\"([0-9.]+)\" fill=\"#d62728\">q_s = 1.2 MPa &lt;&amp;&gt;</text>");
+  std::smatch m;
+  ASSERT_TRUE(std::regex_search(svg, m, re)) << svg;
+  EXPECT_NEAR(std::stod(m[1]), ex, 0.006);
+  EXPECT_NEAR(std::stod(m[2]), ey, 0.006);
+  EXPECT_EQ(svg.find(">outside<"), std::string::npos);
+  EXPECT_EQ(svg.find(">not finite<"), std::string::npos);
+  EXPECT_EQ(count(svg, "class=\"labels\""), 1u);
+  // No labels: no label group at all.
+  f.labels.clear();
+  EXPECT_EQ(gp::render_svg(f).find("class=\"labels\""), std::string::npos);
+}
+
+}  // namespace
