@@ -5,15 +5,18 @@
 #include <cstdlib>
 #include <limits>
 #include <map>
+#include <optional>
 #include <set>
 
 #include <fmt/format.h>
 
+#include "analysis/critical_state_line.hpp"
 #include "analysis/fit.hpp"
 #include "analysis/results_json.hpp"
 #include "core/output_dir.hpp"
 #include "core/version.hpp"
 #include "plot/figure.hpp"
+#include "report/csl_figure.hpp"
 
 namespace grainlab::report {
 namespace fs = std::filesystem;
@@ -27,6 +30,45 @@ struct Run {
   analysis::TestResults res;
   std::string label;
 };
+
+// The kind of undrained response, from the phase transformation (min p′) of the test.
+enum class Response { Liquefied, PhaseTransformation, Dilative, StillFalling, NotUndrained };
+constexpr Response kResponses[] = {Response::Liquefied, Response::PhaseTransformation, Response::Dilative,
+                                   Response::StillFalling};
+
+Response response_of(const analysis::TestResults& r) {
+  if (r.loading != analysis::Loading::Undrained) return Response::NotUndrained;
+  switch (r.pt.kind) {
+    case analysis::PtKind::Liquefied: return Response::Liquefied;
+    case analysis::PtKind::Found: return Response::PhaseTransformation;
+    case analysis::PtKind::None: return Response::Dilative;
+    case analysis::PtKind::NotReached: return Response::StillFalling;
+  }
+  return Response::NotUndrained;
+}
+const char* response_name(Response k) {
+  switch (k) {
+    case Response::Liquefied: return "liquefied";
+    case Response::PhaseTransformation: return "phase transformation";
+    case Response::Dilative: return "dilative";
+    case Response::StillFalling: return "p′ still falling at the end";
+    case Response::NotUndrained: return "–";
+  }
+  return "–";
+}
+const char* response_color(Response k) {
+  switch (k) {
+    case Response::Liquefied: return "#d62728";
+    case Response::PhaseTransformation: return "#ff7f0e";
+    case Response::Dilative: return "#1f77b4";
+    default: return "#7f7f7f";
+  }
+}
+
+// A deviator stress for a label: kPa, or MPa above 10 MPa.
+std::string stress_text(double q_pa) {
+  return std::abs(q_pa) > 10e6 ? fmt::format("{:.3g} MPa", q_pa / 1e6) : fmt::format("{:.0f} kPa", q_pa / 1e3);
+}
 
 const json* at(const json& j, const char* ptr) {
   const json::json_pointer p(ptr);
@@ -92,6 +134,51 @@ void add_cu_series(plot::Figure& f, const std::vector<double>& x, const std::vec
   f.series.push_back(line);
 }
 
+// The specimen's state as summary.json records it (/specimen/state, /specimen/size); NaN or empty
+// where a summary (an older one) lacks it.
+struct StateInfo {
+  std::string asked;                 ///< the asked-for state, e.g. "D_r 0.42"
+  std::string kind;                  ///< /specimen/state/target/kind
+  double e0_target = analysis::nan, e0 = analysis::nan, d_r = analysis::nan, psi = analysis::nan;
+  double box_over_d_max = analysis::nan, box_over_d50 = analysis::nan;
+  std::optional<bool> representative;
+  std::string rule;
+  const json* csl = nullptr;         ///< /specimen/state/csl
+};
+
+StateInfo state_of(const Run& r) {
+  const json& s = r.data.summary;
+  StateInfo st;
+  const std::string kind = st.kind = str_at(s, "/specimen/state/target/kind");
+  const double v = num_at(s, "/specimen/state/target/value");
+  if (!kind.empty() && std::isfinite(v)) {
+    if (kind == "relative_density") st.asked = fmt::format("D_r {:g}", v);
+    else if (kind == "state_parameter") st.asked = fmt::format("ψ {:+g}", v);
+    else if (kind == "e0") st.asked = fmt::format("e0 {:g}", v);
+    else st.asked = fmt::format("{} {:g}", kind, v);
+  }
+  st.e0_target = num_at(s, "/specimen/state/e0_target");
+  st.e0 = num_at(s, "/specimen/state/e0");
+  if (!std::isfinite(st.e0)) st.e0 = std::isfinite(r.res.e0) ? r.res.e0 : num_at(s, "/specimen/e0");
+  st.d_r = num_at(s, "/specimen/state/D_r");
+  st.psi = num_at(s, "/specimen/state/psi");
+  st.box_over_d_max = num_at(s, "/specimen/size/box_over_d_max");
+  st.box_over_d50 = num_at(s, "/specimen/size/box_over_d50");
+  if (const json* b = at(s, "/specimen/size/representative"); b && b->is_boolean()) st.representative = b->get<bool>();
+  st.rule = str_at(s, "/specimen/size/rule");
+  if (const json* c = at(s, "/specimen/state/csl"); c && c->is_object()) st.csl = c;
+  return st;
+}
+
+// The grading a test belongs to, as a file-name part: /study/grading, else its Cu.
+std::string grading_key(const Run& r) {
+  std::string g = str_at(r.data.summary, "/study/grading");
+  if (g.empty()) g = std::isfinite(r.res.cu) ? fmt::format("cu{:g}", r.res.cu) : r.res.name;
+  for (char& c : g)
+    if (!std::isalnum(static_cast<unsigned char>(c)) && c != '-' && c != '_' && c != '.') c = '_';
+  return g;
+}
+
 }  // namespace
 
 Expected<std::vector<fs::path>> find_runs(const fs::path& input) {
@@ -139,6 +226,9 @@ Expected<ReportSummary> write_report(const ReportOptions& o) {
     return std::isfinite(i) ? i : std::numeric_limits<double>::infinity();
   };
   std::stable_sort(runs.begin(), runs.end(), [&](const Run& a, const Run& b) { return order(a) < order(b); });
+
+  std::vector<StateInfo> states;  // per run, in report order (points into runs[k].data.summary)
+  for (const auto& r : runs) states.push_back(state_of(r));
 
   std::vector<Figure> figs;
   auto add = [&](const char* file, const plot::Figure& f) { figs.push_back({file, f.title, plot::render_svg(f)}); };
@@ -299,6 +389,105 @@ Expected<ReportSummary> write_report(const ReportOptions& o) {
     }
   }
 
+  // State maps: D_r and ψ against Cu, one marker per undrained test, coloured by its kind of
+  // response, labelled with q_s (and q_pt where found). With a D_r sweep over several gradings
+  // they show where the response turns from contractive to dilative.
+  for (auto [file, what, member, skip] :
+       {std::tuple{"state_cu.svg", "relative density D_r [-]", &StateInfo::d_r,
+                   "no undrained test has a relative density (no index void ratios in its state record)"},
+        std::tuple{"psi_cu.svg", "state parameter ψ [-]", &StateInfo::psi,
+                   "no test has a state parameter (no critical state line)"}}) {
+    plot::Figure f;
+    f.title = fmt::format("{} versus Cu: kind of undrained response", what);
+    f.x.label = "coefficient of uniformity Cu [-]";
+    f.y.label = what;
+    f.width_px = 720;
+    f.height_px = 480;
+    double cu_lo = analysis::nan, cu_hi = analysis::nan, y_lo = analysis::nan, y_hi = analysis::nan;
+    for (Response kind : kResponses) {
+      plot::Series pts = line_of(response_name(kind), {}, {}, plot::SeriesStyle::Markers);
+      pts.color = response_color(kind);
+      for (std::size_t k = 0; k < runs.size(); ++k) {
+        const auto& r = runs[k].res;
+        const double y = states[k].*member;
+        if (response_of(r) != kind || !std::isfinite(r.cu) || !std::isfinite(y)) continue;
+        pts.x.push_back(r.cu);
+        pts.y.push_back(y);
+        cu_lo = std::isfinite(cu_lo) ? std::min(cu_lo, r.cu) : r.cu;
+        cu_hi = std::isfinite(cu_hi) ? std::max(cu_hi, r.cu) : r.cu;
+        y_lo = std::isfinite(y_lo) ? std::min(y_lo, y) : y;
+        y_hi = std::isfinite(y_hi) ? std::max(y_hi, y) : y;
+        std::string text = r.q_s.reached ? "q_s " + stress_text(r.q_s.q) : "q_s not reached";
+        if (r.pt.kind == analysis::PtKind::Found) text += ", q_pt " + stress_text(r.pt.point.q);
+        f.labels.push_back({r.cu, y, text, pts.color});
+      }
+      if (!pts.x.empty()) f.series.push_back(std::move(pts));
+    }
+    if (f.series.empty()) {
+      out.skipped.push_back(fmt::format("{}: {}", file, skip));
+      continue;
+    }
+    // Ranges with room around the points (none sits on the frame) and, to the right and above,
+    // for their labels. D_r spans at least [0, 1]; ψ includes 0.
+    const double sx = cu_hi > cu_lo ? cu_hi - cu_lo : 0.2 * cu_lo;
+    f.x.min = std::max(0.0, cu_lo - 0.08 * sx);
+    f.x.max = cu_hi + 0.3 * sx;
+    const bool psi = member == &StateInfo::psi;
+    const double lo = std::min(0.0, y_lo), hi = std::max(psi ? 0.0 : 1.0, y_hi);
+    const double sy = hi > lo ? hi - lo : 0.1;
+    f.y.min = lo - 0.06 * sy;
+    f.y.max = hi + 0.12 * sy;
+    if (psi) {  // ψ = 0: the critical state line itself
+      plot::Series zero = line_of("ψ = 0 (on the critical state line)", {*f.x.min, *f.x.max}, {0, 0});
+      zero.color = "#888888";
+      zero.dashed = true;
+      zero.width = 1;
+      f.series.push_back(zero);
+    }
+    add(file, f);
+  }
+
+  // The critical state line of each grading whose tests' state records carry one, with the
+  // tests' e–p′ paths and their specimens at (p′0, e0): ψ is their distance from the line.
+  {
+    std::map<std::string, std::vector<std::size_t>> by_grading;
+    for (std::size_t k = 0; k < runs.size(); ++k)
+      if (states[k].csl) by_grading[grading_key(runs[k])].push_back(k);
+    if (by_grading.empty()) out.skipped.push_back("csl_<grading>.svg: no summary.json has /specimen/state/csl");
+    for (const auto& [g, members] : by_grading) {
+      const std::string file = fmt::format("csl_{}.svg", g);
+      const json& cj = *states[members.front()].csl;
+      auto fit = analysis::parse_csl_json(cj, runs[members.front()].dir.string());
+      if (!fit) {
+        out.skipped.push_back(fmt::format("{}: {}", file, fit.error().message));
+        continue;
+      }
+      std::vector<analysis::CslPoint> points;
+      if (cj.contains("points")) {
+        auto pts = analysis::parse_csl_points(cj, runs[members.front()].dir.string());
+        if (pts) points = std::move(*pts);
+        else out.warnings.push_back(pts.error().message);
+      }
+      std::vector<CslPath> paths;
+      std::vector<analysis::CslPoint> specimens;
+      for (std::size_t k : members) {
+        if (*states[k].csl != cj)
+          out.warnings.push_back(fmt::format("{}: its critical state line differs from that of {} (same grading '{}'); "
+                                             "{} draws the latter",
+                                             runs[k].dir.string(), runs[members.front()].dir.string(), g, file));
+        auto path = csl_path(runs[k].data.read.curve);
+        if (path) {
+          path->label = runs[k].res.name;
+          paths.push_back(std::move(*path));
+        }
+        if (std::isfinite(states[k].e0) && std::isfinite(runs[k].res.p0) && runs[k].res.p0 > 0)
+          specimens.push_back({runs[k].res.p0, states[k].e0, runs[k].res.name});
+      }
+      add(file.c_str(), csl_figure(fmt::format("Critical state line of grading {}: specimens and their ψ", g), paths,
+                                   points, *fit, specimens));
+    }
+  }
+
   // ---- report.html
   std::string html;
   html += "<!DOCTYPE html>\n<html lang=\"en\">\n<head>\n<meta charset=\"utf-8\">\n<title>grainlab report</title>\n";
@@ -311,9 +500,14 @@ Expected<ReportSummary> write_report(const ReportOptions& o) {
                       esc(o.input.string()), runs.size(), esc(version_string), esc(git_revision),
                       o.analysis.q_s_strain * 100);
   html += "<h2>Tests as run (the study's Table 2)</h2>\n<table id=\"table2\">\n<tr><th>test</th><th>Cu</th><th>box [mm³]</th>"
-          "<th>spheres</th><th>p′0 [kPa]</th><th>e0</th><th>d50 [mm]</th><th>Z</th><th>loading</th><th>wall time [s]</th>"
-          "<th>q_s [kPa]</th><th>q_pt [kPa]</th><th>ε_a at instability onset [%]</th></tr>\n";
-  for (const auto& r : runs) {
+          "<th>spheres</th><th>box/d_max</th><th>p′0 [kPa]</th><th>asked-for state</th><th>e0</th><th>D_r</th><th>ψ</th>"
+          "<th>d50 [mm]</th><th>Z</th><th>loading</th><th>wall time [s]</th>"
+          "<th>q_s [kPa]</th><th>q_pt [kPa]</th><th>first peak q [kPa]</th><th>ε_a at instability onset [%]</th>"
+          "<th>undrained response</th></tr>\n";
+  std::set<std::string> size_rules;  // of the specimens below the size rule
+  for (std::size_t k = 0; k < runs.size(); ++k) {
+    const Run& r = runs[k];
+    const StateInfo& st = states[k];
     const json& s = r.data.summary;
     std::string box = "–";
     if (const json* b = at(s, "/specimen/box_mm"); b && b->is_array() && b->size() == 3 && (*b)[0].is_number())
@@ -321,17 +515,36 @@ Expected<ReportSummary> write_report(const ReportOptions& o) {
     double z = num_at(s, "/specimen/z0");
     if (!std::isfinite(z) && r.data.columns.count("z")) z = r.data.columns.at("z").front();
     const bool pt = r.res.pt.kind == analysis::PtKind::Found || r.res.pt.kind == analysis::PtKind::Liquefied;
+    // box/d_max, marked when the specimen is below the size rule (box/d50 in the cell's title).
+    std::string size_cell = "<td>" + fnum(st.box_over_d_max, "{:.1f}") + "</td>";
+    if (std::isfinite(st.box_over_d_max)) {
+      const bool below = st.representative && !*st.representative;
+      if (below) size_rules.insert(st.rule.empty() ? std::string("the size rule") : st.rule);
+      size_cell = fmt::format("<td class=\"{}\" title=\"box/d50 = {}\">{}{}</td>", below ? "size below" : "size",
+                              fnum(st.box_over_d50, "{:.1f}"), fnum(st.box_over_d_max, "{:.1f}"), below ? " *" : "");
+    }
+    std::string asked = st.asked.empty() ? "–" : esc(st.asked);
+    if (!st.asked.empty() && st.kind != "e0" && std::isfinite(st.e0_target)) asked += fmt::format(" (e0 {:.3f})", st.e0_target);
     html += fmt::format(
-        "<tr><td class=\"l\">{}</td><td>{}</td><td>{}</td><td>{}</td><td>{}</td><td>{}</td><td>{}</td><td>{}</td>"
-        "<td>{}</td><td>{}</td><td>{}</td><td>{}</td><td>{}</td></tr>\n",
-        esc(r.res.name), fnum(r.res.cu, "{:g}"), box, fnum(num_at(s, "/specimen/n_spheres"), "{:.0f}"),
-        fnum(r.res.p0 / 1e3, "{:.1f}"), fnum(std::isfinite(r.res.e0) ? r.res.e0 : num_at(s, "/specimen/e0"), "{:.3f}"),
+        "<tr><td class=\"l\">{}</td><td>{}</td><td>{}</td><td>{}</td>{}<td>{}</td><td class=\"l\">{}</td><td>{}</td>"
+        "<td>{}</td><td>{}</td><td>{}</td><td>{}</td><td>{}</td><td>{}</td><td>{}</td><td>{}</td><td>{}</td><td>{}</td>"
+        "<td class=\"l\">{}</td></tr>\n",
+        esc(r.res.name), fnum(r.res.cu, "{:g}"), box, fnum(num_at(s, "/specimen/n_spheres"), "{:.0f}"), size_cell,
+        fnum(r.res.p0 / 1e3, "{:.1f}"), asked, fnum(st.e0, "{:.3f}"), fnum(st.d_r, "{:.3f}"), fnum(st.psi, "{:+.3f}"),
         fnum(num_at(s, "/specimen/grading/d50_mm"), "{:.3f}"), fnum(z, "{:.2f}"), analysis::to_string(r.res.loading),
         fnum(num_at(s, "/wall_time_s"), "{:.0f}"), r.res.q_s.reached ? fnum(r.res.q_s.q / 1e3, "{:.1f}") : "not reached",
         pt ? fnum(r.res.pt.point.q / 1e3, "{:.1f}") : std::string(analysis::to_string(r.res.pt.kind)),
-        r.res.onset.found ? fnum(r.res.onset.eps_a * 100, "{:.2f}") : "never");
+        r.res.first_peak.found ? fnum(r.res.first_peak.point.q / 1e3, "{:.1f}") : "none",
+        r.res.onset.found ? fnum(r.res.onset.eps_a * 100, "{:.2f}") : "never", response_name(response_of(r.res)));
   }
-  html += "</table>\n<h2>Results (SPEC §8)</h2>\n<table id=\"results\">\n<tr><th>test</th><th>q peak [kPa]</th><th>ε_a peak [%]</th>"
+  html += "</table>\n";
+  if (!size_rules.empty()) {
+    html += "<p class=\"note\" id=\"size-rule\">* below the size rule (";
+    bool first = true;
+    for (const auto& rule : size_rules) html += (first ? "" : "; ") + esc(rule), first = false;
+    html += "): the specimen may be too small to be representative.</p>\n";
+  }
+  html += "<h2>Results (SPEC §8)</h2>\n<table id=\"results\">\n<tr><th>test</th><th>q peak [kPa]</th><th>ε_a peak [%]</th>"
           "<th>first local peak [kPa] at ε_a [%]</th><th>phase transformation</th><th>p′_pt [kPa]</th><th>ε_a,pt [%]</th>"
           "<th>characteristic state ε_a [%]</th><th>M</th><th>φ_cs [°]</th><th>e_cs</th><th>max inertial number</th></tr>\n";
   for (const auto& r : runs) {
@@ -406,8 +619,19 @@ Expected<ReportSummary> write_report(const ReportOptions& o) {
   if (!prepared) return prepared.error();
   json rj = {{"schema", "grainlab.report/1"}, {"tests", json::array()}, {"fits", fits}};
   std::string csv = analysis::results_csv_header();
-  for (const auto& r : runs) {
-    rj["tests"].push_back(analysis::to_json(r.res));
+  auto num_or_null = [](double v) { return std::isfinite(v) ? json(v) : json(nullptr); };
+  for (std::size_t k = 0; k < runs.size(); ++k) {
+    const Run& r = runs[k];
+    const StateInfo& st = states[k];
+    json t = analysis::to_json(r.res);
+    // The specimen's state as the report shows it (null where the summary does not say).
+    t["specimen_state"] = {
+        {"asked", st.asked.empty() ? json(nullptr) : json(st.asked)}, {"e0", num_or_null(st.e0)},
+        {"D_r", num_or_null(st.d_r)}, {"psi", num_or_null(st.psi)}, {"box_over_d_max", num_or_null(st.box_over_d_max)},
+        {"representative", st.representative ? json(*st.representative) : json(nullptr)},
+        {"undrained_response", response_of(r.res) == Response::NotUndrained ? json(nullptr)
+                                                                              : json(response_name(response_of(r.res)))}};
+    rj["tests"].push_back(std::move(t));
     csv += analysis::results_csv_row(r.res);
     out.runs.push_back(r.dir.string());
   }

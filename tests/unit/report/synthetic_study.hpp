@@ -3,6 +3,7 @@
 // test with history.csv and summary.json. The curves are analytic (not DEM): loose-like
 // undrained responses: monotone for Cu < 2, a first peak and softening for wider gradings
 // (as the study found), and one drained test.
+#include <algorithm>
 #include <cmath>
 #include <filesystem>
 #include <fstream>
@@ -16,12 +17,20 @@
 
 namespace grainlab::report::testing {
 
+/// The undrained response of a synthetic test: the default (as above), p′ falling to zero
+/// (liquefied), or p′ rising from the start (dilative, q to about 15 MPa).
+enum class SyntheticShape { Default, Liquefied, Dilative };
+
 struct SyntheticTest {
   int index;
   double cu, e0;
   bool drained;
   int n_spheres;
   double box_mm;
+  SyntheticShape shape = SyntheticShape::Default;
+  nlohmann::json state = nullptr;  ///< /specimen/state; left out when null (an older summary)
+  nlohmann::json size = nullptr;   ///< /specimen/size; left out when null
+  std::string grading;             ///< /study/grading; left out when empty
 };
 
 inline void write_synthetic_run(const std::filesystem::path& dir, const SyntheticTest& t, std::uint64_t seed) {
@@ -40,6 +49,12 @@ inline void write_synthetic_run(const std::filesystem::path& dir, const Syntheti
       q = 900 * (1 - std::exp(-ea / 0.02));
       p = p0 + q / 3;
       ev = 0.01 * (ea / 0.03) * std::exp(1 - ea / 0.03) - 0.05 * ea;
+    } else if (t.shape == SyntheticShape::Liquefied) {
+      p = p0 * std::max(0.003, 1 - ea / 0.03);
+      q = 1.1 * p * (1 - std::exp(-ea / 0.002));
+    } else if (t.shape == SyntheticShape::Dilative) {
+      q = 15000 * (1 - std::exp(-ea / 0.03));
+      p = p0 + 0.6 * q;
     } else {
       const double x = ea / 0.015;
       // Narrow gradings (Cu < 2) harden monotonically; wide ones peak, soften, then recover.
@@ -62,7 +77,7 @@ inline void write_synthetic_run(const std::filesystem::path& dir, const Syntheti
     curve["d_mm"].push_back(0.9 * std::exp(s * (P - 0.5)));
     curve["passing"].push_back(P);
   }
-  const nlohmann::json j = {
+  nlohmann::json j = {
       {"schema", "grainlab.summary/1"},
       {"test", {{"name", fmt::format("test{}", t.index)}, {"index", t.index}, {"loading", t.drained ? "CIDC" : "CIUC"},
                 {"p0_kPa", p0}, {"eps_a_final", 0.2}, {"strain_rate_per_s", 0.5}}},
@@ -74,16 +89,19 @@ inline void write_synthetic_run(const std::filesystem::path& dir, const Syntheti
                     {"density_scaling", 1.0}, {"mass_scaling", false}, {"seed", seed}, {"max_inertial_number", 4e-4}}},
       {"provenance", {{"version", "synthetic"}, {"git_revision", "test"}, {"started_utc", "2026-01-01T00:00:00Z"}}},
       {"wall_time_s", 100.0 * t.index}};
+  if (!t.state.is_null()) j["specimen"]["state"] = t.state;
+  if (!t.size.is_null()) j["specimen"]["size"] = t.size;
+  if (!t.grading.empty()) j["study"] = {{"study", "synthetic"}, {"grading", t.grading}};
   std::ofstream(dir / "summary.json") << j.dump(2);
 }
 
 /// The study's Table 2 cases (Cu, e0, loading, spheres, box) as synthetic runs under `root`.
 inline void write_synthetic_study(const std::filesystem::path& root) {
-  const SyntheticTest tests[] = {{1, 1.1, 0.691, true, 2429, 12},
-                                 {2, 1.1, 0.660, false, 2429, 12},
-                                 {3, 1.4, 0.635, false, 10364, 20},
-                                 {4, 2.5, 0.539, false, 18122, 16},
-                                 {5, 5.0, 0.443, false, 16417, 10}};
+  const SyntheticTest tests[] = {{1, 1.1, 0.691, true, 2429, 12, SyntheticShape::Default, nullptr, nullptr, ""},
+                                 {2, 1.1, 0.660, false, 2429, 12, SyntheticShape::Default, nullptr, nullptr, ""},
+                                 {3, 1.4, 0.635, false, 10364, 20, SyntheticShape::Default, nullptr, nullptr, ""},
+                                 {4, 2.5, 0.539, false, 18122, 16, SyntheticShape::Default, nullptr, nullptr, ""},
+                                 {5, 5.0, 0.443, false, 16417, 10, SyntheticShape::Default, nullptr, nullptr, ""}};
   for (const auto& t : tests) write_synthetic_run(root / fmt::format("test{}", t.index), t, 100 + t.index);
 }
 
