@@ -1,7 +1,9 @@
 #pragma once
 // grainlab report: figures in the layout of the study (q–ε_a, q–p', Δu–ε_a, d²W–ε_a, ε_v–ε_a,
-// q_s and q_pt versus Cu with the fits, grading curves, e_max/e_min versus Cu) and one
-// self-contained report.html (figures inlined, tables, provenance of every test).
+// q_s and q_pt versus Cu with the fits, grading curves, e_max/e_min versus Cu, the state maps
+// D_r and ψ versus Cu marked by kind of undrained response, the critical state line of each
+// grading that has one) and one self-contained report.html (figures inlined, tables with the
+// specimens' state, provenance of every test).
 #include <filesystem>
 #include <string>
 #include <vector>
