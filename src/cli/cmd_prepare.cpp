@@ -156,6 +156,7 @@ Expected<Loaded> read_config(config::Config& c, const fs::path& config_path) {
   GET(d.growth.inertial_number, c.number("preparation.growth_inertial_number", 0.0, Range::closed_open(0, 1)));
   GET(d.friction_first_guess, c.number("preparation.friction_first_guess", 0.05, Range::closed(0, 10)));
   GET(d.friction_prior_slope, c.number("preparation.friction_prior_slope", 0.22, Range::positive()));
+  GET(d.friction_max, c.number("preparation.friction_max", -1.0, Range::closed(-1, 10)));
   GET(d.compaction.stress_tolerance, c.number("servo.stress_tolerance", 0.005, Range::open(0, 1)));
   GET(d.compaction.unbalanced_tolerance, c.number("servo.unbalanced_tolerance", 1e-3, Range::positive()));
   GET(d.compaction.relaxation, c.number("servo.relaxation", 0.5, Range::open_closed(0, 1)));

@@ -81,7 +81,8 @@ int run_study_command(const StudyArgs& a) {
   if (a.json) fmt::print("{}\n", r->json.dump(2));
   else fmt::print("{}", r->table);
   fmt::print(stderr, "grainlab study: table in {}\n", (dir / "study_table.txt").string());
-  return exit_ok;
+  for (const auto& f : r->failed) fmt::print(stderr, "grainlab study: test {} failed: {}\n", f.test, f.message);
+  return r->failed.empty() ? exit_ok : exit_failure;
 }
 
 }  // namespace

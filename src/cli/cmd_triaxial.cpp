@@ -112,6 +112,11 @@ int run_triaxial(const TriaxialArgs& a) {
     fmt::print(stderr, "grainlab triaxial: {}\n", resolved.error().message);
     return exit_failure;
   }
+  if (so.stop->load()) {
+    fmt::print(stderr, "grainlab triaxial: interrupted while measuring the index void ratios (nothing cached for "
+                       "the unfinished computation)\n");
+    return exit_failure;
+  }
   study::TestSpec spec = resolved->front();
   spec.threads = a.threads;
   spec.command_line = "grainlab triaxial";

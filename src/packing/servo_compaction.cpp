@@ -34,6 +34,7 @@ Expected<CompactionReport> compact_isotropically(
       servo.apply(world);
     }
     rep.steps += def.check_every;
+    if (def.stop && def.stop->load()) return make_error("interrupted");
     const dem::Measures m = world.measure();
     e_trace.emplace_back(rep.steps, m.void_ratio);
     if (progress) progress(rep.steps, m);
@@ -108,6 +109,7 @@ Expected<std::uint64_t> grow_to_stress(dem::World& world, const GrowthDef& def) 
     const double sigma = (b.normal_stress(0) + b.normal_stress(1) + b.normal_stress(2)) / 3.0;
     const double err = (def.target_stress - sigma) / def.target_stress;
     if (steps % def.check_every == 0) {
+      if (def.stop && def.stop->load()) return make_error("interrupted");
       const dem::Measures m = world.measure();
       if (steps > 0 && std::abs(err) < def.tolerance &&
           (def.unbalanced_tolerance <= 0 || m.unbalanced_max_ratio < def.unbalanced_tolerance))

@@ -3,6 +3,7 @@
 // walls, dem::WallServo), and build a dense confined assembly from a grading for the demo and
 // the benchmark. The study's full preparation (radius expansion to a target void ratio, then
 // consolidation) builds on the same pieces.
+#include <atomic>
 #include <cstdint>
 #include <functional>
 #include <string>
@@ -34,6 +35,9 @@ struct CompactionDef {
   /// the packing as it is when the compaction starts (dem::inertial_time).
   double settle_inertial_times = 0;
   double settle_e_change = 1e-4;
+  /// Set (e.g. by SIGINT/SIGTERM): the compaction ends at its next check with an error
+  /// "interrupted" (the caller keeps nothing of it).
+  const std::atomic<bool>* stop = nullptr;
 };
 
 struct CompactionReport {
@@ -101,6 +105,7 @@ struct GrowthDef {
   std::uint64_t check_every = 100;  ///< steps between estimates of δ̄ and convergence checks
   std::uint64_t max_steps = 2'000'000;
   double stop_void_ratio = 0;       ///< > 0: stop at the first check where e ≤ this [-]
+  const std::atomic<bool>* stop = nullptr;  ///< set: the growth ends at its next check, "interrupted"
 };
 Expected<std::uint64_t> grow_to_stress(dem::World& world, const GrowthDef& def);
 

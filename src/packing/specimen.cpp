@@ -484,9 +484,9 @@ Expected<Specimen> prepare_specimen(const SpecimenDef& def, const Logger& log) {
   } else {
     // The search runs on s = sqrt(μ_prep): e0 is close to linear in it (docs/specimens.md §3).
     // First a guess, then secant steps (the first with the prior slope) clamped to
-    // [0, sqrt(μ_test)]; once the root is bracketed, Illinois. A step that lands on a bound
+    // [0, sqrt(μ_max)] (μ_max = friction_max, by default μ_test); once the root is bracketed, Illinois. A step that lands on a bound
     // evaluates the bound: if the target is still beyond it, it cannot be reached.
-    const double s_max = std::sqrt(mu_test);
+    const double s_max = std::sqrt(def.friction_max >= 0 ? std::max(def.friction_max, 0.0) : mu_test);
     double x = std::clamp(std::sqrt(def.friction_first_guess), 0.0, s_max);
     for (int k = 0; k < def.max_iterations && !done; ++k) {
       auto r = evaluate(x);
@@ -602,6 +602,8 @@ Expected<IndexVoidRatios> index_void_ratios(const IndexVoidRatioDef& def, const 
   out.steps = *ex;
   const double sigma_c = std::max(def.stress, def.compaction_stress);
   CompactionDef comp;
+  comp.max_steps = def.max_steps;
+  comp.stop = def.stop;
   {
     const auto [r_mean, rho] = dem::mean_size_and_density(w0);
     // The inertial time of the final state (radii grow by ≈ (1.5 + 1)/(0.6 + 1) in volume, so
@@ -613,6 +615,7 @@ Expected<IndexVoidRatios> index_void_ratios(const IndexVoidRatioDef& def, const 
   }
   GrowthDef growth;
   growth.inertial_number = def.growth_inertial_number;
+  growth.stop = def.stop;
   for (int pass = 0; pass < (def.with_e_max ? 2 : 1); ++pass) {
     auto loaded = dem::World::load_checkpoint(ckpt);
     if (!loaded) return loaded.error();

@@ -22,6 +22,7 @@
 // Sizing (Sizing): (a) Box: cube side L, N and e0 given; the spheres drawn from the grading are
 // scaled by one factor so that V_s = L³/(1 + e0) (the realised d50 is reported). (b) Grading:
 // the grading's own sizes; the box follows, L = (V_s (1 + e0))^(1/3).
+#include <atomic>
 #include <cstdint>
 #include <filesystem>
 #include <functional>
@@ -91,6 +92,11 @@ struct SpecimenDef {
   /// first secant step (measured on Cu = 1.1, 2429 spheres: ≈ 0.22; docs/specimens.md).
   double friction_first_guess = 0.05;
   double friction_prior_slope = 0.22;
+  /// FrictionAdjusted: the largest μ_prep searched (< 0: μ_test). Above μ_test the compaction
+  /// with μ_prep is looser than the test friction makes it, and μ_test restored then compacts it
+  /// only a little: the way to the looser states a low D_r asks for (the index e_max itself is
+  /// made with μ = 1).
+  double friction_max = -1;
   /// Study: first guess of e_pre − e0 (the elastic rebound from e_pre to e0 is small).
   double first_pre_offset = 0.0;
 };
@@ -215,6 +221,10 @@ struct IndexVoidRatioDef {
   /// number, not on σ; but the inertial time d̄·sqrt(ρ/σ), and with it the steps a compaction
   /// takes, falls as 1/sqrt(σ). Unloading changes e by the overlaps only (≈ σ/(k_n/d) ≈ 1e-5).
   double compaction_stress = 400e3;  ///< [Pa]; ≤ stress: compacted at `stress` directly
+  /// Servo steps at most per compaction phase; a compaction that reaches it ends "step cap",
+  /// and its creep rate says how far from rest it still was.
+  std::uint64_t max_steps = 5'000'000;
+  const std::atomic<bool>* stop = nullptr;  ///< set: ends at the next check with "interrupted"
 };
 struct IndexVoidRatios {
   double e_min = 0, e_max = 0;

@@ -86,6 +86,7 @@ Expected<packing::Specimen> prepare_to_e0(const SpecimenSpec& s, const triaxial:
   d.method = s.prep_method;
   d.world = s.world;
   d.e_tolerance = s.e_tolerance;
+  d.friction_max = s.prep_friction_max;
   d.placement_solid_fraction = s.initial_solid_fraction;
   d.compaction.stress_tolerance = c.stress_tolerance;
   d.compaction.unbalanced_tolerance = c.unbalanced_tolerance;

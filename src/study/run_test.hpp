@@ -49,6 +49,9 @@ struct SpecimenSpec {
   /// Build: friction during radius growth (< 0: the law's μ). Lower friction packs denser, so
   /// this is the knob for e0 until the study's own preparation (issue 3) lands.
   double prep_friction = -1;
+  /// Prepared, friction-adjusted: the largest preparation friction searched (< 0: the law's μ;
+  /// packing::SpecimenDef::friction_max).
+  double prep_friction_max = -1;
   /// Per-particle mass scaling (explicit option, recorded): spheres smaller than this diameter
   /// get the mass of a sphere of this diameter (density ρ·(d_ref/d)³), which raises the
   /// critical time step of wide gradings to that of d_ref. 0 = off.

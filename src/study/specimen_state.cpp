@@ -43,6 +43,7 @@ packing::IndexVoidRatioDef index_request(const grading::GradingCurve& grading, s
   d.settle_inertial_times = st.settle_inertial_times;
   d.settle_e_change = st.settle_e_change;
   d.growth_inertial_number = st.growth_inertial_number;
+  d.max_steps = st.max_steps;
   return d;
 }
 
@@ -78,6 +79,7 @@ json index_inputs_json(const packing::IndexVoidRatioDef& d) {
           {"growth_inertial_number", d.growth_inertial_number},
           {"settle_inertial_times", d.settle_inertial_times},
           {"settle_e_change", d.settle_e_change},
+          {"max_steps", d.max_steps},
           {"particle_law", io::law_json(w.particle_law)},
           {"wall_law", io::law_json(w.wall_law)},
           {"time_step_s", w.time_step},

@@ -47,13 +47,20 @@ struct IndexSettings {
   /// compute them.
   bool compute = false;
   std::size_t spheres = 0;              ///< 0 = the specimen's own sphere count
-  double stress = 10e3;                 ///< index stress [Pa]
+  /// Index stress [Pa]. 400 kPa, the study's p0', rather than the lab's near-zero stress: the
+  /// grains are in the rigid limit at both (k_n/(σ d) = 8e4 and 3e6), so e differs by the
+  /// overlaps only (≈ 1e-5), but a μ = 1 packing unloaded from 400 to 10 kPa and held there by
+  /// the servo creeps on at a steady rate with an unbalanced ratio of 0.05–0.3 (1100 spheres of
+  /// Cu 1.1: e 0.879 → 0.871 over 3.4 M steps, never settling; docs/specimens.md §8), so the
+  /// 10 kPa value depends on how long one waits. At 400 kPa it is measured where the specimens are.
+  double stress = 400e3;
   double compaction_stress = 400e3;     ///< compacted here, then unloaded to `stress` [Pa]
   double mu_high = 1.0;                 ///< friction of the e_max compaction (tan 45°)
   double settle_inertial_times = 100;
   double settle_e_change = 1e-4;
   double growth_inertial_number = 1e-3;
   std::uint64_t seed = 1;               ///< one reference per grading, shared by specimens of any seed
+  std::uint64_t max_steps = 5'000'000;  ///< servo steps at most per compaction phase
 };
 
 /// The index void ratio request of a built specimen (its grading before any box scaling: index

@@ -81,9 +81,12 @@ checkpoint_every_s = 60.0
                                       "# limit of its box (docs/specimens.md §3, docs/triaxial.md §6): the default study 'table2'\n"
                                       "# prepares every grading at the study's D_r = 0.42 instead.",
                               at_dr ? "\n[index]\n# Index void ratios of every specimen's grading at its own sphere count (cached in\n"
-                                      "# <study>/cache; --cache DIR shares them between studies).\ncompute = true\nstress_kPa = 10.0\n"
-                                      "compaction_stress_kPa = 400.0\nmu_high = 1.0\n"
-                                    : "");
+                                      "# <study>/cache; --cache DIR shares them between studies).\ncompute = true\nstress_kPa = 400.0\n"
+                                      "compaction_stress_kPa = 400.0\nmu_high = 1.0\n" +
+                                          std::string(quick ? "# quick: each compaction phase stops at 3e5 servo steps (\"step cap\", and how much it\n"
+                                                              "# was still moving, are reported); paper: 5e6.\nmax_steps = 300000\n"
+                                                            : "max_steps = 5000000\n")
+                                    : std::string());
   struct Row {
     int index;
     const char* grading;
@@ -105,9 +108,13 @@ checkpoint_every_s = 60.0
   // kept; test 5 not measured: 0 is a guess.
   // At D_r = 0.42 (the default) every specimen is friction-adjusted to the e0 of that D_r; tests
   // 1 and 2 (both Cu = 1.1) share one specimen definition, as they then ask for the same state.
-  const Row rows[] = {{1, "cu1_1", 2429, 500, 12, 0.691, "CIDC", 0.0157, 0.0},
-                      {2, "cu1_1", 2429, 500, 12, 0.660, "CIUC", 0.0, 0.0},
-                      {3, "cu1_4", 10364, 600, 20, 0.635, "CIUC", 0.02, 0.0},
+  // Quick sizes at D_r: Cu 1.1 and 1.4 meet the size rule (packing::SizeRule: box ≥ 5 d_max and
+  // ≥ 10 d50: ≈ 1100 and 1300 spheres); Cu 2.5 and 5 would need ≈ 6000 and 21 000 spheres, far
+  // out of a quick study on 2 cores (their compaction runs at ≈ 1e6 particle-steps/s), so they
+  // keep the earlier quick sizes below it and every summary says so (docs/specimens.md §8).
+  const Row rows[] = {{1, "cu1_1", 2429, at_dr ? 1100u : 500u, 12, 0.691, "CIDC", 0.0157, 0.0},
+                      {2, "cu1_1", 2429, at_dr ? 1100u : 500u, 12, 0.660, "CIUC", 0.0, 0.0},
+                      {3, "cu1_4", 10364, at_dr ? 1300u : 600u, 20, 0.635, "CIUC", 0.02, 0.0},
                       {4, "cu2_5", 18122, 800, 16, 0.539, "CIUC", 0.05, 0.5},
                       {5, "cu5", 16417, 1000, 10, 0.443, "CIUC", 0.0, 0.5}};
   for (const Row& r : rows) {
@@ -117,7 +124,8 @@ checkpoint_every_s = 60.0
       s += fmt::format("\n[specimens.s{}]\ngrading = \"{}\"\nmaterial = \"glass\"\nspheres = {}\nseed = {}\n", spec,
                        r.grading, n, spec);
       if (at_dr) {
-        s += "method = \"friction\"\nrelative_density = 0.42\n";
+        s += "method = \"friction\"\nrelative_density = 0.42\n# looser states than the test friction makes: "
+             "mu_prep up to 1 (as e_max)\nprep_friction_max = 1.0\n";
         if (!quick) s += fmt::format("box_mm = {}\n", r.box_mm);
       } else {
         s += fmt::format("e0 = {}\n", r.e0);
@@ -193,6 +201,8 @@ Expected<IndexSettings> read_index_keys(config::Config& c) {
   d.growth_inertial_number = gi;
   TRY_ASSIGN(seed, c.integer("index.seed", static_cast<std::int64_t>(d.seed), Range::closed(0, 9e15)));
   d.seed = static_cast<std::uint64_t>(seed);
+  TRY_ASSIGN(ms, c.integer("index.max_steps", static_cast<std::int64_t>(d.max_steps), Range::closed(1000, 1e11)));
+  d.max_steps = static_cast<std::uint64_t>(ms);
   return d;
 }
 
@@ -367,6 +377,8 @@ Expected<StudyDef> parse_study(config::Config& c) {
     s.box_length = box * 1e-3;
     TRY_ASSIGN(pf, c.number(sp + "prep_friction", -1.0));
     s.prep_friction = pf;
+    TRY_ASSIGN(pfm, c.number(sp + "prep_friction_max", -1.0, config::Range::closed(-1, 10)));
+    s.prep_friction_max = pfm;
     TRY_ASSIGN(isf, c.number(sp + "initial_solid_fraction", 0.30, Range::open(0, 0.6)));
     s.initial_solid_fraction = isf;
     TRY_ASSIGN(ms, c.number(sp + "mass_scaling_d_mm", 0.0, Range::non_negative()));
@@ -516,6 +528,7 @@ Expected<std::vector<TestSpec>> resolve_specimen_states(const StudyDef& def, con
         }
         Request& r = requests[k];
         r.def.world.threads = threads;
+        r.def.stop = o.stop;  // SIGINT/SIGTERM end a computation within a check (nothing cached)
         auto log = [&](const std::string& line) {
           if (o.progress) o.progress({r.key, "index", 0, 0, 0, -1, line});
         };
@@ -528,6 +541,7 @@ Expected<std::vector<TestSpec>> resolve_specimen_states(const StudyDef& def, con
     std::vector<std::thread> pool;
     for (int j = 0; j < workers; ++j) pool.emplace_back(work);
     for (auto& t : pool) t.join();
+    if (o.stop && o.stop->load()) return tests;  // the caller sees the flag and reports the interruption
     for (const Request& r : requests)
       if (r.error) return make_error("index void ratios ({}): {}", r.key, r.error->message);
   }
@@ -640,10 +654,13 @@ Expected<StudyOutcome> run_study(const StudyDef& def_in, const fs::path& dir, co
   std::vector<std::thread> pool;
   for (int j = 0; j < jobs; ++j) pool.emplace_back(worker);
   for (auto& t : pool) t.join();
+  // A test that fails (e.g. a state its preparation cannot reach) does not take the others'
+  // results with it: the table lists it with its message, and the study reports the failure.
   for (std::size_t k = 0; k < errors.size(); ++k)
-    if (errors[k]) return make_error("test {}: {}", def.tests[k].name, errors[k]->message);
-  for (const auto& r : out.runs)
-    if (r.status == RunOutcome::Status::Interrupted || r.summary.is_null()) out.interrupted = true;
+    if (errors[k]) out.failed.push_back({def.tests[k].name, errors[k]->message});
+  for (std::size_t k = 0; k < out.runs.size(); ++k)
+    if (!errors[k] && (out.runs[k].status == RunOutcome::Status::Interrupted || out.runs[k].summary.is_null()))
+      out.interrupted = true;
   out.wall_time_s = std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count();
   if (out.interrupted) return out;
 
@@ -656,6 +673,11 @@ Expected<StudyOutcome> run_study(const StudyDef& def_in, const fs::path& dir, co
   std::vector<double> cu_u, qs_u, cu_pt, qpt_u;
   json tests = json::array();
   for (std::size_t k = 0; k < out.runs.size(); ++k) {
+    if (errors[k]) {
+      t += fmt::format("{:<8} FAILED: {}\n", def.tests[k].name, errors[k]->message);
+      tests.push_back({{"name", def.tests[k].name}, {"status", "failed"}, {"error", errors[k]->message}});
+      continue;
+    }
     const json& s = out.runs[k].summary;
     const json& sp = s["specimen"];
     const json& res = s.value("results", json::object());

@@ -96,6 +96,10 @@ struct StudyOutcome {
   bool interrupted = false;
   double wall_time_s = 0;
   std::map<std::string, CslRecord> csl;  ///< the critical state lines used (grading → record)
+  struct Failure {
+    std::string test, message;
+  };
+  std::vector<Failure> failed;  ///< tests that stopped with an error (the others' results stand)
 };
 
 /// Each built test's state references (index void ratios, from `cache_dir` or computed with
