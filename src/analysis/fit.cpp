@@ -1,6 +1,8 @@
 #include "analysis/fit.hpp"
 
 #include <algorithm>
+
+#include <fmt/format.h>
 #include <cmath>
 #include <limits>
 #include <set>
@@ -117,6 +119,16 @@ Expected<double> relative_density(double e, double e_max, double e_min) {
     return make_error("relative density: e, e_max and e_min must be finite");
   if (!(e_max > e_min)) return make_error("relative density: e_max ({}) must exceed e_min ({})", e_max, e_min);
   return (e_max - e) / (e_max - e_min);
+}
+
+std::string fit_verdict(const ExpFit& f, const std::vector<double>& x, double min_r2) {
+  std::vector<double> d = x;
+  std::sort(d.begin(), d.end());
+  const auto distinct = static_cast<std::size_t>(std::unique(d.begin(), d.end()) - d.begin());
+  if (distinct < 4) return fmt::format("not meaningful: {} distinct Cu for 3 parameters", distinct);
+  if (!(f.c > 0)) return "not meaningful: c <= 0 (no decay with Cu)";
+  if (!(f.r2 >= min_r2)) return fmt::format("poor: R2 = {:.3f} < {:.2f}", f.r2, min_r2);
+  return "ok";
 }
 
 }  // namespace grainlab::analysis

@@ -3,6 +3,7 @@
 // (Eigen's MINPACK Levenberg–Marquardt, started from a variable-projection scan over c), and
 // relative density.
 #include <cstddef>
+#include <string>
 #include <vector>
 
 #include "core/expected.hpp"
@@ -20,6 +21,11 @@ struct ExpFit {
 
 /// Fits y(x) = a + b·exp(−c·x). Needs at least 3 points with at least 3 distinct x, all finite.
 Expected<ExpFit> fit_exponential(const std::vector<double>& x, const std::vector<double>& y);
+
+/// Whether a fit of y(Cu) says anything: "ok", or "not meaningful: …" when it has fewer than 4
+/// distinct Cu (three parameters pass through three points whatever they are) or c ≤ 0 (no decay
+/// towards a plateau with Cu), or "poor: …" when R² < min_r2.
+std::string fit_verdict(const ExpFit& f, const std::vector<double>& x, double min_r2 = 0.8);
 
 /// D_r = (e_max − e)/(e_max − e_min) as a fraction; an error when e_max ≤ e_min.
 Expected<double> relative_density(double e, double e_max, double e_min);

@@ -739,9 +739,11 @@ Expected<StudyOutcome> run_study(const StudyDef& def_in, const fs::path& dir, co
   auto fit = [&](const char* name, const std::vector<double>& x, const std::vector<double>& y) {
     auto f = analysis::fit_exponential(x, y);
     if (f) {
-      t += fmt::format("fit {} (undrained) = a + b·exp(−c·Cu): a = {:.4g} kPa, b = {:.4g} kPa, c = {:.4g}, R² = {:.4f} (n = {})\n",
-                       name, f->a, f->b, f->c, f->r2, f->n);
+      const std::string verdict = analysis::fit_verdict(*f, x);
+      t += fmt::format("fit {} (undrained) = a + b·exp(−c·Cu): a = {:.4g} kPa, b = {:.4g} kPa, c = {:.4g}, R² = {:.4f} (n = {}): {}\n",
+                       name, f->a, f->b, f->c, f->r2, f->n, verdict);
       fits[name] = analysis::to_json(*f);
+      fits[name]["status"] = verdict;
     } else {
       t += fmt::format("fit {}: not possible ({})\n", name, f.error().message);
       fits[name] = {{"status", f.error().message}};

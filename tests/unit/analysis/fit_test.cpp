@@ -67,4 +67,31 @@ TEST(RelativeDensity, Definition) {
 }
 
 }  // namespace
+TEST(FitVerdict, SaysWhenAFitSaysNothing) {
+  // Four gradings on a decaying curve: ok. The same three: exact through three points.
+  const std::vector<double> cu4{1.1, 1.4, 2.5, 5.0}, cu3{1.1, 1.4, 2.5};
+  auto y = [](double c) { return 50.0 + 200.0 * std::exp(-0.8 * c); };
+  std::vector<double> y4, y3;
+  for (double c : cu4) y4.push_back(y(c));
+  for (double c : cu3) y3.push_back(y(c));
+  auto f4 = fit_exponential(cu4, y4);
+  ASSERT_TRUE(f4);
+  EXPECT_EQ(fit_verdict(*f4, cu4), "ok");
+  auto f3 = fit_exponential(cu3, y3);
+  ASSERT_TRUE(f3);
+  EXPECT_EQ(fit_verdict(*f3, cu3), "not meaningful: 3 distinct Cu for 3 parameters");
+  // Rising with Cu: c <= 0, whatever R².
+  std::vector<double> up;
+  for (double c : cu4) up.push_back(100.0 + 10.0 * c * c);
+  auto fu = fit_exponential(cu4, up);
+  ASSERT_TRUE(fu);
+  if (fu->c <= 0) EXPECT_EQ(fit_verdict(*fu, cu4), "not meaningful: c <= 0 (no decay with Cu)");
+  ExpFit poor = *f4;
+  poor.r2 = 0.5;
+  EXPECT_EQ(fit_verdict(poor, cu4), "poor: R2 = 0.500 < 0.80");
+  ExpFit negative = *f4;
+  negative.c = -0.1;
+  EXPECT_EQ(fit_verdict(negative, cu4), "not meaningful: c <= 0 (no decay with Cu)");
+}
+
 }  // namespace grainlab::analysis
