@@ -81,8 +81,13 @@ int run_study_command(const StudyArgs& a) {
   if (a.json) fmt::print("{}\n", r->json.dump(2));
   else fmt::print("{}", r->table);
   fmt::print(stderr, "grainlab study: table in {}\n", (dir / "study_table.txt").string());
-  for (const auto& f : r->failed) fmt::print(stderr, "grainlab study: test {} failed: {}\n", f.test, f.message);
-  return r->failed.empty() ? exit_ok : exit_failure;
+  // A state out of reach is a finding, reported, not a failed run; any other error fails it.
+  bool failed = false;
+  for (const auto& f : r->failed) {
+    fmt::print(stderr, "grainlab study: test {} {}: {}\n", f.test, f.state_not_reached ? "not run" : "failed", f.message);
+    failed = failed || !f.state_not_reached;
+  }
+  return failed ? exit_failure : exit_ok;
 }
 
 }  // namespace

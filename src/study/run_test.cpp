@@ -191,7 +191,7 @@ Expected<Specimen> prepare_specimen(const SpecimenSpec& s, const triaxial::Conso
                                                                  s.state_ref->index->values.e_min,
                                                                  s.state_ref->index->values.e_max)
                                                    : std::string());
-          return make_error("specimen preparation{}: {}", asked, prepared->facts.limit_note);
+          return make_error("{}specimen preparation{}: {}", state_not_reached_tag, asked, prepared->facts.limit_note);
         }
         break;
       }

@@ -117,6 +117,11 @@ struct RunOutcome {
   std::uint64_t shear_pair_rebuilds = 0, shear_resorts = 0;
 };
 
+/// The start of the error of a test whose specimen cannot be brought to the state asked for (the
+/// preparation's limit note follows): a finding about the material and the box, not a fault of
+/// the run. A study lists such a test as "state not reached" and still succeeds.
+inline constexpr const char* state_not_reached_tag = "state not reached: ";
+
 /// A consolidated specimen ready for shear, with its facts for summary.json.
 struct Specimen {
   dem::World world;

@@ -657,7 +657,9 @@ Expected<StudyOutcome> run_study(const StudyDef& def_in, const fs::path& dir, co
   // A test that fails (e.g. a state its preparation cannot reach) does not take the others'
   // results with it: the table lists it with its message, and the study reports the failure.
   for (std::size_t k = 0; k < errors.size(); ++k)
-    if (errors[k]) out.failed.push_back({def.tests[k].name, errors[k]->message});
+    if (errors[k])
+      out.failed.push_back({def.tests[k].name, errors[k]->message,
+                            errors[k]->message.find(state_not_reached_tag) != std::string::npos});
   for (std::size_t k = 0; k < out.runs.size(); ++k)
     if (!errors[k] && (out.runs[k].status == RunOutcome::Status::Interrupted || out.runs[k].summary.is_null()))
       out.interrupted = true;
@@ -674,8 +676,12 @@ Expected<StudyOutcome> run_study(const StudyDef& def_in, const fs::path& dir, co
   json tests = json::array();
   for (std::size_t k = 0; k < out.runs.size(); ++k) {
     if (errors[k]) {
-      t += fmt::format("{:<8} FAILED: {}\n", def.tests[k].name, errors[k]->message);
-      tests.push_back({{"name", def.tests[k].name}, {"status", "failed"}, {"error", errors[k]->message}});
+      const bool unreachable = errors[k]->message.find(state_not_reached_tag) != std::string::npos;
+      t += fmt::format("{:<8} {}: {}\n", def.tests[k].name, unreachable ? "STATE NOT REACHED" : "FAILED",
+                       errors[k]->message);
+      tests.push_back({{"name", def.tests[k].name},
+                       {"status", unreachable ? "state_not_reached" : "failed"},
+                       {"error", errors[k]->message}});
       continue;
     }
     const json& s = out.runs[k].summary;

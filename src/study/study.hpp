@@ -98,6 +98,7 @@ struct StudyOutcome {
   std::map<std::string, CslRecord> csl;  ///< the critical state lines used (grading → record)
   struct Failure {
     std::string test, message;
+    bool state_not_reached = false;  ///< the specimen's state is out of the preparation's reach
   };
   std::vector<Failure> failed;  ///< tests that stopped with an error (the others' results stand)
 };

@@ -22,4 +22,14 @@ echo placeholder > "$T/spec.ckpt"  # found now: the misspelt key is what is left
 [ $rc -eq 2 ] || fail "unknown key: exit $rc"
 grep -q "unknown key 'tests.t1.strain_rat'" "$T/err3" || fail "unknown key message: $(cat "$T/err3")"
 [ ! -e "$T/st" ] || fail "bad study: a study folder was made"
+# A state out of the preparation's reach is listed, not a failed run (exit 0); --fidelity with a
+# FILE is refused (it only chooses a built-in study).
+printf '[study]\nname = "u"\njobs = 1\n[materials.glass]\nmu = 0.453\n[gradings.g]\ncu = 1.5\n[specimens.a]\ngrading = "g"\nmaterial = "glass"\nspheres = 80\nseed = 3\ne0 = 0.30\n[consolidation]\nrest_check_inertial_times = 0\n[shear]\nfinal_strain = 0.002\noutput_interval = 0.001\nstrain_rate_per_s = 10\n[outputs]\nsnapshots = []\n[tests.t]\nspecimen = "a"\nloading = "CIUC"\n' > "$T/unreach.toml"
+"$G" study "$T/unreach.toml" -o "$T/un" > "$T/out4" 2> "$T/err4"; rc=$?
+[ $rc -eq 0 ] || fail "state not reached: exit $rc: $(cat "$T/err4")"
+grep -q "STATE NOT REACHED" "$T/out4" || fail "state not reached: not in the table: $(cat "$T/out4")"
+grep -q '"status": "state_not_reached"' "$T/un/study.json" || fail "state not reached: not in study.json"
+"$G" study "$T/unreach.toml" --fidelity paper -o "$T/un2" 2> "$T/err5"; rc=$?
+[ $rc -eq 2 ] || fail "--fidelity with FILE: exit $rc"
+grep -q "cannot be used with FILE" "$T/err5" || fail "--fidelity with FILE message: $(cat "$T/err5")"
 echo "study/triaxial CLI: all checks passed"

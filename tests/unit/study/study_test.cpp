@@ -254,6 +254,8 @@ TEST(Study, PreparedSpecimenCarriesItsPreparationFactsAndUnreachableTargetsStop)
   auto none = prepare_specimen(s, c);
   ASSERT_FALSE(none);
   EXPECT_NE(none.error().message.find("not reached"), std::string::npos) << none.error().message;
+  // Tagged, so that a study lists it as a state out of reach rather than a failed run.
+  EXPECT_EQ(none.error().message.rfind(state_not_reached_tag, 0), 0u) << none.error().message;
 }
 
 TEST(Study, TinyStudyRunsAndIsNotRecomputed) {
