@@ -3,8 +3,6 @@
 #include <algorithm>
 #include <chrono>
 #include <fstream>
-#include <mutex>
-#include <thread>
 
 #include <fmt/format.h>
 
@@ -15,6 +13,7 @@
 #include "labdata/history.hpp"
 #include "plot/figure.hpp"
 #include "report/csl_figure.hpp"
+#include "study/work_pool.hpp"
 
 namespace grainlab::study {
 namespace fs = std::filesystem;
@@ -159,30 +158,18 @@ Expected<std::map<std::string, CslRecord>> run_csls(const std::map<std::string, 
   // Every drained test of a line costs about the same (same grains, same strain): run them in
   // (grading, p0') order, `jobs` at a time.
   const int workers = std::max(1, std::min<int>(jobs, static_cast<int>(jobs_list.size())));
-  std::mutex m;
-  std::size_t next = 0;
-  auto work = [&] {
-    for (;;) {
-      std::size_t k;
-      {
-        std::lock_guard<std::mutex> lock(m);
-        if (next >= jobs_list.size() || (o.stop && o.stop->load())) return;
-        k = next++;
-      }
-      Job& j = jobs_list[k];
-      TestSpec spec = j.spec;
-      spec.threads = std::max(1, jobs / workers);
-      std::error_code ec;
-      fs::create_directories(j.dir, ec);
-      auto r = run_test(spec, j.dir / spec.name, o);
-      std::lock_guard<std::mutex> lock(m);
-      if (!r) j.error = r.error();
-      else if (r->status == RunOutcome::Status::Interrupted) j.error = Error{"interrupted"};
-    }
-  };
-  std::vector<std::thread> pool;
-  for (int j = 0; j < workers; ++j) pool.emplace_back(work);
-  for (auto& t : pool) t.join();
+  std::vector<std::size_t> order(jobs_list.size());
+  for (std::size_t k = 0; k < order.size(); ++k) order[k] = k;
+  run_in_parallel(order, workers, o.stop, [&](std::size_t k) {
+    Job& j = jobs_list[k];
+    TestSpec spec = j.spec;
+    spec.threads = std::max(1, jobs / workers);
+    std::error_code ec;
+    fs::create_directories(j.dir, ec);
+    auto r = run_test(spec, j.dir / spec.name, o);
+    if (!r) j.error = r.error();
+    else if (r->status == RunOutcome::Status::Interrupted) j.error = Error{"interrupted"};
+  });
   if (o.stop && o.stop->load()) return out;  // the caller sees the stop flag
   for (const Job& j : jobs_list)
     if (j.error) return make_error("critical state line of {}: test {}: {}", j.grading, j.spec.name, j.error->message);

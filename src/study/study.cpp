@@ -1,5 +1,7 @@
 #include "study/study.hpp"
 
+#include "study/work_pool.hpp"
+
 #include <algorithm>
 #include <chrono>
 #include <map>
@@ -516,31 +518,17 @@ Expected<std::vector<TestSpec>> resolve_specimen_states(const StudyDef& def, con
                      [&](std::size_t a, std::size_t b) { return requests[a].cost > requests[b].cost; });
     const int workers = std::max(1, std::min<int>(jobs, static_cast<int>(requests.size())));
     const int threads = std::max(1, jobs / workers);  // `jobs` threads in all
-    std::mutex m;
-    std::size_t next = 0;
-    auto work = [&] {
-      for (;;) {
-        std::size_t k;
-        {
-          std::lock_guard<std::mutex> lock(m);
-          if (next >= order.size() || (o.stop && o.stop->load())) return;
-          k = order[next++];
-        }
-        Request& r = requests[k];
-        r.def.world.threads = threads;
-        r.def.stop = o.stop;  // SIGINT/SIGTERM end a computation within a check (nothing cached)
-        auto log = [&](const std::string& line) {
-          if (o.progress) o.progress({r.key, "index", 0, 0, 0, -1, line});
-        };
-        auto c = cached_index_void_ratios(r.def, cache, log);
-        std::lock_guard<std::mutex> lock(m);
-        if (c) r.result = *c;
-        else r.error = c.error();
-      }
-    };
-    std::vector<std::thread> pool;
-    for (int j = 0; j < workers; ++j) pool.emplace_back(work);
-    for (auto& t : pool) t.join();
+    run_in_parallel(order, workers, o.stop, [&](std::size_t k) {
+      Request& r = requests[k];
+      r.def.world.threads = threads;
+      r.def.stop = o.stop;  // SIGINT/SIGTERM end a computation within a check (nothing cached)
+      auto log = [&](const std::string& line) {
+        if (o.progress) o.progress({r.key, "index", 0, 0, 0, -1, line});
+      };
+      auto c = cached_index_void_ratios(r.def, cache, log);
+      if (c) r.result = *c;
+      else r.error = c.error();
+    });
     if (o.stop && o.stop->load()) return tests;  // the caller sees the flag and reports the interruption
     for (const Request& r : requests)
       if (r.error) return make_error("index void ratios ({}): {}", r.key, r.error->message);
@@ -618,7 +606,6 @@ Expected<StudyOutcome> run_study(const StudyDef& def_in, const fs::path& dir, co
   jobs = std::min<int>(jobs, static_cast<int>(def.tests.size()));
   out.runs.resize(def.tests.size());
   std::vector<std::optional<Error>> errors(def.tests.size());
-  std::mutex m;
   // Longest tests first (cost grows with the sphere count and, through the time step of the
   // fines, with Cu), so that the last test to finish starts early.
   std::vector<std::size_t> order(def.tests.size());
@@ -628,32 +615,19 @@ Expected<StudyOutcome> run_study(const StudyDef& def_in, const fs::path& dir, co
     return static_cast<double>(s.spheres) * (1.0 + s.grading.cu);
   };
   std::stable_sort(order.begin(), order.end(), [&](std::size_t a, std::size_t b) { return cost(a) > cost(b); });
-  std::size_t next = 0;
-  auto worker = [&] {
-    for (;;) {
-      std::size_t k;
-      {
-        std::lock_guard<std::mutex> lock(m);
-        if (next >= def.tests.size() || (o.stop && o.stop->load())) return;
-        k = order[next++];
-      }
-      TestSpec spec = def.tests[k];
-      spec.command_line = o.command_line;
-      spec.threads = 1;
-      if (jobs == 1) spec.threads = static_cast<int>(std::max(1u, std::thread::hardware_concurrency()));
-      RunOptions ro;
-      ro.resume = o.resume;
-      ro.stop = o.stop;
-      ro.progress = o.progress;
-      auto r = run_test(spec, dir / spec.name, ro);
-      std::lock_guard<std::mutex> lock(m);
-      if (r) out.runs[k] = *r;
-      else errors[k] = r.error();
-    }
-  };
-  std::vector<std::thread> pool;
-  for (int j = 0; j < jobs; ++j) pool.emplace_back(worker);
-  for (auto& t : pool) t.join();
+  run_in_parallel(order, jobs, o.stop, [&](std::size_t k) {
+    TestSpec spec = def.tests[k];
+    spec.command_line = o.command_line;
+    spec.threads = 1;
+    if (jobs == 1) spec.threads = static_cast<int>(std::max(1u, std::thread::hardware_concurrency()));
+    RunOptions ro;
+    ro.resume = o.resume;
+    ro.stop = o.stop;
+    ro.progress = o.progress;
+    auto r = run_test(spec, dir / spec.name, ro);
+    if (r) out.runs[k] = *r;
+    else errors[k] = r.error();
+  });
   // A test that fails (e.g. a state its preparation cannot reach) does not take the others'
   // results with it: the table lists it with its message, and the study reports the failure.
   for (std::size_t k = 0; k < errors.size(); ++k)
