@@ -209,7 +209,7 @@ void add_bench_command(CLI::App& app) {
   auto opts = std::make_shared<BenchOptions>();
   auto* sub = app.add_subcommand("bench", "Time the DEM step loop on a dense assembly confined at 400 kPa");
   sub->add_option("--case", opts->case_name, "cu1.1-2429 | cu1.1-18k | cu5-16k")->capture_default_str();
-  sub->add_option("--threads", opts->threads, "OpenMP threads")->check(CLI::PositiveNumber)->capture_default_str();
+  sub->add_option("--threads", opts->threads, "OpenMP threads")->check(thread_count(1))->capture_default_str();
   sub->add_option("--steps", opts->steps, "timed steps")->check(CLI::PositiveNumber)->capture_default_str();
   sub->add_option("--seed", opts->seed, "seed of the assembly")->capture_default_str();
   sub->add_flag("--json", opts->json, "print the results as one JSON document");

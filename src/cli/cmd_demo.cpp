@@ -121,7 +121,7 @@ void add_demo_command(CLI::App& app) {
   auto* sub = app.add_subcommand("demo", "Compress a few thousand spheres to 400 kPa and report timings");
   sub->add_option("--spheres", opts->spheres, "number of spheres")->check(CLI::Range(10, 10000000))->capture_default_str();
   sub->add_option("--cu", opts->cu, "coefficient of uniformity of the log-linear grading")->check(CLI::Range(1.0, 20.0))->capture_default_str();
-  sub->add_option("--threads", opts->threads, "OpenMP threads")->check(CLI::PositiveNumber)->capture_default_str();
+  sub->add_option("--threads", opts->threads, "OpenMP threads")->check(thread_count(1))->capture_default_str();
   sub->add_option("--seed", opts->seed, "random seed")->capture_default_str();
   sub->add_flag("--json", opts->json, "print the results as one JSON document");
   sub->add_option("-o", opts->out, "result folder (a new one is made if it exists)")->capture_default_str();

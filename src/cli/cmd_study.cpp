@@ -109,7 +109,7 @@ void add_study_command(CLI::App& app) {
   sub->add_option("-o,--output", a->out, "Study folder (default grainlab-runs/<name>)");
   sub->add_flag("--resume", a->resume, "Continue interrupted tests (finished ones are never recomputed)");
   sub->add_flag("--force", a->force, "Recompute everything in a new folder");
-  sub->add_option("--jobs", a->jobs, "Tests run in parallel (0 = one per core)");
+  sub->add_option("--jobs", a->jobs, "Tests run in parallel (0 = one per core; default: the file's [study] jobs)")->check(thread_count(0));
   sub->add_flag("--print-default", a->print_default, "Print the built-in default study file and exit");
   sub->add_flag("--json", a->json, "Print the study results as one JSON document");
   register_command(app, sub, [a, fid, bi] {

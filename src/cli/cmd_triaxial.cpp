@@ -172,11 +172,11 @@ void add_triaxial_command(CLI::App& app) {
       ->check(CLI::ExistingFile);
   sub->add_option("--packing", a->packing, "An 'x y z r' text packing (re-consolidated to p0' first)")
       ->check(CLI::ExistingFile);
-  sub->add_option("--cu", a->cu, "Built specimen: Cu of the log-linear grading");
-  sub->add_option("--d50-mm", a->d50_mm, "Built specimen: d50 [mm]");
-  sub->add_option("--spheres", a->spheres, "Built specimen: number of spheres");
-  sub->add_option("--seed", a->seed, "Built specimen: seed");
-  sub->add_option("--prep-friction", a->prep_friction, "Built specimen: friction during radius growth (< 0: mu)");
+  sub->add_option("--cu", a->cu, "Built specimen: Cu of the log-linear grading")->capture_default_str();
+  sub->add_option("--d50-mm", a->d50_mm, "Built specimen: d50 [mm]")->capture_default_str();
+  sub->add_option("--spheres", a->spheres, "Built specimen: number of spheres")->capture_default_str();
+  sub->add_option("--seed", a->seed, "Built specimen: seed")->capture_default_str();
+  sub->add_option("--prep-friction", a->prep_friction, "Built specimen: friction during radius growth (< 0: mu)")->capture_default_str();
   sub->add_option("--e0", a->e0, "Built specimen: void ratio at p0' to prepare to (friction-adjusted)")
       ->check(CLI::Range(1e-6, 3.0));
   sub->add_option("--relative-density", a->relative_density,
@@ -186,26 +186,26 @@ void add_triaxial_command(CLI::App& app) {
                                          "given, else growth)")
       ->check(CLI::IsMember({"friction", "study", "growth"}));
   sub->add_option("--cache", a->cache, "Folder of cached index void ratios (default RUN/cache)");
-  sub->add_option("--mass-scaling-d-mm", a->mass_scaling_d_mm, "Spheres below this diameter get its mass (0 = off)");
-  sub->add_option("--type", a->type, "CIDC or CIUC")->check(CLI::IsMember({"CIDC", "CIUC"}));
-  sub->add_option("--p0-kPa", a->p0_kpa, "Isotropic consolidation stress p0' [kPa]");
-  sub->add_option("--rate", a->rate, "Axial strain rate [1/s] (default 1)");
-  sub->add_option("--inertial-number", a->inertial, "Target inertial number at p0' (instead of --rate)");
-  sub->add_option("--final-strain", a->final_strain, "Final axial strain [-]");
-  sub->add_option("--output-interval", a->output_interval, "Axial strain between history rows [-]");
-  sub->add_option("--kn", a->kn, "Normal contact stiffness [N/m]");
-  sub->add_option("--ks", a->ks, "Tangential contact stiffness [N/m]");
-  sub->add_option("--mu", a->mu, "Sphere friction coefficient");
-  sub->add_option("--mu-wall", a->mu_wall, "Wall friction coefficient");
-  sub->add_option("--damping", a->damping, "Local damping coefficient");
-  sub->add_option("--density", a->density, "Solid density [kg/m3]");
-  sub->add_option("--density-scale", a->density_scale, "Uniform density scaling factor (recorded)");
-  sub->add_option("--unbalanced-tolerance", a->unbalanced_tolerance, "Consolidation: unbalanced ratio tolerance");
-  sub->add_option("--snapshots", a->snapshots, "Axial strains of the VTP snapshots");
+  sub->add_option("--mass-scaling-d-mm", a->mass_scaling_d_mm, "Spheres below this diameter get its mass (0 = off)")->capture_default_str();
+  sub->add_option("--type", a->type, "CIDC or CIUC")->check(CLI::IsMember({"CIDC", "CIUC"}))->capture_default_str();
+  sub->add_option("--p0-kPa", a->p0_kpa, "Isotropic consolidation stress p0' [kPa]")->capture_default_str();
+  sub->add_option("--rate", a->rate, "Axial strain rate [1/s] (> 0; default 1)")->check(positive_number());
+  sub->add_option("--inertial-number", a->inertial, "Target inertial number at p0' (> 0; instead of --rate)")->check(positive_number());
+  sub->add_option("--final-strain", a->final_strain, "Final axial strain [-]")->capture_default_str();
+  sub->add_option("--output-interval", a->output_interval, "Axial strain between history rows [-]")->capture_default_str();
+  sub->add_option("--kn", a->kn, "Normal contact stiffness [N/m]")->capture_default_str();
+  sub->add_option("--ks", a->ks, "Tangential contact stiffness [N/m]")->capture_default_str();
+  sub->add_option("--mu", a->mu, "Sphere friction coefficient")->capture_default_str();
+  sub->add_option("--mu-wall", a->mu_wall, "Wall friction coefficient")->capture_default_str();
+  sub->add_option("--damping", a->damping, "Local damping coefficient")->capture_default_str();
+  sub->add_option("--density", a->density, "Solid density [kg/m3]")->capture_default_str();
+  sub->add_option("--density-scale", a->density_scale, "Uniform density scaling factor (recorded)")->capture_default_str();
+  sub->add_option("--unbalanced-tolerance", a->unbalanced_tolerance, "Consolidation: unbalanced ratio tolerance")->capture_default_str();
+  sub->add_option("--snapshots", a->snapshots, "Axial strains of the VTP snapshots")->capture_default_str();
   sub->add_flag("--contacts", a->contacts, "Also write the contact force network");
-  sub->add_option("--threads", a->threads, "Threads for this test");
+  sub->add_option("--threads", a->threads, "Threads for this test")->check(thread_count(1))->capture_default_str();
   sub->add_option("--set", a->sets, "Override a key of the one-test study file (repeatable)");
-  sub->add_option("-o,--output", a->out, "Run folder (default triaxial-run)");
+  sub->add_option("-o,--output", a->out, "Run folder (default triaxial-run)")->capture_default_str();
   sub->add_flag("--resume", a->resume, "Continue an interrupted test in the folder");
   sub->add_flag("--force", a->force, "Run again in a new folder even if the folder holds a finished test");
   sub->add_flag("--json", a->json, "Print summary.json on stdout");

@@ -22,6 +22,17 @@ void register_command(CLI::App& app, CLI::App* sub, CommandRunner run);
 /// Exit code chosen by whichever subcommand ran.
 int& selected_exit_code();
 
+/// The most threads (or parallel jobs) a command accepts: 4 × this machine's cores. More would
+/// only oversubscribe the cores, and a huge count makes the OpenMP runtime fail at start.
+int max_threads();
+
+/// A CLI11 check for --threads / --jobs: an integer in [min, max_threads()] (min 1 for threads,
+/// 0 for jobs, where 0 means one per core).
+CLI::Validator thread_count(int min);
+
+/// A CLI11 check for a rate or an inertial number: a finite number > 0.
+CLI::Validator positive_number();
+
 // One declaration per subcommand file.
 void add_analyze_command(CLI::App& app);
 void add_bench_command(CLI::App& app);

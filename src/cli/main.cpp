@@ -1,10 +1,14 @@
 // grainlab: the virtual triaxial laboratory (see README.md). This file only wires subcommands.
+#include <cmath>
 #include <cstdio>
 #include <exception>
+#include <string>
+#include <thread>
 
 #include <fmt/core.h>
 
 #include "cli/command.hpp"
+#include "core/text.hpp"
 #include "core/version.hpp"
 
 namespace grainlab::cli {
@@ -12,6 +16,46 @@ namespace grainlab::cli {
 int& selected_exit_code() {
   static int code = exit_ok;
   return code;
+}
+
+int max_threads() {
+  const unsigned cores = std::thread::hardware_concurrency();
+  return 4 * static_cast<int>(cores > 0 ? cores : 1);
+}
+
+CLI::Validator thread_count(int min) {
+  return CLI::Validator(
+      [min](std::string& v) -> std::string {
+        long n = 0;
+        std::size_t used = 0;
+        try {
+          n = std::stol(v, &used);
+        } catch (const std::exception&) {
+          used = 0;
+        }
+        if (used != v.size() || v.empty()) return fmt::format("expected an integer, got '{}'", v);
+        if (n < min || n > max_threads())
+          return fmt::format("expected an integer in [{}, {}] (4 x this machine's cores), got {}", min, max_threads(), n);
+        return {};
+      },
+      fmt::format("INT in [{}, {}]", min, max_threads()));
+}
+
+CLI::Validator positive_number() {
+  return CLI::Validator(
+      [](std::string& v) -> std::string {
+        double x = 0;
+        std::size_t used = 0;
+        try {
+          x = std::stod(v, &used);
+        } catch (const std::exception&) {
+          used = 0;
+        }
+        if (used != v.size() || v.empty()) return fmt::format("expected a number, got '{}'", v);
+        if (!(x > 0) || !std::isfinite(x)) return fmt::format("expected a finite number > 0, got {}", v);
+        return {};
+      },
+      "NUMBER > 0");
 }
 
 void register_command(CLI::App& /*app*/, CLI::App* sub, CommandRunner run) {
@@ -36,6 +80,20 @@ int main(int argc, char** argv) {
   add_triaxial_command(app);
   add_study_command(app);
   add_calibrate_command(app);
+  // A first word that is no subcommand: say so (CLI11 alone reports "A subcommand is required").
+  if (argc > 1 && argv[1][0] != '-') {
+    std::string names;
+    bool known = false;
+    for (const CLI::App* sub : app.get_subcommands([](CLI::App*) { return true; })) {
+      known = known || sub->get_name() == argv[1];
+      names += (names.empty() ? "" : ", ") + sub->get_name();
+    }
+    if (!known) {
+      fmt::print(stderr, "grainlab: unknown subcommand '{}'; expected one of: {} (grainlab --help)\n",
+                 grainlab::printable(argv[1], 80), names);
+      return exit_bad_input;
+    }
+  }
   try {
     app.parse(argc, argv);
   } catch (const CLI::ParseError& e) {

@@ -152,7 +152,8 @@ struct ShearKeys {
   // Reads the [shear]-style keys under `prefix` with defaults `d`.
   static Expected<triaxial::ShearDef> read(config::Config& c, const std::string& prefix, triaxial::ShearDef d) {
     using config::Range;
-    TRY_ASSIGN(p0, c.number(prefix + "p0_kPa", d.p0 / 1e3, Range::positive()));
+    // Up to 1 GPa: far above any soil test; a larger p0' is a unit slip (Pa given as kPa).
+    TRY_ASSIGN(p0, c.number(prefix + "p0_kPa", d.p0 / 1e3, Range::open_closed(0, 1e6)));
     d.p0 = p0 * 1e3;
     TRY_ASSIGN(fs_, c.number(prefix + "final_strain", d.final_strain, Range::open(0, 0.9)));
     d.final_strain = fs_;
@@ -178,6 +179,46 @@ struct ShearKeys {
     return d;
   }
 };
+
+// The origin of a [shear]-style key of test `tp`: its own table if it sets it, else [shear], else
+// the file (a default).
+std::string shear_key_origin(const config::Config& c, const std::string& tp, const std::string& key) {
+  if (c.has(tp + key)) return c.origin(tp + key) + ": " + tp + key;
+  if (c.has("shear." + key)) return c.origin("shear." + key) + ": shear." + key;
+  return c.source_name() + ": " + key + " (default)";
+}
+
+// What a test's shear settings must satisfy, checked before any specimen is built (a mistake
+// here would otherwise surface only after minutes of preparation).
+Expected<void> check_shear_before_build(const config::Config& c, const std::string& tp, const triaxial::ShearDef& d) {
+  if (d.output_interval > d.final_strain)
+    return make_error("{} = {} is above the final strain {} ({}): expected at most final_strain",
+                      shear_key_origin(c, tp, "output_interval"), d.output_interval, d.final_strain,
+                      shear_key_origin(c, tp, "final_strain"));
+  if (!(d.strain_rate > 0) && !(d.inertial_number > 0))
+    return make_error("{}: the test has no loading rate: expected strain_rate_per_s > 0 or inertial_number > 0",
+                      shear_key_origin(c, tp, c.has(tp + "inertial_number") || c.has("shear.inertial_number")
+                                                  ? "inertial_number"
+                                                  : "strain_rate_per_s"));
+  return {};
+}
+
+// The stiffness number κ = k_n / (p0' d50) of a linear contact (the ratio of the contact stiffness
+// to the stress times a grain size): the mean overlap is about 1/κ of a diameter. Below 100 the
+// spheres would overlap by percents of their size and the contact law no longer describes rigid
+// grains; such a k_n (or p0') is a slip of units, refused before anything runs. The study's glass
+// balls have κ ≈ 8e4 at 400 kPa.
+constexpr double kMinStiffnessNumber = 100.0;
+Expected<void> check_stiffness_number(const config::Config& c, const std::string& key, double kn, double p0,
+                                      const SpecimenSpec& s) {
+  if (s.source != SpecimenSource::Build || !(s.grading.d50_m > 0)) return {};  // d50 known only once loaded
+  const double kappa = kn / (p0 * s.grading.d50_m);
+  if (kappa >= kMinStiffnessNumber) return {};
+  return make_error("{}: {} = {:.3g} N/m against p0' = {:.4g} kPa and d50 = {:.3g} mm gives a stiffness number "
+                    "k_n/(p0' d50) = {:.3g}: expected at least {} (overlaps below 1 % of a diameter; the study's "
+                    "glass has about 8e4): check the units of k_n and p0'",
+                    c.origin(key), key, kn, p0 / 1e3, s.grading.d50_m * 1e3, kappa, kMinStiffnessNumber);
+}
 
 }  // namespace
 
@@ -307,6 +348,7 @@ Expected<StudyDef> parse_study(config::Config& c) {
     TRY_ASSIGN(loading, c.choice(tp + "loading", "CIUC", {"CIDC", "CIUC"}));
     TRY_ASSIGN(sh, ShearKeys::read(c, tp, shear));
     spec.shear = sh;
+    if (auto r = check_shear_before_build(c, tp, spec.shear); !r) return r.error();
     spec.shear.drainage = loading == "CIDC" ? triaxial::Drainage::Drained : triaxial::Drainage::Undrained;
     spec.consolidation = cons;
     spec.consolidation.p0 = spec.shear.p0;
@@ -428,13 +470,14 @@ Expected<StudyDef> parse_study(config::Config& c) {
     const std::string mp = "materials." + mname + ".";
     TRY_ASSIGN(rho, c.number(mp + "density_kg_per_m3", 2500.0, Range::positive()));
     s.density = rho;
-    TRY_ASSIGN(kn, c.number(mp + "kn_N_per_m", 3.0e7, Range::positive()));
-    TRY_ASSIGN(ks, c.number(mp + "ks_N_per_m", 1.0e7, Range::positive()));
+    TRY_ASSIGN(kn, c.number(mp + "kn_N_per_m", 3.0e7, Range::open_closed(0, 1e12)));
+    TRY_ASSIGN(ks, c.number(mp + "ks_N_per_m", 1.0e7, Range::open_closed(0, 1e12)));
     TRY_ASSIGN(mu, c.number(mp + "mu", 0.453, Range::non_negative()));
     TRY_ASSIGN(muw, c.number(mp + "mu_wall", 0.0, Range::non_negative()));
     TRY_ASSIGN(damp, c.number(mp + "damping", 0.628, Range::closed_open(0, 1)));
     TRY_ASSIGN(dsc, c.number(mp + "density_scale", 1.0, Range::positive()));
     TRY_ASSIGN(tss, c.number(mp + "time_step_safety", 0.6, Range::open_closed(0, 1)));
+    if (auto r = check_stiffness_number(c, mp + "kn_N_per_m", kn, spec.shear.p0, s); !r) return r.error();
     s.world.particle_law = dem::LinearSpringCoulomb{.k_n = kn, .k_s = ks, .mu = mu};
     s.world.wall_law = dem::LinearSpringCoulomb{.k_n = kn, .k_s = ks, .mu = muw};
     s.world.local_damping = damp;

@@ -32,4 +32,32 @@ grep -q '"status": "state_not_reached"' "$T/un/study.json" || fail "state not re
 "$G" study "$T/unreach.toml" --fidelity paper -o "$T/un2" 2> "$T/err5"; rc=$?
 [ $rc -eq 2 ] || fail "--fidelity with FILE: exit $rc"
 grep -q "cannot be used with FILE" "$T/err5" || fail "--fidelity with FILE message: $(cat "$T/err5")"
+# Options and values out of range are refused up front (exit 2, no folder, the range named), never
+# run with a substitute (a rate <= 0 used to run at 1 /s, --threads 100000 crashed the OpenMP
+# runtime, k_n = 1e-300 or p0' = 1e12 kPa ran for minutes).
+refused() {  # refused "what" "expected message" ARGS...
+  what=$1; msg=$2; shift 2
+  "$G" "$@" -o "$T/bad" > "$T/out_bad" 2> "$T/err_bad"; rc=$?
+  [ $rc -eq 2 ] || fail "$what: exit $rc, expected 2: $(cat "$T/err_bad")"
+  grep -q -- "$msg" "$T/err_bad" || fail "$what: message: $(cat "$T/err_bad")"
+  [ ! -e "$T/bad" ] || fail "$what: a folder was made"
+}
+refused "--threads 0" "--threads: expected an integer in \[1, " triaxial --threads 0
+refused "--threads -1" "--threads: expected an integer in \[1, " triaxial --threads -1
+refused "--threads 100000" "got 100000" triaxial --threads 100000
+refused "--rate 0" "--rate: expected a finite number > 0, got 0" triaxial --rate 0
+refused "--rate -1" "--rate: expected a finite number > 0, got -1" triaxial --rate -1
+refused "--inertial-number 0" "--inertial-number: expected a finite number > 0" triaxial --inertial-number 0
+refused "study --jobs -1" "--jobs: expected an integer in \[0, " study --jobs -1
+refused "bench --threads 100000" "--threads: expected an integer in \[1, " bench --threads 100000
+refused "output interval above the final strain" "shear.output_interval = 0.5 is above the final strain 0.1" \
+  triaxial --output-interval 0.5 --final-strain 0.1
+refused "zero rate in the file" "the test has no loading rate" triaxial --set shear.strain_rate_per_s=0
+refused "p0 1e12 kPa" "shear.p0_kPa: expected a number in (0, 1000000\]" triaxial --p0-kPa 1e12
+refused "k_n 1e300" "materials.m.kn_N_per_m: expected a number in (0, 1000000000000\]" triaxial --kn 1e300
+refused "k_n 1e-300" "stiffness number k_n/(p0' d50) = 2.78e-303: expected at least 100" triaxial --kn 1e-300
+refused "k_n 30 N/m (kN/mm slip)" "k_n/(p0' d50) = 0.0833" triaxial --kn 30
+"$G" triaxal > "$T/out_sub" 2> "$T/err_sub"; rc=$?
+[ $rc -eq 2 ] || fail "unknown subcommand: exit $rc"
+grep -q "unknown subcommand 'triaxal'; expected one of: .*triaxial" "$T/err_sub" || fail "unknown subcommand message: $(cat "$T/err_sub")"
 echo "study/triaxial CLI: all checks passed"

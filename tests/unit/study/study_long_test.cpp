@@ -175,16 +175,37 @@ loading = "CIDC"
   fs::remove_all(dir);
 }
 
-TEST(DefaultStudy, RunsEndToEndAndShowsTheTrend) {
+// The default study (Table 2 at D_r = 0.42, quick) end to end: every test either finishes with its
+// specimen at D_r = 0.42 ± 0.03 against the index void ratios it records, or is listed as out of
+// the preparation's reach (test 5's 1000-sphere Cu = 5 box cannot hold D_r = 0.42 at μ = 0.453;
+// docs/triaxial.md §6a). No trend in Cu is asserted: whether the study's trend appears at equal
+// D_r is a result (docs/triaxial.md §6c), not a property of the code.
+TEST(DefaultStudy, RunsEndToEndWithEverySpecimenAtItsRelativeDensity) {
   const fs::path dir = temp("default-study");
   auto r = run_study(default_def(), dir, {});
   ASSERT_TRUE(r) << r.error().message;
   std::cout << r->table;
   ASSERT_EQ(r->runs.size(), 5u);
-  EXPECT_TRUE(r->json["fits"]["q_s"].contains("a"));
-  const double qs2 = r->runs[1].summary["results"]["q_s"]["q_kPa"].get<double>();
-  const double qs5 = r->runs[4].summary["results"]["q_s"]["q_kPa"].get<double>();
-  EXPECT_GT(qs2, qs5);  // the study: q_s falls as Cu rises
+  for (const auto& f : r->failed)
+    EXPECT_TRUE(f.state_not_reached) << f.test << ": " << f.message;  // only "state not reached" is allowed
+  std::size_t finished = 0;
+  for (const auto& run : r->runs) {
+    if (run.summary.is_null()) continue;
+    ++finished;
+    const auto& st = run.summary["specimen"]["state"];
+    const double e_min = st["index_void_ratios"]["e_min"].get<double>();
+    const double e_max = st["index_void_ratios"]["e_max"].get<double>();
+    const double e0 = run.summary["specimen"]["e0"].get<double>();
+    const double dr = (e_max - e0) / (e_max - e_min);  // recomputed from the recorded references
+    EXPECT_NEAR(dr, 0.42, 0.03) << run.dir;
+    EXPECT_NEAR(st["D_r"].get<double>(), dr, 1e-9) << run.dir;
+    EXPECT_TRUE(std::isfinite(run.summary["results"]["q_s"]["q_kPa"].get<double>())) << run.dir;
+    EXPECT_TRUE(fs::exists(run.dir / "history.csv"));
+  }
+  EXPECT_GE(finished, 4u);  // tests 1–4 (Cu 1.1, 1.4, 2.5) are within reach
+  EXPECT_TRUE(fs::exists(dir / "study.json"));
+  EXPECT_TRUE(fs::exists(dir / "study_table.txt"));
+  EXPECT_TRUE(r->json["fits"].contains("q_s"));
   fs::remove_all(dir);
 }
 
