@@ -61,6 +61,12 @@ int run_study_command(const StudyArgs& a) {
   if (a.jobs >= 0) def->jobs = a.jobs;
   std::filesystem::path dir = a.out.empty() ? std::filesystem::path("grainlab-runs") / def->name : std::filesystem::path(a.out);
   if (a.force && std::filesystem::exists(dir)) dir = unused_path(dir);  // recompute, in a new folder
+  // A folder whose tests were asked with other inputs is bad input: its results do not answer
+  // this study (the message lists what differs).
+  if (auto r = study::check_run_folders(*def, dir); !r) {
+    fmt::print(stderr, "grainlab study: {}\n", r.error().message);
+    return exit_bad_input;
+  }
   fmt::print(stderr, "grainlab study: {} tests of '{}' in {}\n", def->tests.size(), def->name, dir.string());
   study::StudyOptions o;
   o.resume = a.resume;

@@ -10,6 +10,7 @@
 
 #include "cli/command.hpp"
 #include "config/config.hpp"
+#include "core/hash.hpp"
 #include "core/output_dir.hpp"
 #include "study/interrupt.hpp"
 #include "study/study.hpp"
@@ -34,7 +35,7 @@ struct TriaxialArgs {
   bool contacts = false;
   int threads = 1;
   std::vector<std::string> sets;
-  std::string out = "triaxial-run";
+  std::string out;  ///< empty: grainlab-runs/triaxial-<hash of the request>
   bool resume = false, force = false, json = false;
 };
 
@@ -73,6 +74,13 @@ std::string as_study(const TriaxialArgs& a) {
   return s;
 }
 
+std::filesystem::path default_run_dir(const nlohmann::json& request) {
+  const std::string text = request.dump();
+  StateHasher h;
+  h.add_bytes(text.data(), text.size());
+  return std::filesystem::path("grainlab-runs") / fmt::format("triaxial-{:012x}", h.value() >> 16);
+}
+
 int run_triaxial(const TriaxialArgs& a) {
   if (!a.specimen.empty() && !a.packing.empty()) {
     fmt::print(stderr, "grainlab triaxial: give --specimen or --packing, not both\n");
@@ -101,12 +109,21 @@ int run_triaxial(const TriaxialArgs& a) {
     return exit_bad_input;
   }
   for (const auto& n : def->notes) fmt::print(stderr, "grainlab triaxial: note: {}\n", n);
+  // Without -o the folder is named by what is asked (a hash of the test's request): the same
+  // request finds its own run again (done, or to --resume), a different one gets another folder.
+  std::filesystem::path dir = a.out.empty() ? default_run_dir(def->tests.front().request) : std::filesystem::path(a.out);
+  if (a.force && std::filesystem::exists(dir)) dir = unused_path(dir);
+  if (auto r = study::check_folder_request(def->tests.front(), dir); !r) {
+    fmt::print(stderr, "grainlab triaxial: {}\n", r.error().message);
+    return exit_bad_input;
+  }
+  if (a.out.empty()) fmt::print(stderr, "grainlab triaxial: run folder {}\n", dir.string());
   // A state target (D_r) is resolved against the grading's index void ratios, cached in
   // <run>/cache unless --cache names a shared folder.
   study::StudyOptions so;
   so.stop = study::install_stop_handler();
   so.progress = [](const study::Progress& p) { fmt::print(stderr, "{}\n", study::format_progress(p)); };
-  so.cache_dir = a.cache.empty() ? std::filesystem::path(a.out) / "cache" : std::filesystem::path(a.cache);
+  so.cache_dir = a.cache.empty() ? dir / "cache" : std::filesystem::path(a.cache);
   auto resolved = study::resolve_specimen_states(*def, so.cache_dir, a.threads, so);
   if (!resolved) {
     fmt::print(stderr, "grainlab triaxial: {}\n", resolved.error().message);
@@ -120,8 +137,6 @@ int run_triaxial(const TriaxialArgs& a) {
   study::TestSpec spec = resolved->front();
   spec.threads = a.threads;
   spec.command_line = "grainlab triaxial";
-  std::filesystem::path dir = a.out;
-  if (a.force && std::filesystem::exists(dir)) dir = unused_path(dir);
   if (study::is_finished(dir)) {
     fmt::print(stderr, "grainlab triaxial: {} holds a finished test (not recomputed; --force runs it again in a new folder)\n",
                dir.string());
@@ -205,7 +220,7 @@ void add_triaxial_command(CLI::App& app) {
   sub->add_flag("--contacts", a->contacts, "Also write the contact force network");
   sub->add_option("--threads", a->threads, "Threads for this test")->check(thread_count(1))->capture_default_str();
   sub->add_option("--set", a->sets, "Override a key of the one-test study file (repeatable)");
-  sub->add_option("-o,--output", a->out, "Run folder (default triaxial-run)")->capture_default_str();
+  sub->add_option("-o,--output", a->out, "Run folder (default grainlab-runs/triaxial-<hash of the inputs>)");
   sub->add_flag("--resume", a->resume, "Continue an interrupted test in the folder");
   sub->add_flag("--force", a->force, "Run again in a new folder even if the folder holds a finished test");
   sub->add_flag("--json", a->json, "Print summary.json on stdout");

@@ -419,4 +419,10 @@ std::string Config::resolved_toml() const {
   return os.str();
 }
 
+std::string Config::resolved_json() const {
+  std::ostringstream os;
+  os << toml::json_formatter{impl_->root} << '\n';
+  return os.str();
+}
+
 }  // namespace grainlab::config

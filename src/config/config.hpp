@@ -110,6 +110,8 @@ class Config {
   /// The resolved configuration as TOML: the file's values, overrides applied, and the
   /// defaults that getters supplied. Used for provenance (config.resolved.toml).
   std::string resolved_toml() const;
+  /// The same as JSON text (tables → objects), for records that compare inputs key by key.
+  std::string resolved_json() const;
 
  private:
   struct Impl;

@@ -41,6 +41,7 @@ std::vector<TestSpec> csl_tests(const TestSpec& base, const CslSettings& s, cons
     sp.target_e0 = s.initial.kind == StateKind::VoidRatio ? s.initial.value : -1;
     sp.state_ref.reset();
     t.extra = {{"csl", grading}, {"grading", grading}};
+    t.request = nullptr;  // the cache folder's name is the hash of its inputs (test_inputs_json)
     out.push_back(std::move(t));
   }
   return out;

@@ -2,6 +2,8 @@
 
 #include <chrono>
 #include <cmath>
+#include <cstdlib>
+#include <map>
 #include <fstream>
 #include <numbers>
 #include <sstream>
@@ -10,6 +12,7 @@
 
 #include "analysis/results_json.hpp"
 #include "core/output_dir.hpp"
+#include "core/text.hpp"
 #include "io/provenance.hpp"
 #include "io/vtk_writer.hpp"
 #include "grading/sampler.hpp"
@@ -105,8 +108,86 @@ std::string format_progress(const Progress& p) {
                      100 * p.eps_a, p.q / 1e3, p.p / 1e3, eta);
 }
 
+namespace {
+
+// The files of a test folder before it finishes (an unfinished preparation may leave any of them).
+const std::vector<std::string> kRunFiles = {"request.json", "specimen.ckpt", "consolidation.csv", "run.json",
+                                            "history.csv", "shear.checkpoint"};
+
+// The shear checkpoint pair of generation g ('a' or 'b'); legacy folders (before the pair was
+// committed as one unit) hold shear.ckpt + shear.state without shear.checkpoint.
+fs::path pair_world(const fs::path& dir, char g) { return dir / fmt::format("shear-{}.ckpt", g); }
+fs::path pair_state(const fs::path& dir, char g) { return dir / fmt::format("shear-{}.state", g); }
+
+// The generation shear.checkpoint names: 'a' or 'b'; 'L' for a legacy pair; 0 for none.
+Expected<char> current_generation(const fs::path& dir) {
+  std::ifstream i(dir / "shear.checkpoint");
+  if (!i) return fs::exists(dir / "shear.state") ? 'L' : '\0';
+  std::string g;
+  i >> g;
+  if (g != "a" && g != "b")
+    return make_error("{}: expected 'a' or 'b' (the current shear checkpoint pair), got '{}'",
+                      (dir / "shear.checkpoint").string(), printable(g, 40));
+  return g[0];
+}
+
+// Fault injection (tests): ends the process as a kill would at the named point.
+void fault_point(const RunOptions& o, const char* point) {
+  static std::atomic<int> seen{0};
+  if (o.fault_at.empty() || o.fault_at != point) return;
+  if (++seen >= o.fault_occurrence) std::_Exit(fault_exit_code);
+}
+
+void flatten(const json& j, const std::string& prefix, std::map<std::string, std::string>& out) {
+  if (j.is_object() && !j.empty()) {
+    for (const auto& [k, v] : j.items()) flatten(v, prefix.empty() ? k : prefix + "." + k, out);
+  } else {
+    out[prefix] = j.dump();
+  }
+}
+
+}  // namespace
+
 bool is_finished(const fs::path& dir) { return fs::exists(dir / "summary.json"); }
-bool is_interrupted(const fs::path& dir) { return !is_finished(dir) && fs::exists(dir / "shear.state"); }
+bool is_interrupted(const fs::path& dir) {
+  if (is_finished(dir)) return false;
+  for (const auto& f : kRunFiles)
+    if (fs::exists(dir / f)) return true;
+  return fs::exists(dir / "shear.state");
+}
+
+std::vector<std::string> request_differences(const json& had, const json& asked, std::size_t max_lines) {
+  std::map<std::string, std::string> a, b;
+  flatten(had, "", a);
+  flatten(asked, "", b);
+  std::vector<std::string> lines;
+  std::size_t n = 0;
+  auto add = [&](const std::string& key, const std::string& was, const std::string& now) {
+    if (++n <= max_lines) lines.push_back(fmt::format("{}: {} → {}", key, printable(was, 80), printable(now, 80)));
+  };
+  for (const auto& [k, v] : a) {
+    const auto it = b.find(k);
+    if (it == b.end()) add(k, v, "(not set)");
+    else if (it->second != v) add(k, v, it->second);
+  }
+  for (const auto& [k, v] : b)
+    if (!a.count(k)) add(k, "(not set)", v);
+  if (n > max_lines) lines.push_back(fmt::format("… and {} more", n - max_lines));
+  return lines;
+}
+
+Expected<void> check_folder_request(const TestSpec& spec, const fs::path& dir) {
+  if (spec.request.is_null() || !fs::exists(dir / "request.json")) return {};  // nothing to compare
+  auto had = read_json(dir / "request.json");
+  if (!had) return had.error();
+  const auto diff = request_differences(*had, spec.request);
+  if (diff.empty()) return {};
+  std::string list;
+  for (const auto& d : diff) list += "\n  " + d;
+  return make_error("'{}' holds a {} test asked with other inputs (folder → now):{}\nits results do not answer "
+                    "this request: choose another -o DIR, or --force to run into a new folder",
+                    dir.string(), is_finished(dir) ? "finished" : "unfinished", list);
+}
 
 json specimen_facts(const dem::World& w) {
   const auto& p = w.particles();
@@ -379,6 +460,7 @@ struct Snapshotter {
 Expected<RunOutcome> run_test(const TestSpec& spec, const fs::path& dir, const RunOptions& o) {
   RunOutcome out;
   out.dir = dir;
+  if (auto r = check_folder_request(spec, dir); !r) return r.error();
   if (is_finished(dir)) {
     auto s = read_json(dir / "summary.json");
     if (!s) return s.error();
@@ -390,32 +472,64 @@ Expected<RunOutcome> run_test(const TestSpec& spec, const fs::path& dir, const R
   std::optional<dem::World> world;
   std::optional<triaxial::ShearTest> test;
   json run;  // run.json: what is known before the shear ends (specimen, consolidation, wall time)
-  if (is_interrupted(dir)) {
-    if (!o.resume)
-      return make_error("'{}' holds an interrupted test: pass --resume to continue it, or choose another -o DIR",
-                        dir.string());
-    auto w = dem::World::load_checkpoint(dir / "shear.ckpt");
+  const auto generation_r = current_generation(dir);
+  if (!generation_r) return generation_r.error();
+  const char generation = generation_r.value();
+  const bool prepared = generation == '\0' && fs::exists(dir / "run.json") && fs::exists(dir / "specimen.ckpt");
+  if (is_interrupted(dir) && !o.resume)
+    return make_error("'{}' holds an unfinished test ({}): pass --resume to continue it, or choose another -o DIR",
+                      dir.string(), generation ? "a shear checkpoint" : prepared ? "a saved specimen, not sheared yet"
+                                                                                  : "an unfinished preparation");
+  if (generation) {
+    // A shear checkpoint: continue it.
+    const fs::path wp = generation == 'L' ? dir / "shear.ckpt" : pair_world(dir, generation);
+    const fs::path sp = generation == 'L' ? dir / "shear.state" : pair_state(dir, generation);
+    auto w = dem::World::load_checkpoint(wp);
     if (!w) return w.error();
     world.emplace(std::move(w.value()));
-    auto t = triaxial::ShearTest::resume(*world, dir / "shear.state");
+    auto t = triaxial::ShearTest::resume(*world, sp);
     if (!t) return t.error();
     test.emplace(std::move(t.value()));
     auto r = read_json(dir / "run.json");
     if (!r) return r.error();
     run = *r;
   } else {
-    auto d = prepare_output_dir(dir, {"history.csv", "summary.json", "specimen.ckpt", "run.json"});
-    if (!d) return d.error();
-    auto sp = prepare_specimen(spec.specimen, spec.consolidation, o.progress, spec.name);
-    if (!sp) return make_error("{}: {}", spec.name, sp.error().message);
-    world.emplace(std::move(sp->world));
-    if (auto r = world->save_checkpoint(dir / "specimen.ckpt"); !r) return r.error();
-    const std::string csv = sp->facts["consolidation_csv"].get<std::string>();
-    sp->facts.erase("consolidation_csv");
-    if (auto r = write_text_file_atomic(dir / "consolidation.csv", csv); !r) return r.error();
-    run["specimen"] = sp->facts;
-    run["provenance"] = io::provenance_json(spec.command_line);
-    run["wall_time_s"] = seconds_since(t_start);
+    if (prepared) {
+      // Killed after the specimen was saved, before the first shear checkpoint: shear it.
+      auto r = read_json(dir / "run.json");
+      if (!r) return r.error();
+      run = *r;
+      auto w = dem::World::load_checkpoint(dir / "specimen.ckpt");
+      if (!w) return w.error();
+      world.emplace(std::move(w.value()));
+    } else {
+      // A new test, or one killed during its preparation (its partial files are replaced: the
+      // preparation is deterministic, so it starts again).
+      std::error_code ec;
+      for (const char* f : {"specimen.ckpt", "consolidation.csv", "history.csv"}) fs::remove(dir / f, ec);
+      auto d = prepare_output_dir(dir, {"history.csv", "summary.json", "specimen.ckpt", "run.json"});
+      if (!d) return d.error();
+      if (!spec.request.is_null() && !fs::exists(dir / "request.json"))
+        if (auto r = write_text_file_atomic(dir / "request.json", spec.request.dump(1)); !r) return r.error();
+      auto sp = prepare_specimen(spec.specimen, spec.consolidation, o.progress, spec.name);
+      if (!sp) {
+        fs::remove(dir / "request.json", ec);  // nothing was made: the folder is free again
+        return make_error("{}: {}", spec.name, sp.error().message);
+      }
+      world.emplace(std::move(sp->world));
+      if (auto r = world->save_checkpoint(dir / "specimen.ckpt"); !r) return r.error();
+      fault_point(o, "specimen.ckpt");
+      const std::string csv = sp->facts["consolidation_csv"].get<std::string>();
+      sp->facts.erase("consolidation_csv");
+      if (auto r = write_text_file_atomic(dir / "consolidation.csv", csv); !r) return r.error();
+      run["specimen"] = sp->facts;
+      run["provenance"] = io::provenance_json(spec.command_line);
+      run["wall_time_s"] = seconds_since(t_start);
+      // run.json last: with specimen.ckpt it marks the specimen as saved (a kill after it
+      // resumes with the shear).
+      if (auto r = write_text_file_atomic(dir / "run.json", run.dump(1)); !r) return r.error();
+      fault_point(o, "run.json");
+    }
     if (world->def().threads != spec.threads) world->set_threads(spec.threads);
     auto t = triaxial::ShearTest::start(*world, spec.shear);
     if (!t) return make_error("{}: {}", spec.name, t.error().message);
@@ -431,15 +545,30 @@ Expected<RunOutcome> run_test(const TestSpec& spec, const fs::path& dir, const R
   Snapshotter snaps{dir / "snapshots", spec.snapshot_strains, spec.contact_network};
   if (auto r = snaps.write_due(w, st.eps_a(w)); !r) return r.error();
 
+  // The World and the controller state are one unit: both are written into the generation not
+  // in use, then shear.checkpoint names it (one atomic rename), then the older pair goes. A kill
+  // at any point leaves the previous pair named, or the new one; run.json and history.csv follow
+  // from the named pair (a resume rewrites them).
+  char current = generation == 'a' || generation == 'b' ? generation : '\0';
   auto checkpoint = [&]() -> Expected<void> {
-    // World first, then the state: a state file always belongs to the checkpoint beside it.
-    if (auto r = w.save_checkpoint(dir / "shear.ckpt"); !r) return r;
-    if (auto r = st.save(dir / "shear.state"); !r) return r;
+    const char next = current == 'a' ? 'b' : 'a';
+    if (auto r = w.save_checkpoint(pair_world(dir, next)); !r) return r;
+    fault_point(o, "shear-world");
+    if (auto r = st.save(pair_state(dir, next)); !r) return r;
+    fault_point(o, "shear-state");
+    if (auto r = write_text_file_atomic(dir / "shear.checkpoint", std::string(1, next) + "\n"); !r) return r;
+    fault_point(o, "shear-commit");
+    std::error_code ec;
+    if (current) fs::remove(pair_world(dir, current), ec), fs::remove(pair_state(dir, current), ec);
+    fs::remove(dir / "shear.ckpt", ec), fs::remove(dir / "shear.state", ec);  // a legacy pair, replaced
+    current = next;
     run["wall_time_s"] = wall_before + seconds_since(t_shear);
     if (auto r = write_text_file_atomic(dir / "run.json", run.dump(1)); !r) return r;
-    return write_text_file_atomic(dir / "history.csv", triaxial::history_csv(st.history()));
+    if (auto r = write_text_file_atomic(dir / "history.csv", triaxial::history_csv(st.history())); !r) return r;
+    fault_point(o, "history");
+    return {};
   };
-  if (!fs::exists(dir / "shear.state"))
+  if (!generation)
     if (auto r = checkpoint(); !r) return r.error();
 
   const dem::StepProfile profile_at_start = w.profile();
@@ -566,6 +695,8 @@ Expected<RunOutcome> run_test(const TestSpec& spec, const fs::path& dir, const R
   if (auto r = write_text_file_atomic(dir / "history.csv", triaxial::history_csv(st.history())); !r) return r.error();
   if (auto r = write_text_file_atomic(dir / "summary.json", summary.dump(2)); !r) return r.error();
   std::error_code ec;
+  for (char g : {'a', 'b'}) fs::remove(pair_world(dir, g), ec), fs::remove(pair_state(dir, g), ec);
+  fs::remove(dir / "shear.checkpoint", ec);
   fs::remove(dir / "shear.ckpt", ec);
   fs::remove(dir / "shear.state", ec);
   out.status = RunOutcome::Status::Finished;

@@ -1,17 +1,25 @@
 #pragma once
 // One triaxial test from specimen to results, in a run folder of its own:
 //
+//   <run>/request.json         what was asked: the test's resolved inputs (TestSpec::request),
+//                              written first; a later run into the folder must ask the same
 //   <run>/specimen.ckpt        the consolidated specimen (World checkpoint; reusable by other tests)
 //   <run>/consolidation.csv    the consolidation trace (step, σ_x, σ_y, σ_z, unbalanced, e)
-//   <run>/shear.ckpt + shear.state   the latest shear checkpoint (removed when the test is done)
+//   <run>/run.json             specimen facts, provenance, wall time (from the saved specimen on)
+//   <run>/shear-a.ckpt + shear-a.state, shear-b.*, shear.checkpoint
+//                              the latest shear checkpoint: a World and controller-state pair,
+//                              written into the generation not in use; shear.checkpoint (one
+//                              atomic rename) names the current one; removed when the test is done
 //   <run>/history.csv          one row per output interval (docs/analysis.md); rewritten at every
 //                              checkpoint, final when summary.json exists
 //   <run>/summary.json         specimen facts, numerics, provenance, wall time, SPEC §8 results
 //   <run>/snapshots/           ParaView files (eps_XXXX_spheres.vtp, ..., spheres.pvd, walls.pvd)
 //
-// A folder with summary.json holds a finished test and is never recomputed or overwritten. A
-// folder with shear.state is an interrupted test: resume = true continues it bit-identically
-// (the World checkpoint and the controller state are saved together, between two steps).
+// A folder with summary.json holds a finished test and is never recomputed or overwritten. Any
+// other folder of a test is an unfinished one, and resume = true continues it from what it holds:
+// a shear checkpoint (bit-identically: the pair is saved between two steps and committed as one
+// unit), else the saved specimen (run.json + specimen.ckpt: the shear starts from it), else
+// nothing complete (killed during the preparation: the preparation starts again, deterministic).
 #include <atomic>
 #include <cstdint>
 #include <filesystem>
@@ -86,6 +94,10 @@ struct TestSpec {
   int threads = 1;                     ///< threads for this test's World (shear)
   std::string command_line;            ///< for provenance
   nlohmann::json extra;                ///< more facts for summary.json ("study": fidelity, ...)
+  /// What decides this test's results, as asked (request.json; study::test_request): compared
+  /// with the folder's record before anything runs in it. Null: not recorded (the CSL's drained
+  /// tests, whose cache folders are named by a hash of their inputs).
+  nlohmann::json request;
 };
 
 struct Progress {
@@ -105,7 +117,14 @@ struct RunOptions {
   double progress_every_s = 5;
   /// Tests only: stop (after a checkpoint, as if interrupted) once ε_a reaches this.
   double interrupt_at_strain = -1;
+  /// Tests only (fault injection): end the process at once (std::_Exit(fault_exit_code), as a
+  /// kill -9 would) when the run reaches this named point: "specimen.ckpt", "run.json",
+  /// "shear-world", "shear-state", "shear-commit", "history" (docs/triaxial.md).
+  std::string fault_at;
+  /// Tests only: the number of the fault_at point's occurrence that ends the process (1 = first).
+  int fault_occurrence = 1;
 };
+inline constexpr int fault_exit_code = 86;
 
 struct RunOutcome {
   enum class Status { Finished, AlreadyDone, Interrupted } status = Status::Finished;
@@ -143,8 +162,18 @@ nlohmann::json specimen_facts(const dem::World& w);
 /// Runs (or resumes, or skips) one test in `dir`.
 Expected<RunOutcome> run_test(const TestSpec& spec, const std::filesystem::path& dir, const RunOptions& o);
 
-/// True when `dir` holds a finished test (summary.json) / an interrupted one (shear.state).
+/// True when `dir` holds a finished test (summary.json) / an interrupted one (a shear
+/// checkpoint, or a saved specimen not yet sheared, or an unfinished preparation).
 bool is_finished(const std::filesystem::path& dir);
 bool is_interrupted(const std::filesystem::path& dir);
+
+/// The differences between a folder's request.json and a new request, one "key: was → now" line
+/// each (dotted keys; at most `max_lines`, then a count); empty when they agree.
+std::vector<std::string> request_differences(const nlohmann::json& had, const nlohmann::json& asked,
+                                             std::size_t max_lines = 12);
+
+/// Fails when `dir` holds a test (finished or not) whose request.json differs from
+/// spec.request, naming the differing keys: its results would not answer this request.
+Expected<void> check_folder_request(const TestSpec& spec, const std::filesystem::path& dir);
 
 }  // namespace grainlab::study

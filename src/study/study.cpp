@@ -4,6 +4,8 @@
 
 #include <algorithm>
 #include <chrono>
+#include <fstream>
+#include <iterator>
 #include <map>
 #include <mutex>
 #include <set>
@@ -13,6 +15,7 @@
 
 #include "analysis/fit.hpp"
 #include "analysis/results_json.hpp"
+#include "core/hash.hpp"
 #include "core/output_dir.hpp"
 
 namespace grainlab::study {
@@ -218,6 +221,43 @@ Expected<void> check_stiffness_number(const config::Config& c, const std::string
                     "k_n/(p0' d50) = {:.3g}: expected at least {} (overlaps below 1 % of a diameter; the study's "
                     "glass has about 8e4): check the units of k_n and p0'",
                     c.origin(key), key, kn, p0 / 1e3, s.grading.d50_m * 1e3, kappa, kMinStiffnessNumber);
+}
+
+// What decides a test's results, as asked: its own tables of the resolved configuration
+// (defaults included) — the test, its specimen, grading and material — and the study-wide ones
+// it reads, less what only labels or paces a run (the test's index, the checkpoint interval).
+// A specimen or grading read from a file is recorded by the file's content.
+json test_request(const json& resolved, const TestSpec& t) {
+  auto table = [&](const char* group, const std::string& name) {
+    return resolved.contains(group) && resolved[group].contains(name) ? resolved[group][name] : json::object();
+  };
+  auto top = [&](const char* name) { return resolved.contains(name) ? resolved[name] : json::object(); };
+  json test = table("tests", t.name);
+  test.erase("index");
+  json outputs = top("outputs");
+  outputs.erase("checkpoint_every_s");
+  json r = {{"schema", "grainlab.request/1"},
+            {"test", test},
+            {"specimen", table("specimens", t.extra.value("specimen", ""))},
+            {"material", table("materials", t.extra.value("material", ""))},
+            {"consolidation", top("consolidation")},
+            {"shear", top("shear")},
+            {"outputs", outputs},
+            {"index", top("index")},
+            {"csl", top("csl")}};
+  const SpecimenSpec& s = t.specimen;
+  if (s.source == SpecimenSource::Build) r["grading"] = table("gradings", t.extra.value("grading", ""));
+  if (s.curve) r["grading_curve"] = {{"d_m", s.curve->diameters()}, {"passing", s.curve->passing()}};
+  if (s.source != SpecimenSource::Build) {
+    // The file's bytes (FNV-1a 64), not its path: a folder reused with another file is refused.
+    std::ifstream in(s.path, std::ios::binary);
+    std::string bytes((std::istreambuf_iterator<char>(in)), std::istreambuf_iterator<char>());
+    StateHasher h;
+    h.add_bytes(bytes.data(), bytes.size());
+    r["specimen_file_fnv64"] = fmt::format("{:016x}", h.value());
+    r["specimen"].erase(s.source == SpecimenSource::Checkpoint ? "checkpoint" : "packing");
+  }
+  return r;
 }
 
 }  // namespace
@@ -509,7 +549,17 @@ Expected<StudyDef> parse_study(config::Config& c) {
     return a.index != b.index ? a.index < b.index : a.name < b.name;
   });
   def.resolved_toml = c.resolved_toml();
+  const json resolved = json::parse(c.resolved_json());
+  for (TestSpec& t : def.tests) t.request = test_request(resolved, t);
   return def;
+}
+
+Expected<void> check_run_folders(const StudyDef& def, const fs::path& dir) {
+  std::string problems;
+  for (const TestSpec& t : def.tests)
+    if (auto r = check_folder_request(t, dir / t.name); !r) problems += (problems.empty() ? "" : "\n") + r.error().message;
+  if (problems.empty()) return {};
+  return make_error("{}", problems);
 }
 
 #undef TRY_ASSIGN
@@ -596,13 +646,35 @@ Expected<std::vector<TestSpec>> resolve_specimen_states(const StudyDef& def, con
   return tests;
 }
 
+namespace {
+
+// config.resolved.toml describes the study as last run into the folder; an earlier, different
+// one (tests added, say, each test's own request.json agreeing) is kept as
+// config.resolved.earlier-N.toml, never overwritten.
+Expected<void> write_resolved_config(const fs::path& dir, const std::string& toml) {
+  const fs::path p = dir / "config.resolved.toml";
+  if (fs::exists(p)) {
+    std::ifstream i(p);
+    const std::string old((std::istreambuf_iterator<char>(i)), std::istreambuf_iterator<char>());
+    if (old == toml) return {};
+    fs::path keep;
+    for (int n = 1; fs::exists(keep = dir / fmt::format("config.resolved.earlier-{}.toml", n)); ++n) {}
+    std::error_code ec;
+    fs::rename(p, keep, ec);
+    if (ec) return make_error("cannot rename '{}' to '{}': {}", p.string(), keep.string(), ec.message());
+  }
+  return write_text_file_atomic(p, toml);
+}
+
+}  // namespace
+
 Expected<StudyOutcome> run_study(const StudyDef& def_in, const fs::path& dir, const StudyOptions& o) {
   const auto t0 = std::chrono::steady_clock::now();
   std::error_code ec;
   fs::create_directories(dir, ec);
   if (ec) return make_error("cannot create '{}': {}", dir.string(), ec.message());
-  if (!fs::exists(dir / "config.resolved.toml"))
-    if (auto r = write_text_file_atomic(dir / "config.resolved.toml", def_in.resolved_toml); !r) return r.error();
+  if (auto r = check_run_folders(def_in, dir); !r) return r.error();
+  if (auto r = write_resolved_config(dir, def_in.resolved_toml); !r) return r.error();
   int jobs = def_in.jobs > 0 ? def_in.jobs : static_cast<int>(std::max(1u, std::thread::hardware_concurrency()));
   StudyOutcome out;
   StudyDef def = def_in;

@@ -116,4 +116,9 @@ Expected<std::vector<TestSpec>> resolve_specimen_states(const StudyDef& def, con
 /// study_table.txt, study.json, results.csv and config.resolved.toml into `dir`.
 Expected<StudyOutcome> run_study(const StudyDef& def, const std::filesystem::path& dir, const StudyOptions& o);
 
+/// Fails when a test folder under `dir` holds a test asked with other inputs than the study's
+/// (run_test's request.json; all differences, test by test). run_study checks it first; the CLI
+/// checks it before anything runs, as bad input (exit code 2).
+Expected<void> check_run_folders(const StudyDef& def, const std::filesystem::path& dir);
+
 }  // namespace grainlab::study

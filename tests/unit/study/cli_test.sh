@@ -60,4 +60,17 @@ refused "k_n 30 N/m (kN/mm slip)" "k_n/(p0' d50) = 0.0833" triaxial --kn 30
 "$G" triaxal > "$T/out_sub" 2> "$T/err_sub"; rc=$?
 [ $rc -eq 2 ] || fail "unknown subcommand: exit $rc"
 grep -q "unknown subcommand 'triaxal'; expected one of: .*triaxial" "$T/err_sub" || fail "unknown subcommand message: $(cat "$T/err_sub")"
+# A re-run into a finished folder asked with other inputs is refused (exit 2), naming what differs;
+# the same request finds its results; --force runs into a new folder.
+printf '[study]\nname = "tiny"\njobs = 1\n[materials.glass]\nmu = 0.453\n[gradings.g]\ncu = 1.5\n[specimens.a]\ngrading = "g"\nmaterial = "glass"\nspheres = 60\nseed = 3\n[consolidation]\nrest_check_inertial_times = 0\nunbalanced_tolerance = 0.05\n[shear]\nfinal_strain = 0.001\noutput_interval = 0.0005\nstrain_rate_per_s = 10\n[outputs]\nsnapshots = []\n[tests.t]\nspecimen = "a"\nloading = "CIUC"\n' > "$T/tiny.toml"
+"$G" study "$T/tiny.toml" -o "$T/tiny" > "$T/out6" 2> "$T/err6"; rc=$?
+[ $rc -eq 0 ] || fail "tiny study: exit $rc: $(tail -3 "$T/err6")"
+[ -f "$T/tiny/t/request.json" ] || fail "tiny study: no request.json"
+"$G" study "$T/tiny.toml" -o "$T/tiny" > "$T/out7" 2> "$T/err7"; rc=$?
+[ $rc -eq 0 ] || fail "same request: exit $rc: $(tail -3 "$T/err7")"
+"$G" study "$T/tiny.toml" --set materials.glass.mu=0.3 -o "$T/tiny" > "$T/out8" 2> "$T/err8"; rc=$?
+[ $rc -eq 2 ] || fail "other inputs: exit $rc"
+grep -q "tiny/t' holds a finished test asked with other inputs" "$T/err8" || fail "other inputs message: $(cat "$T/err8")"
+grep -q "material.mu: 0.453 → 0.3" "$T/err8" || fail "other inputs: the difference is not named: $(cat "$T/err8")"
+[ ! -s "$T/out8" ] || fail "other inputs: old results printed"
 echo "study/triaxial CLI: all checks passed"

@@ -4,6 +4,8 @@
 // resumes bit-identically.
 #include <gtest/gtest.h>
 
+#include <fmt/core.h>
+
 #include <chrono>
 #include <cmath>
 #include <cstdlib>
@@ -430,6 +432,87 @@ TEST(Runner, InterruptedTestResumesBitIdentically) {
     auto back = labdata::read_run(a);
     EXPECT_TRUE(back) << (back ? "" : back.error().message);
   }
+}
+
+// A kill at any write of a run — after the specimen is saved, after run.json marks it saved, and
+// inside a shear checkpoint between the World file, the state file and the commit, at the first
+// checkpoint and at a later one (where an older pair exists) — leaves a folder that is refused
+// without --resume and, resumed, ends with exactly the result of an uninterrupted run (state hash
+// and history.csv). The kill is injected (RunOptions::fault_at: std::_Exit, as kill -9).
+TEST(Runner, AKillAtAnyWriteResumesToTheUninterruptedResult) {
+  GTEST_FLAG_SET(death_test_style, "fast");  // fork at the statement: the specimen is not rebuilt
+  auto spec = small_spec(Drainage::Undrained, 0.008);
+  spec.checkpoint_every_s = 0;  // a checkpoint after every chunk: several inside this short test
+  spec.snapshot_strains = {};
+  spec.contact_network = false;
+  spec.request = {{"schema", "test"}, {"case", "kill injection"}};
+  const fs::path ref_dir = temp_dir() / "kill-reference";
+  auto ref = study::run_test(spec, ref_dir, {});
+  ASSERT_TRUE(ref) << ref.error().message;
+  auto read = [](const fs::path& p) {
+    std::ifstream i(p);
+    std::stringstream s;
+    s << i.rdbuf();
+    return s.str();
+  };
+  const std::string ref_history = read(ref_dir / "history.csv");
+  struct Point {
+    const char* name;
+    int occurrence;
+  };
+  for (const Point pt : {Point{"specimen.ckpt", 1}, Point{"run.json", 1}, Point{"shear-world", 1}, Point{"shear-state", 1},
+                         Point{"shear-commit", 1}, Point{"history", 1}, Point{"shear-world", 2}, Point{"shear-state", 2},
+                         Point{"shear-commit", 2}, Point{"history", 2}}) {
+    SCOPED_TRACE(std::string(pt.name) + " #" + std::to_string(pt.occurrence));
+    const fs::path dir = temp_dir() / fmt::format("kill-{}-{}", pt.name, pt.occurrence);
+    study::RunOptions kill;
+    kill.fault_at = pt.name;
+    kill.fault_occurrence = pt.occurrence;
+    EXPECT_EXIT(
+        {
+          auto r = study::run_test(spec, dir, kill);
+          std::_Exit(r ? 0 : 3);  // reached only if the point was never hit (no exit handlers: they
+                                  // would clean the parent's temporary folder)
+        },
+        ::testing::ExitedWithCode(study::fault_exit_code), "");
+    ASSERT_TRUE(study::is_interrupted(dir));
+    EXPECT_FALSE(study::run_test(spec, dir, {}));  // an unfinished folder needs --resume
+    study::RunOptions resume;
+    resume.resume = true;
+    auto r = study::run_test(spec, dir, resume);
+    ASSERT_TRUE(r) << r.error().message;
+    ASSERT_EQ(r->status, study::RunOutcome::Status::Finished);
+    EXPECT_EQ(r->final_state_hash, ref->final_state_hash);
+    EXPECT_EQ(read(dir / "history.csv"), ref_history);
+    for (const char* f : {"shear.checkpoint", "shear-a.ckpt", "shear-a.state", "shear-b.ckpt", "shear-b.state"})
+      EXPECT_FALSE(fs::exists(dir / f)) << f;
+  }
+}
+
+// A run into a folder whose request.json differs is refused, naming the keys that differ; the
+// same request finds its finished test.
+TEST(Runner, AFolderAskedWithOtherInputsIsRefusedNamingTheDifferences) {
+  auto spec = small_spec(Drainage::Undrained, 0.002);
+  spec.snapshot_strains = {};
+  spec.contact_network = false;
+  spec.request = {{"material", {{"mu", 0.453}, {"kn_N_per_m", 3e7}}}, {"test", {{"final_strain", 0.002}}}};
+  const fs::path dir = temp_dir() / "request-check";
+  auto first = study::run_test(spec, dir, {});
+  ASSERT_TRUE(first) << first.error().message;
+  ASSERT_TRUE(fs::exists(dir / "request.json"));
+  auto same = study::run_test(spec, dir, {});
+  ASSERT_TRUE(same);
+  EXPECT_EQ(same->status, study::RunOutcome::Status::AlreadyDone);
+  auto other = spec;
+  other.request["material"]["mu"] = 0.3;
+  other.request["test"]["loading"] = "CIDC";
+  auto r = study::run_test(other, dir, {});
+  ASSERT_FALSE(r);
+  EXPECT_NE(r.error().message.find("material.mu: 0.453 → 0.3"), std::string::npos) << r.error().message;
+  EXPECT_NE(r.error().message.find("test.loading: (not set) → \"CIDC\""), std::string::npos) << r.error().message;
+  EXPECT_NE(r.error().message.find("--force"), std::string::npos);
+  EXPECT_FALSE(study::check_folder_request(other, dir));
+  EXPECT_TRUE(study::check_folder_request(spec, dir));
 }
 
 }  // namespace
