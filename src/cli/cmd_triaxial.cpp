@@ -151,8 +151,12 @@ int run_triaxial(const TriaxialArgs& a) {
     return exit_failure;
   }
   if (r->status == study::RunOutcome::Status::Interrupted) {
-    fmt::print(stderr, "grainlab triaxial: interrupted; checkpoint in {}: continue with --resume -o {}\n", dir.string(),
-               dir.string());
+    if (study::is_interrupted(dir))
+      fmt::print(stderr, "grainlab triaxial: interrupted; checkpoint in {}: continue with --resume -o {}\n", dir.string(),
+                 dir.string());
+    else
+      fmt::print(stderr, "grainlab triaxial: interrupted during the preparation, before the specimen was saved: "
+                         "nothing to continue from; the same command prepares it again\n");
     return exit_failure;
   }
   const auto& s = r->summary;

@@ -245,6 +245,7 @@ Expected<CompactionReport> compact_with_friction(dem::World& world, double mu_pr
   if (auto r = world.set_particle_law(with_mu(test_law, mu_prep)); !r) return r.error();
   GrowthDef g = growth;
   g.target_stress = stress;
+  if (!g.stop) g.stop = compaction.stop;  // an interruption ends the growth as it ends the compaction
   // The growth is arrested too where it passes the target: a wide grading compacted with a
   // small μ_prep passes e0 before the stress reaches p0' (Table 2 test 4: e = 0.5305 < 0.539
   // at the end of a μ_prep = 0.05 growth), and growing on would only take the trial denser.

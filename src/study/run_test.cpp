@@ -97,6 +97,7 @@ Expected<packing::Specimen> prepare_to_e0(const SpecimenSpec& s, const triaxial:
   d.compaction.max_wall_speed = c.servo.max_wall_speed;
   d.compaction.settle_inertial_times = c.settle_inertial_times;
   d.compaction.settle_e_change = c.settle_e_change;
+  d.compaction.stop = c.stop;
   return packing::prepare_specimen(d, log);
 }
 
@@ -302,6 +303,7 @@ Expected<Specimen> prepare_specimen(const SpecimenSpec& s, const triaxial::Conso
       world.emplace(std::move(wr.value()));
       packing::GrowthDef g;
       g.target_stress = c.p0;
+      g.stop = c.stop;
       auto grown = packing::grow_to_stress(*world, g);
       if (!grown) return make_error("radius growth: {}", grown.error().message);
       if (auto r = world->set_particle_law(s.world.particle_law); !r) return r.error();
@@ -511,9 +513,17 @@ Expected<RunOutcome> run_test(const TestSpec& spec, const fs::path& dir, const R
       if (!d) return d.error();
       if (!spec.request.is_null() && !fs::exists(dir / "request.json"))
         if (auto r = write_text_file_atomic(dir / "request.json", spec.request.dump(1)); !r) return r.error();
-      auto sp = prepare_specimen(spec.specimen, spec.consolidation, o.progress, spec.name);
+      triaxial::ConsolidationDef cons = spec.consolidation;
+      cons.stop = o.stop;  // Ctrl-C acts within a check interval during preparation and consolidation too
+      auto sp = prepare_specimen(spec.specimen, cons, o.progress, spec.name);
       if (!sp) {
         fs::remove(dir / "request.json", ec);  // nothing was made: the folder is free again
+        if (o.stop && o.stop->load()) {
+          // Interrupted before the specimen was saved: nothing to continue from (a new run, or
+          // --resume, prepares it again; the preparation is deterministic).
+          out.status = RunOutcome::Status::Interrupted;
+          return out;
+        }
         return make_error("{}: {}", spec.name, sp.error().message);
       }
       world.emplace(std::move(sp->world));

@@ -88,6 +88,10 @@ Expected<ConsolidationReport> consolidate(dem::World& world, const Consolidation
   const double e_start = world.measure().void_ratio;
   dem::SettleWatch settle(rep.settle_window, def.settle_e_change, e_start);
   while (rep.steps < def.max_steps) {
+    if (def.stop && def.stop->load()) {
+      world.clear_hooks();
+      return make_error("interrupted");
+    }
     if (auto r = world.step(def.check_every); !r) {
       world.clear_hooks();
       return r.error();

@@ -1,4 +1,5 @@
 #pragma once
+#include <atomic>
 // The triaxial protocol (SPEC §7; axis z axial, x and y lateral; compression positive).
 //
 //   1. Isotropic consolidation: all six walls servo-controlled (dem::WallServo: per step the wall
@@ -74,6 +75,9 @@ struct ConsolidationDef {
   /// docs/specimens.md §7).
   double relax_inertial_times = 0;
   double relax_damping = 0.1;
+  /// Set (SIGINT/SIGTERM): the consolidation, and a preparation run with these settings, end at
+  /// their next check with the error "interrupted" (not an input: never recorded).
+  const std::atomic<bool>* stop = nullptr;
   Expected<void> validate() const;
 };
 

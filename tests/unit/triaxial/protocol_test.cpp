@@ -515,5 +515,35 @@ TEST(Runner, AFolderAskedWithOtherInputsIsRefusedNamingTheDifferences) {
   EXPECT_TRUE(study::check_folder_request(spec, dir));
 }
 
+// SIGINT during the preparation (the stop flag set) ends it at its next check: the run reports
+// Interrupted at once, leaves nothing half-made, and the folder is free for the same command.
+TEST(Runner, AStopDuringThePreparationEndsItAtOnceAndFreesTheFolder) {
+  for (auto method : {study::SpecimenSpec::Method::Growth, study::SpecimenSpec::Method::Prepared}) {
+    study::TestSpec spec;
+    spec.name = "stopped";
+    spec.specimen.source = study::SpecimenSource::Build;
+    spec.specimen.grading.cu = 1.5;
+    spec.specimen.grading.d50_m = 0.9e-3;
+    spec.specimen.spheres = 200;
+    spec.specimen.method = method;
+    spec.specimen.target_e0 = 0.75;
+    spec.specimen.world = study_world();
+    spec.request = {{"case", "stop"}};
+    const fs::path dir = temp_dir() / fmt::format("stopped-{}", static_cast<int>(method));
+    std::atomic<bool> stop{true};
+    study::RunOptions o;
+    o.stop = &stop;
+    const auto t0 = std::chrono::steady_clock::now();
+    auto r = study::run_test(spec, dir, o);
+    const double s = std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count();
+    ASSERT_TRUE(r) << r.error().message;
+    EXPECT_EQ(r->status, study::RunOutcome::Status::Interrupted);
+    EXPECT_LT(s, 5.0);  // one check interval, not the whole preparation (tens of seconds)
+    EXPECT_FALSE(study::is_interrupted(dir));
+    EXPECT_FALSE(fs::exists(dir / "request.json"));
+    EXPECT_FALSE(fs::exists(dir / "specimen.ckpt"));
+  }
+}
+
 }  // namespace
 }  // namespace grainlab::triaxial
