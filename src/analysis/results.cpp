@@ -283,7 +283,7 @@ CriticalState critical_state(const TestCurve& c, const AnalysisOptions& o) {
   r.eps_to = emax;
   r.eps_from = emax - o.cs_window;
   std::vector<double> x, q, v;
-  double sqp = 0, spp = 0, se = 0;
+  double sqp = 0, spp = 0, se = 0, sq_abs = 0;
   for (std::size_t i = 0; i < n; ++i) {
     if (c.eps_a[i] < r.eps_from) continue;
     x.push_back(c.eps_a[i]);
@@ -291,6 +291,7 @@ CriticalState critical_state(const TestCurve& c, const AnalysisOptions& o) {
     v.push_back(c.eps_v[i]);
     sqp += c.q[i] * c.p[i];
     spp += c.p[i] * c.p[i];
+    sq_abs += std::abs(c.q[i]);
     if (!c.e.empty()) se += c.e[i];
     else if (std::isfinite(c.e0)) se += c.e0 - (1.0 + c.e0) * c.eps_v[i];
   }
@@ -303,6 +304,11 @@ CriticalState critical_state(const TestCurve& c, const AnalysisOptions& o) {
   double xbar = 0;
   r.dq_deps = fit_line(x, q, 0, r.n - 1, xbar).slope;
   r.deps_v_deps = fit_line(x, v, 0, r.n - 1, xbar).slope;
+  const double q_mean = sq_abs / static_cast<double>(r.n);
+  r.q_change = q_mean > 0 ? std::abs(r.dq_deps) * (x.back() - x.front()) / q_mean : nan;
+  // Stationary: q (and, drained, the volume) no longer changing over the window.
+  r.stationary = std::isfinite(r.q_change) && r.q_change <= o.cs_max_q_change &&
+                 (c.loading != Loading::Drained || std::abs(r.deps_v_deps) <= o.cs_max_dilatancy);
   return r;
 }
 

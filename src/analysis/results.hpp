@@ -25,6 +25,12 @@ struct AnalysisOptions {
   /// Characteristic state (drained): "none" when max ε_v ≤ this [-] (never contractive).
   double characteristic_tolerance = 1e-5;
   double cs_window = 0.02;           ///< critical state from the last cs_window of ε_a [-]
+  /// The window is a critical state only when it is stationary: q changes over it by at most
+  /// this fraction of its mean |q| (least-squares slope × window), and, drained, |dε_v/dε_a| is
+  /// at most cs_max_dilatancy. Otherwise φ_cs is not reported ("not_reached": q still falling
+  /// or rising, the volume still changing).
+  double cs_max_q_change = 0.10;
+  double cs_max_dilatancy = 0.05;
   double onset_k = 3.0;              ///< onset: smoothed d²W below −k standard errors
   /// Onset: the negative run must span at least this much ε_a [-]; ≤ 0 means smoothing_window.
   double onset_persistence = 0.0;
@@ -75,6 +81,11 @@ struct CriticalState {
   std::size_t n = 0;        ///< points in the window
   double dq_deps = nan;     ///< slope of q over the window [Pa per unit strain] (stationarity)
   double deps_v_deps = nan; ///< slope of ε_v over the window (stationarity)
+  /// q's change over the window relative to its mean |q| (dq_deps × window / mean |q|).
+  double q_change = nan;
+  /// valid and within AnalysisOptions::cs_max_q_change (and cs_max_dilatancy when drained):
+  /// only then are M, φ_cs and e_cs a critical state (to_json reports them; else "not_reached").
+  bool stationary = false;
 };
 
 /// Second-order work per increment k (between points k and k+1), SPEC §8.

@@ -2,6 +2,7 @@
 
 #include <algorithm>
 #include <cmath>
+#include <limits>
 
 #include <fmt/format.h>
 
@@ -24,10 +25,15 @@ std::string cell(double v, const char* f = "{:.6g}") {
 }  // namespace
 
 json to_json(const CriticalState& c) {
-  return {{"status", c.valid ? "ok" : "too_few_points"},
-          {"M", num(c.M)},
-          {"phi_cs_deg", num(c.phi_cs * 180.0 / M_PI)},
-          {"e_cs", num(c.e_cs)},
+  // Only a stationary window is a critical state; for another the window's stress ratio is kept
+  // apart (M_window) and φ_cs is not reported.
+  const bool cs = c.valid && c.stationary;
+  return {{"status", !c.valid ? "too_few_points" : cs ? "found" : "not_reached"},
+          {"M", cs ? num(c.M) : json(nullptr)},
+          {"phi_cs_deg", cs ? num(c.phi_cs * 180.0 / M_PI) : json(nullptr)},
+          {"e_cs", cs ? num(c.e_cs) : json(nullptr)},
+          {"M_window", num(c.M)},
+          {"q_change_over_window", num(c.q_change)},
           {"e_cs_status", std::isfinite(c.e_cs) ? "ok" : "unknown (no void ratio and no e0)"},
           {"eps_a_from", num(c.eps_from)},
           {"eps_a_to", num(c.eps_to)},
@@ -152,6 +158,8 @@ std::string results_csv_header() {
 
 std::string results_csv_row(const TestResults& r) {
   auto k = [](double v) { return cell(v / 1e3); };
+  const bool cs_ok = r.critical.valid && r.critical.stationary;  // else no critical state to report
+  const double nan_v = std::numeric_limits<double>::quiet_NaN();
   const bool pt = r.pt.kind != PtKind::None;
   const bool ch = r.loading != Loading::Undrained && r.characteristic.kind != CharKind::None;
   std::string name = r.name;
@@ -167,8 +175,8 @@ std::string results_csv_row(const TestResults& r) {
       r.first_peak.found ? k(r.first_peak.point.q) : "", r.first_peak.found ? cell(r.first_peak.point.eps_a) : "",
       to_string(r.pt.kind), pt ? k(r.pt.point.q) : "", pt ? k(r.pt.point.p) : "", pt ? cell(r.pt.point.eps_a) : "",
       r.loading == Loading::Undrained ? "not_applicable" : std::string(to_string(r.characteristic.kind)),
-      ch ? cell(r.characteristic.point.eps_a) : "", ch ? k(r.characteristic.point.q) : "", cell(r.critical.M),
-      cell(r.critical.phi_cs * 180.0 / M_PI), cell(r.critical.e_cs), r.onset.found ? "found" : "never",
+      ch ? cell(r.characteristic.point.eps_a) : "", ch ? k(r.characteristic.point.q) : "", cell(cs_ok ? r.critical.M : nan_v),
+      cell(cs_ok ? r.critical.phi_cs * 180.0 / M_PI : nan_v), cell(cs_ok ? r.critical.e_cs : nan_v), r.onset.found ? "found" : "never",
       r.onset.found ? cell(r.onset.eps_a) : "");
 }
 
@@ -186,14 +194,16 @@ std::string results_table(const std::vector<TestResults>& rs) {
   std::string s = fmt::format("{:<24} {:<5} {:>5} {:>8} {:>9} {:>7} {:>11} {:>9} {:>7} {:>6} {:>6} {:>9}\n", "test",
                               "type", "Cu", "q_s kPa", "q_pk kPa", "ea_pk%", "PT", "q_pt kPa", "ea_pt%", "M",
                               "phi_cs", "onset ea%");
+  const double nan_v = std::numeric_limits<double>::quiet_NaN();
   for (const auto& r : rs) {
+    const bool cs_ok = r.critical.valid && r.critical.stationary;
     std::string name = r.name.size() > 24 ? "…" + r.name.substr(r.name.size() - 22) : r.name;
     const bool pt = r.pt.kind == PtKind::Found || r.pt.kind == PtKind::NotReached || r.pt.kind == PtKind::Liquefied;
     s += fmt::format("{:<24} {:<5} {:>5} {:>8} {:>9} {:>7} {:>11} {:>9} {:>7} {:>6} {:>6} {:>9}\n", name,
                      to_string(r.loading), f(r.cu, "{:.3g}"), r.q_s.reached ? f(r.q_s.q / 1e3, "{:.1f}") : "n/r",
                      f(r.peak.q / 1e3, "{:.1f}"), f(r.peak.eps_a * 100, "{:.2f}"), to_string(r.pt.kind),
                      pt ? f(r.pt.point.q / 1e3, "{:.1f}") : "-", pt ? f(r.pt.point.eps_a * 100, "{:.2f}") : "-",
-                     f(r.critical.M, "{:.3f}"), f(r.critical.phi_cs * 180 / M_PI, "{:.1f}"),
+                     f(cs_ok ? r.critical.M : nan_v, "{:.3f}"), f(cs_ok ? r.critical.phi_cs * 180 / M_PI : nan_v, "{:.1f}"),
                      r.onset.found ? f(r.onset.eps_a * 100, "{:.2f}") : "never");
   }
   return s;

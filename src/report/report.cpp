@@ -65,6 +65,11 @@ const char* response_color(Response k) {
   }
 }
 
+// A critical-state value, NaN (shown as "–") where the window is not stationary (no critical state).
+double cs_value(const analysis::CriticalState& c, double v) {
+  return c.valid && c.stationary ? v : std::numeric_limits<double>::quiet_NaN();
+}
+
 // A deviator stress for a label: kPa, or MPa above 10 MPa.
 std::string stress_text(double q_pa) {
   return std::abs(q_pa) > 10e6 ? fmt::format("{:.3g} MPa", q_pa / 1e6) : fmt::format("{:.0f} kPa", q_pa / 1e3);
@@ -560,7 +565,8 @@ Expected<ReportSummary> write_report(const ReportOptions& o) {
         pt ? fnum(r.res.pt.point.eps_a * 100, "{:.2f}") : "–",
         ch ? fnum(r.res.characteristic.point.eps_a * 100, "{:.2f}")
            : (r.res.loading == analysis::Loading::Undrained ? "n/a" : std::string(analysis::to_string(r.res.characteristic.kind))),
-        fnum(r.res.critical.M, "{:.3f}"), fnum(r.res.critical.phi_cs * 180 / M_PI, "{:.1f}"), fnum(r.res.critical.e_cs, "{:.3f}"),
+        fnum(cs_value(r.res.critical, r.res.critical.M), "{:.3f}"), fnum(cs_value(r.res.critical, r.res.critical.phi_cs * 180 / M_PI), "{:.1f}"),
+        fnum(cs_value(r.res.critical, r.res.critical.e_cs), "{:.3f}"),
         fnum(num_at(r.data.summary, "/numerics/max_inertial_number"), "{:.2e}"));
   }
   html += "</table>\n<h2>Fits across gradings: y = a + b·exp(−c·Cu)</h2>\n<table id=\"fits\">\n"

@@ -790,7 +790,11 @@ Expected<StudyOutcome> run_study(const StudyDef& def_in, const fs::path& dir, co
       onset = res["instability_onset"].value("status", "") == "found"
                   ? opt(res["instability_onset"]["eps_a"], "{:.2f}", 100)
                   : res["instability_onset"].value("status", "-");
-    const std::string phi = res.contains("critical_state") ? opt(res["critical_state"]["phi_cs_deg"], "{:.1f}") : "-";
+    // φ_cs only of a critical state: "n/r" where q or the volume still change at the end.
+    const std::string phi = !res.contains("critical_state") ? "-"
+                            : res["critical_state"].value("status", "") == "not_reached"
+                                ? "n/r"
+                                : opt(res["critical_state"]["phi_cs_deg"], "{:.1f}");
     // What the specimen was asked for: "D_r 0.42", "psi -0.05", "e0 0.691" (a growth specimen's
     // e0 is only a reported reference: "(e0 0.691)").
     std::string asked = "-";

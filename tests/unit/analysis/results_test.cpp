@@ -286,6 +286,32 @@ TEST(CriticalState, SlopeAngleAndVoidRatio) {
   EXPECT_NEAR(cs.dq_deps, 0.0, 1e-9);
 }
 
+// A window where q is still falling (or the volume still changing, drained) is no critical state:
+// φ_cs is not reported (status not_reached), the window's own ratio is kept apart as M_window.
+TEST(CriticalState, AWindowWhereQOrTheVolumeStillChangesIsNotACriticalState) {
+  // q falls linearly by 30 % of its value over the last 2 % (slope −15 q per unit strain).
+  auto falling = sample([](double e) { return 300 * kPa * (1 - 15 * (e - 0.18)); }, [](double) { return 300 * kPa; },
+                        [](double) { return 0.0; }, 0.2, 1e-3, Loading::Undrained);
+  const auto cf = critical_state(falling);
+  ASSERT_TRUE(cf.valid);
+  EXPECT_FALSE(cf.stationary);
+  EXPECT_NEAR(cf.q_change, 0.30 / 0.85, 0.02);  // 30 % of the start over a mean of 0.85 of it
+  const auto jf = to_json(cf);
+  EXPECT_EQ(jf["status"], "not_reached");
+  EXPECT_TRUE(jf["phi_cs_deg"].is_null());
+  EXPECT_TRUE(jf["M_window"].is_number());
+  // The same window within the 10 % bound (q falls by 5 %) is one.
+  auto slow = sample([](double e) { return 300 * kPa * (1 - 2.5 * (e - 0.18)); }, [](double) { return 300 * kPa; },
+                     [](double) { return 0.0; }, 0.2, 1e-3, Loading::Undrained);
+  EXPECT_TRUE(critical_state(slow).stationary);
+  EXPECT_EQ(to_json(critical_state(slow))["status"], "found");
+  // Drained, q steady but still dilating at dε_v/dε_a = −0.2: not a critical state either.
+  auto dilating = sample([](double) { return 300 * kPa; }, [](double) { return 300 * kPa; },
+                         [](double e) { return -0.2 * e; }, 0.2, 1e-3, Loading::Drained);
+  EXPECT_FALSE(critical_state(dilating).stationary);
+  EXPECT_EQ(to_json(critical_state(dilating))["status"], "not_reached");
+}
+
 TEST(CriticalState, InteriorFromMeasurementSphereColumnsSkipsEmptyRows) {
   // q = 0.8·p' and e = 0.70 in the interior over the last 2 %; the rows a build without the
   // columns wrote (the first 50) are NaN and left out; the rows between are another state.
@@ -301,7 +327,7 @@ TEST(CriticalState, InteriorFromMeasurementSphereColumnsSkipsEmptyRows) {
     e.push_back(old ? nan : (last ? 0.70 : 0.72));
   }
   const auto j = interior_critical_state_json(ea, ev, q, p, e);
-  EXPECT_EQ(j["status"], "ok");
+  EXPECT_EQ(j["status"], "found");
   EXPECT_NEAR(j["M"].get<double>(), 0.8, 1e-12);
   EXPECT_NEAR(j["phi_cs_deg"].get<double>(), std::asin(2.4 / 6.8) * 180 / M_PI, 1e-9);
   EXPECT_NEAR(j["e_cs"].get<double>(), 0.70, 1e-12);
