@@ -2,6 +2,7 @@
 
 #include <algorithm>
 #include <cmath>
+#include <fstream>
 #include <cstdlib>
 #include <limits>
 #include <map>
@@ -61,6 +62,7 @@ const char* response_color(Response k) {
     case Response::Liquefied: return "#d62728";
     case Response::PhaseTransformation: return "#ff7f0e";
     case Response::Dilative: return "#1f77b4";
+    case Response::StillFalling: return "#8c564b";
     default: return "#7f7f7f";
   }
 }
@@ -175,6 +177,38 @@ StateInfo state_of(const Run& r) {
   return st;
 }
 
+// A test of a study whose state was out of the preparation's reach (study.json status
+// state_not_reached): where it was asked, for the state maps.
+struct NotReached {
+  std::string name;
+  double cu = analysis::nan, d_r = analysis::nan, psi = analysis::nan;
+};
+
+std::vector<NotReached> states_not_reached(const fs::path& study_json) {
+  std::vector<NotReached> out;
+  std::ifstream i(study_json);
+  if (!i) return out;
+  json j;
+  try {
+    j = json::parse(i);
+  } catch (const std::exception&) {
+    return out;  // a damaged study.json only loses these markers; the runs are read on their own
+  }
+  if (!j.contains("tests") || !j["tests"].is_array()) return out;
+  for (const json& t : j["tests"]) {
+    if (!t.is_object() || t.value("status", "") != "state_not_reached") continue;
+    NotReached n;
+    n.name = t.value("name", "");
+    n.cu = num_at(t, "/cu");
+    const double e0 = num_at(t, "/state/e0_target");
+    const double e_min = num_at(t, "/state/index_void_ratios/e_min"), e_max = num_at(t, "/state/index_void_ratios/e_max");
+    if (e_max > e_min) n.d_r = (e_max - e0) / (e_max - e_min);
+    n.psi = e0 - num_at(t, "/state/e_cs_at_p0");
+    if (std::isfinite(n.cu)) out.push_back(n);
+  }
+  return out;
+}
+
 // The grading a test belongs to, as a file-name part: /study/grading, else its Cu.
 std::string grading_key(const Run& r) {
   std::string g = str_at(r.data.summary, "/study/grading");
@@ -198,8 +232,19 @@ Expected<std::vector<fs::path>> find_runs(const fs::path& input) {
       it.disable_recursion_pending();
       continue;
     }
-    if (it->is_directory() && fs::exists(it->path() / "history.csv")) {
-      runs.push_back(it->path());
+    if (!it->is_directory()) continue;
+    // A study's cache (index void ratios, the critical state line's drained tests) holds no test
+    // of the study; an unfinished grainlab run (a checkpoint or run.json, no summary.json) has a
+    // partial history that would read as a short test.
+    if (it->path().filename() == "cache") {
+      it.disable_recursion_pending();
+      continue;
+    }
+    if (fs::exists(it->path() / "history.csv")) {
+      const bool unfinished = !fs::exists(it->path() / "summary.json") &&
+                              (fs::exists(it->path() / "run.json") || fs::exists(it->path() / "shear.checkpoint") ||
+                               fs::exists(it->path() / "shear.state"));
+      if (!unfinished) runs.push_back(it->path());
       it.disable_recursion_pending();
     }
   }
@@ -234,6 +279,7 @@ Expected<ReportSummary> write_report(const ReportOptions& o) {
 
   std::vector<StateInfo> states;  // per run, in report order (points into runs[k].data.summary)
   for (const auto& r : runs) states.push_back(state_of(r));
+  const std::vector<NotReached> not_reached = states_not_reached(o.input / "study.json");
 
   std::vector<Figure> figs;
   auto add = [&](const char* file, const plot::Figure& f) { figs.push_back({file, f.title, plot::render_svg(f)}); };
@@ -427,6 +473,24 @@ Expected<ReportSummary> write_report(const ReportOptions& o) {
         f.labels.push_back({r.cu, y, text, pts.color});
       }
       if (!pts.x.empty()) f.series.push_back(std::move(pts));
+    }
+    {  // states asked for but out of the preparation's reach (no test ran): where they were asked
+      plot::Series pts = line_of("state not reached (asked)", {}, {}, plot::SeriesStyle::Markers);
+      pts.color = "#7f7f7f";
+      for (const NotReached& n : not_reached) {
+        const double y = member == &StateInfo::d_r ? n.d_r : n.psi;
+        if (!std::isfinite(y)) continue;
+        pts.x.push_back(n.cu);
+        pts.y.push_back(y);
+        cu_lo = std::isfinite(cu_lo) ? std::min(cu_lo, n.cu) : n.cu;
+        cu_hi = std::isfinite(cu_hi) ? std::max(cu_hi, n.cu) : n.cu;
+        y_lo = std::isfinite(y_lo) ? std::min(y_lo, y) : y;
+        y_hi = std::isfinite(y_hi) ? std::max(y_hi, y) : y;
+      }
+      if (!pts.x.empty()) {
+        f.labels.push_back({pts.x.front(), pts.y.front(), "not reached", pts.color});
+        f.series.push_back(std::move(pts));
+      }
     }
     if (f.series.empty()) {
       out.skipped.push_back(fmt::format("{}: {}", file, skip));

@@ -6,6 +6,7 @@
 #include <chrono>
 #include <fstream>
 #include <iterator>
+#include <limits>
 #include <map>
 #include <mutex>
 #include <set>
@@ -768,9 +769,16 @@ Expected<StudyOutcome> run_study(const StudyDef& def_in, const fs::path& dir, co
       const bool unreachable = errors[k]->message.find(state_not_reached_tag) != std::string::npos;
       t += fmt::format("{:<8} {}: {}\n", def.tests[k].name, unreachable ? "STATE NOT REACHED" : "FAILED",
                        errors[k]->message);
-      tests.push_back({{"name", def.tests[k].name},
-                       {"status", unreachable ? "state_not_reached" : "failed"},
-                       {"error", errors[k]->message}});
+      json entry = {{"name", def.tests[k].name},
+                    {"status", unreachable ? "state_not_reached" : "failed"},
+                    {"error", errors[k]->message}};
+      // What was asked, for the state maps (grainlab report draws a state out of reach where it
+      // was asked): the grading's Cu, the sphere count and the state record without a realised e0.
+      const SpecimenSpec& sp = def.tests[k].specimen;
+      entry["cu"] = sp.grading.cu;
+      entry["spheres"] = sp.spheres;
+      if (sp.state_ref) entry["state"] = state_json(*sp.state_ref, std::numeric_limits<double>::quiet_NaN());
+      tests.push_back(std::move(entry));
       continue;
     }
     const json& s = out.runs[k].summary;

@@ -148,6 +148,21 @@ const ReportSummary& state_report() {
         {5, 2.0, 0.700, false, 3000, 12, SyntheticShape::Default, nullptr, nullptr, ""},
     };
     for (const auto& t : tests) testing::write_synthetic_run(root / fmt::format("test{}", t.index), t, 200 + t.index);
+    // The study's record of a test whose state was out of reach (Cu 3, asked at e0 0.85 from
+    // e_min 0.5 / e_max 0.9: D_r 0.125), a drained test of its cache (the CSL's) and an unfinished
+    // run (run.json, no summary.json): the map marks the first where it was asked; the other
+    // two are no tests of the study.
+    json nr = state_json("relative_density", 0.125, 0.849, 0.125, false);
+    nr["e0"] = nullptr;
+    nr["D_r"] = nullptr;
+    const json study = {{"schema", "grainlab.study/1"},
+                        {"tests", {{{"name", "test6"}, {"status", "state_not_reached"}, {"cu", 3.0}, {"spheres", 800},
+                                    {"state", nr}, {"error", "state not reached: ..."}}}}};
+    std::ofstream(root / "study.json") << study.dump(1);
+    testing::write_synthetic_run(root / "cache" / "csl-0123" / "g15-p100", tests[0], 300);
+    testing::write_synthetic_run(root / "test9", tests[0], 309);
+    fs::remove(root / "test9" / "summary.json");
+    std::ofstream(root / "test9" / "run.json") << "{}";
     ReportOptions o;
     o.input = root;
     o.out_dir = temp_root() / "state-report";
@@ -199,6 +214,18 @@ TEST(ReportState, StateMapOfRelativeDensityMarksEachUndrainedTestByResponse) {
       << labels[kPhaseTransformation];
   EXPECT_TRUE(std::regex_match(labels[kLiquefied], std::regex("q_s [0-9]+ kPa"))) << labels[kLiquefied];
   EXPECT_EQ(labels[kDilative], "q_s 15 MPa");
+  // The state out of reach, where it was asked (grey, with its own legend entry).
+  EXPECT_EQ(markers_of(svg, "#7f7f7f"), 1u);
+  EXPECT_NE(svg.find(">state not reached (asked)</text>"), std::string::npos);
+}
+
+TEST(ReportState, TheCacheAndUnfinishedRunsAreNotTestsOfTheStudy) {
+  const auto& s = state_report();
+  EXPECT_EQ(s.runs.size(), 5u);
+  for (const auto& r : s.runs) {
+    EXPECT_EQ(r.find("cache"), std::string::npos) << r;
+    EXPECT_EQ(r.find("test9"), std::string::npos) << r;
+  }
 }
 
 TEST(ReportState, StateMapOfPsiOnlyForTestsOnAGradingWithALine) {
