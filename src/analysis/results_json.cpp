@@ -34,7 +34,7 @@ json to_json(const CriticalState& c) {
           {"e_cs", cs ? num(c.e_cs) : json(nullptr)},
           {"M_window", num(c.M)},
           {"q_change_over_window", num(c.q_change)},
-          {"e_cs_status", std::isfinite(c.e_cs) ? "ok" : "unknown (no void ratio and no e0)"},
+          {"e_cs_status", std::isfinite(c.e_cs) ? "found" : "none"},
           {"eps_a_from", num(c.eps_from)},
           {"eps_a_to", num(c.eps_to)},
           {"n_points", c.n},
@@ -74,18 +74,19 @@ json to_json(const TestResults& r) {
 
   json qs = {{"eps_a", num(r.options.q_s_strain)}};
   if (r.q_s.reached) {
-    qs["status"] = "ok";
+    qs["status"] = "found";
     qs["q_kPa"] = kpa(r.q_s.q);
     qs["p_kPa"] = kpa(r.q_s.p);
   } else {
-    qs["status"] = fmt::format("not_reached (test ends at eps_a = {:.4g})", r.eps_a_max);
+    qs["status"] = "not_reached";
+    qs["note"] = fmt::format("the test ends at eps_a = {:.4g}", r.eps_a_max);
     qs["q_kPa"] = nullptr;
     qs["p_kPa"] = nullptr;
   }
   j["q_s"] = qs;
 
   json pk = point_json(r.peak);
-  pk["status"] = r.peak.index + 1 == r.n_points ? "at_end" : "ok";
+  pk["status"] = r.peak.index + 1 == r.n_points ? "at_end" : "found";
   j["peak"] = pk;
 
   json fp = r.first_peak.found ? point_json(r.first_peak.point) : json{{"eps_a", nullptr}, {"q_kPa", nullptr}};
@@ -100,7 +101,7 @@ json to_json(const TestResults& r) {
 
   json cs;
   if (r.loading == Loading::Undrained) {
-    cs = {{"status", "not_applicable (undrained: see phase_transformation)"}};
+    cs = {{"status", "not_applicable"}, {"note", "undrained: see phase_transformation"}};
   } else {
     cs = r.characteristic.kind == CharKind::None ? json{{"eps_a", nullptr}} : point_json(r.characteristic.point);
     cs["status"] = std::string(to_string(r.characteristic.kind));
@@ -122,7 +123,7 @@ json to_json(const TestResults& r) {
                             {"min_d2w_norm", num(nmin)}};
   const double L = r.options.onset_persistence > 0 ? r.options.onset_persistence : r.options.smoothing_window;
   j["instability_onset"] = {
-      {"status", r.onset.found ? "found" : "never"},
+      {"status", r.onset.found ? "found" : "none"},
       {"eps_a", r.onset.found ? num(r.onset.eps_a) : json(nullptr)},
       {"rule", {{"name", "smoothed-d2W-significant-run"},
                 {"smoothing_window", r.options.smoothing_window},
@@ -171,12 +172,12 @@ std::string results_csv_row(const TestResults& r) {
   return fmt::format(
       "{},{},{},{},{},{},{},{},{},{},{},{},{},{},{},{},{},{},{},{},{},{},{},{}\n", name,
       to_string(r.loading), cell(r.cu), k(r.p0), cell(r.e0), cell(r.eps_a_max),
-      r.q_s.reached ? k(r.q_s.q) : "", r.q_s.reached ? "ok" : "not_reached", k(r.peak.q), cell(r.peak.eps_a),
+      r.q_s.reached ? k(r.q_s.q) : "", r.q_s.reached ? "found" : "not_reached", k(r.peak.q), cell(r.peak.eps_a),
       r.first_peak.found ? k(r.first_peak.point.q) : "", r.first_peak.found ? cell(r.first_peak.point.eps_a) : "",
       to_string(r.pt.kind), pt ? k(r.pt.point.q) : "", pt ? k(r.pt.point.p) : "", pt ? cell(r.pt.point.eps_a) : "",
       r.loading == Loading::Undrained ? "not_applicable" : std::string(to_string(r.characteristic.kind)),
       ch ? cell(r.characteristic.point.eps_a) : "", ch ? k(r.characteristic.point.q) : "", cell(cs_ok ? r.critical.M : nan_v),
-      cell(cs_ok ? r.critical.phi_cs * 180.0 / M_PI : nan_v), cell(cs_ok ? r.critical.e_cs : nan_v), r.onset.found ? "found" : "never",
+      cell(cs_ok ? r.critical.phi_cs * 180.0 / M_PI : nan_v), cell(cs_ok ? r.critical.e_cs : nan_v), r.onset.found ? "found" : "none",
       r.onset.found ? cell(r.onset.eps_a) : "");
 }
 

@@ -797,7 +797,8 @@ Expected<StudyOutcome> run_study(const StudyDef& def_in, const fs::path& dir, co
     if (res.contains("instability_onset"))
       onset = res["instability_onset"].value("status", "") == "found"
                   ? opt(res["instability_onset"]["eps_a"], "{:.2f}", 100)
-                  : res["instability_onset"].value("status", "-");
+                  : res["instability_onset"].value("status", "") == "none" ? "never"
+                                                                             : res["instability_onset"].value("status", "-");
     // φ_cs only of a critical state: "n/r" where q or the volume still change at the end.
     const std::string phi = !res.contains("critical_state") ? "-"
                             : res["critical_state"].value("status", "") == "not_reached"

@@ -91,7 +91,7 @@ TEST(Report, WritesEveryFigureAndASelfContainedHtml) {
     const double cu = t["cu"].get<double>();
     if (t["loading"] != "CIUC") continue;
     if (cu < 2) {
-      EXPECT_EQ(t["instability_onset"]["status"], "never") << cu;
+      EXPECT_EQ(t["instability_onset"]["status"], "none") << cu;
     } else {
       ASSERT_EQ(t["instability_onset"]["status"], "found") << cu;
       EXPECT_GT(t["instability_onset"]["eps_a"].get<double>(), 0.01);
