@@ -21,7 +21,19 @@ struct TextPacking {
 /// Writes the world's spheres (in original id order) and its box; never overwrites.
 Expected<void> write_text_packing(const dem::World& world, const std::filesystem::path& path);
 
-/// Reads a text packing; errors name the file and line.
-Expected<TextPacking> read_text_packing(const std::filesystem::path& path);
+/// What an imported packing must satisfy before a test runs on it: a packing that breaks these
+/// was written wrongly (diameters as radii, millimetres as metres, another file's box), and a
+/// test on it would give numbers with no meaning.
+struct PackingChecks {
+  /// Largest overlap of two spheres (or of a sphere and a wall) as a fraction of the smaller
+  /// radius. A packing consolidated at 400 kPa with the study's glass overlaps by ≈ 1e-5 of a
+  /// radius; diameters written as radii give ≈ 1.
+  double max_overlap = 0.05;
+  std::size_t min_spheres = 10;  ///< fewer cannot make a specimen
+};
+
+/// Reads a text packing and checks it (`checks`); errors name the file and line, or the spheres
+/// and the overlap that break a check.
+Expected<TextPacking> read_text_packing(const std::filesystem::path& path, const PackingChecks& checks = {});
 
 }  // namespace grainlab::packing

@@ -328,7 +328,9 @@ Expected<Specimen> prepare_specimen(const SpecimenSpec& s, const triaxial::Conso
       break;
     }
     case SpecimenSource::Packing: {
-      auto tp = packing::read_text_packing(s.path);
+      packing::PackingChecks checks;
+      checks.max_overlap = s.packing_max_overlap;
+      auto tp = packing::read_text_packing(s.path, checks);
       if (!tp) return tp.error();
       std::vector<dem::SphereInit> sp(tp->centres.size());
       for (std::size_t k = 0; k < sp.size(); ++k) sp[k] = {tp->centres[k], tp->radii[k], s.density};

@@ -49,6 +49,8 @@ enum class SpecimenSource {
 struct SpecimenSpec {
   SpecimenSource source = SpecimenSource::Build;
   std::filesystem::path path;          ///< checkpoint or packing file
+  /// Packing: the largest overlap accepted, as a fraction of the smaller radius (packing::PackingChecks).
+  double packing_max_overlap = 0.05;
   grading::FamilyDef grading;          ///< Build: the grading (d50, Cu, family)
   std::size_t spheres = 2429;          ///< Build: number of spheres
   std::uint64_t seed = 1;              ///< Build: placement and sampling seed

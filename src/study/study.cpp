@@ -18,6 +18,7 @@
 #include "analysis/results_json.hpp"
 #include "core/hash.hpp"
 #include "core/output_dir.hpp"
+#include "packing/text_packing.hpp"
 
 namespace grainlab::study {
 namespace fs = std::filesystem;
@@ -416,6 +417,16 @@ Expected<StudyDef> parse_study(config::Config& c) {
       if (!fs::is_regular_file(s.path))
         return make_error("{}: {}: cannot read '{}' (expected a {})", c.origin(key), key, s.path.string(),
                           ckpt_path ? "World checkpoint, e.g. a run's specimen.ckpt" : "text packing 'x y z r'");
+      if (pack_path) {
+        // An imported packing is checked now (overlaps, spheres outside the box, too few), not
+        // when its test starts; packing_max_overlap raises the bound as an explicit choice.
+        TRY_ASSIGN(pmo, c.number(sp + "packing_max_overlap", 0.05, Range::open_closed(0, 2)));
+        s.packing_max_overlap = pmo;
+        packing::PackingChecks checks;
+        checks.max_overlap = pmo;
+        if (auto tp = packing::read_text_packing(s.path, checks); !tp)
+          return make_error("{}: {}: {}", c.origin(key), key, tp.error().message);
+      }
     }
     if (s.source != SpecimenSource::Build && !c.has(sp + "grading")) c.mark_used(sp + "grading");
     if (s.source == SpecimenSource::Build && !c.has(sp + "grading")) return make_error("{}: specimen '{}' needs 'grading'", c.source_name(), sname);

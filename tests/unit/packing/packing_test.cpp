@@ -2,6 +2,7 @@
 #include <algorithm>
 #include <cmath>
 #include <filesystem>
+#include <fstream>
 #include <numbers>
 #include <utility>
 #include <vector>
@@ -286,6 +287,46 @@ gd::World pressed_lattice(int n, double r, double delta, double delta_wall, doub
   EXPECT_TRUE(w->step());  // one force evaluation, so that the walls carry their forces
   return std::move(w).value();
 }
+
+// An imported packing that cannot be what it claims is refused with the reason: diameters written
+// as radii (every neighbour overlapping by about a radius), a sphere outside the box, a box with
+// max < min, too few spheres; the same packing with its true radii is read.
+TEST(TextPacking, ChecksOverlapsTheBoxAndTheSphereCount) {
+  const fs::path d = fs::temp_directory_path() / ("grainlab-packcheck-" + std::to_string(::getpid()));
+  fs::create_directories(d);
+  auto write = [&](const char* name, double r_written, const char* box, int n_side) {
+    std::ofstream o(d / name);
+    o << "# box " << box << "\n";
+    for (int i = 0; i < n_side; ++i)
+      for (int j = 0; j < n_side; ++j)
+        for (int k = 0; k < n_side; ++k)  // a simple cubic lattice of touching spheres, r = 0.5 mm
+          o << (i + 0.5) * 1e-3 << " " << (j + 0.5) * 1e-3 << " " << (k + 0.5) * 1e-3 << " " << r_written << "\n";
+    return d / name;
+  };
+  auto good = gp::read_text_packing(write("good.txt", 0.5e-3, "0 0 0 0.003 0.003 0.003", 3));
+  ASSERT_TRUE(good) << good.error().message;
+  EXPECT_EQ(good->centres.size(), 27u);
+  auto doubled = gp::read_text_packing(write("doubled.txt", 1.0e-3, "-0.001 -0.001 -0.001 0.004 0.004 0.004", 3));
+  ASSERT_FALSE(doubled);
+  EXPECT_NE(doubled.error().message.find("overlap by more than 0.05 of the smaller radius"), std::string::npos)
+      << doubled.error().message;
+  EXPECT_NE(doubled.error().message.find("were diameters written as radii?"), std::string::npos);
+  auto outside = gp::read_text_packing(write("outside.txt", 0.5e-3, "0 0 0 0.002 0.003 0.003", 3));
+  ASSERT_FALSE(outside);
+  EXPECT_NE(outside.error().message.find("beyond the box"), std::string::npos) << outside.error().message;
+  auto flipped = gp::read_text_packing(write("flipped.txt", 0.5e-3, "0.003 0 0 0 0.003 0.003", 3));
+  ASSERT_FALSE(flipped);
+  EXPECT_NE(flipped.error().message.find("max ≤ min"), std::string::npos) << flipped.error().message;
+  auto few = gp::read_text_packing(write("few.txt", 0.5e-3, "0 0 0 0.002 0.002 0.002", 2));
+  ASSERT_FALSE(few);
+  EXPECT_NE(few.error().message.find("8 spheres: expected at least 10"), std::string::npos) << few.error().message;
+  // An explicit, larger bound accepts the overlapping packing (the study key packing_max_overlap).
+  gp::PackingChecks loose;
+  loose.max_overlap = 1.5;
+  EXPECT_TRUE(gp::read_text_packing(d / "doubled.txt", loose));
+  fs::remove_all(d);
+}
+
 }  // namespace
 
 TEST(RestCheck, ExactEquilibriumKeepsItsStressAndTheSpecimenIsNotTouched) {
