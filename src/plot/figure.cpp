@@ -471,11 +471,26 @@ std::string render_svg(const Figure& fig) {
   // points inside the plot area.
   if (!fig.labels.empty()) {
     o += fmt::format("<g class=\"labels\" font-size=\"{}\">\n", kTickFontSize);
+    // A label that would overlap one already placed (points close together, e.g. seeds at one
+    // state) moves down a line at a time, up to 8 lines, so that each stays readable.
+    struct Box {
+      double x0, x1, y0, y1;
+    };
+    std::vector<Box> placed;
+    const double line_h = kTickFontSize + 2;
     for (const auto& l : fig.labels) {
       const double lx = X(l.x), ly = Y(l.y, uses_y2(fig, l.on_secondary_y));
       if (!std::isfinite(lx) || !std::isfinite(ly) || lx < x0 - 0.5 || lx > x1 + 0.5 || ly < yt - 0.5 || ly > yb + 0.5)
         continue;
-      const double tx = lx + l.dx, ty = ly + l.dy;
+      const double tx = lx + l.dx, width = 6.2 * static_cast<double>(text_length(l.text));
+      double ty = ly + l.dy;
+      auto collides = [&](double y) {
+        for (const Box& b : placed)
+          if (tx < b.x1 && tx + width > b.x0 && y - line_h + 2 < b.y1 && y + 2 > b.y0) return true;
+        return false;
+      };
+      for (int k = 0; k < 8 && collides(ty); ++k) ty += line_h;
+      placed.push_back({tx, tx + width, ty - line_h + 2, ty + 2});
       o += fmt::format("<text x=\"{}\" y=\"{}\" fill=\"{}\">{}</text>\n", px(tx), px(ty), xml_escape(l.color),
                        xml_escape(l.text));
       // The text's extent counts as drawn for the legend's choice of corner.

@@ -430,6 +430,34 @@ TEST(PlotRenderSvg, DensePointsCollapse) {
 
 namespace {
 
+// Labels of points that nearly coincide (seeds at one state) do not overprint: each later one
+// moves down a line (font size + 2 px); a label with room stays where it was asked.
+TEST(PlotLabels, LabelsOfCoincidentPointsAreStackedNotOverprinted) {
+  gp::Figure f;
+  f.x = axis("", 0.0, 10.0);
+  f.y = axis("", 0.0, 100.0);
+  f.legend = false;
+  f.labels.push_back({2.0, 50.0, "first", "#111111", 5.0, -5.0, false});
+  f.labels.push_back({2.0, 50.2, "second", "#222222", 5.0, -5.0, false});
+  f.labels.push_back({2.0, 49.9, "third", "#333333", 5.0, -5.0, false});
+  f.labels.push_back({8.0, 50.0, "apart", "#444444", 5.0, -5.0, false});
+  const std::string svg = gp::render_svg(f);
+  auto y_of = [&](const char* color) {
+    const std::regex re(std::string("<text x=\"[0-9.]+\" y=\"([0-9.]+)\" fill=\"") + color + "\">");
+    std::smatch m;
+    EXPECT_TRUE(std::regex_search(svg, m, re)) << color;
+    return std::stod(m[1]);
+  };
+  const gp::PlotArea A = gp::plot_area(f);
+  const double asked = A.top + A.height * 0.5 - 5.0;
+  EXPECT_NEAR(y_of("#111111"), asked, 0.01);
+  const double y2 = y_of("#222222"), y3 = y_of("#333333");
+  EXPECT_GE(std::abs(y2 - y_of("#111111")), 12.9);
+  EXPECT_GE(std::abs(y3 - y_of("#111111")), 12.9);
+  EXPECT_GE(std::abs(y3 - y2), 12.9);
+  EXPECT_NEAR(y_of("#444444"), asked, 0.01);  // no neighbour: not moved
+}
+
 TEST(PlotLabels, TextAtDataPointWithOffsetEscapedAndClippedToArea) {
   gp::Figure f;
   f.x = axis("", 0.0, 10.0);
