@@ -455,6 +455,15 @@ Expected<ReportSummary> write_report(const ReportOptions& o) {
     f.width_px = 720;
     f.height_px = 480;
     double cu_lo = analysis::nan, cu_hi = analysis::nan, y_lo = analysis::nan, y_hi = analysis::nan;
+    // A point of the map, widening the ranges it is drawn over.
+    auto add_point = [&](plot::Series& pts, double cu, double y) {
+      pts.x.push_back(cu);
+      pts.y.push_back(y);
+      cu_lo = std::isfinite(cu_lo) ? std::min(cu_lo, cu) : cu;
+      cu_hi = std::isfinite(cu_hi) ? std::max(cu_hi, cu) : cu;
+      y_lo = std::isfinite(y_lo) ? std::min(y_lo, y) : y;
+      y_hi = std::isfinite(y_hi) ? std::max(y_hi, y) : y;
+    };
     for (Response kind : kResponses) {
       plot::Series pts = line_of(response_name(kind), {}, {}, plot::SeriesStyle::Markers);
       pts.color = response_color(kind);
@@ -462,12 +471,7 @@ Expected<ReportSummary> write_report(const ReportOptions& o) {
         const auto& r = runs[k].res;
         const double y = states[k].*member;
         if (response_of(r) != kind || !std::isfinite(r.cu) || !std::isfinite(y)) continue;
-        pts.x.push_back(r.cu);
-        pts.y.push_back(y);
-        cu_lo = std::isfinite(cu_lo) ? std::min(cu_lo, r.cu) : r.cu;
-        cu_hi = std::isfinite(cu_hi) ? std::max(cu_hi, r.cu) : r.cu;
-        y_lo = std::isfinite(y_lo) ? std::min(y_lo, y) : y;
-        y_hi = std::isfinite(y_hi) ? std::max(y_hi, y) : y;
+        add_point(pts, r.cu, y);
         std::string text = r.q_s.reached ? "q_s " + stress_text(r.q_s.q) : "q_s not reached";
         if (r.pt.kind == analysis::PtKind::Found) text += ", q_pt " + stress_text(r.pt.point.q);
         f.labels.push_back({r.cu, y, text, pts.color});
@@ -480,12 +484,7 @@ Expected<ReportSummary> write_report(const ReportOptions& o) {
       for (const NotReached& n : not_reached) {
         const double y = member == &StateInfo::d_r ? n.d_r : n.psi;
         if (!std::isfinite(y)) continue;
-        pts.x.push_back(n.cu);
-        pts.y.push_back(y);
-        cu_lo = std::isfinite(cu_lo) ? std::min(cu_lo, n.cu) : n.cu;
-        cu_hi = std::isfinite(cu_hi) ? std::max(cu_hi, n.cu) : n.cu;
-        y_lo = std::isfinite(y_lo) ? std::min(y_lo, y) : y;
-        y_hi = std::isfinite(y_hi) ? std::max(y_hi, y) : y;
+        add_point(pts, n.cu, y);
       }
       if (!pts.x.empty()) {
         f.labels.push_back({pts.x.front(), pts.y.front(), "not reached", pts.color});
