@@ -23,17 +23,26 @@ int max_threads() {
   return 4 * static_cast<int>(cores > 0 ? cores : 1);
 }
 
+namespace {
+// Reads all of `v` with `parse` (std::stol, std::stod): false when it is not one whole number.
+template <class T, class Parse>
+bool parse_whole(const std::string& v, Parse parse, T& out) {
+  std::size_t used = 0;
+  try {
+    out = parse(v, &used);
+  } catch (const std::exception&) {
+    return false;
+  }
+  return !v.empty() && used == v.size();
+}
+}  // namespace
+
 CLI::Validator thread_count(int min) {
   return CLI::Validator(
       [min](std::string& v) -> std::string {
         long n = 0;
-        std::size_t used = 0;
-        try {
-          n = std::stol(v, &used);
-        } catch (const std::exception&) {
-          used = 0;
-        }
-        if (used != v.size() || v.empty()) return fmt::format("expected an integer, got '{}'", v);
+        if (!parse_whole(v, [](const std::string& t, std::size_t* u) { return std::stol(t, u); }, n))
+          return fmt::format("expected an integer, got '{}'", v);
         if (n < min || n > max_threads())
           return fmt::format("expected an integer in [{}, {}] (4 x this machine's cores), got {}", min, max_threads(), n);
         return {};
@@ -45,13 +54,8 @@ CLI::Validator positive_number() {
   return CLI::Validator(
       [](std::string& v) -> std::string {
         double x = 0;
-        std::size_t used = 0;
-        try {
-          x = std::stod(v, &used);
-        } catch (const std::exception&) {
-          used = 0;
-        }
-        if (used != v.size() || v.empty()) return fmt::format("expected a number, got '{}'", v);
+        if (!parse_whole(v, [](const std::string& t, std::size_t* u) { return std::stod(t, u); }, x))
+          return fmt::format("expected a number, got '{}'", v);
         if (!(x > 0) || !std::isfinite(x)) return fmt::format("expected a finite number > 0, got {}", v);
         return {};
       },
