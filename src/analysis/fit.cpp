@@ -5,7 +5,6 @@
 #include <fmt/format.h>
 #include <cmath>
 #include <limits>
-#include <set>
 
 #include <Eigen/Dense>
 #include <unsupported/Eigen/NonLinearOptimization>
@@ -59,14 +58,28 @@ double project(const std::vector<double>& x, const std::vector<double>& y, doubl
 
 }  // namespace
 
+std::size_t distinct_cu(const std::vector<double>& x, double rel_tol) {
+  std::vector<double> d = x;
+  std::sort(d.begin(), d.end());
+  std::size_t groups = 0;
+  double first = 0;
+  for (std::size_t i = 0; i < d.size(); ++i)
+    if (i == 0 || d[i] > first * (1.0 + rel_tol)) {
+      ++groups;
+      first = d[i];
+    }
+  return groups;
+}
+
 Expected<ExpFit> fit_exponential(const std::vector<double>& x, const std::vector<double>& y) {
   if (x.size() != y.size()) return make_error("exponential fit: {} x values but {} y values", x.size(), y.size());
   for (std::size_t i = 0; i < x.size(); ++i)
     if (!std::isfinite(x[i]) || !std::isfinite(y[i]))
       return make_error("exponential fit: point {} is not finite", i);
-  if (std::set<double>(x.begin(), x.end()).size() < 3)
-    return make_error("exponential fit y = a + b·exp(−c·Cu) needs at least 3 distinct Cu values, got {}",
-                      std::set<double>(x.begin(), x.end()).size());
+  if (const std::size_t distinct = distinct_cu(x); distinct < 3)
+    return make_error("exponential fit y = a + b·exp(−c·Cu) needs at least 3 distinct Cu values (within 2 % count "
+                      "as one grading), got {}",
+                      distinct);
   const auto [xmin, xmax] = std::minmax_element(x.begin(), x.end());
   const double range = *xmax - *xmin;
   // Variable projection scan over c (log-spaced, both signs are not needed for decaying trends,
@@ -122,9 +135,7 @@ Expected<double> relative_density(double e, double e_max, double e_min) {
 }
 
 std::string fit_verdict(const ExpFit& f, const std::vector<double>& x, double min_r2) {
-  std::vector<double> d = x;
-  std::sort(d.begin(), d.end());
-  const auto distinct = static_cast<std::size_t>(std::unique(d.begin(), d.end()) - d.begin());
+  const std::size_t distinct = distinct_cu(x);
   if (distinct < 4) return fmt::format("not meaningful: {} distinct Cu for 3 parameters", distinct);
   if (!(f.c > 0)) return "not meaningful: c <= 0 (no decay with Cu)";
   if (!(f.r2 >= min_r2)) return fmt::format("poor: R2 = {:.3f} < {:.2f}", f.r2, min_r2);

@@ -19,11 +19,17 @@ struct ExpFit {
   double operator()(double cu) const;
 };
 
-/// Fits y(x) = a + b·exp(−c·x). Needs at least 3 points with at least 3 distinct x, all finite.
+/// How many gradings the Cu values x stand for: values within `rel_tol` of the smallest of a group
+/// count once. The realised Cu of seeds of one grading differ in the third decimal (1.098, 1.101),
+/// and counting those as distinct gradings would let a fit through one grading pass as a trend.
+std::size_t distinct_cu(const std::vector<double>& x, double rel_tol = 0.02);
+
+/// Fits y(x) = a + b·exp(−c·x). Needs at least 3 points with at least 3 distinct x (by distinct_cu),
+/// all finite.
 Expected<ExpFit> fit_exponential(const std::vector<double>& x, const std::vector<double>& y);
 
 /// Whether a fit of y(Cu) says anything: "ok", or "not meaningful: …" when it has fewer than 4
-/// distinct Cu (three parameters pass through three points whatever they are) or c ≤ 0 (no decay
+/// distinct Cu (by distinct_cu; three parameters pass through three points whatever they are) or c ≤ 0 (no decay
 /// towards a plateau with Cu), or "poor: …" when R² < min_r2.
 std::string fit_verdict(const ExpFit& f, const std::vector<double>& x, double min_r2 = 0.8);
 

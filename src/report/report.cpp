@@ -128,9 +128,13 @@ void add_cu_series(plot::Figure& f, const std::vector<double>& x, const std::vec
     return;
   }
   fit_out = analysis::to_json(*fit);
-  fit_out["status"] = "ok";
+  const std::string verdict = analysis::fit_verdict(*fit, x);
+  fit_out["status"] = verdict;
+  // A fit that says nothing (too few gradings, no decay) is recorded but not drawn as a trend.
+  if (verdict.rfind("not meaningful", 0) == 0) return;
   plot::Series line;
-  line.name = fmt::format("fit: {:.3g} + {:.3g}·exp(−{:.3g}·Cu), R² = {:.3f}", fit->a, fit->b, fit->c, fit->r2);
+  line.name = fmt::format("fit: {:.3g} + {:.3g}·exp(−{:.3g}·Cu), R² = {:.3f}{}", fit->a, fit->b, fit->c, fit->r2,
+                          verdict == "ok" ? "" : " (" + verdict + ")");
   line.dashed = true;
   const double lo = *std::min_element(x.begin(), x.end()), hi = *std::max_element(x.begin(), x.end());
   for (int k = 0; k <= 100; ++k) {

@@ -94,4 +94,23 @@ TEST(FitVerdict, SaysWhenAFitSaysNothing) {
   EXPECT_EQ(fit_verdict(negative, cu4), "not meaningful: c <= 0 (no decay with Cu)");
 }
 
+TEST(FitVerdict, SeedsOfOneGradingAreOneCuNotAPointEach) {
+  // Realised Cu of three seeds of the Cu 1.1 grading differ in the third decimal: one grading,
+  // so no fit (it would otherwise pass a trend through scatter, with c ~ 1e9).
+  const std::vector<double> seeds{1.098, 1.101, 1.103};
+  EXPECT_EQ(distinct_cu(seeds), 1u);
+  auto f = fit_exponential(seeds, {128.8, 142.1, 155.5});
+  ASSERT_FALSE(f);
+  EXPECT_NE(f.error().message.find("got 1"), std::string::npos) << f.error().message;
+  // Two seeds each of three gradings: three Cu, so a fit exists but says nothing (3 parameters).
+  const std::vector<double> three{1.099, 1.102, 1.41, 1.39, 2.52, 2.49};
+  EXPECT_EQ(distinct_cu(three), 3u);
+  auto f3 = fit_exponential(three, {120, 130, 90, 100, 60, 70});
+  ASSERT_TRUE(f3);
+  EXPECT_EQ(fit_verdict(*f3, three), "not meaningful: 3 distinct Cu for 3 parameters");
+  // 2 % apart is still one grading; 3 % apart is two.
+  EXPECT_EQ(distinct_cu({2.5, 2.549}), 1u);
+  EXPECT_EQ(distinct_cu({2.5, 2.575}), 2u);
+}
+
 }  // namespace grainlab::analysis
