@@ -188,20 +188,51 @@ Expected<CslPoint> critical_state_point(const TestCurve& c, const AnalysisOption
   std::size_t n = 0;
   for (std::size_t i = 0; i < c.size(); ++i)
     if (c.eps_a[i] >= cs.eps_from) sp += c.p[i], ++n;  // the readings critical_state() averaged
-  return CslPoint{sp / static_cast<double>(n), cs.e_cs, c.name};
+  CslPoint pt{sp / static_cast<double>(n), cs.e_cs, c.name};
+  pt.stationary = cs.stationary;
+  pt.q_change = cs.q_change;
+  pt.dilatancy = c.loading == Loading::Drained ? cs.deps_v_deps : nan;
+  return pt;
+}
+
+std::string non_stationary_note(const std::vector<CslPoint>& points) {
+  std::string list;
+  std::size_t n = 0;
+  for (std::size_t i = 0; i < points.size(); ++i) {
+    const CslPoint& q = points[i];
+    if (!q.stationary.has_value() || *q.stationary) continue;
+    ++n;
+    std::string what = fmt::format("q change {:.0f} %", 100 * q.q_change);
+    if (std::isfinite(q.dilatancy)) what = fmt::format("dε_v/dε_a = {:+.3f}, ", q.dilatancy) + what;
+    list += fmt::format("{}{}: {}", list.empty() ? "" : "; ", q.label.empty() ? fmt::format("point {}", i) : q.label,
+                        what);
+  }
+  if (n == 0) return {};
+  return fmt::format(
+      "{} of {} tests had not reached a critical state at their end ({}); a test still dilating is denser than "
+      "critical, so the line lies too low and every ψ from it too high: run the tests further ([csl] final_strain)",
+      n, points.size(), list);
 }
 
 json csl_json(const CslFit& f, const std::vector<CslPoint>& points) {
   json pts = json::array();
+  std::size_t not_stationary = 0;
   for (const auto& q : points) {
     const double fit = f(q.p);
-    pts.push_back({{"label", q.label},
-                   {"p_kPa", num(q.p / 1e3)},
-                   {"e", num(q.e)},
-                   {"e_cs_fit", num(fit)},
-                   {"residual", num(q.e - fit)}});
+    json pt = {{"label", q.label},
+               {"p_kPa", num(q.p / 1e3)},
+               {"e", num(q.e)},
+               {"e_cs_fit", num(fit)},
+               {"residual", num(q.e - fit)}};
+    if (q.stationary) {
+      pt["stationary"] = *q.stationary;
+      pt["q_change"] = num(q.q_change);
+      pt["dilatancy"] = num(q.dilatancy);
+      if (!*q.stationary) ++not_stationary;
+    }
+    pts.push_back(std::move(pt));
   }
-  return {{"schema", csl_schema},
+  json out = {{"schema", csl_schema},
           {"form", f.form},
           {"e_gamma", num(f.e_gamma)},
           {"lambda", num(f.lambda)},
@@ -214,7 +245,10 @@ json csl_json(const CslFit& f, const std::vector<CslPoint>& points) {
           {"max_abs_residual", num(f.max_abs_residual)},
           {"n_points", f.n},
           {"n_levels", f.n_levels},
+          {"n_not_stationary", not_stationary},
           {"points", pts}};
+  if (const std::string w = non_stationary_note(points); !w.empty()) out["warning"] = w;
+  return out;
 }
 
 namespace {
@@ -310,6 +344,17 @@ Expected<std::vector<CslPoint>> parse_csl_points(const json& j, std::string_view
       if (!a[i].at("label").is_string())
         return make_error("{}: critical state line: key 'label' must be a string", where);
       q.label = a[i].at("label").get<std::string>();
+    }
+    if (a[i].contains("stationary")) {
+      auto st = optional_bool(a[i], "stationary", where);
+      if (!st) return st.error();
+      q.stationary = *st;
+      for (const auto& [key, out] : {std::pair<const char*, double*>{"q_change", &q.q_change},
+                                     std::pair<const char*, double*>{"dilatancy", &q.dilatancy}}) {
+        auto v = optional_number(a[i], key, where);
+        if (!v) return v.error();
+        *out = *v;
+      }
     }
     out.push_back(std::move(q));
   }

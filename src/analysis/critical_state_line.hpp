@@ -16,6 +16,7 @@
 // (r² = 1 whatever the data), and two levels cannot determine a curvature at all. docs/analysis.md
 // (§4, "Critical state line of a grading") states the rule and the tolerances the tests check.
 #include <cstddef>
+#include <optional>
 #include <string>
 #include <string_view>
 #include <vector>
@@ -37,7 +38,18 @@ struct CslPoint {
   double p = nan;     ///< mean effective stress p′ [Pa], > 0
   double e = nan;     ///< void ratio [-]
   std::string label;  ///< test name
+  /// Whether the test's window was a critical state (CriticalState::stationary: q and, drained,
+  /// ε_v steady); unknown for a hand-written point. A drained test that still dilates at its end
+  /// is denser than critical, so its e lies below the line it should mark.
+  std::optional<bool> stationary;
+  double q_change = nan;   ///< CriticalState::q_change over the window [-]
+  double dilatancy = nan;  ///< dε_v/dε_a over the window [-] (negative: dilating)
 };
+
+/// The points of `points` that are not a critical state (stationary == false), as one sentence
+/// naming each ("D1: dε_v/dε_a = −0.12, q change 4 %"), or empty when every point is stationary
+/// or unknown.
+std::string non_stationary_note(const std::vector<CslPoint>& points);
 
 struct CslFitOptions {
   double p_ref = 101325.0;  ///< p_a, the reference pressure of the form [Pa] (1 atm), > 0
@@ -79,13 +91,16 @@ struct CslFit {
 Expected<CslFit> fit_critical_state_line(const std::vector<CslPoint>& points, const CslFitOptions& o = {});
 
 /// The critical-state point of one test: analysis::critical_state()'s window (the last cs_window
-/// of ε_a) gives e_cs; p′ is the mean p′ over the same readings. An error (naming the test) when
-/// the window has too few readings or the void ratio is unknown (no e series and no e0).
+/// of ε_a) gives e_cs; p′ is the mean p′ over the same readings; stationary, q_change and
+/// dilatancy say whether that window is a critical state. An error (naming the test) when the
+/// window has too few readings or the void ratio is unknown (no e series and no e0).
 Expected<CslPoint> critical_state_point(const TestCurve& c, const AnalysisOptions& o = {});
 
 /// The fit and its points as JSON (schema grainlab.csl/1): e_gamma, lambda, xi, p_ref_kPa,
 /// xi_fixed, xi_at_bound, r2, rmse, max_abs_residual, n_points, n_levels, and points[] with
-/// label, p_kPa, e, e_cs_fit and residual = e − e_cs_fit (the point's own ψ).
+/// label, p_kPa, e, e_cs_fit and residual = e − e_cs_fit (the point's own ψ), and where known
+/// stationary, q_change and dilatancy; n_not_stationary counts the points known not to be
+/// stationary and, when there are any, "warning" says which (non_stationary_note).
 nlohmann::json csl_json(const CslFit& fit, const std::vector<CslPoint>& points);
 
 /// Reads a fit back from csl_json()'s object (or a hand-written one: only e_gamma, lambda, xi and

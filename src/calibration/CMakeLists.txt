@@ -4,4 +4,4 @@ find_package(NLopt CONFIG REQUIRED)
 grainlab_add_module(NAME calibration
   SOURCES parameters.cpp eval_log.cpp optimiser.cpp misfit.cpp config_reader.cpp calibration.cpp
   PUBLIC_DEPS grainlab::core grainlab::analysis grainlab::config grainlab::study grainlab::dem nlohmann_json::nlohmann_json
-  PRIVATE_DEPS grainlab::labdata grainlab::io grainlab::packing grainlab::plot grainlab::grading NLopt::nlopt)
+  PRIVATE_DEPS grainlab::labdata grainlab::io grainlab::packing grainlab::plot grainlab::grading grainlab::schema NLopt::nlopt)

@@ -145,7 +145,7 @@ Expected<ObjectiveValue> DemObjective::evaluate(const std::map<std::string, doub
     const TestSetup& t = *tests[k];
     study::TestSpec spec = t.spec;
     spec.specimen.world.particle_law = *law;
-    spec.specimen.world.wall_law = dem::LinearSpringCoulomb{.k_n = law->k_n, .k_s = law->k_s, .mu = def.mu_wall};
+    spec.specimen.world.wall_law = dem::with_friction(*law, def.mu_wall);
     if (def.mode == SpecimenMode::FixedFabric) {
       spec.specimen.source = study::SpecimenSource::Packing;
       spec.specimen.path = packing_.at(t.name);

@@ -12,6 +12,7 @@
 #include "labdata/history.hpp"
 #include "labdata/lab_csv.hpp"
 #include "labdata/table.hpp"
+#include "schema/material.hpp"
 #include "study/study.hpp"
 
 namespace grainlab::calibration {
@@ -288,16 +289,13 @@ Expected<CalibrationDef> parse_calibration(config::Config& c, const fs::path& ba
   if (auto r = def.weights.validate(); !r) return make_error("{}: {}", c.source_name(), r.error().message);
 
   // Material (the values that are not fitted; the study's by default).
-  TRY_ASSIGN(rho, c.number("material.density_kg_per_m3", 2500.0, Range::positive()));
-  TRY_ASSIGN(kn, c.number("material.kn_N_per_m", 3.0e7, Range::positive()));
-  TRY_ASSIGN(ks, c.number("material.ks_N_per_m", 1.0e7, Range::positive()));
-  TRY_ASSIGN(mu, c.number("material.mu", 0.453, Range::non_negative()));
-  TRY_ASSIGN(muw, c.number("material.mu_wall", 0.0, Range::non_negative()));
-  TRY_ASSIGN(damp, c.number("material.damping", 0.628, Range::closed_open(0, 1)));
-  TRY_ASSIGN(dsc, c.number("material.density_scale", 1.0, Range::positive()));
-  TRY_ASSIGN(tss, c.number("material.time_step_safety", 0.6, Range::open_closed(0, 1)));
-  def.law = dem::LinearSpringCoulomb{.k_n = kn, .k_s = ks, .mu = mu};
-  def.mu_wall = muw;
+  TRY_ASSIGN(material, schema::read_material(c, "material"));
+  const auto* linear = std::get_if<dem::LinearSpringCoulomb>(&material.particle_law);
+  if (!linear)  // the fitted parameters (mu, k_n, k_s) are the linear law's
+    return make_error("{}: material.law: calibration fits the linear law's mu, k_n and k_s; got law '{}'",
+                      c.origin("material.law"), dem::contact_law_name(material.particle_law));
+  def.law = *linear;
+  def.mu_wall = material.mu_wall;
 
   // Parameters.
   const auto& allowed = parameter_names();
@@ -370,14 +368,10 @@ Expected<CalibrationDef> parse_calibration(config::Config& c, const fs::path& ba
     t.lab = std::move(lab);
     TRY_ASSIGN(spec, read_specimen(c, test, base));
     t.spec.specimen = spec;
-    t.spec.specimen.density = rho;
-    t.spec.specimen.world.particle_law = def.law;
+    t.spec.specimen.density = material.density_kg_per_m3;
+    schema::apply_material(material, t.spec.specimen.world);
     TRY_ASSIGN(ff, read_fabric_friction(c, test));
-    if (ff >= 0) std::get<dem::LinearSpringCoulomb>(t.spec.specimen.world.particle_law).mu = ff;
-    t.spec.specimen.world.wall_law = dem::LinearSpringCoulomb{.k_n = kn, .k_s = ks, .mu = muw};
-    t.spec.specimen.world.local_damping = damp;
-    t.spec.specimen.world.density_scale = dsc;
-    t.spec.specimen.world.time_step_safety = tss;
+    if (ff >= 0) t.spec.specimen.world.particle_law = dem::with_friction(material.particle_law, ff);
     t.spec.specimen.world.threads = 1;
     triaxial::ShearDef sd;
     sd.strain_rate = 1.0;

@@ -11,6 +11,7 @@
 #include "cli/command.hpp"
 #include "io/provenance.hpp"
 #include "dem/wall_servo.hpp"
+#include "schema/material.hpp"
 #include "packing/servo_compaction.hpp"
 #include "packing/text_packing.hpp"
 
@@ -51,8 +52,10 @@ int run_peer_protocol(const BenchOptions& o) {
   std::vector<dem::SphereInit> s(tp->radii.size());
   for (std::size_t k = 0; k < s.size(); ++k) s[k] = {tp->centres[k], tp->radii[k], 2500.0};
   dem::WorldDef def;
-  def.particle_law = dem::LinearSpringCoulomb{.k_n = 3.0e7, .k_s = 1.0e7, .mu = 0.453};
-  def.wall_law = dem::LinearSpringCoulomb{.k_n = 3.0e7, .k_s = 1.0e7, .mu = 0.0};
+  // The study's glass-ball laws; no local damping and a fixed Δt, as the peers' inputs have.
+  const schema::MaterialDef glass;
+  def.particle_law = glass.particle_law;
+  def.wall_law = glass.wall_law();
   def.time_step = 8.26e-8;
   def.threads = o.threads;
   def.deterministic = !o.nondeterministic;
@@ -85,9 +88,7 @@ packing::DenseAssemblyDef assembly_def(const BenchCase& c, std::uint64_t seed, i
   def.grading.cu = c.cu;
   def.spheres = c.spheres;
   def.seed = seed;
-  def.world.particle_law = dem::LinearSpringCoulomb{.k_n = 3.0e7, .k_s = 1.0e7, .mu = 0.453};
-  def.world.wall_law = dem::LinearSpringCoulomb{.k_n = 3.0e7, .k_s = 1.0e7, .mu = 0.0};
-  def.world.local_damping = 0.628;
+  schema::apply_material(schema::MaterialDef{}, def.world);  // the study's glass balls
   def.world.threads = threads;
   def.compaction.target_stress = 400e3;
   def.compaction.stress_tolerance = 0.01;

@@ -15,6 +15,7 @@
 #include "grading/grading.hpp"
 #include "packing/specimen.hpp"
 #include "packing/text_packing.hpp"
+#include "schema/material.hpp"
 #include "study/specimen_state.hpp"
 #include "study/study.hpp"
 
@@ -51,6 +52,17 @@ Expected<Loaded> read_config(config::Config& c, const fs::path& config_path) {
     if (!v_) return v_.error();    \
     var = *v_;                     \
   }
+  // Keys of earlier prepare configs that a study's material table names otherwise.
+  if (auto r = schema::check_renamed(c, {{"specimen.density_kg_m3", "material.density_kg_per_m3"},
+                                         {"contact.k_n_N_per_m", "material.kn_N_per_m"},
+                                         {"contact.k_s_N_per_m", "material.ks_N_per_m"},
+                                         {"contact.mu", "material.mu"},
+                                         {"contact.wall_mu", "material.mu_wall"},
+                                         {"numerics.local_damping", "material.damping"},
+                                         {"numerics.time_step_safety", "material.time_step_safety"},
+                                         {"numerics.density_scale", "material.density_scale"}});
+      !r)
+    return r.error();
   GET(L.name, c.string("specimen.name", config_path.stem().string()));
   std::string method;
   GET(method, c.choice("specimen.method", "study", {"study", "friction"}));
@@ -74,7 +86,6 @@ Expected<Loaded> read_config(config::Config& c, const fs::path& config_path) {
   double p0_kPa, box_mm;
   GET(p0_kPa, c.number("specimen.p0_kPa", 400, Range::positive()));
   d.p0 = p0_kPa * 1e3;
-  GET(d.density, c.number("specimen.density_kg_m3", 2500, Range::positive()));
   std::string sizing;
   GET(sizing, c.choice("specimen.sizing", c.has("specimen.box_mm") ? "box" : "grading", {"box", "grading"}));
   d.sizing = sizing == "box" ? packing::Sizing::Box : packing::Sizing::Grading;
@@ -111,19 +122,12 @@ Expected<Loaded> read_config(config::Config& c, const fs::path& config_path) {
     d.grading = *g;
   }
 
-  dem::LinearSpringCoulomb law, wall;
-  GET(law.k_n, c.number("contact.k_n_N_per_m", 3e7, Range::positive()));
-  GET(law.k_s, c.number("contact.k_s_N_per_m", 1e7, Range::positive()));
-  GET(law.mu, c.number("contact.mu", 0.453, Range::non_negative()));
-  wall.k_n = law.k_n;
-  wall.k_s = law.k_s;
-  GET(wall.mu, c.number("contact.wall_mu", 0.0, Range::non_negative()));
-  d.world.particle_law = law;
-  d.world.wall_law = wall;
+  // The material: the same table and keys as a study's [materials.NAME] (schema/material.hpp).
+  schema::MaterialDef material;
+  GET(material, schema::read_material(c, "material"));
+  d.density = material.density_kg_per_m3;
+  schema::apply_material(material, d.world);
   std::int64_t threads;
-  GET(d.world.local_damping, c.number("numerics.local_damping", 0.628, Range::closed_open(0, 1)));
-  GET(d.world.time_step_safety, c.number("numerics.time_step_safety", 0.6, Range::open_closed(0, 1)));
-  GET(d.world.density_scale, c.number("numerics.density_scale", 1.0, Range::positive()));
   double ms_d_mm = 0;  // explicit option, recorded in specimen.json; the saved specimen keeps these masses
   GET(ms_d_mm, c.number("numerics.mass_scaling_d_mm", 0.0, Range::closed(0, 1e3)));
   d.mass_scaling_d_m = ms_d_mm * 1e-3;

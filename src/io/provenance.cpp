@@ -8,13 +8,11 @@
 namespace grainlab::io {
 
 nlohmann::json law_json(const dem::ContactLaw& law) {
-  return std::visit(
-      [](const auto& l) -> nlohmann::json {
-        return {{"law", "linear"}, {"k_n_N_per_m", l.k_n}, {"k_s_N_per_m", l.k_s}, {"mu", l.mu},
-                {"damping_normal", l.damping_normal}, {"damping_shear", l.damping_shear},
-                {"dashpot_mode", l.dashpot_mode == dem::DashpotMode::Full ? "full" : "no_tension"}};
-      },
-      law);
+  // The registry's own keys (those of a material table), so that a record reads like its input.
+  nlohmann::json j = {{"law", dem::contact_law_name(law)}};
+  for (const auto& [key, value] : dem::contact_law_params(law))
+    std::visit([&, k = key](const auto& v) { j[k] = v; }, value);
+  return j;
 }
 
 nlohmann::json numerics_json(const dem::World& w) {

@@ -142,7 +142,7 @@ Expected<DenseAssembly> build_dense_assembly(
   dem::WorldDef wdef = def.world;
   const dem::ContactLaw test_law = def.world.particle_law;
   if (def.prep_friction >= 0)
-    std::visit([&](auto& l) { l.mu = def.prep_friction; }, wdef.particle_law);
+    wdef.particle_law = dem::with_friction(wdef.particle_law, def.prep_friction);
   auto world = dem::World::create(wdef, spheres, box);
   if (!world) return world.error();
   GrowthDef g;

@@ -83,13 +83,6 @@ Expected<Cloud> make_cloud(const grading::GradingCurve& curve, std::size_t n, do
   return c;
 }
 
-dem::ContactLaw with_mu(dem::ContactLaw law, double mu) {
-  std::visit([&](auto& l) { l.mu = mu; }, law);
-  return law;
-}
-double mu_of(const dem::ContactLaw& law) {
-  return std::visit([](const auto& l) { return l.mu; }, law);
-}
 
 // Bracketed secant (Illinois) on g(x) = e0(x) − target, g increasing in x.
 struct RootState {
@@ -242,7 +235,7 @@ Expected<CompactionReport> compact_with_friction(dem::World& world, double mu_pr
                                                  const CompactionDef& compaction,
                                                  const CompactionProgress& progress) {
   const dem::ContactLaw test_law = world.def().particle_law;
-  if (auto r = world.set_particle_law(with_mu(test_law, mu_prep)); !r) return r.error();
+  if (auto r = world.set_particle_law(dem::with_friction(test_law, mu_prep)); !r) return r.error();
   GrowthDef g = growth;
   g.target_stress = stress;
   if (!g.stop) g.stop = compaction.stop;  // an interruption ends the growth as it ends the compaction
@@ -296,7 +289,7 @@ Expected<Specimen> prepare_specimen(const SpecimenDef& def, const Logger& log) {
                        prep_method_name(def.method)));
   CompactionDef comp = def.compaction;
   comp.target_stress = def.p0;
-  const double mu_test = mu_of(def.world.particle_law);
+  const double mu_test = dem::friction(def.world.particle_law);
 
   SpecimenFacts facts;
   facts.method = std::string(prep_method_name(def.method));
@@ -623,7 +616,7 @@ Expected<IndexVoidRatios> index_void_ratios(const IndexVoidRatioDef& def, const 
     dem::World w = std::move(loaded.value());
     const double mu = pass == 0 ? 0.0 : def.mu_high;
     // The law's μ is the one restored at the end: keep the compaction friction throughout.
-    if (auto r = w.set_particle_law(with_mu(w.def().particle_law, mu)); !r) return r.error();
+    if (auto r = w.set_particle_law(dem::with_friction(w.def().particle_law, mu)); !r) return r.error();
     auto tell = [&](const char* phase, std::uint64_t s, const dem::Measures& m) {
       if (s % 200000 == 0 || std::string_view(phase) == "growth")
         say(log, fmt::format("    {} {} step {}: sigma {:.2f} {:.2f} {:.2f} kPa, e = {:.5f}, unbalanced {:.2e}",

@@ -149,6 +149,17 @@ Expected<std::map<std::string, CslRecord>> run_csls(const std::map<std::string, 
         return make_error("{}: unreadable ({}); remove it to refit", (dir / "csl.json").string(), e.what());
       }
       rec.from_cache = true;
+      // A line fitted before its points recorded whether they were a critical state: refit it
+      // from its (finished, cached) tests, which gives the same line and adds that record.
+      if (!rec.csl.contains("n_not_stationary")) {
+        auto j = fit_line(g, *tests, dir);
+        if (!j) return j.error();
+        (*j)["provenance"] = rec.csl.value("provenance", json());
+        if (auto r = write_text_file_atomic(dir / "csl.json", j->dump(1) + "\n"); !r) return r.error();
+        rec.csl = *j;
+      }
+      if (rec.csl.contains("warning") && o.progress)
+        o.progress({g, "csl", 0, 0, 0, -1, "critical state line: " + rec.csl["warning"].get<std::string>()});
       out[g] = rec;
       continue;
     }
@@ -179,6 +190,8 @@ Expected<std::map<std::string, CslRecord>> run_csls(const std::map<std::string, 
     auto j = fit_line(g, tests, rec.dir);
     if (!j) return j.error();
     (*j)["provenance"] = io::provenance_json("critical state line");
+    if (j->contains("warning") && o.progress)
+      o.progress({g, "csl", 0, 0, 0, -1, "critical state line: " + (*j)["warning"].get<std::string>()});
     if (auto r = write_text_file_atomic(rec.dir / "csl.json", j->dump(1) + "\n"); !r) return r.error();
     rec.csl = *j;
   }

@@ -297,7 +297,7 @@ Expected<Specimen> prepare_specimen(const SpecimenSpec& s, const triaxial::Conso
         spheres[k] = {cloud->centres[k], radii[k], rho};
       }
       dem::WorldDef wdef = s.world;
-      if (s.prep_friction >= 0) std::visit([&](auto& l) { l.mu = s.prep_friction; }, wdef.particle_law);
+      if (s.prep_friction >= 0) wdef.particle_law = dem::with_friction(wdef.particle_law, s.prep_friction);
       auto wr = dem::World::create(wdef, spheres, box);
       if (!wr) return wr.error();
       world.emplace(std::move(wr.value()));
@@ -647,12 +647,11 @@ Expected<RunOutcome> run_test(const TestSpec& spec, const fs::path& dir, const R
                    {"servo_relaxation", spec.shear.servo.relaxation},
                    {"servo_max_wall_speed_m_per_s", spec.shear.servo.max_wall_speed},
                    {"shear_steps", sh.steps}};
-  std::visit([&](const auto& l) {
-    numerics["kn_N_per_m"] = l.k_n;
-    numerics["ks_N_per_m"] = l.k_s;
-    numerics["mu"] = l.mu;
-  }, ld);
-  std::visit([&](const auto& l) { numerics["mu_wall"] = l.mu; }, lw);
+  // The material's keys at the top of the record (the report's table reads them from here).
+  const dem::LawParams law_params = dem::contact_law_params(ld);
+  for (const char* key : {"kn_N_per_m", "ks_N_per_m", "mu"})
+    if (const auto it = law_params.find(key); it != law_params.end()) numerics[key] = std::get<double>(it->second);
+  numerics["mu_wall"] = dem::friction(lw);
   if (spec.specimen.source == SpecimenSource::Build) numerics["seed"] = spec.specimen.seed;
   summary["numerics"] = numerics;
   summary["checks"] = {{"max_abs_eps_v", sh.max_abs_eps_v},

@@ -19,6 +19,7 @@
 #include "core/hash.hpp"
 #include "core/output_dir.hpp"
 #include "packing/text_packing.hpp"
+#include "schema/material.hpp"
 
 namespace grainlab::study {
 namespace fs = std::filesystem;
@@ -520,21 +521,11 @@ Expected<StudyDef> parse_study(config::Config& c) {
       s.grading.cu = cu;
     }
     const std::string mp = "materials." + mname + ".";
-    TRY_ASSIGN(rho, c.number(mp + "density_kg_per_m3", 2500.0, Range::positive()));
-    s.density = rho;
-    TRY_ASSIGN(kn, c.number(mp + "kn_N_per_m", 3.0e7, Range::open_closed(0, 1e12)));
-    TRY_ASSIGN(ks, c.number(mp + "ks_N_per_m", 1.0e7, Range::open_closed(0, 1e12)));
-    TRY_ASSIGN(mu, c.number(mp + "mu", 0.453, Range::non_negative()));
-    TRY_ASSIGN(muw, c.number(mp + "mu_wall", 0.0, Range::non_negative()));
-    TRY_ASSIGN(damp, c.number(mp + "damping", 0.628, Range::closed_open(0, 1)));
-    TRY_ASSIGN(dsc, c.number(mp + "density_scale", 1.0, Range::positive()));
-    TRY_ASSIGN(tss, c.number(mp + "time_step_safety", 0.6, Range::open_closed(0, 1)));
-    if (auto r = check_stiffness_number(c, mp + "kn_N_per_m", kn, spec.shear.p0, s); !r) return r.error();
-    s.world.particle_law = dem::LinearSpringCoulomb{.k_n = kn, .k_s = ks, .mu = mu};
-    s.world.wall_law = dem::LinearSpringCoulomb{.k_n = kn, .k_s = ks, .mu = muw};
-    s.world.local_damping = damp;
-    s.world.density_scale = dsc;
-    s.world.time_step_safety = tss;
+    TRY_ASSIGN(material, schema::read_material(c, "materials." + mname));
+    s.density = material.density_kg_per_m3;
+    if (auto r = check_stiffness_number(c, mp + "kn_N_per_m", material.normal_stiffness(), spec.shear.p0, s); !r)
+      return r.error();
+    schema::apply_material(material, s.world);
     s.world.threads = 1;
     spec.extra = {{"study", def.name}, {"fidelity", fidelity}, {"specimen", sname}, {"grading", gname},
                   {"material", mname}};
@@ -854,6 +845,19 @@ Expected<StudyOutcome> run_study(const StudyDef& def_in, const fs::path& dir, co
   t += "asked = the state the specimen was prepared to (in brackets: a growth specimen, which only reports it); "
        "e0, D_r, psi = realised at p0' (D_r against the grading's own index void ratios at the specimen's size, "
        "psi against its critical state line; '-' where none was computed).\n";
+  // The critical state lines ψ was measured against, with what their points were.
+  json lines = json::object();
+  for (const auto& [g, rec] : out.csl) {
+    const json& c = rec.csl;
+    auto n = [&](const char* key) { return c.contains(key) && c[key].is_number() ? c[key].get<double>() : 0.0; };
+    t += fmt::format("critical state line {}: e_cs = {:.4f} - {:.5f}·(p'/{:g} kPa)^{:.3g} ({} points, rmse {:.4f}{}){}\n", g,
+                     n("e_gamma"), n("lambda"), n("p_ref_kPa"), n("xi"), c.value("n_points", 0), n("rmse"),
+                     c.value("xi_fixed", false) ? ", xi fixed" : "", rec.from_cache ? ", from the cache" : "");
+    if (c.contains("warning")) t += fmt::format("  WARNING: {}\n", c["warning"].get<std::string>());
+    lines[g] = c;
+    lines[g]["dir"] = rec.dir.string();
+    lines[g]["from_cache"] = rec.from_cache;
+  }
   json fits = json::object();
   auto fit = [&](const char* name, const std::vector<double>& x, const std::vector<double>& y) {
     auto f = analysis::fit_exponential(x, y);
@@ -872,7 +876,7 @@ Expected<StudyOutcome> run_study(const StudyDef& def_in, const fs::path& dir, co
   fit("q_pt", cu_pt, qpt_u);
   t += fmt::format("study wall time {:.0f} s (this invocation)\n", out.wall_time_s);
   out.table = t;
-  out.json = {{"schema", "grainlab.study/1"}, {"name", def.name}, {"tests", tests}, {"fits", fits},
+  out.json = {{"schema", "grainlab.study/1"}, {"name", def.name}, {"tests", tests}, {"fits", fits}, {"critical_state_lines", lines},
               {"wall_time_s", out.wall_time_s}};
   // The table files are rewritten from the tests' summaries (the tests themselves never are).
   if (auto r = write_text_file_atomic(dir / "study_table.txt", t); !r) return r.error();

@@ -7,8 +7,9 @@
 // default is default_study_toml(), printed by `grainlab study --print-default`):
 //
 //   [study]        name, jobs (0 = one per core), fidelity (a label)
-//   [materials.M]  density_kg_per_m3, kn_N_per_m, ks_N_per_m, mu, mu_wall, damping,
-//                  density_scale, time_step_safety
+//   [materials.M]  density_kg_per_m3, law, kn_N_per_m, ks_N_per_m, mu, mu_wall, damping,
+//                  density_scale, time_step_safety, and the law's other keys (one reader:
+//                  schema/material.hpp, shared with prepare and calibration configs)
 //   [gradings.G]   family ("log-linear" | "lognormal"), d50_mm, cu
 //   [specimens.S]  grading (required), material (required), spheres, seed, method, box_mm,
 //                  one of e0 | relative_density | state_parameter (the state it is prepared to;

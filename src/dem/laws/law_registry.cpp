@@ -2,6 +2,7 @@
 // one alternative in ContactLaw (dem/contact_law.hpp) and one row in `registry` below.
 #include <functional>
 #include <set>
+#include <vector>
 
 #include "dem/contact_law.hpp"
 
@@ -45,8 +46,8 @@ struct ParamReader {
 Expected<ContactLaw> make_linear(const LawParams& p) {
   LinearSpringCoulomb law;
   ParamReader rd{p, {}};
-  GRAINLAB_TRY(rd.number("k_n", law.k_n));
-  GRAINLAB_TRY(rd.number("k_s", law.k_s));
+  GRAINLAB_TRY(rd.number("kn_N_per_m", law.k_n));
+  GRAINLAB_TRY(rd.number("ks_N_per_m", law.k_s));
   GRAINLAB_TRY(rd.number("mu", law.mu));
   GRAINLAB_TRY(rd.number("damping_normal", law.damping_normal));
   GRAINLAB_TRY(rd.number("damping_shear", law.damping_shear));
@@ -61,15 +62,63 @@ Expected<ContactLaw> make_linear(const LawParams& p) {
 }
 #undef GRAINLAB_TRY
 
+// The upper stiffness bound is a sanity range, not physics: 1e12 N/m is far stiffer than any
+// grain a time step could resolve, and a value beyond it is a unit slip (e.g. Pa for N/m).
+const std::vector<LawKey> linear_keys = {
+    {"kn_N_per_m", false, 0, 1e12, true, false, "normal contact stiffness [N/m]"},
+    {"ks_N_per_m", false, 0, 1e12, true, false, "tangential contact stiffness [N/m]"},
+    {"mu", false, 0, 1e3, false, false, "Coulomb friction coefficient [-]"},
+    {"damping_normal", false, 0, 1, false, true, "normal dashpot, critical damping ratio [-]"},
+    {"damping_shear", false, 0, 1, false, true, "shear dashpot, critical damping ratio [-]"},
+    {"dashpot_mode", true, 0, 0, false, false, "\"full\" or \"no_tension\" (clamp the damped normal force at 0)"},
+};
+
+LawParams linear_params(const LinearSpringCoulomb& l) {
+  return {{"kn_N_per_m", l.k_n},
+          {"ks_N_per_m", l.k_s},
+          {"mu", l.mu},
+          {"damping_normal", l.damping_normal},
+          {"damping_shear", l.damping_shear},
+          {"dashpot_mode", std::string(l.dashpot_mode == DashpotMode::Full ? "full" : "no_tension")}};
+}
+
 struct Row {
   const char* name;
   Expected<ContactLaw> (*make)(const LawParams&);
+  const std::vector<LawKey>* keys;
 };
-constexpr Row registry[] = {
-    {"linear", &make_linear},
+const Row registry[] = {
+    {"linear", &make_linear, &linear_keys},
+};
+
+// What each alternative of ContactLaw is called and how its parameters are written.
+struct Describe {
+  std::string operator()(const LinearSpringCoulomb&) const { return "linear"; }
+};
+struct Params {
+  LawParams operator()(const LinearSpringCoulomb& l) const { return linear_params(l); }
 };
 
 }  // namespace
+
+std::vector<LawKey> contact_law_keys(const std::string& name) {
+  for (const Row& row : registry)
+    if (name == row.name) return *row.keys;
+  return {};
+}
+
+std::string contact_law_name(const ContactLaw& law) { return std::visit(Describe{}, law); }
+
+LawParams contact_law_params(const ContactLaw& law) { return std::visit(Params{}, law); }
+
+double friction(const ContactLaw& law) {
+  return std::visit([](const auto& l) { return l.mu; }, law);
+}
+
+ContactLaw with_friction(ContactLaw law, double mu) {
+  std::visit([&](auto& l) { l.mu = mu; }, law);
+  return law;
+}
 
 Expected<ContactLaw> make_contact_law(const std::string& name, const LawParams& params) {
   for (const Row& row : registry)

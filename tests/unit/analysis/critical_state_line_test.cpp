@@ -262,6 +262,43 @@ TEST(CriticalStateLine, PointOfOneTestIsTheWindowMean) {
   EXPECT_NEAR(pt->p, 690e3, 1e-6);
   EXPECT_NEAR(pt->e, 0.671, 1e-12);
   EXPECT_EQ(pt->label, "D1");
+  // Still dilating at dε_v/dε_a = −0.1 (the rule allows 0.05): not a critical state, and said so.
+  ASSERT_TRUE(pt->stationary.has_value());
+  EXPECT_FALSE(*pt->stationary);
+  EXPECT_NEAR(pt->dilatancy, -0.1, 1e-9);
+  EXPECT_NEAR(pt->q_change, 0.0, 1e-9);
+  {
+    TestCurve steady = c;
+    for (double& v : steady.eps_v) v = -0.01;
+    auto st = critical_state_point(steady, o);
+    ASSERT_TRUE(st) << st.error().message;
+    EXPECT_TRUE(st->stationary.value_or(false));
+    EXPECT_NEAR(st->dilatancy, 0.0, 1e-9);
+    // The line's JSON names the point that was not stationary and counts it.
+    std::vector<CslPoint> pts{*pt, *st};
+    pts[1].p = 1600e3;
+    pts[1].e = 0.6;
+    pts[1].label = "D2";
+    auto f = fit_critical_state_line(pts);
+    ASSERT_TRUE(f) << f.error().message;
+    const auto j = csl_json(*f, pts);
+    EXPECT_EQ(j.at("n_not_stationary"), 1u);
+    ASSERT_TRUE(j.contains("warning"));
+    const std::string w = j.at("warning");
+    EXPECT_TRUE(contains(w, "1 of 2 tests")) << w;
+    EXPECT_TRUE(contains(w, "D1: dε_v/dε_a = -0.100")) << w;
+    EXPECT_FALSE(contains(w, "D2")) << w;
+    EXPECT_EQ(j.at("points").at(0).at("stationary"), false);
+    auto back = parse_csl_points(j, "csl.json");
+    ASSERT_TRUE(back) << back.error().message;
+    EXPECT_EQ((*back)[0].stationary, std::optional<bool>(false));
+    EXPECT_EQ((*back)[1].stationary, std::optional<bool>(true));
+    EXPECT_NEAR((*back)[0].dilatancy, -0.1, 1e-9);
+    // Every point steady (or unknown, as in a hand-written line): no warning.
+    pts[0].stationary.reset();
+    EXPECT_FALSE(csl_json(*f, pts).contains("warning"));
+    EXPECT_EQ(csl_json(*f, pts).at("n_not_stationary"), 0u);
+  }
 
   c.e.clear();  // no void ratio and no e0
   auto none = critical_state_point(c, o);

@@ -78,7 +78,7 @@ TEST(BadInput, RunawayStateStopsWithAnError) {
 }
 
 TEST(ContactLawRegistry, BuildsByNameAndRejectsUnknownKeys) {
-  auto law = make_contact_law("linear", {{"k_n", 2e7}, {"mu", 0.3}, {"dashpot_mode", std::string("no_tension")}});
+  auto law = make_contact_law("linear", {{"kn_N_per_m", 2e7}, {"mu", 0.3}, {"dashpot_mode", std::string("no_tension")}});
   ASSERT_TRUE(law) << law.error().message;
   EXPECT_EQ(std::get<LinearSpringCoulomb>(*law).k_n, 2e7);
   EXPECT_EQ(std::get<LinearSpringCoulomb>(*law).dashpot_mode, DashpotMode::NoTension);
@@ -88,4 +88,31 @@ TEST(ContactLawRegistry, BuildsByNameAndRejectsUnknownKeys) {
   auto bad_name = make_contact_law("hertz-ish", {});
   ASSERT_FALSE(bad_name);
   EXPECT_NE(bad_name.error().message.find("linear"), std::string::npos);
+}
+
+TEST(ContactLawRegistry, ParamsRoundTripAndEveryKeyIsDeclared) {
+  // Writer and reader are one vocabulary: a law's params build the same law, and each param is a
+  // key the registry declares (so a config reader can ask for exactly those).
+  const ContactLaw l = LinearSpringCoulomb{.k_n = 4e7, .k_s = 2e7, .mu = 0.3, .damping_normal = 0.2,
+                                           .damping_shear = 0.1, .dashpot_mode = DashpotMode::NoTension};
+  EXPECT_EQ(contact_law_name(l), "linear");
+  const LawParams p = contact_law_params(l);
+  auto back = make_contact_law(contact_law_name(l), p);
+  ASSERT_TRUE(back) << back.error().message;
+  const auto& b = std::get<LinearSpringCoulomb>(*back);
+  EXPECT_EQ(b.k_n, 4e7);
+  EXPECT_EQ(b.k_s, 2e7);
+  EXPECT_EQ(b.mu, 0.3);
+  EXPECT_EQ(b.damping_normal, 0.2);
+  EXPECT_EQ(b.damping_shear, 0.1);
+  EXPECT_EQ(b.dashpot_mode, DashpotMode::NoTension);
+  const auto keys = contact_law_keys("linear");
+  ASSERT_EQ(keys.size(), p.size());
+  for (const LawKey& k : keys) EXPECT_TRUE(p.count(k.name)) << k.name;
+  EXPECT_TRUE(contact_law_keys("hertz-ish").empty());
+  // Friction: read and replaced, everything else kept.
+  EXPECT_EQ(friction(l), 0.3);
+  const ContactLaw w = with_friction(l, 0.0);
+  EXPECT_EQ(friction(w), 0.0);
+  EXPECT_EQ(std::get<LinearSpringCoulomb>(w).k_n, 4e7);
 }

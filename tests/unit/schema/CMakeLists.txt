@@ -1,0 +1,1 @@
+grainlab_add_test(NAME schema_tests SOURCES material_test.cpp LIBS grainlab::schema)
