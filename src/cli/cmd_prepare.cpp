@@ -15,6 +15,7 @@
 #include "grading/grading.hpp"
 #include "packing/specimen.hpp"
 #include "packing/text_packing.hpp"
+#include "schema/grading.hpp"
 #include "schema/material.hpp"
 #include "study/specimen_state.hpp"
 #include "study/study.hpp"
@@ -94,33 +95,12 @@ Expected<Loaded> read_config(config::Config& c, const fs::path& config_path) {
     d.box_length = box_mm * 1e-3;
   }
 
-  // Grading: a sieve CSV (path relative to the config file) or a family.
-  std::optional<std::string> file;
-  GET(file, c.optional_string("grading.file"));
-  if (file) {
-    fs::path p = *file;
-    if (p.is_relative()) p = config_path.parent_path() / p;
-    auto g = grading::read_sieve_csv(p);
-    if (!g) return make_error("{}: grading.file: {}", c.origin("grading.file"), g.error().message);
-    d.grading = *g;
-  } else {
-    grading::FamilyDef fd;
-    std::string fam;
-    GET(fam, c.choice("grading.family", "log-linear", {"log-linear", "lognormal"}));
-    fd.family = grading::parse_family(fam).value();
-    double d50_mm;
-    GET(d50_mm, c.number("grading.d50_mm", 0.9, Range::positive()));
-    fd.d50_m = d50_mm * 1e-3;
-    GET(fd.cu, c.number("grading.cu", 1.1, Range::closed(1, 1e3)));
-    std::optional<double> dmin, dmax;
-    GET(dmin, c.optional_number("grading.dmin_mm", Range::positive()));
-    GET(dmax, c.optional_number("grading.dmax_mm", Range::positive()));
-    if (dmin) fd.d_min_m = *dmin * 1e-3;
-    if (dmax) fd.d_max_m = *dmax * 1e-3;
-    auto g = grading::make_grading(fd);
-    if (!g) return make_error("{}: grading: {}", c.origin("grading.cu"), g.error().message);
-    d.grading = *g;
-  }
+  // Grading: a sieve CSV (relative to the config file), points or a family (schema/grading.hpp).
+  schema::GradingDef grading;
+  GET(grading, schema::read_grading(c, "grading", config_path.parent_path()));
+  auto curve = grading.make_curve();
+  if (!curve) return make_error("{}: grading: {}", c.origin("grading.cu"), curve.error().message);
+  d.grading = *curve;
 
   // The material: the same table and keys as a study's [materials.NAME] (schema/material.hpp).
   schema::MaterialDef material;

@@ -19,6 +19,7 @@
 #include "core/hash.hpp"
 #include "core/output_dir.hpp"
 #include "packing/text_packing.hpp"
+#include "schema/grading.hpp"
 #include "schema/material.hpp"
 
 namespace grainlab::study {
@@ -480,45 +481,12 @@ Expected<StudyDef> parse_study(config::Config& c) {
     s.initial_solid_fraction = isf;
     TRY_ASSIGN(ms, c.number(sp + "mass_scaling_d_mm", 0.0, Range::non_negative()));
     s.mass_scaling_d_m = ms * 1e-3;
-    const std::string gp = "gradings." + gname + ".";
-    // A grading: a family (d50, Cu), a sieve CSV (relative to the study file), or points.
-    TRY_ASSIGN(gfile, c.optional_string(gp + "file"));
-    const bool points = c.has(gp + "d_mm") || c.has(gp + "passing_percent");
-    if (gfile && points)
-      return make_error("{}: grading '{}': give file or d_mm/passing_percent, not both", c.origin(gp + "file"), gname);
-    if (gfile) {
-      fs::path gpath = *gfile;
-      if (gpath.is_relative()) gpath = fs::path(c.source_name()).parent_path() / gpath;
-      auto curve = grading::read_sieve_csv(gpath);
-      if (!curve) return make_error("{}: {}file: {}", c.origin(gp + "file"), gp, curve.error().message);
-      s.curve = *curve;
-    } else if (points) {
-      TRY_ASSIGN(dmm, c.numbers(gp + "d_mm", {}, Range::positive()));
-      TRY_ASSIGN(pp, c.numbers(gp + "passing_percent", {}, Range::closed(0, 100)));
-      if (dmm.size() != pp.size() || dmm.size() < 2)
-        return make_error("{}: {}d_mm and passing_percent: expected two lists of the same length (≥ 2), got {} and {}",
-                          c.origin(gp + "d_mm"), gp, dmm.size(), pp.size());
-      for (auto& d : dmm) d *= 1e-3;
-      for (auto& q : pp) q *= 0.01;
-      auto curve = grading::GradingCurve::from_points(dmm, pp);
-      if (!curve) return make_error("{}: {}: {}", c.origin(gp + "d_mm"), gname, curve.error().message);
-      s.curve = *curve;
-    }
-    if (s.curve) {
-      // A tabulated curve has no family keys (they would be unknown keys); d50 and Cu are the
-      // curve's own (cost estimate, reports).
-      const auto ch = s.curve->characteristics();
-      s.grading.d50_m = ch.d50;
-      s.grading.cu = ch.cu;
-    } else {
-      TRY_ASSIGN(family, c.choice(gp + "family", "log-linear", {"log-linear", "lognormal"}));
-      auto fam = grading::parse_family(family);
-      if (!fam) return fam.error();
-      s.grading.family = *fam;
-      TRY_ASSIGN(d50, c.number(gp + "d50_mm", 0.9, Range::positive()));
-      s.grading.d50_m = d50 * 1e-3;
-      TRY_ASSIGN(cu, c.number(gp + "cu", 1.1, Range::closed(1, 100)));
-      s.grading.cu = cu;
+    if (s.source == SpecimenSource::Build || c.has("gradings." + gname)) {
+      // Relative to the study file (a built-in or generated config has no folder: then relative
+      // to the working directory).
+      TRY_ASSIGN(grading, schema::read_grading(c, "gradings." + gname, fs::path(c.source_name()).parent_path()));
+      s.curve = grading.curve;
+      s.grading = grading.summary();  // a tabulated curve's own d50 and Cu (cost estimate, reports)
     }
     const std::string mp = "materials." + mname + ".";
     TRY_ASSIGN(material, schema::read_material(c, "materials." + mname));

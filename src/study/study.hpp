@@ -10,7 +10,8 @@
 //   [materials.M]  density_kg_per_m3, law, kn_N_per_m, ks_N_per_m, mu, mu_wall, damping,
 //                  density_scale, time_step_safety, and the law's other keys (one reader:
 //                  schema/material.hpp, shared with prepare and calibration configs)
-//   [gradings.G]   family ("log-linear" | "lognormal"), d50_mm, cu
+//   [gradings.G]   family ("log-linear" | "lognormal"), d50_mm, cu (lognormal: dmin_mm, dmax_mm),
+//                  or file (a sieve CSV), or d_mm + passing_percent (schema/grading.hpp)
 //   [specimens.S]  grading (required), material (required), spheres, seed, method, box_mm,
 //                  one of e0 | relative_density | state_parameter (the state it is prepared to;
 //                  study/specimen_state.hpp), prep_friction, initial_solid_fraction,
