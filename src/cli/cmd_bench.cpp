@@ -31,7 +31,7 @@ constexpr BenchCase bench_cases[] = {
 
 struct BenchOptions {
   std::string case_name = "cu1.1-2429";
-  int threads = 1;
+  int threads = default_threads;
   std::uint64_t steps = 20000;
   bool json = false;
   bool nondeterministic = false;

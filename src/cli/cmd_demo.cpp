@@ -19,7 +19,7 @@ namespace {
 struct DemoOptions {
   std::size_t spheres = 3000;
   double cu = 1.5;
-  int threads = 2;
+  int threads = default_threads;
   std::uint64_t seed = 1;
   bool json = false;
   std::string out = "runs/demo";

@@ -111,7 +111,7 @@ Expected<Loaded> read_config(config::Config& c, const fs::path& config_path) {
   double ms_d_mm = 0;  // explicit option, recorded in specimen.json; the saved specimen keeps these masses
   GET(ms_d_mm, c.number("numerics.mass_scaling_d_mm", 0.0, Range::closed(0, 1e3)));
   d.mass_scaling_d_m = ms_d_mm * 1e-3;
-  GET(threads, c.integer("numerics.threads", 2, Range::closed(1, 256)));
+  GET(threads, c.integer("numerics.threads", default_threads, Range::closed(1, max_threads())));
   d.world.threads = static_cast<int>(threads);
 
   std::int64_t iters, relax_max, check, servo_max;

@@ -33,7 +33,7 @@ struct TriaxialArgs {
   double unbalanced_tolerance = 1e-3;
   std::vector<double> snapshots{0.0, 0.05, 0.10, 0.20};
   bool contacts = false;
-  int threads = 1;
+  int threads = default_threads;
   std::vector<std::string> sets;
   std::string out;  ///< empty: grainlab-runs/triaxial-<hash of the request>
   bool resume = false, force = false, json = false;

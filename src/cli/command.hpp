@@ -22,6 +22,12 @@ void register_command(CLI::App& app, CLI::App* sub, CommandRunner run);
 /// Exit code chosen by whichever subcommand ran.
 int& selected_exit_code();
 
+/// Threads of a command that runs one simulation (demo, prepare, triaxial, bench) when none are
+/// asked: one. Results do not depend on it (deterministic mode: bit-identical at any count), so
+/// the default is the one that never oversubscribes a shared machine; a study runs one test per
+/// core instead (study --jobs).
+inline constexpr int default_threads = 1;
+
 /// The most threads (or parallel jobs) a command accepts: 4 × this machine's cores. More would
 /// only oversubscribe the cores, and a huge count makes the OpenMP runtime fail at start.
 int max_threads();

@@ -84,6 +84,13 @@ Expected<Cloud> make_cloud(const grading::GradingCurve& curve, std::size_t n, do
 }
 
 
+// What a compaction phase is aiming at, for its progress lines: a log that shows only where a
+// run is leaves the reader guessing how far it has to go.
+std::string servo_goal(double target_stress, const CompactionDef& d) {
+  return fmt::format("(goal {:.0f} kPa ±{:.1f} %, unbalanced ≤ {:.0e}; cap {} steps)", target_stress / 1e3,
+                     100 * d.stress_tolerance, d.unbalanced_tolerance, d.max_steps);
+}
+
 // Bracketed secant (Illinois) on g(x) = e0(x) − target, g increasing in x.
 struct RootState {
   bool have_lo = false, have_hi = false;
@@ -349,9 +356,9 @@ Expected<Specimen> prepare_specimen(const SpecimenDef& def, const Logger& log) {
                            w->measure().wall_stress.x / 1e3));
       auto c = compact_isotropically(*w, comp, [&](std::uint64_t s, const dem::Measures& m) {
         if (s % 20000 == 0)
-          say(log, fmt::format("    servo step {}: sigma {:.1f} {:.1f} {:.1f} kPa, e = {:.5f}, unbalanced {:.2e}", s,
+          say(log, fmt::format("    servo step {}: sigma {:.1f} {:.1f} {:.1f} kPa, e = {:.5f}, unbalanced {:.2e} {}", s,
                                m.wall_stress.x / 1e3, m.wall_stress.y / 1e3, m.wall_stress.z / 1e3, m.void_ratio,
-                               m.unbalanced_max_ratio));
+                               m.unbalanced_max_ratio, servo_goal(comp.target_stress, comp)));
       });
       if (!c) return c.error();
       it.converged = c->converged;
@@ -398,9 +405,10 @@ Expected<Specimen> prepare_specimen(const SpecimenDef& def, const Logger& log) {
                                    [&](const char* phase, std::uint64_t s, const dem::Measures& m) {
                                      if (s % 20000 == 0 || std::string_view(phase) == "growth")
                                        say(log, fmt::format("    {} step {}: sigma {:.1f} {:.1f} {:.1f} kPa, e = {:.5f}, "
-                                                            "unbalanced {:.2e}", phase, s, m.wall_stress.x / 1e3,
+                                                            "unbalanced {:.2e} {}", phase, s, m.wall_stress.x / 1e3,
                                                             m.wall_stress.y / 1e3, m.wall_stress.z / 1e3,
-                                                            m.void_ratio, m.unbalanced_max_ratio));
+                                                            m.void_ratio, m.unbalanced_max_ratio,
+                                                            servo_goal(def.p0, prep_phase)));
                                    });
     if (!c) return c.error();
     it.converged = c->converged;
@@ -619,9 +627,9 @@ Expected<IndexVoidRatios> index_void_ratios(const IndexVoidRatioDef& def, const 
     if (auto r = w.set_particle_law(dem::with_friction(w.def().particle_law, mu)); !r) return r.error();
     auto tell = [&](const char* phase, std::uint64_t s, const dem::Measures& m) {
       if (s % 200000 == 0 || std::string_view(phase) == "growth")
-        say(log, fmt::format("    {} {} step {}: sigma {:.2f} {:.2f} {:.2f} kPa, e = {:.5f}, unbalanced {:.2e}",
+        say(log, fmt::format("    {} {} step {}: sigma {:.2f} {:.2f} {:.2f} kPa, e = {:.5f}, unbalanced {:.2e} {}",
                              pass == 0 ? "e_min" : "e_max", phase, s, m.wall_stress.x / 1e3, m.wall_stress.y / 1e3,
-                             m.wall_stress.z / 1e3, m.void_ratio, m.unbalanced_max_ratio));
+                             m.wall_stress.z / 1e3, m.void_ratio, m.unbalanced_max_ratio, servo_goal(sigma_c, comp)));
     };
     auto c = compact_with_friction(w, mu, sigma_c, growth, comp, comp, tell);
     if (!c) return c.error();
