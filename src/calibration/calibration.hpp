@@ -36,7 +36,7 @@
 #include "config/config.hpp"
 #include "core/expected.hpp"
 #include "dem/contact_law.hpp"
-#include "study/run_test.hpp"
+#include "study/runner.hpp"
 
 namespace grainlab::calibration {
 

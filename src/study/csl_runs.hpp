@@ -19,7 +19,7 @@
 #include <nlohmann/json.hpp>
 
 #include "core/expected.hpp"
-#include "study/run_test.hpp"
+#include "study/runner.hpp"
 
 namespace grainlab::study {
 

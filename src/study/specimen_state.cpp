@@ -12,7 +12,7 @@
 #include "core/version.hpp"
 #include "grading/grading.hpp"
 #include "io/provenance.hpp"
-#include "study/run_test.hpp"
+#include "study/runner.hpp"
 
 namespace grainlab::study {
 namespace fs = std::filesystem;

@@ -40,7 +40,7 @@
 
 #include "config/config.hpp"
 #include "study/csl_runs.hpp"
-#include "study/run_test.hpp"
+#include "study/runner.hpp"
 
 namespace grainlab::study {
 

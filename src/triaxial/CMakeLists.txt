@@ -1,4 +1,4 @@
 grainlab_add_module(NAME triaxial
   SOURCES protocol.cpp
   PUBLIC_DEPS grainlab::dem
-  PRIVATE_DEPS grainlab::grading)
+  PRIVATE_DEPS grainlab::grading grainlab::labdata)

@@ -14,6 +14,7 @@
 #include "dem/region_measures.hpp"
 #include "dem/wall_servo.hpp"
 #include "grading/grading.hpp"
+#include "labdata/history.hpp"
 
 namespace grainlab::triaxial {
 
@@ -134,15 +135,6 @@ Expected<ConsolidationReport> consolidate(dem::World& world, const Consolidation
 
 // ---- History -------------------------------------------------------------------------------
 
-const std::vector<std::string>& history_columns() {
-  static const std::vector<std::string> c = {
-      "t_s",   "eps_a",  "eps_v",          "eps_d",           "sigma1_kPa",      "sigma2_kPa",
-      "sigma3_kPa", "q_kPa", "p_kPa",      "du_kPa",          "e_void",          "z",
-      "unbalanced_max", "unbalanced_mean", "inertial_number", "kinetic_J",       "q_lw_kPa", "p_lw_kPa",
-      "sliding_fraction", "q_ms_kPa", "p_ms_kPa", "e_ms"};
-  return c;
-}
-
 namespace {
 // A finite value as the shortest text that reads back exactly; a non-finite one as an empty cell
 // (never "nan", docs/analysis.md).
@@ -151,7 +143,7 @@ std::string cell(double v) { return std::isfinite(v) ? fmt::format("{}", v) : st
 
 std::string history_csv(const std::vector<HistoryRow>& rows) {
   std::string s;
-  const auto& cols = history_columns();
+  const auto& cols = labdata::history_columns();  // the format's one definition, shared with its readers
   for (std::size_t k = 0; k < cols.size(); ++k) s += (k ? "," : "") + cols[k];
   s += '\n';
   for (const HistoryRow& r : rows) {

@@ -124,7 +124,7 @@ struct ShearDef {
   Expected<void> validate() const;
 };
 
-/// One history row (SI, compression positive). Column names: history_columns().
+/// One history row (SI, compression positive). Column names: labdata::history_columns().
 struct HistoryRow {
   double t = 0, eps_a = 0, eps_v = 0, eps_d = 0;
   double sigma1 = 0, sigma2 = 0, sigma3 = 0;  ///< σ_zz, σ_yy, σ_xx from the walls [Pa]
@@ -138,8 +138,8 @@ struct HistoryRow {
   double q_ms = 0, p_ms = 0, e_ms = 0;
 };
 
-/// The history.csv columns (docs/analysis.md), in order, and one row as CSV text (kPa).
-const std::vector<std::string>& history_columns();
+/// The rows as history.csv text (kPa): the columns of labdata::history_columns() (docs/analysis.md),
+/// the format's one definition, which its readers use too.
 std::string history_csv(const std::vector<HistoryRow>& rows);
 
 /// Everything the controller needs to continue (plain data, saved raw for bit-identity).

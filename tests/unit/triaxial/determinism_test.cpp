@@ -16,7 +16,7 @@
 #include <string>
 
 #include "packing/servo_compaction.hpp"
-#include "study/run_test.hpp"
+#include "study/runner.hpp"
 #include "triaxial/protocol.hpp"
 
 namespace grainlab::triaxial {

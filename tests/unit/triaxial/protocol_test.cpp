@@ -4,6 +4,8 @@
 // resumes bit-identically.
 #include <gtest/gtest.h>
 
+#include <algorithm>
+
 #include <fmt/core.h>
 
 #include <chrono>
@@ -21,7 +23,7 @@
 
 #include "labdata/history.hpp"
 #include "packing/servo_compaction.hpp"
-#include "study/run_test.hpp"
+#include "study/runner.hpp"
 #include "triaxial/protocol.hpp"
 
 namespace grainlab::triaxial {
@@ -298,7 +300,6 @@ TEST(Cidc, LateralStressHeldAtP0AndWallsAgreeWithLoveWeber) {
 }
 
 TEST(History, ColumnsAreTheAnalysisContractAndReadBack) {
-  EXPECT_EQ(history_columns(), labdata::history_columns());
   auto w = dem::World::load_checkpoint(consolidated().path);
   ASSERT_TRUE(w);
   auto t = shear(*w, Drainage::Undrained, 0.005);
@@ -307,6 +308,12 @@ TEST(History, ColumnsAreTheAnalysisContractAndReadBack) {
   auto run = labdata::parse_history(csv, "history.csv");
   ASSERT_TRUE(run) << run.error().message;
   ASSERT_EQ(run->read.curve.size(), t.history().size());
+  // Every column of the format, each row as long as the header (a value added to the row and
+  // not to labdata::history_columns, or the reverse, fails here).
+  EXPECT_EQ(run->columns.size(), labdata::history_columns().size());
+  const std::string header = csv.substr(0, csv.find('\n'));
+  const std::string row = csv.substr(header.size() + 1, csv.find('\n', header.size() + 1) - header.size() - 1);
+  EXPECT_EQ(std::count(header.begin(), header.end(), ','), std::count(row.begin(), row.end(), ','));
   for (std::size_t k = 0; k < t.history().size(); ++k) {
     EXPECT_DOUBLE_EQ(run->read.curve.q[k], t.history()[k].q);  // shortest round-trip text, kPa → Pa
   }

@@ -1,4 +1,4 @@
-#include "study/run_test.hpp"
+#include "study/runner.hpp"
 
 #include <chrono>
 #include <cmath>
