@@ -288,30 +288,78 @@ Expected<ReportSummary> write_report(const ReportOptions& o) {
   std::vector<Figure> figs;
   auto add = [&](const char* file, const plot::Figure& f) { figs.push_back({file, f.title, plot::render_svg(f)}); };
 
+  // Each test keeps one colour in every figure (its place in the report order), whichever
+  // figures leave it out.
+  auto colour_of = [&](const Run& r) { return plot::palette_color(static_cast<std::size_t>(&r - runs.data())); };
+  auto test_line = [&](const Run& r, std::vector<double> x, std::vector<double> y) {
+    plot::Series s = line_of(r.label, std::move(x), std::move(y));
+    s.color = colour_of(r);
+    return s;
+  };
+  // Stresses in kPa, or in MPa when a test goes beyond 10 MPa (dilating dense specimens), so that
+  // the axis reads 67 MPa rather than 67000 kPa.
+  double stress_max = 0;
+  for (const auto& r : runs)
+    for (const auto* v : {&r.data.read.curve.q, &r.data.read.curve.p})
+      for (double x : *v)
+        if (std::isfinite(x)) stress_max = std::max(stress_max, std::abs(x));
+  const bool mpa = stress_max > 10e6;
+  const double stress_scale = mpa ? 1e-6 : 1e-3;
+  const char* stress_unit = mpa ? "MPa" : "kPa";
+  // The analysis points on the curves, one legend entry per kind (black: they belong to no test).
+  struct Marks {
+    plot::Series pt, peak, onset;
+  };
+  auto marks = [&](bool on_q_p) {
+    Marks m;
+    m.pt = line_of("phase transformation", {}, {}, plot::SeriesStyle::Markers);
+    m.peak = line_of("first peak", {}, {}, plot::SeriesStyle::Markers);
+    m.onset = line_of("onset of d²W < 0", {}, {}, plot::SeriesStyle::Markers);
+    m.pt.color = "#000000";
+    m.peak.color = "#888888";
+    m.onset.color = "#d40000";
+    auto put = [&](plot::Series& s, double eps_a, double p, double q) {
+      s.x.push_back(on_q_p ? p * stress_scale : eps_a * 100);
+      s.y.push_back(q * stress_scale);
+    };
+    for (const auto& r : runs) {
+      const auto& c = r.data.read.curve;
+      if (r.res.pt.kind == analysis::PtKind::Found) put(m.pt, r.res.pt.point.eps_a, r.res.pt.point.p, r.res.pt.point.q);
+      if (r.res.first_peak.found)
+        put(m.peak, r.res.first_peak.point.eps_a, r.res.first_peak.point.p, r.res.first_peak.point.q);
+      if (r.res.onset.found) {  // the reading at (or just after) the onset's ε_a
+        std::size_t i = 0;
+        while (i + 1 < c.size() && c.eps_a[i] < r.res.onset.eps_a) ++i;
+        if (i < c.size()) put(m.onset, c.eps_a[i], c.p[i], c.q[i]);
+      }
+    }
+    return m;
+  };
+  auto add_marks = [&](plot::Figure& f, Marks m) {
+    for (plot::Series* s : {&m.pt, &m.peak, &m.onset})
+      if (!s->x.empty()) f.series.push_back(std::move(*s));
+  };
+
   {  // q–ε_a (study Figs. 5a, 6a, 11a, 12a)
     plot::Figure f;
     f.title = "Deviator stress versus axial strain";
     f.x.label = "axial strain ε_a [%]";
-    f.y.label = "deviator stress q [kPa]";
+    f.y.label = fmt::format("deviator stress q [{}]", stress_unit);
     f.x.min = 0;
     for (const auto& r : runs)
-      f.series.push_back(line_of(r.label, scaled(r.data.read.curve.eps_a, 100), scaled(r.data.read.curve.q, 1e-3)));
+      f.series.push_back(test_line(r, scaled(r.data.read.curve.eps_a, 100), scaled(r.data.read.curve.q, stress_scale)));
+    add_marks(f, marks(false));
     add("q_eps.svg", f);
   }
   {  // q–p' (Figs. 5b, 6b, 12b)
     plot::Figure f;
     f.title = "Effective stress paths";
-    f.x.label = "mean effective stress p′ [kPa]";
-    f.y.label = "deviator stress q [kPa]";
+    f.x.label = fmt::format("mean effective stress p′ [{}]", stress_unit);
+    f.y.label = fmt::format("deviator stress q [{}]", stress_unit);
     f.x.min = 0;
     for (const auto& r : runs)
-      f.series.push_back(line_of(r.label, scaled(r.data.read.curve.p, 1e-3), scaled(r.data.read.curve.q, 1e-3)));
-    for (const auto& r : runs)
-      if (r.res.pt.kind == analysis::PtKind::Found) {
-        plot::Series m = line_of("", {r.res.pt.point.p / 1e3}, {r.res.pt.point.q / 1e3}, plot::SeriesStyle::Markers);
-        m.color = "#000000";
-        f.series.push_back(m);
-      }
+      f.series.push_back(test_line(r, scaled(r.data.read.curve.p, stress_scale), scaled(r.data.read.curve.q, stress_scale)));
+    add_marks(f, marks(true));
     add("q_p.svg", f);
   }
   {  // Δu–ε_a (undrained)
@@ -326,7 +374,7 @@ Expected<ReportSummary> write_report(const ReportOptions& o) {
       if (!c.du.empty()) du = scaled(c.du, 1e-3);
       else  // Δu = p'0 − σ3' with σ3' = p' − q/3 (constant total cell pressure)
         for (std::size_t i = 0; i < c.size(); ++i) du.push_back((c.initial_p() - (c.p[i] - c.q[i] / 3)) / 1e3);
-      f.series.push_back(line_of(r.label, scaled(c.eps_a, 100), du));
+      f.series.push_back(test_line(r, scaled(c.eps_a, 100), du));
     }
     if (f.series.empty()) out.skipped.push_back("du_eps.svg: no undrained test");
     else add("du_eps.svg", f);
@@ -338,7 +386,7 @@ Expected<ReportSummary> write_report(const ReportOptions& o) {
     f.y.label = "volumetric strain ε_v [%] (compression +)";
     for (const auto& r : runs)
       if (r.res.loading == analysis::Loading::Drained)
-        f.series.push_back(line_of(r.label, scaled(r.data.read.curve.eps_a, 100), scaled(r.data.read.curve.eps_v, 100)));
+        f.series.push_back(test_line(r, scaled(r.data.read.curve.eps_a, 100), scaled(r.data.read.curve.eps_v, 100)));
     if (f.series.empty()) out.skipped.push_back("ev_eps.svg: no drained test");
     else add("ev_eps.svg", f);
   }
@@ -357,7 +405,7 @@ Expected<ReportSummary> write_report(const ReportOptions& o) {
       f.y.max = -4.0 * wmin;
     }
     for (const auto& r : runs) {
-      f.series.push_back(line_of(r.label, scaled(r.data.read.curve.eps_a, 100), scaled(r.res.d2w.smoothed, 1e-6)));
+      f.series.push_back(test_line(r, scaled(r.data.read.curve.eps_a, 100), scaled(r.res.d2w.smoothed, 1e-6)));
       lo = std::min(lo, r.data.read.curve.eps_a.front() * 100);
       hi = std::max(hi, r.res.eps_a_max * 100);
     }
@@ -571,7 +619,7 @@ Expected<ReportSummary> write_report(const ReportOptions& o) {
                       "Compression positive; q_s = q at ε_a = {:g} %.</p>\n",
                       esc(o.input.string()), runs.size(), esc(version_string), esc(git_revision),
                       o.analysis.q_s_strain * 100);
-  html += "<h2>Tests as run (the study's Table 2)</h2>\n<table id=\"table2\">\n<tr><th>test</th><th>Cu</th><th>box [mm³]</th>"
+  html += "<h2>Tests as run (the study's Table 2)</h2>\n<table id=\"table2\">\n<tr><th>test</th><th>Cu</th><th>box edges [mm]</th>"
           "<th>spheres</th><th>box/d_max</th><th>p′0 [kPa]</th><th>asked-for state</th><th>e0</th><th>D_r</th><th>ψ</th>"
           "<th>d50 [mm]</th><th>Z</th><th>loading</th><th>wall time [s]</th>"
           "<th>q_s [kPa]</th><th>q_pt [kPa]</th><th>first peak q [kPa]</th><th>ε_a at instability onset [%]</th>"
@@ -583,7 +631,7 @@ Expected<ReportSummary> write_report(const ReportOptions& o) {
     const json& s = r.data.summary;
     std::string box = "–";
     if (const json* b = at(s, "/specimen/box_mm"); b && b->is_array() && b->size() == 3 && (*b)[0].is_number())
-      box = fmt::format("{:g}×{:g}×{:g}", (*b)[0].get<double>(), (*b)[1].get<double>(), (*b)[2].get<double>());
+      box = fmt::format("{:.3g}×{:.3g}×{:.3g}", (*b)[0].get<double>(), (*b)[1].get<double>(), (*b)[2].get<double>());
     double z = num_at(s, "/specimen/z0");
     if (!std::isfinite(z) && r.data.columns.count("z")) z = r.data.columns.at("z").front();
     const bool pt = r.res.pt.kind == analysis::PtKind::Found || r.res.pt.kind == analysis::PtKind::Liquefied;

@@ -102,6 +102,47 @@ TEST(Report, WritesEveryFigureAndASelfContainedHtml) {
   EXPECT_NEAR(j["fits"]["e_max"]["c"].get<double>(), 0.35, 1e-4);
 }
 
+// The colour of a test's legend entry in an SVG figure: the stroke of the legend line drawn
+// just before its name.
+std::string legend_colour(const std::string& svg, const std::string& name) {
+  const std::size_t at = svg.rfind(">" + name + "</text>");
+  if (at == std::string::npos) return "absent";
+  const std::size_t line = svg.rfind("<line", at);
+  const std::size_t k = svg.find("stroke=\"", line);
+  if (line == std::string::npos || k == std::string::npos || k > at) return "none";
+  return svg.substr(k + 8, svg.find('"', k + 8) - k - 8);
+}
+
+TEST(Report, OneColourPerTestMpaAboveTenAndTheAnalysisPointsMarked) {
+  // A drained test first, so that an undrained test is series 2 of q–ε_a but series 1 of Δu–ε_a:
+  // with colours by series it would change colour between the two figures.
+  const fs::path root = temp_root() / "colours";
+  testing::write_synthetic_run(root / "test1", {1, 1.1, 0.691, true, 2429, 12}, 11);
+  testing::write_synthetic_run(root / "test2", {2, 2.5, 0.539, false, 2429, 12}, 12);
+  testing::write_synthetic_run(root / "test3", {3, 1.4, 0.635, false, 2429, 12, testing::SyntheticShape::Dilative}, 13);
+  ReportOptions o;
+  o.input = root;
+  o.out_dir = temp_root() / "colours-report";
+  auto r = write_report(o);
+  ASSERT_TRUE(r) << r.error().message;
+  const std::string q_eps = slurp(r->dir / "q_eps.svg"), du = slurp(r->dir / "du_eps.svg"),
+                    q_p = slurp(r->dir / "q_p.svg");
+  for (const std::string name : {"test2 (Cu = 2.5, CIUC)", "test3 (Cu = 1.4, CIUC)"}) {
+    const std::string c = legend_colour(q_eps, name);
+    EXPECT_EQ(c.front(), '#') << name << ": " << c;
+    EXPECT_EQ(legend_colour(du, name), c) << name;
+    EXPECT_EQ(legend_colour(q_p, name), c) << name;
+  }
+  // Test 3 dilates to 15 MPa: the stress axes are in MPa.
+  EXPECT_NE(q_eps.find("deviator stress q [MPa]"), std::string::npos);
+  EXPECT_NE(q_p.find("mean effective stress p′ [MPa]"), std::string::npos);
+  // The phase transformation of test 2 and the first peaks are marked, with a legend entry each.
+  EXPECT_NE(q_p.find(">phase transformation</text>"), std::string::npos);
+  EXPECT_NE(q_eps.find(">first peak</text>"), std::string::npos);
+  // The box column gives edge lengths in mm.
+  EXPECT_NE(slurp(r->dir / "report.html").find("box edges [mm]"), std::string::npos);
+}
+
 TEST(Report, NeverOverwrites) {
   const auto& s = study_report();
   ReportOptions o;
