@@ -73,4 +73,16 @@ printf '[study]\nname = "tiny"\njobs = 1\n[materials.glass]\nmu = 0.453\n[gradin
 grep -q "tiny/t' holds a finished test asked with other inputs" "$T/err8" || fail "other inputs message: $(cat "$T/err8")"
 grep -q "material.mu: 0.453 → 0.3" "$T/err8" || fail "other inputs: the difference is not named: $(cat "$T/err8")"
 [ ! -s "$T/out8" ] || fail "other inputs: old results printed"
+# A second signal exits at once (128 + its number), saying that work since the last checkpoint is lost; the
+# first alone would stop at the next check and leave the folder resumable.
+"$G" triaxial --spheres 3000 --seed 9 --final-strain 0.01 -o "$T/sig" > /dev/null 2> "$T/err_sig" &
+pid=$!
+n=0
+while [ ! -e "$T/sig" ] && [ $n -lt 100 ]; do sleep 0.1; n=$((n + 1)); done
+sleep 0.5
+# Two different signals back to back: the same one twice may merge into one pending signal.
+kill -TERM $pid; kill -INT $pid
+wait $pid; rc=$?
+[ $rc -eq 130 ] || [ $rc -eq 143 ] || fail "second signal: exit $rc: $(tail -3 "$T/err_sig")"
+grep -q "second signal: exiting now" "$T/err_sig" || fail "second signal: no message: $(tail -3 "$T/err_sig")"
 echo "study/triaxial CLI: all checks passed"
