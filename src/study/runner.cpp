@@ -347,8 +347,16 @@ Expected<Specimen> prepare_specimen(const SpecimenSpec& s, const triaxial::Conso
   std::uint64_t n_checks = 0;
   auto on_point = [&](const triaxial::ConsolidationPoint& pt) {
     if (++n_checks % 40 == 0 && progress) {
-      Progress pr{name, "consolidation", 0, pt.sigma[2] - 0.5 * (pt.sigma[0] + pt.sigma[1]),
-                  (pt.sigma[0] + pt.sigma[1] + pt.sigma[2]) / 3, -1, {}};
+      // What is converging, against its goal (SPEC §7: every axis within the stress tolerance
+      // of p0', and the unbalanced ratio below its tolerance), and the step cap.
+      double worst = 0;
+      for (double sg : pt.sigma) worst = std::max(worst, std::abs(sg - c.p0) / c.p0);
+      Progress pr{name, "consolidation", 0, 0, 0, -1,
+                  fmt::format("consolidation step {}: p' = {:.1f} kPa (goal {:.0f} kPa; worst axis {:.2f} %, goal "
+                              "{:.2f} %), unbalanced {:.2e} (goal {:.0e}), e = {:.4f}; cap {} steps",
+                              pt.step, (pt.sigma[0] + pt.sigma[1] + pt.sigma[2]) / 3e3, c.p0 / 1e3, 100 * worst,
+                              100 * c.stress_tolerance, pt.unbalanced, c.unbalanced_tolerance, pt.void_ratio,
+                              c.max_steps)};
       progress(pr);
     }
   };
