@@ -30,6 +30,7 @@ struct LawKey {
   double lo = 0, hi = 0;
   bool lo_open = false, hi_open = false;
   const char* meaning = "";
+  std::vector<std::string> choices = {};  ///< a text key: its allowed values
 };
 
 /// Builds a law from its registry name (e.g. "linear") and parameters; unknown names, unknown

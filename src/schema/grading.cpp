@@ -70,7 +70,11 @@ Expected<GradingDef> read_grading(config::Config& c, const std::string& table, c
     if (!v) return v.error();
     if (*v) *out = **v * 1e-3;
   }
-  if (auto v = g.family.validate(); !v) return make_error("{}: [{}]: {}", c.origin(t + "cu"), table, v.error().message);
+  if (auto v = g.family.validate(); !v) {
+    // A truncation size is the likelier culprit when one is given (e.g. for the log-linear family).
+    const std::string key = c.has(t + "dmin_mm") ? t + "dmin_mm" : c.has(t + "dmax_mm") ? t + "dmax_mm" : t + "cu";
+    return make_error("{}: [{}]: {}", c.origin(key), table, v.error().message);
+  }
   return g;
 }
 

@@ -56,7 +56,9 @@ Expected<MaterialDef> read_material(config::Config& c, const std::string& table)
       continue;
     if (k.text) {
       const auto* d = defaults.count(k.name) ? std::get_if<std::string>(&defaults.at(k.name)) : nullptr;
-      auto v = c.string(key, d ? *d : std::string());
+      // A mode is checked here, so that the error names its own line.
+      auto v = k.choices.empty() ? c.string(key, d ? *d : std::string())
+                                 : c.choice(key, d ? *d : k.choices.front(), k.choices);
       if (!v) return v.error();
       params[k.name] = *v;
     } else {

@@ -124,6 +124,11 @@ Expected<std::map<std::string, CslRecord>> run_csls(const std::map<std::string, 
                                                     const ResolveFn& resolve, const RunOptions& o) {
   const auto t0 = std::chrono::steady_clock::now();
   std::map<std::string, CslRecord> out;
+  // A line whose tests had not all reached a critical state says so in the log (and csl.json).
+  auto warn_if_not_stationary = [&](const std::string& g, const json& line) {
+    if (line.contains("warning") && o.progress)
+      o.progress({g, "csl", 0, 0, 0, -1, "critical state line: " + line["warning"].get<std::string>()});
+  };
   struct Job {
     std::string grading;
     TestSpec spec;
@@ -158,8 +163,7 @@ Expected<std::map<std::string, CslRecord>> run_csls(const std::map<std::string, 
         if (auto r = write_text_file_atomic(dir / "csl.json", j->dump(1) + "\n"); !r) return r.error();
         rec.csl = *j;
       }
-      if (rec.csl.contains("warning") && o.progress)
-        o.progress({g, "csl", 0, 0, 0, -1, "critical state line: " + rec.csl["warning"].get<std::string>()});
+      warn_if_not_stationary(g, rec.csl);
       out[g] = rec;
       continue;
     }
@@ -190,8 +194,7 @@ Expected<std::map<std::string, CslRecord>> run_csls(const std::map<std::string, 
     auto j = fit_line(g, tests, rec.dir);
     if (!j) return j.error();
     (*j)["provenance"] = io::provenance_json("critical state line");
-    if (j->contains("warning") && o.progress)
-      o.progress({g, "csl", 0, 0, 0, -1, "critical state line: " + (*j)["warning"].get<std::string>()});
+    warn_if_not_stationary(g, *j);
     if (auto r = write_text_file_atomic(rec.dir / "csl.json", j->dump(1) + "\n"); !r) return r.error();
     rec.csl = *j;
   }

@@ -70,7 +70,8 @@ const std::vector<LawKey> linear_keys = {
     {"mu", false, 0, 1e3, false, false, "Coulomb friction coefficient [-]"},
     {"damping_normal", false, 0, 1, false, true, "normal dashpot, critical damping ratio [-]"},
     {"damping_shear", false, 0, 1, false, true, "shear dashpot, critical damping ratio [-]"},
-    {"dashpot_mode", true, 0, 0, false, false, "\"full\" or \"no_tension\" (clamp the damped normal force at 0)"},
+    {"dashpot_mode", true, 0, 0, false, false, "\"full\" or \"no_tension\" (clamp the damped normal force at 0)",
+     {"full", "no_tension"}},
 };
 
 LawParams linear_params(const LinearSpringCoulomb& l) {

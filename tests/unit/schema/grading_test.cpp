@@ -67,6 +67,7 @@ TEST(Grading, BadInputNamesTheKey) {
       {"[grading]\nd_mm = [1, 2, 3]\npassing_percent = [0, 100]\n", "same length"},
       {"[grading]\nfile = \"no-such-file.csv\"\n", "grading.file"},
       {"[grading]\ncu = 2\ndmin_mm = 0.1\n", "lognormal family only"},
+      {"[grading]\ncu = 2\ndmin_mm = 0.1\n", "g.toml:3: [grading]"},
   };
   for (const Case& k : cases) {
     auto c = parsed(k.text);

@@ -90,7 +90,7 @@ TEST(Material, BadValuesNameTheFileLineKeyAndRange) {
       {"[material]\nmu = -0.1\n", "material.mu"},
       {"[material]\ndamping = 1.0\n", "material.damping"},
       {"[material]\ndamping_normal = 1.5\n", "material.damping_normal"},
-      {"[material]\ndashpot_mode = \"half\"\n", "dashpot_mode"},
+      {"[material]\ndashpot_mode = \"half\"\n", "m.toml:2: material.dashpot_mode: expected one of"},
       {"[material]\nlaw = \"hertz\"\n", "material.law"},
       {"[material]\ndensity_kg_per_m3 = 0\n", "material.density_kg_per_m3"},
   };
