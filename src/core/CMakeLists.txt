@@ -8,6 +8,6 @@ execute_process(COMMAND ${CMAKE_COMMAND} ${GRAINLAB_VERSION_ARGS})
 add_custom_target(grainlab_version COMMAND ${CMAKE_COMMAND} ${GRAINLAB_VERSION_ARGS}
                   BYPRODUCTS ${GRAINLAB_VERSION_HEADER} COMMENT "git revision for provenance" VERBATIM)
 
-grainlab_add_module(NAME core SOURCES rng.cpp output_dir.cpp text.cpp PUBLIC_DEPS fmt::fmt)
+grainlab_add_module(NAME core SOURCES rng.cpp output_dir.cpp text.cpp eta.cpp PUBLIC_DEPS fmt::fmt)
 target_include_directories(grainlab_core PUBLIC ${PROJECT_BINARY_DIR}/generated)
 add_dependencies(grainlab_core grainlab_version)

@@ -13,6 +13,7 @@
 #include <fmt/format.h>
 #include <nlohmann/json.hpp>
 
+#include "core/eta.hpp"
 #include "core/output_dir.hpp"
 #include "dem/region_measures.hpp"
 #include "grading/sampler.hpp"
@@ -90,6 +91,37 @@ std::string servo_goal(double target_stress, const CompactionDef& d) {
   return fmt::format("(goal {:.0f} kPa ±{:.1f} %, unbalanced ≤ {:.0e}; cap {} steps)", target_stress / 1e3,
                      100 * d.stress_tolerance, d.unbalanced_tolerance, d.max_steps);
 }
+
+// The goal, step cap and ETA (core/eta.hpp) of the servo phase now running, for its progress
+// lines. tick() is called at every check of a phase, so that a phase's clock starts with it (a
+// new phase: its name changes or its step count falls); it returns text only when asked to print.
+// The growth has no ETA: its stress rises steeply near jamming, with no trend to extrapolate.
+class ServoProgress {
+ public:
+  std::string tick(const char* phase, std::uint64_t s, const dem::Measures& m, double target, const CompactionDef& d,
+                   bool print) {
+    if (phase_ != phase || s < s_last_) {
+      phase_ = phase;
+      t0_ = Clock::now();
+      s0_ = s;
+      eta_ = PhaseEta(d.max_steps > s ? d.max_steps - s : 0);
+    }
+    s_last_ = s;
+    if (!print) return {};
+    if (phase_ == "growth") return servo_goal(target, d);
+    double worst = 0;
+    for (double sg : {m.wall_stress.x, m.wall_stress.y, m.wall_stress.z})
+      worst = std::max(worst, std::abs(sg - target) / target);
+    eta_.update(s - s0_, seconds_since(t0_), {worst / d.stress_tolerance, m.unbalanced_max_ratio / d.unbalanced_tolerance});
+    return fmt::format("{} {}", servo_goal(target, d), eta_.text());
+  }
+
+ private:
+  std::string phase_;
+  std::uint64_t s0_ = 0, s_last_ = 0;
+  Clock::time_point t0_{};
+  PhaseEta eta_{0};
+};
 
 // Bracketed secant (Illinois) on g(x) = e0(x) − target, g increasing in x.
 struct RootState {
@@ -354,11 +386,13 @@ Expected<Specimen> prepare_specimen(const SpecimenDef& def, const Logger& log) {
       say(log, fmt::format("    expanded to e_pre = {:.5f} in {} steps; fixed-wall cycling: {} steps, unbalanced {:.2e}, "
                            "wall stress {:.0f} kPa", x, *ex, rel->steps, rel->unbalanced,
                            w->measure().wall_stress.x / 1e3));
+      ServoProgress sp;
       auto c = compact_isotropically(*w, comp, [&](std::uint64_t s, const dem::Measures& m) {
-        if (s % 20000 == 0)
+        const std::string tail = sp.tick("servo", s, m, comp.target_stress, comp, s % 20000 == 0);
+        if (!tail.empty())
           say(log, fmt::format("    servo step {}: sigma {:.1f} {:.1f} {:.1f} kPa, e = {:.5f}, unbalanced {:.2e} {}", s,
                                m.wall_stress.x / 1e3, m.wall_stress.y / 1e3, m.wall_stress.z / 1e3, m.void_ratio,
-                               m.unbalanced_max_ratio, servo_goal(comp.target_stress, comp)));
+                               m.unbalanced_max_ratio, tail));
       });
       if (!c) return c.error();
       it.converged = c->converged;
@@ -401,14 +435,19 @@ Expected<Specimen> prepare_specimen(const SpecimenDef& def, const Logger& log) {
     prep_phase.unbalanced_tolerance = std::max(comp.unbalanced_tolerance, def.prep_unbalanced);
     prep_phase.max_steps = x <= 0.0 ? std::max(def.prep_max_steps, def.creep_max_steps) : def.prep_max_steps;
     prep_phase.stop_void_ratio = def.e0 + def.arrest_offset;  // arrested where it passes the target
+    ServoProgress sp;
     auto c = compact_with_friction(*w, x * x, def.p0, def.growth, prep_phase, comp,
                                    [&](const char* phase, std::uint64_t s, const dem::Measures& m) {
-                                     if (s % 20000 == 0 || std::string_view(phase) == "growth")
+                                     // The μ_prep phase has its own cap; the restored-μ phase the compaction's.
+                                     const bool restored = std::string_view(phase) == "servo-restored";
+                                     const std::string tail =
+                                         sp.tick(phase, s, m, def.p0, restored ? comp : prep_phase,
+                                                 s % 20000 == 0 || std::string_view(phase) == "growth");
+                                     if (!tail.empty())
                                        say(log, fmt::format("    {} step {}: sigma {:.1f} {:.1f} {:.1f} kPa, e = {:.5f}, "
                                                             "unbalanced {:.2e} {}", phase, s, m.wall_stress.x / 1e3,
                                                             m.wall_stress.y / 1e3, m.wall_stress.z / 1e3,
-                                                            m.void_ratio, m.unbalanced_max_ratio,
-                                                            servo_goal(def.p0, prep_phase)));
+                                                            m.void_ratio, m.unbalanced_max_ratio, tail));
                                    });
     if (!c) return c.error();
     it.converged = c->converged;
@@ -625,11 +664,15 @@ Expected<IndexVoidRatios> index_void_ratios(const IndexVoidRatioDef& def, const 
     const double mu = pass == 0 ? 0.0 : def.mu_high;
     // The law's μ is the one restored at the end: keep the compaction friction throughout.
     if (auto r = w.set_particle_law(dem::with_friction(w.def().particle_law, mu)); !r) return r.error();
+    ServoProgress sp;
     auto tell = [&](const char* phase, std::uint64_t s, const dem::Measures& m) {
-      if (s % 200000 == 0 || std::string_view(phase) == "growth")
+      const bool unload = std::string_view(phase) == "unload";
+      const std::string tail = sp.tick(phase, s, m, unload ? def.stress : sigma_c, comp,
+                                       s % 200000 == 0 || std::string_view(phase) == "growth");
+      if (!tail.empty())
         say(log, fmt::format("    {} {} step {}: sigma {:.2f} {:.2f} {:.2f} kPa, e = {:.5f}, unbalanced {:.2e} {}",
                              pass == 0 ? "e_min" : "e_max", phase, s, m.wall_stress.x / 1e3, m.wall_stress.y / 1e3,
-                             m.wall_stress.z / 1e3, m.void_ratio, m.unbalanced_max_ratio, servo_goal(sigma_c, comp)));
+                             m.wall_stress.z / 1e3, m.void_ratio, m.unbalanced_max_ratio, tail));
     };
     auto c = compact_with_friction(w, mu, sigma_c, growth, comp, comp, tell);
     if (!c) return c.error();

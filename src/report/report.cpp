@@ -601,7 +601,7 @@ Expected<ReportSummary> write_report(const ReportOptions& o) {
           paths.push_back(std::move(*path));
         }
         if (std::isfinite(states[k].e0) && std::isfinite(runs[k].res.p0) && runs[k].res.p0 > 0)
-          specimens.push_back({runs[k].res.p0, states[k].e0, runs[k].res.name});
+          specimens.push_back({.p = runs[k].res.p0, .e = states[k].e0, .label = runs[k].res.name, .stationary = {}});
       }
       add(file.c_str(), csl_figure(fmt::format("Critical state line of grading {}: specimens and their ψ", g), paths,
                                    points, *fit, specimens));

@@ -18,7 +18,7 @@
 namespace grainlab::schema {
 
 struct GradingDef {
-  grading::FamilyDef family{.family = grading::Family::LogLinear, .d50_m = 0.9e-3, .cu = 1.1};
+  grading::FamilyDef family{.family = grading::Family::LogLinear, .d50_m = 0.9e-3, .cu = 1.1, .d_min_m = {}, .d_max_m = {}};
   std::optional<grading::GradingCurve> curve;  ///< a sieve file or points: replaces the family
 
   /// The curve: the tabulated one, or the family's.

@@ -11,6 +11,7 @@
 #include <fmt/core.h>
 
 #include "analysis/results_json.hpp"
+#include "core/eta.hpp"
 #include "core/output_dir.hpp"
 #include "core/text.hpp"
 #include "io/provenance.hpp"
@@ -103,8 +104,7 @@ Expected<packing::Specimen> prepare_to_e0(const SpecimenSpec& s, const triaxial:
 
 std::string format_progress(const Progress& p) {
   if (!p.note.empty()) return fmt::format("[{}] {}", p.name, p.note);
-  const std::string eta =
-      p.eta_s >= 0 ? fmt::format("{:.0f}m{:02.0f}s", std::floor(p.eta_s / 60), std::fmod(p.eta_s, 60)) : "?";
+  const std::string eta = format_duration(p.eta_s);
   return fmt::format("[{}] {:<13} eps_a = {:6.2f} %  q = {:8.1f} kPa  p' = {:8.1f} kPa  ETA {}", p.name, p.phase,
                      100 * p.eps_a, p.q / 1e3, p.p / 1e3, eta);
 }
@@ -345,18 +345,22 @@ Expected<Specimen> prepare_specimen(const SpecimenSpec& s, const triaxial::Conso
   w.clear_hooks();
   w.walls().velocity = {};
   std::uint64_t n_checks = 0;
+  // The ETA of each consolidation (core/eta.hpp): its clock is restarted before each call.
+  PhaseEta eta(c.max_steps);
+  auto t_phase = Clock::now();
   auto on_point = [&](const triaxial::ConsolidationPoint& pt) {
     if (++n_checks % 40 == 0 && progress) {
       // What is converging, against its goal (SPEC §7: every axis within the stress tolerance
       // of p0', and the unbalanced ratio below its tolerance), and the step cap.
       double worst = 0;
       for (double sg : pt.sigma) worst = std::max(worst, std::abs(sg - c.p0) / c.p0);
+      eta.update(pt.step, seconds_since(t_phase), {worst / c.stress_tolerance, pt.unbalanced / c.unbalanced_tolerance});
       Progress pr{name, "consolidation", 0, 0, 0, -1,
                   fmt::format("consolidation step {}: p' = {:.1f} kPa (goal {:.0f} kPa; worst axis {:.2f} %, goal "
-                              "{:.2f} %), unbalanced {:.2e} (goal {:.0e}), e = {:.4f}; cap {} steps",
+                              "{:.2f} %), unbalanced {:.2e} (goal {:.0e}), e = {:.4f}; cap {} steps; {}",
                               pt.step, (pt.sigma[0] + pt.sigma[1] + pt.sigma[2]) / 3e3, c.p0 / 1e3, 100 * worst,
                               100 * c.stress_tolerance, pt.unbalanced, c.unbalanced_tolerance, pt.void_ratio,
-                              c.max_steps)};
+                              c.max_steps, eta.text())};
       progress(pr);
     }
   };
@@ -370,6 +374,7 @@ Expected<Specimen> prepare_specimen(const SpecimenSpec& s, const triaxial::Conso
     const double e_before = w.measure().void_ratio;
     auto rx = packing::relax_at_constant_volume(w, c.relax_inertial_times, c.relax_damping);
     if (!rx) return make_error("relaxation: {}", rx.error().message);
+    t_phase = Clock::now();
     auto re = triaxial::consolidate(w, c, on_point);
     if (!re) return make_error("consolidation after the relaxation: {}", re.error().message);
     relaxation = json::parse(packing::rest_check_json(*rx));

@@ -381,8 +381,8 @@ Expected<StudyDef> parse_study(config::Config& c) {
     const std::string tp = "tests." + t + ".";
     TestSpec spec;
     spec.name = t;
-    TRY_ASSIGN(index, c.integer(tp + "index", ++auto_index, Range::closed(0, 1e6)));
-    spec.index = static_cast<int>(index);
+    TRY_ASSIGN(test_index, c.integer(tp + "index", ++auto_index, Range::closed(0, 1e6)));
+    spec.index = static_cast<int>(test_index);
     auto_index = spec.index;
     if (!c.has(tp + "specimen")) return make_error("{}: test '{}' needs 'specimen'", c.source_name(), t);
     TRY_ASSIGN(sname, c.string(tp + "specimen", ""));
@@ -426,8 +426,8 @@ Expected<StudyDef> parse_study(config::Config& c) {
         s.packing_max_overlap = pmo;
         packing::PackingChecks checks;
         checks.max_overlap = pmo;
-        if (auto tp = packing::read_text_packing(s.path, checks); !tp)
-          return make_error("{}: {}: {}", c.origin(key), key, tp.error().message);
+        if (auto read = packing::read_text_packing(s.path, checks); !read)
+          return make_error("{}: {}: {}", c.origin(key), key, read.error().message);
       }
     }
     if (s.source != SpecimenSource::Build && !c.has(sp + "grading")) c.mark_used(sp + "grading");

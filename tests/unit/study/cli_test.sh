@@ -73,6 +73,15 @@ printf '[study]\nname = "tiny"\njobs = 1\n[materials.glass]\nmu = 0.453\n[gradin
 grep -q "tiny/t' holds a finished test asked with other inputs" "$T/err8" || fail "other inputs message: $(cat "$T/err8")"
 grep -q "material.mu: 0.453 → 0.3" "$T/err8" || fail "other inputs: the difference is not named: $(cat "$T/err8")"
 [ ! -s "$T/out8" ] || fail "other inputs: old results printed"
+# Progress during preparation says what converges against its goal, the step cap and an ETA (an
+# estimate "~" while the servo converges, else a bound "≤" from the cap); the shear line has its ETA.
+"$G" triaxial --spheres 300 --seed 2 --e0 0.82 --final-strain 0.002 --rate 10 -o "$T/prog" > /dev/null 2> "$T/err_prog"; rc=$?
+[ $rc -eq 0 ] || fail "progress run: exit $rc: $(tail -3 "$T/err_prog")"
+grep -q "servo.* step 20000: sigma .* kPa, e = 0\.[0-9]*, unbalanced .* (goal 400 kPa ±0.5 %, unbalanced ≤ 1e-02; cap 400000 steps) ETA [~≤]" \
+  "$T/err_prog" || fail "progress: no servo line with goal, cap and ETA: $(grep servo "$T/err_prog" | head -2)"
+grep -q "growth step [0-9]*: sigma .* (goal 400 kPa" "$T/err_prog" || fail "progress: no growth line: $(head -5 "$T/err_prog")"
+grep -q "preparation 1: mu_prep = " "$T/err_prog" || fail "progress: no preparation line"
+grep -q "^\[triaxial\] done .* ETA 0s$" "$T/err_prog" || fail "progress: no done line: $(tail -5 "$T/err_prog")"
 # A second signal exits at once (128 + its number), saying that work since the last checkpoint is lost; the
 # first alone would stop at the next check and leave the folder resumable.
 "$G" triaxial --spheres 3000 --seed 9 --final-strain 0.01 -o "$T/sig" > /dev/null 2> "$T/err_sig" &
