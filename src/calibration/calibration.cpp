@@ -135,7 +135,7 @@ Expected<ObjectiveValue> DemObjective::evaluate(const std::map<std::string, doub
   json params = json::object();
   for (const auto& [k, v] : values) params[k] = v;
   if (!fs::exists(edir / "params.json"))
-    if (auto r = write_text_file_atomic(edir / "params.json", json{{"params", params}, {"law", io::law_json(dem::ContactLaw{*law})}}.dump(2)); !r)
+    if (auto r = write_text_file_atomic(edir / "params.json", json{{"params", params}, {"law", io::law_json(*law)}}.dump(2)); !r)
       return r.error();
 
   const auto tests = tests_of(def);
@@ -343,8 +343,9 @@ Expected<ResultFiles> write_results(const CalibrationDef& def, const DemObjectiv
     if (!best || e.total < best->total) best = &e;
   if (!best) return make_error("no evaluation to report");
   json fixed = json::object();
-  for (const auto& n : parameter_names())
-    if (def.space.find(n) < 0) fixed[n] = n == "mu" ? def.law.mu : n == "k_n" ? def.law.k_n : def.law.k_s;
+  const dem::LawParams law_params = dem::contact_law_params(def.law);
+  for (const auto& n : parameter_names(def.law))
+    if (def.space.find(n) < 0) fixed[n] = std::get<double>(law_params.at(n));
   json bounds = json::object();
   for (const auto& p : def.space.params) bounds[p.name] = {{"lo", p.lo}, {"hi", p.hi}, {"log", p.log}};
   double total_wall = 0;

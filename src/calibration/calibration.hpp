@@ -41,7 +41,13 @@
 namespace grainlab::calibration {
 
 /// The parameters a calibration may fit (or set in --evaluate).
-const std::vector<std::string>& parameter_names();  ///< mu, k_n, k_s
+/// The parameters a calibration can fit: the numeric keys of the material's sphere law, as the
+/// contact-law registry names them (for "linear": kn_N_per_m, ks_N_per_m, mu, damping_normal,
+/// damping_shear), so that a fitted value has the name it has in every config and summary.
+std::vector<std::string> parameter_names(const dem::ContactLaw& law);
+/// A parameter name of before the registry's keys ("k_n") → its name now ("kn_N_per_m"); empty
+/// if it was not renamed.
+std::string renamed_parameter(const std::string& old_name);
 
 enum class SpecimenMode { FixedFabric, Rebuild };
 
@@ -64,7 +70,7 @@ struct CalibrationDef {
   std::string name = "calibration";
   SpecimenMode mode = SpecimenMode::FixedFabric;
   bool parallel = true;                  ///< drained and undrained tests on two threads
-  dem::LinearSpringCoulomb law;          ///< the material's sphere law (values not fitted)
+  dem::ContactLaw law;                   ///< the material's sphere law (values not fitted)
   double mu_wall = 0;                    ///< wall friction (wall k_n, k_s follow the sphere law's)
   ParameterSpace space;
   OptimiserDef optimiser;
@@ -89,12 +95,13 @@ struct CalibrationDef {
 /// FILE:LINE. Nothing runs.
 Expected<CalibrationDef> parse_calibration(config::Config& cfg, const std::filesystem::path& base_dir);
 
-/// "mu=0.45,k_n=3e7" → {{"mu", 0.45}, {"k_n", 3e7}}; names must be in parameter_names().
-Expected<std::map<std::string, double>> parse_assignments(std::string_view text);
+/// "mu=0.45,kn_N_per_m=3e7" → {{"mu", 0.45}, {"kn_N_per_m", 3e7}}; names must be in
+/// parameter_names(law).
+Expected<std::map<std::string, double>> parse_assignments(std::string_view text, const dem::ContactLaw& law);
 
-/// The sphere law with the named values set (the rest from `base`); checked.
-Expected<dem::LinearSpringCoulomb> law_with(const dem::LinearSpringCoulomb& base,
-                                            const std::map<std::string, double>& values);
+/// The sphere law with the named values set (the rest from `base`), through the registry;
+/// checked, errors naming the key.
+Expected<dem::ContactLaw> law_with(const dem::ContactLaw& base, const std::map<std::string, double>& values);
 
 using Logger = std::function<void(const std::string&)>;
 
@@ -105,7 +112,7 @@ class DemObjective {
   static Expected<DemObjective> create(const CalibrationDef& def, const std::filesystem::path& dir,
                                        Logger log = {}, const std::atomic<bool>* stop = nullptr);
 
-  /// Runs the tests for these values (names ⊂ parameter_names(); the rest from the material)
+  /// Runs the tests for these values (names ⊂ parameter_names(law); the rest from the material)
   /// into dir/evals/<key>/ (a finished folder is reused, an interrupted one continued) and
   /// returns the misfit with its terms.
   Expected<ObjectiveValue> evaluate(const std::map<std::string, double>& values);

@@ -20,12 +20,30 @@ namespace fs = std::filesystem;
 using config::Range;
 using nlohmann::json;
 
-const std::vector<std::string>& parameter_names() {
-  static const std::vector<std::string> n = {"mu", "k_n", "k_s"};
+std::vector<std::string> parameter_names(const dem::ContactLaw& law) {
+  std::vector<std::string> n;
+  for (const dem::LawKey& k : dem::contact_law_keys(dem::contact_law_name(law)))
+    if (!k.text) n.emplace_back(k.name);
   return n;
 }
 
+std::string renamed_parameter(const std::string& old_name) {
+  if (old_name == "k_n") return "kn_N_per_m";
+  if (old_name == "k_s") return "ks_N_per_m";
+  return {};
+}
+
 namespace {
+
+// "unknown parameter 'x' (expected one of a, b)", or "... 'k_n' is now kn_N_per_m".
+std::string unknown_parameter(const std::string& name, const dem::ContactLaw& law) {
+  if (const std::string now = renamed_parameter(name); !now.empty())
+    return fmt::format("parameter '{}' is now '{}' (the contact-law key, docs/calibration.md)", name, now);
+  std::string list;
+  for (const auto& n : parameter_names(law)) list += (list.empty() ? "" : ", ") + n;
+  return fmt::format("unknown parameter '{}' (expected one of {}: the numeric keys of law '{}')", name, list,
+                     dem::contact_law_name(law));
+}
 
 #define TRY_ASSIGN(var, expr)           \
   auto var##_r = (expr);                \
@@ -229,20 +247,20 @@ std::string hash_hex(const json& j) {
 std::string CalibrationDef::fingerprint() const { return hash_hex(objective_json()); }
 std::string CalibrationDef::dem_fingerprint() const { return hash_hex(dem_json()); }
 
-Expected<std::map<std::string, double>> parse_assignments(std::string_view text) {
+Expected<std::map<std::string, double>> parse_assignments(std::string_view text, const dem::ContactLaw& law) {
   std::map<std::string, double> out;
   std::string s(text);
   std::stringstream ss(s);
   std::string item;
+  const auto names = parameter_names(law);
   while (std::getline(ss, item, ',')) {
     item = labdata::trim(item);
     if (item.empty()) continue;
     const auto eq = item.find('=');
-    if (eq == std::string::npos) return make_error("'{}': expected NAME=VALUE (e.g. mu=0.45,k_n=3e7)", item);
+    if (eq == std::string::npos) return make_error("'{}': expected NAME=VALUE (e.g. mu=0.45,kn_N_per_m=3e7)", item);
     const std::string name = labdata::trim(item.substr(0, eq)), value = labdata::trim(item.substr(eq + 1));
-    const auto& names = parameter_names();
     if (std::find(names.begin(), names.end(), name) == names.end())
-      return make_error("'{}': unknown parameter '{}' (expected one of mu, k_n, k_s)", item, name);
+      return make_error("'{}': {}", item, unknown_parameter(name, law));
     char* end = nullptr;
     const double v = std::strtod(value.c_str(), &end);
     if (value.empty() || end != value.c_str() + value.size() || !std::isfinite(v))
@@ -250,20 +268,18 @@ Expected<std::map<std::string, double>> parse_assignments(std::string_view text)
     if (out.count(name)) return make_error("'{}': {} given twice", item, name);
     out[name] = v;
   }
-  if (out.empty()) return make_error("no parameter values given (expected e.g. mu=0.45,k_n=3e7,k_s=1e7)");
+  if (out.empty()) return make_error("no parameter values given (expected e.g. mu=0.45,kn_N_per_m=3e7,ks_N_per_m=1e7)");
   return out;
 }
 
-Expected<dem::LinearSpringCoulomb> law_with(const dem::LinearSpringCoulomb& base, const std::map<std::string, double>& v) {
-  dem::LinearSpringCoulomb l = base;
+Expected<dem::ContactLaw> law_with(const dem::ContactLaw& base, const std::map<std::string, double>& v) {
+  dem::LawParams p = dem::contact_law_params(base);
   for (const auto& [name, value] : v) {
-    if (name == "mu") l.mu = value;
-    else if (name == "k_n") l.k_n = value;
-    else if (name == "k_s") l.k_s = value;
-    else return make_error("unknown parameter '{}' (expected one of mu, k_n, k_s)", name);
+    auto it = p.find(name);
+    if (it == p.end() || !std::holds_alternative<double>(it->second)) return make_error("{}", unknown_parameter(name, base));
+    it->second = value;
   }
-  if (auto r = l.validate(); !r) return r.error();
-  return l;
+  return dem::make_contact_law(dem::contact_law_name(base), p);
 }
 
 Expected<CalibrationDef> parse_calibration(config::Config& c, const fs::path& base) {
@@ -290,22 +306,19 @@ Expected<CalibrationDef> parse_calibration(config::Config& c, const fs::path& ba
 
   // Material (the values that are not fitted; the study's by default).
   TRY_ASSIGN(material, schema::read_material(c, "material"));
-  const auto* linear = std::get_if<dem::LinearSpringCoulomb>(&material.particle_law);
-  if (!linear)  // the fitted parameters (mu, k_n, k_s) are the linear law's
-    return make_error("{}: material.law: calibration fits the linear law's mu, k_n and k_s; got law '{}'",
-                      c.origin("material.law"), dem::contact_law_name(material.particle_law));
-  def.law = *linear;
+  def.law = material.particle_law;
   def.mu_wall = material.mu_wall;
 
   // Parameters.
-  const auto& allowed = parameter_names();
+  const auto allowed = parameter_names(def.law);
+  const auto law_keys = dem::contact_law_keys(dem::contact_law_name(def.law));
   for (const std::string& p : c.child_names("parameters", false)) {
     const std::string pp = "parameters." + p;
     if (std::find(allowed.begin(), allowed.end(), p) == allowed.end()) {
       std::string where = c.origin(pp + ".lo");
       for (const std::string& k : c.unknown_keys())
         if (k.rfind(pp + ".", 0) == 0 || k == pp) { where = c.origin(k); break; }
-      return make_error("{}: {}: unknown parameter '{}' (expected one of mu, k_n, k_s)", where, pp, p);
+      return make_error("{}: {}: {}", where, pp, unknown_parameter(p, def.law));
     }
     if (!c.has(pp + ".lo") || !c.has(pp + ".hi"))
       return make_error("{}: {}: expected both lo and hi (the bounds)", c.origin(c.has(pp + ".lo") ? pp + ".lo" : pp + ".hi"), pp);
@@ -325,10 +338,16 @@ Expected<CalibrationDef> parse_calibration(config::Config& c, const fs::path& ba
                         pp, lo, hi);
     if (lg && !(lo > 0))
       return make_error("{}: {}: log = true needs lo > 0, got lo = {}", c.origin(pp + ".lo"), pp, lo);
-    if ((p == "k_n" || p == "k_s") && !(lo > 0))
-      return make_error("{}: {}.lo: a stiffness must be > 0 N/m, got {}", c.origin(pp + ".lo"), pp, lo);
-    if (p == "mu" && !(lo >= 0))
-      return make_error("{}: {}.lo: friction must be >= 0, got {}", c.origin(pp + ".lo"), pp, lo);
+    // Both bounds inside the key's range in the registry (a stiffness > 0 N/m, a friction
+    // ≥ 0, a damping ratio in [0, 1)): an optimiser must never be sent where the law refuses.
+    const auto key = std::find_if(law_keys.begin(), law_keys.end(), [&](const dem::LawKey& k) { return k.name == p; });
+    for (const auto& [end, x] : {std::pair{"lo", lo}, std::pair{"hi", hi}}) {
+      const bool below = key->lo_open ? !(x > key->lo) : !(x >= key->lo);
+      const bool above = key->hi_open ? !(x < key->hi) : !(x <= key->hi);
+      if (below || above)
+        return make_error("{}: {}.{}: expected a value in {}{:g}, {:g}{} ({}), got {:g}", c.origin(pp + "." + end), pp, end,
+                          key->lo_open ? "(" : "[", key->lo, key->hi, key->hi_open ? ")" : "]", key->meaning, x);
+    }
     if (st && !(*st >= lo && *st <= hi))
       return make_error("{}: {}.start: expected a value in [{}, {}], got {}", c.origin(pp + ".start"), pp, lo, hi, *st);
     def.space.params.push_back(d);

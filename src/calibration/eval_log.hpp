@@ -1,8 +1,8 @@
 #pragma once
 // The append-only evaluation log of a calibration (JSON lines, one object per line):
 //
-//   {"schema":"grainlab.calibration-log/1","parameters":["mu","k_n"],"objective":"<hex>"}   (header)
-//   {"index":0,"params":{"mu":0.45,"k_n":3e7},"total":0.012,"terms":{"drained_q":0.05,...},
+//   {"schema":"grainlab.calibration-log/1","parameters":["mu","kn_N_per_m"],"objective":"<hex>"}   (header)
+//   {"index":0,"params":{"mu":0.45,"kn_N_per_m":3e7},"total":0.012,"terms":{"drained_q":0.05,...},
 //    "ok":true,"wall_time_s":41.2,"folder":"evals/3f2a...","utc":"2026-12-13T06:01:02Z"}
 //
 // Every evaluation is appended (and flushed) as soon as it is known, so a stopped calibration

@@ -15,7 +15,7 @@
 namespace grainlab::calibration {
 
 struct ParameterDef {
-  std::string name;                 ///< e.g. "mu", "k_n"
+  std::string name;                 ///< e.g. "mu", "kn_N_per_m"
   double lo = 0, hi = 1;            ///< bounds (physical units), lo < hi
   bool log = false;                 ///< optimise log(x) (needs lo > 0)
   std::optional<double> start;      ///< first point; empty: the middle of the (log) range

@@ -1,7 +1,7 @@
 // grainlab calibrate CONFIG [--set key=value]... [-o DIR] [--json] [--resume]
-// grainlab calibrate CONFIG --evaluate mu=0.45,k_n=3e7,k_s=1e7 [--json] [-o DIR]
+// grainlab calibrate CONFIG --evaluate mu=0.45,kn_N_per_m=3e7,ks_N_per_m=1e7 [--json] [-o DIR]
 //
-// Fits μ, k_n, k_s (docs/calibration.md) to one drained and one undrained lab test: bounded
+// Fits μ, k_n, k_s (or any numeric key of the sphere law) (docs/calibration.md) to one drained and one undrained lab test: bounded
 // derivative-free NLopt optimiser, every evaluation appended to DIR/evaluations.jsonl and
 // replayed by --resume, results in DIR (best.json, misfit_history.svg, fit_*.svg). With
 // --evaluate the objective alone: the misfit and its terms for the given values, for external
@@ -72,7 +72,7 @@ int run_calibrate(const CalibrateArgs& a) {
       for (const auto& w : (*t)->lab.warnings) log_line(fmt::format("{} lab curve: {}", (*t)->name, w));
   std::optional<std::map<std::string, double>> eval_values;
   if (!a.evaluate.empty()) {
-    auto v = calibration::parse_assignments(a.evaluate);
+    auto v = calibration::parse_assignments(a.evaluate, def->law);
     if (!v) {
       fmt::print(stderr, "grainlab calibrate: --evaluate: {}\n", v.error().message);
       return exit_bad_input;
@@ -204,13 +204,13 @@ int run_calibrate(const CalibrateArgs& a) {
 
 void add_calibrate_command(CLI::App& app) {
   auto a = std::make_shared<CalibrateArgs>();
-  auto* sub = app.add_subcommand("calibrate", "Fit mu, k_n, k_s to a drained and an undrained lab test (docs/calibration.md)");
+  auto* sub = app.add_subcommand("calibrate", "Fit the sphere law (mu, kn_N_per_m, ks_N_per_m, ...) to a drained and an undrained lab test (docs/calibration.md)");
   sub->add_option("config", a->config, "Calibration file (TOML)")->required();
   sub->add_option("--set", a->sets, "Override a key: --set optimiser.max_evaluations=20 (repeatable)");
   sub->add_option("-o,--output", a->out, "Calibration folder (default grainlab-runs/calibrate-<name>)");
   sub->add_flag("--resume", a->resume, "Continue a stopped calibration: logged evaluations are replayed, not recomputed");
   sub->add_option("--evaluate", a->evaluate,
-                  "Only evaluate the objective for these values (mu=0.45,k_n=3e7,k_s=1e7) and print the misfit");
+                  "Only evaluate the objective for these values (mu=0.45,kn_N_per_m=3e7,ks_N_per_m=1e7) and print the misfit");
   sub->add_flag("--json", a->json, "Print the result as one JSON document");
   register_command(app, sub, [a] {
     a->command_line = "grainlab calibrate " + a->config;

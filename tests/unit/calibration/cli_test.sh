@@ -40,12 +40,12 @@ hi = 0.2
 check unknown '[parameters.phi]
 lo = 0.1
 hi = 0.2
-' "unknown.toml:8: parameters.phi: unknown parameter 'phi' (expected one of mu, k_n, k_s)"
-check logzero '[parameters.k_n]
+' "unknown.toml:8: parameters.phi: unknown parameter 'phi' (expected one of kn_N_per_m, ks_N_per_m, mu, damping_normal, damping_shear: the numeric keys of law 'linear')"
+check logzero '[parameters.kn_N_per_m]
 lo = 0
 hi = 1e8
 log = true
-' "logzero.toml:8: parameters.k_n: log = true needs lo > 0"
+' "logzero.toml:8: parameters.kn_N_per_m: log = true needs lo > 0"
 check short "$mu" "short.toml:2: drained.lab" --set misfit.eps_end=0.02
 grep -qF "reaches eps_a = 0.01 only, shorter than the strain grid (misfit.eps_end = 0.02)" "$T/short.err" ||
   fail "short message: $(cat "$T/short.err")"

@@ -53,11 +53,11 @@ void expect_error(const Expected<CalibrationDef>& r, const std::vector<std::stri
 TEST(CalibrationConfig, AGoodFileParses) {
   Fixture f;
   auto d = f.parse(Fixture::base() +
-                   "[parameters.mu]\nlo = 0.2\nhi = 0.8\n[parameters.k_n]\nlo = 1e7\nhi = 1e8\nlog = true\nstart = 3e7\n"
+                   "[parameters.mu]\nlo = 0.2\nhi = 0.8\n[parameters.kn_N_per_m]\nlo = 1e7\nhi = 1e8\nlog = true\nstart = 3e7\n"
                    "[optimiser]\nalgorithm = \"neldermead\"\nmax_evaluations = 7\n");
   ASSERT_TRUE(d) << d.error().message;
   ASSERT_EQ(d->space.size(), 2u);
-  EXPECT_EQ(d->space.params[1].name, "k_n");
+  EXPECT_EQ(d->space.params[1].name, "kn_N_per_m");
   EXPECT_TRUE(d->space.params[1].log);
   EXPECT_EQ(d->optimiser.algorithm, Algorithm::NelderMead);
   EXPECT_EQ(d->optimiser.max_evaluations, 7);
@@ -71,7 +71,7 @@ TEST(CalibrationConfig, AGoodFileParses) {
   EXPECT_NE(d->resolved_toml.find("max_evaluations = 7"), std::string::npos);
   // The fingerprint follows what defines the objective, not the optimiser settings.
   auto d2 = f.parse(Fixture::base() +
-                    "[parameters.mu]\nlo = 0.2\nhi = 0.8\n[parameters.k_n]\nlo = 1e7\nhi = 1e8\nlog = true\nstart = 3e7\n",
+                    "[parameters.mu]\nlo = 0.2\nhi = 0.8\n[parameters.kn_N_per_m]\nlo = 1e7\nhi = 1e8\nlog = true\nstart = 3e7\n",
                     {"optimiser.max_evaluations=99"});
   ASSERT_TRUE(d2);
   EXPECT_EQ(d->fingerprint(), d2->fingerprint());
@@ -89,7 +89,26 @@ TEST(CalibrationConfig, InvertedBounds) {
 TEST(CalibrationConfig, UnknownParameter) {
   Fixture f;
   expect_error(f.parse(Fixture::base() + "[parameters.phi]\nlo = 0.2\nhi = 0.8\n"),
-               {"calib.toml:", "parameters.phi", "unknown parameter 'phi'", "mu, k_n, k_s"});
+               {"calib.toml:", "parameters.phi", "unknown parameter 'phi'",
+                "kn_N_per_m, ks_N_per_m, mu, damping_normal, damping_shear", "law 'linear'"});
+}
+
+// The fitted parameters are the law's registry keys: the names of before are refused with the
+// new name, any numeric key of the law can be fitted, and its bounds must lie in the key's range.
+TEST(CalibrationConfig, ParametersAreTheLawsKeysWithTheirRanges) {
+  Fixture f;
+  expect_error(f.parse(Fixture::base() + "[parameters.k_n]\nlo = 1e7\nhi = 1e8\n"),
+               {"calib.toml:", "parameters.k_n", "parameter 'k_n' is now 'kn_N_per_m'"});
+  expect_error(f.parse(Fixture::base() + "[parameters.k_s]\nlo = 1e6\nhi = 1e8\n"), {"'k_s' is now 'ks_N_per_m'"});
+  auto d = f.parse(Fixture::base() + "[parameters.damping_normal]\nlo = 0.05\nhi = 0.5\n");
+  ASSERT_TRUE(d) << d.error().message;
+  EXPECT_EQ(d->space.params[0].name, "damping_normal");
+  expect_error(f.parse(Fixture::base() + "[parameters.damping_normal]\nlo = 0.1\nhi = 1.5\n"),
+               {"calib.toml:14", "parameters.damping_normal.hi", "expected a value in [0, 1)", "got 1.5"});
+  expect_error(f.parse(Fixture::base() + "[parameters.ks_N_per_m]\nlo = -1e6\nhi = 1e8\n"),
+               {"calib.toml:13", "parameters.ks_N_per_m.lo", "expected a value in (0, 1e+12]", "got -1e+06"});
+  expect_error(f.parse(Fixture::base() + "[parameters.mu]\nlo = -0.1\nhi = 0.8\n"),
+               {"calib.toml:13", "parameters.mu.lo", "expected a value in [0, 1000]"});
 }
 
 TEST(CalibrationConfig, LogScaleNeedsPositiveBounds) {
@@ -163,21 +182,30 @@ TEST(CalibrationConfig, LabCurvesInAnyFormatTheAnalysisReads) {
 }
 
 TEST(CalibrationConfig, EvaluateAssignments) {
-  auto v = parse_assignments("mu=0.45, k_n=3e7,k_s=1e7");
+  const dem::ContactLaw law = dem::LinearSpringCoulomb{};
+  auto v = parse_assignments("mu=0.45, kn_N_per_m=3e7,ks_N_per_m=1e7", law);
   ASSERT_TRUE(v) << v.error().message;
   EXPECT_EQ(v->at("mu"), 0.45);
-  EXPECT_EQ(v->at("k_n"), 3e7);
-  EXPECT_EQ(v->at("k_s"), 1e7);
-  EXPECT_FALSE(parse_assignments("phi=3"));
-  EXPECT_FALSE(parse_assignments("mu=abc"));
-  EXPECT_FALSE(parse_assignments("mu"));
-  EXPECT_FALSE(parse_assignments("mu=1,mu=2"));
-  EXPECT_FALSE(parse_assignments(""));
-  EXPECT_FALSE(law_with({}, {{"k_n", -1.0}}));
-  auto l = law_with({}, {{"mu", 0.3}});
-  ASSERT_TRUE(l);
-  EXPECT_EQ(l->mu, 0.3);
-  EXPECT_EQ(l->k_n, 3e7);
+  EXPECT_EQ(v->at("kn_N_per_m"), 3e7);
+  EXPECT_EQ(v->at("ks_N_per_m"), 1e7);
+  EXPECT_FALSE(parse_assignments("phi=3", law));
+  auto renamed = parse_assignments("k_n=3e7", law);
+  ASSERT_FALSE(renamed);
+  EXPECT_NE(renamed.error().message.find("'k_n' is now 'kn_N_per_m'"), std::string::npos) << renamed.error().message;
+  EXPECT_FALSE(parse_assignments("dashpot_mode=1", law));  // a text key is not a fitted parameter
+  EXPECT_FALSE(parse_assignments("mu=abc", law));
+  EXPECT_FALSE(parse_assignments("mu", law));
+  EXPECT_FALSE(parse_assignments("mu=1,mu=2", law));
+  EXPECT_FALSE(parse_assignments("", law));
+  auto bad = law_with(law, {{"kn_N_per_m", -1.0}});
+  ASSERT_FALSE(bad);
+  EXPECT_NE(bad.error().message.find("k_n"), std::string::npos) << bad.error().message;
+  auto l = law_with(law, {{"mu", 0.3}, {"damping_normal", 0.2}});
+  ASSERT_TRUE(l) << l.error().message;
+  const auto p = dem::contact_law_params(*l);
+  EXPECT_EQ(std::get<double>(p.at("mu")), 0.3);
+  EXPECT_EQ(std::get<double>(p.at("damping_normal")), 0.2);
+  EXPECT_EQ(std::get<double>(p.at("kn_N_per_m")), 3e7);  // the rest from the base law
 }
 
 }  // namespace

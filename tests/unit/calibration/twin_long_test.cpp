@@ -8,10 +8,10 @@ namespace grainlab::calibration {
 namespace {
 
 TEST(TwinLong, RecoversFrictionAndNormalStiffness) {
-  const auto out = testing::run_twin("twin-mu-kn", {{"mu", 0.35}, {"k_n", 3.0e7}},
+  const auto out = testing::run_twin("twin-mu-kn", {{"mu", 0.35}, {"kn_N_per_m", 3.0e7}},
                                      "initial_grid = 3\n"  // (in [optimiser])
                                      "[parameters.mu]\nlo = 0.2\nhi = 0.8\n"
-                                     "[parameters.k_n]\nlo = 5e6\nhi = 5e7\nlog = true\n",
+                                     "[parameters.kn_N_per_m]\nlo = 5e6\nhi = 5e7\nlog = true\n",
                                      40);
   ASSERT_EQ(out.result.best_x.size(), 2u);
   EXPECT_NEAR(out.result.best_x[0], 0.35, 0.1 * 0.35);
