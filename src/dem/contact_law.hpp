@@ -37,6 +37,9 @@ struct LawKey {
 /// keys and invalid values are errors naming the key. Absent keys keep the law's defaults.
 Expected<ContactLaw> make_contact_law(const std::string& name, const LawParams& params);
 
+/// The law a config gets when it names none: the registry's first row ("linear") at its defaults.
+ContactLaw default_contact_law();
+
 /// Names of all registered laws.
 std::vector<std::string> contact_law_names();
 /// The keys of a registered law (empty for an unknown name).

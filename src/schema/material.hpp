@@ -31,7 +31,7 @@ namespace grainlab::schema {
 
 struct MaterialDef {
   double density_kg_per_m3 = 2500.0;
-  dem::ContactLaw particle_law = dem::LinearSpringCoulomb{};  ///< sphere–sphere contacts
+  dem::ContactLaw particle_law = dem::default_contact_law();  ///< sphere–sphere contacts
   double mu_wall = 0.0;            ///< [-] ≥ 0
   double damping = 0.628;          ///< local damping α [-] in [0, 1)
   double density_scale = 1.0;      ///< [-] > 0

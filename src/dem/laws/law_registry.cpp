@@ -129,6 +129,8 @@ Expected<ContactLaw> make_contact_law(const std::string& name, const LawParams& 
   return make_error("unknown contact law '{}' (known: {})", name, known);
 }
 
+ContactLaw default_contact_law() { return registry[0].make({}).value(); }
+
 std::vector<std::string> contact_law_names() {
   std::vector<std::string> names;
   for (const Row& row : registry) names.emplace_back(row.name);
