@@ -257,11 +257,40 @@ Expected<std::vector<fs::path>> find_runs(const fs::path& input) {
   return runs;
 }
 
-Expected<ReportSummary> write_report(const ReportOptions& o) {
+namespace {
+
+// What every part of a report reads (the runs in report order, their states, the stress unit)
+// and what the parts make (figures, fits, notes), so that each part is one function.
+struct ReportContext {
+  const ReportOptions& o;
+  std::vector<Run> runs;
+  std::vector<StateInfo> states;  // per run, in report order (points into runs[k].data.summary)
+  std::vector<NotReached> not_reached;
+  // Stresses in kPa, or in MPa when a test goes beyond 10 MPa (dilating dense specimens), so
+  // that the axis reads 67 MPa rather than 67000 kPa.
+  double stress_scale = 1e-3;
+  const char* stress_unit = "kPa";
+  std::vector<Figure> figs;
+  json fits = json::object();
+  ReportSummary out;
+
+  void add(const char* file, const plot::Figure& f) { figs.push_back({file, f.title, plot::render_svg(f)}); }
+  // Each test keeps one colour in every figure (its place in the report order), whichever
+  // figures leave it out.
+  plot::Series test_line(const Run& r, std::vector<double> x, std::vector<double> y) const {
+    plot::Series s = line_of(r.label, std::move(x), std::move(y));
+    s.color = plot::palette_color(static_cast<std::size_t>(&r - runs.data()));
+    return s;
+  }
+};
+
+// The runs of o.input, analysed, in report order, with their states and the stress unit.
+Expected<void> load_runs(ReportContext& c) {
+  const ReportOptions& o = c.o;
+  auto& out = c.out;
   auto found = find_runs(o.input);
   if (!found) return found.error();
-  ReportSummary out;
-  std::vector<Run> runs;
+  std::vector<Run>& runs = c.runs;
   for (const auto& d : *found) {
     auto rd = labdata::read_run(d);
     if (!rd) return rd.error();
@@ -281,65 +310,62 @@ Expected<ReportSummary> write_report(const ReportOptions& o) {
   };
   std::stable_sort(runs.begin(), runs.end(), [&](const Run& a, const Run& b) { return order(a) < order(b); });
 
-  std::vector<StateInfo> states;  // per run, in report order (points into runs[k].data.summary)
-  for (const auto& r : runs) states.push_back(state_of(r));
-  const std::vector<NotReached> not_reached = states_not_reached(o.input / "study.json");
+  for (const auto& r : runs) c.states.push_back(state_of(r));
+  c.not_reached = states_not_reached(o.input / "study.json");
 
-  std::vector<Figure> figs;
-  auto add = [&](const char* file, const plot::Figure& f) { figs.push_back({file, f.title, plot::render_svg(f)}); };
-
-  // Each test keeps one colour in every figure (its place in the report order), whichever
-  // figures leave it out.
-  auto colour_of = [&](const Run& r) { return plot::palette_color(static_cast<std::size_t>(&r - runs.data())); };
-  auto test_line = [&](const Run& r, std::vector<double> x, std::vector<double> y) {
-    plot::Series s = line_of(r.label, std::move(x), std::move(y));
-    s.color = colour_of(r);
-    return s;
-  };
-  // Stresses in kPa, or in MPa when a test goes beyond 10 MPa (dilating dense specimens), so that
-  // the axis reads 67 MPa rather than 67000 kPa.
   double stress_max = 0;
   for (const auto& r : runs)
     for (const auto* v : {&r.data.read.curve.q, &r.data.read.curve.p})
       for (double x : *v)
         if (std::isfinite(x)) stress_max = std::max(stress_max, std::abs(x));
   const bool mpa = stress_max > 10e6;
-  const double stress_scale = mpa ? 1e-6 : 1e-3;
-  const char* stress_unit = mpa ? "MPa" : "kPa";
-  // The analysis points on the curves, one legend entry per kind (black: they belong to no test).
-  struct Marks {
-    plot::Series pt, peak, onset;
-  };
-  auto marks = [&](bool on_q_p) {
-    Marks m;
-    m.pt = line_of("phase transformation", {}, {}, plot::SeriesStyle::Markers);
-    m.peak = line_of("first peak", {}, {}, plot::SeriesStyle::Markers);
-    m.onset = line_of("onset of d²W < 0", {}, {}, plot::SeriesStyle::Markers);
-    m.pt.color = "#000000";
-    m.peak.color = "#888888";
-    m.onset.color = "#d40000";
-    auto put = [&](plot::Series& s, double eps_a, double p, double q) {
-      s.x.push_back(on_q_p ? p * stress_scale : eps_a * 100);
-      s.y.push_back(q * stress_scale);
-    };
-    for (const auto& r : runs) {
-      const auto& c = r.data.read.curve;
-      if (r.res.pt.kind == analysis::PtKind::Found) put(m.pt, r.res.pt.point.eps_a, r.res.pt.point.p, r.res.pt.point.q);
-      if (r.res.first_peak.found)
-        put(m.peak, r.res.first_peak.point.eps_a, r.res.first_peak.point.p, r.res.first_peak.point.q);
-      if (r.res.onset.found) {  // the reading at (or just after) the onset's ε_a
-        std::size_t i = 0;
-        while (i + 1 < c.size() && c.eps_a[i] < r.res.onset.eps_a) ++i;
-        if (i < c.size()) put(m.onset, c.eps_a[i], c.p[i], c.q[i]);
-      }
-    }
-    return m;
-  };
-  auto add_marks = [&](plot::Figure& f, Marks m) {
-    for (plot::Series* s : {&m.pt, &m.peak, &m.onset})
-      if (!s->x.empty()) f.series.push_back(std::move(*s));
-  };
+  c.stress_scale = mpa ? 1e-6 : 1e-3;
+  c.stress_unit = mpa ? "MPa" : "kPa";
+  return {};
+}
 
+// The analysis points on the curves, one legend entry per kind (black: they belong to no test).
+struct Marks {
+  plot::Series pt, peak, onset;
+};
+
+Marks marks_of(const ReportContext& c, bool on_q_p) {
+  Marks m;
+  m.pt = line_of("phase transformation", {}, {}, plot::SeriesStyle::Markers);
+  m.peak = line_of("first peak", {}, {}, plot::SeriesStyle::Markers);
+  m.onset = line_of("onset of d²W < 0", {}, {}, plot::SeriesStyle::Markers);
+  m.pt.color = "#000000";
+  m.peak.color = "#888888";
+  m.onset.color = "#d40000";
+  auto put = [&](plot::Series& s, double eps_a, double p, double q) {
+    s.x.push_back(on_q_p ? p * c.stress_scale : eps_a * 100);
+    s.y.push_back(q * c.stress_scale);
+  };
+  for (const auto& r : c.runs) {
+    const auto& cv = r.data.read.curve;
+    if (r.res.pt.kind == analysis::PtKind::Found) put(m.pt, r.res.pt.point.eps_a, r.res.pt.point.p, r.res.pt.point.q);
+    if (r.res.first_peak.found)
+      put(m.peak, r.res.first_peak.point.eps_a, r.res.first_peak.point.p, r.res.first_peak.point.q);
+    if (r.res.onset.found) {  // the reading at (or just after) the onset's ε_a
+      std::size_t i = 0;
+      while (i + 1 < cv.size() && cv.eps_a[i] < r.res.onset.eps_a) ++i;
+      if (i < cv.size()) put(m.onset, cv.eps_a[i], cv.p[i], cv.q[i]);
+    }
+  }
+  return m;
+}
+
+void add_marks(plot::Figure& f, Marks m) {
+  for (plot::Series* s : {&m.pt, &m.peak, &m.onset})
+    if (!s->x.empty()) f.series.push_back(std::move(*s));
+}
+
+// The curves of every test: q–ε_a, q–p′, Δu–ε_a, ε_v–ε_a, d²W–ε_a.
+void curve_figures(ReportContext& c) {
+  const auto& runs = c.runs;
+  auto& out = c.out;
+  const double stress_scale = c.stress_scale;
+  const char* stress_unit = c.stress_unit;
   {  // q–ε_a (study Figs. 5a, 6a, 11a, 12a)
     plot::Figure f;
     f.title = "Deviator stress versus axial strain";
@@ -347,9 +373,9 @@ Expected<ReportSummary> write_report(const ReportOptions& o) {
     f.y.label = fmt::format("deviator stress q [{}]", stress_unit);
     f.x.min = 0;
     for (const auto& r : runs)
-      f.series.push_back(test_line(r, scaled(r.data.read.curve.eps_a, 100), scaled(r.data.read.curve.q, stress_scale)));
-    add_marks(f, marks(false));
-    add("q_eps.svg", f);
+      f.series.push_back(c.test_line(r, scaled(r.data.read.curve.eps_a, 100), scaled(r.data.read.curve.q, stress_scale)));
+    add_marks(f, marks_of(c, false));
+    c.add("q_eps.svg", f);
   }
   {  // q–p' (Figs. 5b, 6b, 12b)
     plot::Figure f;
@@ -358,9 +384,9 @@ Expected<ReportSummary> write_report(const ReportOptions& o) {
     f.y.label = fmt::format("deviator stress q [{}]", stress_unit);
     f.x.min = 0;
     for (const auto& r : runs)
-      f.series.push_back(test_line(r, scaled(r.data.read.curve.p, stress_scale), scaled(r.data.read.curve.q, stress_scale)));
-    add_marks(f, marks(true));
-    add("q_p.svg", f);
+      f.series.push_back(c.test_line(r, scaled(r.data.read.curve.p, stress_scale), scaled(r.data.read.curve.q, stress_scale)));
+    add_marks(f, marks_of(c, true));
+    c.add("q_p.svg", f);
   }
   {  // Δu–ε_a (undrained)
     plot::Figure f;
@@ -369,15 +395,15 @@ Expected<ReportSummary> write_report(const ReportOptions& o) {
     f.y.label = "excess pore pressure Δu [kPa]";
     for (const auto& r : runs) {
       if (r.res.loading != analysis::Loading::Undrained) continue;
-      const auto& c = r.data.read.curve;
+      const auto& cv = r.data.read.curve;
       std::vector<double> du;
-      if (!c.du.empty()) du = scaled(c.du, 1e-3);
+      if (!cv.du.empty()) du = scaled(cv.du, 1e-3);
       else  // Δu = p'0 − σ3' with σ3' = p' − q/3 (constant total cell pressure)
-        for (std::size_t i = 0; i < c.size(); ++i) du.push_back((c.initial_p() - (c.p[i] - c.q[i] / 3)) / 1e3);
-      f.series.push_back(test_line(r, scaled(c.eps_a, 100), du));
+        for (std::size_t i = 0; i < cv.size(); ++i) du.push_back((cv.initial_p() - (cv.p[i] - cv.q[i] / 3)) / 1e3);
+      f.series.push_back(c.test_line(r, scaled(cv.eps_a, 100), du));
     }
     if (f.series.empty()) out.skipped.push_back("du_eps.svg: no undrained test");
-    else add("du_eps.svg", f);
+    else c.add("du_eps.svg", f);
   }
   {  // ε_v–ε_a (drained, Fig. 11c)
     plot::Figure f;
@@ -386,9 +412,9 @@ Expected<ReportSummary> write_report(const ReportOptions& o) {
     f.y.label = "volumetric strain ε_v [%] (compression +)";
     for (const auto& r : runs)
       if (r.res.loading == analysis::Loading::Drained)
-        f.series.push_back(test_line(r, scaled(r.data.read.curve.eps_a, 100), scaled(r.data.read.curve.eps_v, 100)));
+        f.series.push_back(c.test_line(r, scaled(r.data.read.curve.eps_a, 100), scaled(r.data.read.curve.eps_v, 100)));
     if (f.series.empty()) out.skipped.push_back("ev_eps.svg: no drained test");
-    else add("ev_eps.svg", f);
+    else c.add("ev_eps.svg", f);
   }
   {  // d²W–ε_a (Figs. 9, 13c): smoothed, per unit axial strain squared
     plot::Figure f;
@@ -405,7 +431,7 @@ Expected<ReportSummary> write_report(const ReportOptions& o) {
       f.y.max = -4.0 * wmin;
     }
     for (const auto& r : runs) {
-      f.series.push_back(test_line(r, scaled(r.data.read.curve.eps_a, 100), scaled(r.res.d2w.smoothed, 1e-6)));
+      f.series.push_back(c.test_line(r, scaled(r.data.read.curve.eps_a, 100), scaled(r.res.d2w.smoothed, 1e-6)));
       lo = std::min(lo, r.data.read.curve.eps_a.front() * 100);
       hi = std::max(hi, r.res.eps_a_max * 100);
     }
@@ -420,9 +446,15 @@ Expected<ReportSummary> write_report(const ReportOptions& o) {
         m.color = "#d62728";
         f.series.push_back(m);
       }
-    add("d2w_eps.svg", f);
+    c.add("d2w_eps.svg", f);
   }
-  json fits = json::object();
+}
+
+// Results against Cu (q_s, q_pt, the index void ratios) with their fits, and the grading curves.
+void cu_figures(ReportContext& c) {
+  const auto& runs = c.runs;
+  auto& out = c.out;
+  json& fits = c.fits;
   {  // q_s and q_pt versus Cu (Figs. 7, 8, 13a-b)
     std::vector<double> xs, ys, xp, yp;
     for (const auto& r : runs) {
@@ -443,7 +475,7 @@ Expected<ReportSummary> write_report(const ReportOptions& o) {
       f.x.label = "coefficient of uniformity Cu [-]";
       f.y.label = what;
       add_cu_series(f, *x, *y, "DEM tests", fits[key]);
-      add(file, f);
+      c.add(file, f);
     }
   }
   {  // grading curves (Fig. 1)
@@ -469,7 +501,7 @@ Expected<ReportSummary> write_report(const ReportOptions& o) {
       f.series.push_back(s);
     }
     if (f.series.empty()) out.skipped.push_back("grading.svg: no summary.json has /specimen/grading/curve");
-    else add("grading.svg", f);
+    else c.add("grading.svg", f);
   }
   {  // e_max, e_min versus Cu (Fig. 4)
     std::map<double, std::pair<double, double>> by_cu;
@@ -488,13 +520,17 @@ Expected<ReportSummary> write_report(const ReportOptions& o) {
       for (const auto& [cu, v] : by_cu) x.push_back(cu), a.push_back(v.first), b.push_back(v.second);
       add_cu_series(f, x, a, "e_max", fits["e_max"]);
       add_cu_series(f, x, b, "e_min", fits["e_min"]);
-      add("emax_emin_cu.svg", f);
+      c.add("emax_emin_cu.svg", f);
     }
   }
+}
 
-  // State maps: D_r and ψ against Cu, one marker per undrained test, coloured by its kind of
-  // response, labelled with q_s (and q_pt where found). With a D_r sweep over several gradings
-  // they show where the response turns from contractive to dilative.
+// State maps: D_r and ψ against Cu, one marker per undrained test, coloured by its kind of
+// response, labelled with q_s (and q_pt where found). With a D_r sweep over several gradings
+// they show where the response turns from contractive to dilative.
+void state_map_figures(ReportContext& c) {
+  const auto& runs = c.runs;
+  auto& out = c.out;
   for (auto [file, what, member, skip] :
        {std::tuple{"state_cu.svg", "relative density D_r [-]", &StateInfo::d_r,
                    "no undrained test has a relative density (no index void ratios in its state record)"},
@@ -521,7 +557,7 @@ Expected<ReportSummary> write_report(const ReportOptions& o) {
       pts.color = response_color(kind);
       for (std::size_t k = 0; k < runs.size(); ++k) {
         const auto& r = runs[k].res;
-        const double y = states[k].*member;
+        const double y = c.states[k].*member;
         if (response_of(r) != kind || !std::isfinite(r.cu) || !std::isfinite(y)) continue;
         add_point(pts, r.cu, y);
         std::string text = r.q_s.reached ? "q_s " + stress_text(r.q_s.q) : "q_s not reached";
@@ -533,7 +569,7 @@ Expected<ReportSummary> write_report(const ReportOptions& o) {
     {  // states asked for but out of the preparation's reach (no test ran): where they were asked
       plot::Series pts = line_of("state not reached (asked)", {}, {}, plot::SeriesStyle::Markers);
       pts.color = "#7f7f7f";
-      for (const NotReached& n : not_reached) {
+      for (const NotReached& n : c.not_reached) {
         const double y = member == &StateInfo::d_r ? n.d_r : n.psi;
         if (!std::isfinite(y)) continue;
         add_point(pts, n.cu, y);
@@ -564,51 +600,58 @@ Expected<ReportSummary> write_report(const ReportOptions& o) {
       zero.width = 1;
       f.series.push_back(zero);
     }
-    add(file, f);
+    c.add(file, f);
   }
+}
 
-  // The critical state line of each grading whose tests' state records carry one, with the
-  // tests' e–p′ paths and their specimens at (p′0, e0): ψ is their distance from the line.
-  {
-    std::map<std::string, std::vector<std::size_t>> by_grading;
-    for (std::size_t k = 0; k < runs.size(); ++k)
-      if (states[k].csl) by_grading[grading_key(runs[k])].push_back(k);
-    if (by_grading.empty()) out.skipped.push_back("csl_<grading>.svg: no summary.json has /specimen/state/csl");
-    for (const auto& [g, members] : by_grading) {
-      const std::string file = fmt::format("csl_{}.svg", g);
-      const json& cj = *states[members.front()].csl;
-      auto fit = analysis::parse_csl_json(cj, runs[members.front()].dir.string());
-      if (!fit) {
-        out.skipped.push_back(fmt::format("{}: {}", file, fit.error().message));
-        continue;
-      }
-      std::vector<analysis::CslPoint> points;
-      if (cj.contains("points")) {
-        auto pts = analysis::parse_csl_points(cj, runs[members.front()].dir.string());
-        if (pts) points = std::move(*pts);
-        else out.warnings.push_back(pts.error().message);
-      }
-      std::vector<CslPath> paths;
-      std::vector<analysis::CslPoint> specimens;
-      for (std::size_t k : members) {
-        if (*states[k].csl != cj)
-          out.warnings.push_back(fmt::format("{}: its critical state line differs from that of {} (same grading '{}'); "
-                                             "{} draws the latter",
-                                             runs[k].dir.string(), runs[members.front()].dir.string(), g, file));
-        auto path = csl_path(runs[k].data.read.curve);
-        if (path) {
-          path->label = runs[k].res.name;
-          paths.push_back(std::move(*path));
-        }
-        if (std::isfinite(states[k].e0) && std::isfinite(runs[k].res.p0) && runs[k].res.p0 > 0)
-          specimens.push_back({.p = runs[k].res.p0, .e = states[k].e0, .label = runs[k].res.name, .stationary = {}});
-      }
-      add(file.c_str(), csl_figure(fmt::format("Critical state line of grading {}: specimens and their ψ", g), paths,
-                                   points, *fit, specimens));
+// The critical state line of each grading whose tests' state records carry one, with the
+// tests' e–p′ paths and their specimens at (p′0, e0): ψ is their distance from the line.
+void csl_figures(ReportContext& c) {
+  const auto& runs = c.runs;
+  auto& out = c.out;
+  const auto& states = c.states;
+  std::map<std::string, std::vector<std::size_t>> by_grading;
+  for (std::size_t k = 0; k < runs.size(); ++k)
+    if (states[k].csl) by_grading[grading_key(runs[k])].push_back(k);
+  if (by_grading.empty()) out.skipped.push_back("csl_<grading>.svg: no summary.json has /specimen/state/csl");
+  for (const auto& [g, members] : by_grading) {
+    const std::string file = fmt::format("csl_{}.svg", g);
+    const json& cj = *states[members.front()].csl;
+    auto fit = analysis::parse_csl_json(cj, runs[members.front()].dir.string());
+    if (!fit) {
+      out.skipped.push_back(fmt::format("{}: {}", file, fit.error().message));
+      continue;
     }
+    std::vector<analysis::CslPoint> points;
+    if (cj.contains("points")) {
+      auto pts = analysis::parse_csl_points(cj, runs[members.front()].dir.string());
+      if (pts) points = std::move(*pts);
+      else out.warnings.push_back(pts.error().message);
+    }
+    std::vector<CslPath> paths;
+    std::vector<analysis::CslPoint> specimens;
+    for (std::size_t k : members) {
+      if (*states[k].csl != cj)
+        out.warnings.push_back(fmt::format("{}: its critical state line differs from that of {} (same grading '{}'); "
+                                           "{} draws the latter",
+                                           runs[k].dir.string(), runs[members.front()].dir.string(), g, file));
+      auto path = csl_path(runs[k].data.read.curve);
+      if (path) {
+        path->label = runs[k].res.name;
+        paths.push_back(std::move(*path));
+      }
+      if (std::isfinite(states[k].e0) && std::isfinite(runs[k].res.p0) && runs[k].res.p0 > 0)
+        specimens.push_back({.p = runs[k].res.p0, .e = states[k].e0, .label = runs[k].res.name, .stationary = {}});
+    }
+    c.add(file.c_str(), csl_figure(fmt::format("Critical state line of grading {}: specimens and their ψ", g), paths,
+                                 points, *fit, specimens));
   }
+}
 
-  // ---- report.html
+// The page head and the source line.
+std::string html_head(const ReportContext& c) {
+  const auto& runs = c.runs;
+  const ReportOptions& o = c.o;
   std::string html;
   html += "<!DOCTYPE html>\n<html lang=\"en\">\n<head>\n<meta charset=\"utf-8\">\n<title>grainlab report</title>\n";
   html += "<style>body{font-family:sans-serif;margin:1.5em;max-width:1400px}table{border-collapse:collapse;margin:0.5em 0 1.5em}"
@@ -619,6 +662,14 @@ Expected<ReportSummary> write_report(const ReportOptions& o) {
                       "Compression positive; q_s = q at ε_a = {:g} %.</p>\n",
                       esc(o.input.string()), runs.size(), esc(version_string), esc(git_revision),
                       o.analysis.q_s_strain * 100);
+  return html;
+}
+
+// The tests as run (the study's Table 2): specimen, state, size, loading and the results of interest.
+std::string html_tests_table(const ReportContext& c) {
+  const auto& runs = c.runs;
+  const auto& states = c.states;
+  std::string html;
   html += "<h2>Tests as run (the study's Table 2)</h2>\n<table id=\"table2\">\n<tr><th>test</th><th>Cu</th><th>box edges [mm]</th>"
           "<th>spheres</th><th>box/d_max</th><th>p′0 [kPa]</th><th>asked-for state</th><th>e0</th><th>D_r</th><th>ψ</th>"
           "<th>d50 [mm]</th><th>Z</th><th>loading</th><th>wall time [s]</th>"
@@ -664,6 +715,13 @@ Expected<ReportSummary> write_report(const ReportOptions& o) {
     for (const auto& rule : size_rules) html += (first ? "" : "; ") + esc(rule), first = false;
     html += "): the specimen may be too small to be representative.</p>\n";
   }
+  return html;
+}
+
+// The results of SPEC §8, one row per test.
+std::string html_results_table(const ReportContext& c) {
+  const auto& runs = c.runs;
+  std::string html;
   html += "<h2>Results (SPEC §8)</h2>\n<table id=\"results\">\n<tr><th>test</th><th>q peak [kPa]</th><th>ε_a peak [%]</th>"
           "<th>first local peak [kPa] at ε_a [%]</th><th>phase transformation</th><th>p′_pt [kPa]</th><th>ε_a,pt [%]</th>"
           "<th>characteristic state ε_a [%]</th><th>M</th><th>φ_cs [°]</th><th>e_cs</th><th>max inertial number</th></tr>\n";
@@ -684,9 +742,16 @@ Expected<ReportSummary> write_report(const ReportOptions& o) {
         fnum(cs_value(r.res.critical, r.res.critical.e_cs), "{:.3f}"),
         fnum(num_at(r.data.summary, "/numerics/max_inertial_number"), "{:.2e}"));
   }
-  html += "</table>\n<h2>Fits across gradings: y = a + b·exp(−c·Cu)</h2>\n<table id=\"fits\">\n"
+  html += "</table>\n";
+  return html;
+}
+
+// The fits across gradings, the figures inline, and what was not drawn.
+std::string html_fits_and_figures(const ReportContext& c) {
+  std::string html;
+  html += "<h2>Fits across gradings: y = a + b·exp(−c·Cu)</h2>\n<table id=\"fits\">\n"
           "<tr><th class=\"l\">quantity</th><th>a</th><th>b</th><th>c</th><th>R²</th><th>n</th><th class=\"l\">status</th></tr>\n";
-  for (const auto& [k, f] : fits.items()) {
+  for (const auto& [k, f] : c.fits.items()) {
     const bool ok = f.value("status", "") == "ok";
     html += fmt::format("<tr><td class=\"l\">{}</td><td>{}</td><td>{}</td><td>{}</td><td>{}</td><td>{}</td><td class=\"l\">{}</td></tr>\n",
                         esc(k), ok ? fnum(f["a"].get<double>(), "{:.4g}") : "–", ok ? fnum(f["b"].get<double>(), "{:.4g}") : "–",
@@ -694,17 +759,24 @@ Expected<ReportSummary> write_report(const ReportOptions& o) {
                         ok ? std::to_string(f["n"].get<std::size_t>()) : "–", esc(f.value("status", "")));
   }
   html += "</table>\n<h2>Figures</h2>\n";
-  for (const auto& f : figs) {
+  for (const auto& f : c.figs) {
     std::string svg = f.svg;
     if (svg.rfind("<?xml", 0) == 0) svg = svg.substr(svg.find("?>") + 2);
     html += fmt::format("<figure id=\"fig-{}\" data-file=\"{}\">\n{}\n<figcaption>{} ({})</figcaption>\n</figure>\n",
                         esc(fs::path(f.file).stem().string()), esc(f.file), svg, esc(f.title), esc(f.file));
   }
-  if (!out.skipped.empty()) {
+  if (!c.out.skipped.empty()) {
     html += "<p class=\"note\">Not drawn:</p>\n<ul class=\"note\">\n";
-    for (const auto& s : out.skipped) html += "<li>" + esc(s) + "</li>\n";
+    for (const auto& s : c.out.skipped) html += "<li>" + esc(s) + "</li>\n";
     html += "</ul>\n";
   }
+  return html;
+}
+
+// Provenance per test, and the readers' warnings.
+std::string html_provenance(const ReportContext& c) {
+  const auto& runs = c.runs;
+  std::string html;
   html += "<h2>Provenance</h2>\n<table id=\"provenance\">\n<tr><th class=\"l\">test</th><th class=\"l\">folder</th>"
           "<th class=\"l\">version</th><th class=\"l\">git revision</th><th class=\"l\">started (UTC)</th><th>seed</th>"
           "<th>Δt [s]</th><th>damping</th><th>k_n [N/m]</th><th>k_s [N/m]</th><th>μ</th><th>density scaling</th></tr>\n";
@@ -720,14 +792,21 @@ Expected<ReportSummary> write_report(const ReportOptions& o) {
         fnum(num_at(s, "/numerics/density_scaling"), "{:g}"));
   }
   html += "</table>\n";
-  if (!out.warnings.empty()) {
+  if (!c.out.warnings.empty()) {
     html += "<h2>Reader warnings</h2>\n<ul class=\"note\">\n";
-    for (const auto& w : out.warnings) html += "<li>" + esc(w) + "</li>\n";
+    for (const auto& w : c.out.warnings) html += "<li>" + esc(w) + "</li>\n";
     html += "</ul>\n";
   }
-  html += "</body>\n</html>\n";
+  return html;
+}
 
-  // ---- write
+// results.json, results.csv, the figures (and PNGs) and report.html into a fresh folder.
+Expected<void> write_outputs(ReportContext& c, const std::string& html) {
+  const ReportOptions& o = c.o;
+  const auto& runs = c.runs;
+  const auto& states = c.states;
+  const auto& figs = c.figs;
+  auto& out = c.out;
   fs::path dir = o.out_dir.empty() ? unused_path(o.input / "report") : o.out_dir;
   std::vector<std::string> files = {"report.html", "results.json", "results.csv"};
   for (const auto& f : figs) files.push_back(f.file);
@@ -738,7 +817,7 @@ Expected<ReportSummary> write_report(const ReportOptions& o) {
   }
   auto prepared = prepare_output_dir(dir, files);
   if (!prepared) return prepared.error();
-  json rj = {{"schema", "grainlab.report/1"}, {"tests", json::array()}, {"fits", fits}};
+  json rj = {{"schema", "grainlab.report/1"}, {"tests", json::array()}, {"fits", c.fits}};
   std::string csv = analysis::results_csv_header();
   auto num_or_null = [](double v) { return std::isfinite(v) ? json(v) : json(nullptr); };
   for (std::size_t k = 0; k < runs.size(); ++k) {
@@ -758,7 +837,7 @@ Expected<ReportSummary> write_report(const ReportOptions& o) {
   }
   auto quoted = [](const fs::path& p) {
     std::string q = "'";
-    for (char c : p.string()) q += c == '\'' ? std::string("'\\''") : std::string(1, c);
+    for (char ch : p.string()) q += ch == '\'' ? std::string("'\\''") : std::string(1, ch);
     return q + "'";
   };
   for (const auto& f : figs) {
@@ -777,7 +856,22 @@ Expected<ReportSummary> write_report(const ReportOptions& o) {
   if (auto w = write_text_file_atomic(dir / "results.csv", csv); !w) return w.error();
   if (auto w = write_text_file_atomic(dir / "report.html", html); !w) return w.error();
   out.dir = dir;
-  return out;
+  return {};
+}
+
+}  // namespace
+
+Expected<ReportSummary> write_report(const ReportOptions& o) {
+  ReportContext c{o, {}, {}, {}, 1e-3, "kPa", {}, json::object(), {}};
+  if (auto r = load_runs(c); !r) return r.error();
+  curve_figures(c);
+  cu_figures(c);
+  state_map_figures(c);
+  csl_figures(c);
+  const std::string html = html_head(c) + html_tests_table(c) + html_results_table(c) + html_fits_and_figures(c) +
+                           html_provenance(c) + "</body>\n</html>\n";
+  if (auto r = write_outputs(c, html); !r) return r.error();
+  return c.out;
 }
 
 }  // namespace grainlab::report
