@@ -152,7 +152,7 @@ std::string format_tick(double value, double step) {
   int decimals = 0;
   if (step > 0.0 && step < 1.0) decimals = static_cast<int>(std::ceil(-std::log10(step) - 1e-9));
   std::string s = fmt::format("{:.{}f}", value, decimals);
-  if (s.find_first_not_of("-0.") == std::string::npos) s = "0";
+  if (s.find_first_not_of("-0.") == std::string::npos) return "0";
   return s;
 }
 
@@ -313,61 +313,18 @@ std::string xml_escape(std::string_view text) {
 
 std::string palette_color(std::size_t k) { return kPalette[k % kPalette.size()]; }
 
-std::string render_svg(const Figure& fig) {
-  const FigureLayout FL = layout_figure(fig);
-  const PlotArea& A = FL.area;
-  const double x0 = A.left, x1 = A.left + A.width;
-  const double yb = A.top + A.height, yt = A.top;
+namespace {
 
-  auto X = [&](double v) { return to_pixel(FL.x, v, x0, x1); };
-  auto Y = [&](double v, bool second) {
-    return second && FL.y2 ? to_pixel(*FL.y2, v, yb, yt) : to_pixel(FL.y, v, yb, yt);
-  };
-
-  // A clip-path id unique to this figure's content, so several inline SVGs in one HTML page
-  // do not share (and misuse) each other's clip rectangles.
-  StateHasher h;
-  h.add_value(fig.width_px);
-  h.add_value(fig.height_px);
-  h.add_bytes(fig.title.data(), fig.title.size());
-  for (const auto& s : fig.series) {
-    h.add(std::span<const double>(s.x));
-    h.add(std::span<const double>(s.y));
-  }
-  for (const auto& b : fig.bars) h.add(std::span<const double>(b.heights));
-  const std::string clip = fmt::format("grainlab-clip-{:016x}", h.value());
-
+// One SVG being drawn: the figure's layout, the output text, and what the legend needs (its
+// entries, and pixel samples of what is drawn, to choose the emptiest corner). render_svg()
+// calls its parts in drawing order.
+struct SvgRenderer {
+  const Figure& fig;
+  const FigureLayout FL;
+  const PlotArea& A;
+  const double x0, x1, yb, yt;
+  std::string clip;  // a clip-path id unique to this figure's content
   std::string o;
-  o.reserve(8192);
-  o += "<?xml version=\"1.0\" encoding=\"UTF-8\"?>\n";
-  o += fmt::format(
-      "<svg xmlns=\"http://www.w3.org/2000/svg\" width=\"{0}\" height=\"{1}\" viewBox=\"0 0 {0} {1}\" "
-      "font-family=\"DejaVu Sans, Liberation Sans, Arial, sans-serif\" font-size=\"{2}\">\n",
-      fig.width_px, fig.height_px, kFontSize);
-  if (!fig.title.empty()) o += fmt::format("<title>{}</title>\n", xml_escape(fig.title));
-  o += "<rect x=\"0\" y=\"0\" width=\"100%\" height=\"100%\" fill=\"white\"/>\n";
-  o += fmt::format("<defs><clipPath id=\"{}\"><rect x=\"{}\" y=\"{}\" width=\"{}\" height=\"{}\"/></clipPath></defs>\n",
-                   clip, px(x0), px(yt), px(A.width), px(A.height));
-
-  // Grid at major ticks.
-  o += "<g stroke=\"#e3e3e3\" stroke-width=\"1\">\n";
-  for (const auto& t : FL.x.ticks) {
-    if (!t.major) continue;
-    const double p = X(t.value);
-    o += fmt::format("<line x1=\"{0}\" y1=\"{1}\" x2=\"{0}\" y2=\"{2}\"/>\n", px(p), px(yt), px(yb));
-  }
-  for (const auto& t : FL.y.ticks) {
-    if (!t.major) continue;
-    const double p = to_pixel(FL.y, t.value, yb, yt);
-    o += fmt::format("<line x1=\"{1}\" y1=\"{0}\" x2=\"{2}\" y2=\"{0}\"/>\n", px(p), px(x0), px(x1));
-  }
-  o += "</g>\n";
-
-  std::size_t palette_next = 0;
-  auto pick = [&](const std::string& c) {
-    if (!c.empty()) return c;
-    return std::string(kPalette[palette_next++ % kPalette.size()]);
-  };
   struct LegendEntry {
     std::string name, color;
     bool bar = false, line = true, markers = false, dashed = false;
@@ -376,245 +333,322 @@ std::string render_svg(const Figure& fig) {
   std::vector<LegendEntry> legend;
   // Pixel samples of what is drawn, to choose the emptiest corner for the legend.
   std::vector<std::pair<double, double>> samples;
+  std::size_t palette_next = 0;
 
-  o += fmt::format("<g clip-path=\"url(#{})\">\n", clip);
-  for (const auto& b : fig.bars) {
-    const std::string color = pick(b.color);
-    const bool second = uses_y2(fig, b.on_secondary_y);
-    const AxisLayout& ly = second ? *FL.y2 : FL.y;
-    const double base_v = ly.scale == Scale::Log10 ? ly.lo : std::clamp(0.0, ly.lo, ly.hi);
-    const double base = to_pixel(ly, base_v, yb, yt);
-    o += fmt::format("<g fill=\"{}\" fill-opacity=\"0.55\" stroke=\"{}\" stroke-width=\"0.8\">\n",
-                     xml_escape(color), xml_escape(color));
-    for (std::size_t k = 0; k + 1 < b.edges.size() && k < b.heights.size(); ++k) {
-      const double xa = X(b.edges[k]), xb = X(b.edges[k + 1]);
-      const double yv = Y(b.heights[k], second);
-      if (!std::isfinite(xa) || !std::isfinite(xb) || !std::isfinite(yv)) continue;
-      const double left = std::min(xa, xb), w = std::abs(xb - xa);
-      const double top = std::min(yv, base), hgt = std::abs(base - yv);
-      o += fmt::format("<rect x=\"{}\" y=\"{}\" width=\"{}\" height=\"{}\"/>\n", px(left), px(top),
-                       px(w), px(hgt));
-      for (int i = 0; i <= 4; ++i)
-        for (int j = 0; j <= 4; ++j) samples.emplace_back(left + w * i / 4.0, top + hgt * j / 4.0);
-    }
-    o += "</g>\n";
-    if (!b.name.empty()) legend.push_back({b.name, color, true, false, false, false, 1.0});
+  explicit SvgRenderer(const Figure& f)
+      : fig(f), FL(layout_figure(f)), A(FL.area), x0(A.left), x1(A.left + A.width), yb(A.top + A.height), yt(A.top) {
+    o.reserve(8192);
+  }
+  double X(double v) const { return to_pixel(FL.x, v, x0, x1); }
+  double Y(double v, bool second) const {
+    return second && FL.y2 ? to_pixel(*FL.y2, v, yb, yt) : to_pixel(FL.y, v, yb, yt);
+  }
+  std::string pick(const std::string& c) {
+    if (!c.empty()) return c;
+    return std::string(kPalette[palette_next++ % kPalette.size()]);
   }
 
-  for (const auto& s : fig.series) {
-    const std::string color = pick(s.color);
-    const bool second = uses_y2(fig, s.on_secondary_y);
-    const std::size_t n = std::min(s.x.size(), s.y.size());
-    std::vector<double> qx(n), qy(n);
-    for (std::size_t i = 0; i < n; ++i) {
-      qx[i] = X(s.x[i]);
-      qy[i] = Y(s.y[i], second);
+  void clip_id() {
+    // A clip-path id unique to this figure's content, so several inline SVGs in one HTML page
+    // do not share (and misuse) each other's clip rectangles.
+    StateHasher h;
+    h.add_value(fig.width_px);
+    h.add_value(fig.height_px);
+    h.add_bytes(fig.title.data(), fig.title.size());
+    for (const auto& s : fig.series) {
+      h.add(std::span<const double>(s.x));
+      h.add(std::span<const double>(s.y));
     }
-    auto ok = [&](std::size_t i) { return std::isfinite(qx[i]) && std::isfinite(qy[i]); };
-    const bool draw_line = s.style == SeriesStyle::Line || s.style == SeriesStyle::LineMarkers ||
-                           s.style == SeriesStyle::Steps;
-    const bool draw_markers = s.style == SeriesStyle::Markers || s.style == SeriesStyle::LineMarkers;
-    if (draw_line) {
-      std::string d;
-      bool pen_down = false;
+    for (const auto& b : fig.bars) h.add(std::span<const double>(b.heights));
+    clip = fmt::format("grainlab-clip-{:016x}", h.value());
+  }
+  void header() {
+    o += "<?xml version=\"1.0\" encoding=\"UTF-8\"?>\n";
+    o += fmt::format(
+        "<svg xmlns=\"http://www.w3.org/2000/svg\" width=\"{0}\" height=\"{1}\" viewBox=\"0 0 {0} {1}\" "
+        "font-family=\"DejaVu Sans, Liberation Sans, Arial, sans-serif\" font-size=\"{2}\">\n",
+        fig.width_px, fig.height_px, kFontSize);
+    if (!fig.title.empty()) o += fmt::format("<title>{}</title>\n", xml_escape(fig.title));
+    o += "<rect x=\"0\" y=\"0\" width=\"100%\" height=\"100%\" fill=\"white\"/>\n";
+    o += fmt::format("<defs><clipPath id=\"{}\"><rect x=\"{}\" y=\"{}\" width=\"{}\" height=\"{}\"/></clipPath></defs>\n",
+                     clip, px(x0), px(yt), px(A.width), px(A.height));
+  }
+  void grid() {
+    // Grid at major ticks.
+    o += "<g stroke=\"#e3e3e3\" stroke-width=\"1\">\n";
+    for (const auto& t : FL.x.ticks) {
+      if (!t.major) continue;
+      const double p = X(t.value);
+      o += fmt::format("<line x1=\"{0}\" y1=\"{1}\" x2=\"{0}\" y2=\"{2}\"/>\n", px(p), px(yt), px(yb));
+    }
+    for (const auto& t : FL.y.ticks) {
+      if (!t.major) continue;
+      const double p = to_pixel(FL.y, t.value, yb, yt);
+      o += fmt::format("<line x1=\"{1}\" y1=\"{0}\" x2=\"{2}\" y2=\"{0}\"/>\n", px(p), px(x0), px(x1));
+    }
+    o += "</g>\n";
+  }
+  // Bars, then series, inside the plot area's clip group (opened here, closed by series()).
+  void bars() {
+    o += fmt::format("<g clip-path=\"url(#{})\">\n", clip);
+    for (const auto& b : fig.bars) {
+      const std::string color = pick(b.color);
+      const bool second = uses_y2(fig, b.on_secondary_y);
+      const AxisLayout& ly = second ? *FL.y2 : FL.y;
+      const double base_v = ly.scale == Scale::Log10 ? ly.lo : std::clamp(0.0, ly.lo, ly.hi);
+      const double base = to_pixel(ly, base_v, yb, yt);
+      o += fmt::format("<g fill=\"{}\" fill-opacity=\"0.55\" stroke=\"{}\" stroke-width=\"0.8\">\n",
+                       xml_escape(color), xml_escape(color));
+      for (std::size_t k = 0; k + 1 < b.edges.size() && k < b.heights.size(); ++k) {
+        const double xa = X(b.edges[k]), xb = X(b.edges[k + 1]);
+        const double yv = Y(b.heights[k], second);
+        if (!std::isfinite(xa) || !std::isfinite(xb) || !std::isfinite(yv)) continue;
+        const double left = std::min(xa, xb), w = std::abs(xb - xa);
+        const double top = std::min(yv, base), hgt = std::abs(base - yv);
+        o += fmt::format("<rect x=\"{}\" y=\"{}\" width=\"{}\" height=\"{}\"/>\n", px(left), px(top),
+                         px(w), px(hgt));
+        for (int i = 0; i <= 4; ++i)
+          for (int j = 0; j <= 4; ++j) samples.emplace_back(left + w * i / 4.0, top + hgt * j / 4.0);
+      }
+      o += "</g>\n";
+      if (!b.name.empty()) legend.push_back({b.name, color, true, false, false, false, 1.0});
+    }
+  }
+  void series() {
+    for (const auto& s : fig.series) {
+      const std::string color = pick(s.color);
+      const bool second = uses_y2(fig, s.on_secondary_y);
+      const std::size_t n = std::min(s.x.size(), s.y.size());
+      std::vector<double> qx(n), qy(n);
       for (std::size_t i = 0; i < n; ++i) {
-        if (!ok(i)) {
-          pen_down = false;
-          continue;
-        }
-        if (!pen_down) {
-          d += fmt::format("M{},{}", px(qx[i]), px(qy[i]));
-          pen_down = true;
-        } else if (s.style != SeriesStyle::Steps && i + 1 < n && ok(i + 1) &&
-                   std::round(qx[i] * 100) == std::round(qx[i - 1] * 100) &&
-                   std::round(qy[i] * 100) == std::round(qy[i - 1] * 100)) {
-          continue;  // the same pixel position as the previous point (dense data)
-        } else if (s.style == SeriesStyle::Steps) {
-          // Post step: hold y until the next x, then jump.
-          d += fmt::format("L{},{}L{},{}", px(qx[i]), px(qy[i - 1]), px(qx[i]), px(qy[i]));
-        } else {
-          d += fmt::format("L{},{}", px(qx[i]), px(qy[i]));
-        }
-        if (i > 0 && ok(i - 1)) {
-          // Points along the segment, about one per 6 px (none for sub-pixel segments).
-          const double len = std::hypot(qx[i] - qx[i - 1], qy[i] - qy[i - 1]);
-          const int parts = static_cast<int>(std::min(8.0, std::floor(len / 6.0)));
-          for (int k = 1; k < parts; ++k) {
-            const double t = k / static_cast<double>(parts);
-            samples.emplace_back(qx[i - 1] + t * (qx[i] - qx[i - 1]),
-                                 qy[i - 1] + t * (qy[i] - qy[i - 1]));
+        qx[i] = X(s.x[i]);
+        qy[i] = Y(s.y[i], second);
+      }
+      auto ok = [&](std::size_t i) { return std::isfinite(qx[i]) && std::isfinite(qy[i]); };
+      const bool draw_line = s.style == SeriesStyle::Line || s.style == SeriesStyle::LineMarkers ||
+                             s.style == SeriesStyle::Steps;
+      const bool draw_markers = s.style == SeriesStyle::Markers || s.style == SeriesStyle::LineMarkers;
+      if (draw_line) {
+        std::string d;
+        bool pen_down = false;
+        for (std::size_t i = 0; i < n; ++i) {
+          if (!ok(i)) {
+            pen_down = false;
+            continue;
           }
+          if (!pen_down) {
+            d += fmt::format("M{},{}", px(qx[i]), px(qy[i]));
+            pen_down = true;
+          } else if (s.style != SeriesStyle::Steps && i + 1 < n && ok(i + 1) &&
+                     std::round(qx[i] * 100) == std::round(qx[i - 1] * 100) &&
+                     std::round(qy[i] * 100) == std::round(qy[i - 1] * 100)) {
+            continue;  // the same pixel position as the previous point (dense data)
+          } else if (s.style == SeriesStyle::Steps) {
+            // Post step: hold y until the next x, then jump.
+            d += fmt::format("L{},{}L{},{}", px(qx[i]), px(qy[i - 1]), px(qx[i]), px(qy[i]));
+          } else {
+            d += fmt::format("L{},{}", px(qx[i]), px(qy[i]));
+          }
+          if (i > 0 && ok(i - 1)) {
+            // Points along the segment, about one per 6 px (none for sub-pixel segments).
+            const double len = std::hypot(qx[i] - qx[i - 1], qy[i] - qy[i - 1]);
+            const int parts = static_cast<int>(std::min(8.0, std::floor(len / 6.0)));
+            for (int k = 1; k < parts; ++k) {
+              const double t = k / static_cast<double>(parts);
+              samples.emplace_back(qx[i - 1] + t * (qx[i] - qx[i - 1]),
+                                   qy[i - 1] + t * (qy[i] - qy[i - 1]));
+            }
+          }
+          samples.emplace_back(qx[i], qy[i]);
         }
-        samples.emplace_back(qx[i], qy[i]);
+        if (!d.empty()) {
+          o += fmt::format("<path d=\"{}\" fill=\"none\" stroke=\"{}\" stroke-width=\"{}\" "
+                           "stroke-linejoin=\"round\" stroke-linecap=\"round\"{}/>\n",
+                           d, xml_escape(color), s.width, s.dashed ? " stroke-dasharray=\"6 4\"" : "");
+        }
       }
-      if (!d.empty()) {
-        o += fmt::format("<path d=\"{}\" fill=\"none\" stroke=\"{}\" stroke-width=\"{}\" "
-                         "stroke-linejoin=\"round\" stroke-linecap=\"round\"{}/>\n",
-                         d, xml_escape(color), s.width, s.dashed ? " stroke-dasharray=\"6 4\"" : "");
+      if (draw_markers) {
+        o += fmt::format("<g fill=\"{}\">\n", xml_escape(color));
+        for (std::size_t i = 0; i < n; ++i) {
+          if (!ok(i)) continue;
+          o += fmt::format("<circle cx=\"{}\" cy=\"{}\" r=\"3\"/>\n", px(qx[i]), px(qy[i]));
+          samples.emplace_back(qx[i], qy[i]);
+        }
+        o += "</g>\n";
       }
+      if (!s.name.empty())
+        legend.push_back({s.name, color, false, draw_line, draw_markers, s.dashed, s.width});
     }
-    if (draw_markers) {
-      o += fmt::format("<g fill=\"{}\">\n", xml_escape(color));
-      for (std::size_t i = 0; i < n; ++i) {
-        if (!ok(i)) continue;
-        o += fmt::format("<circle cx=\"{}\" cy=\"{}\" r=\"3\"/>\n", px(qx[i]), px(qy[i]));
-        samples.emplace_back(qx[i], qy[i]);
+    o += "</g>\n";
+  }
+  void point_labels() {
+    // Point labels: outside the clip group (a label near the frame may run past it), but only for
+    // points inside the plot area.
+    if (!fig.labels.empty()) {
+      o += fmt::format("<g class=\"labels\" font-size=\"{}\">\n", kTickFontSize);
+      // A label that would overlap one already placed (points close together, e.g. seeds at one
+      // state) moves down a line at a time, up to 8 lines, so that each stays readable.
+      struct Box {
+        double x0, x1, y0, y1;
+      };
+      std::vector<Box> placed;
+      const double line_h = kTickFontSize + 2;
+      for (const auto& l : fig.labels) {
+        const double lx = X(l.x), ly = Y(l.y, uses_y2(fig, l.on_secondary_y));
+        if (!std::isfinite(lx) || !std::isfinite(ly) || lx < x0 - 0.5 || lx > x1 + 0.5 || ly < yt - 0.5 || ly > yb + 0.5)
+          continue;
+        const double tx = lx + l.dx, width = 6.2 * static_cast<double>(text_length(l.text));
+        double ty = ly + l.dy;
+        auto collides = [&](double y) {
+          for (const Box& b : placed)
+            if (tx < b.x1 && tx + width > b.x0 && y - line_h + 2 < b.y1 && y + 2 > b.y0) return true;
+          return false;
+        };
+        for (int k = 0; k < 8 && collides(ty); ++k) ty += line_h;
+        placed.push_back({tx, tx + width, ty - line_h + 2, ty + 2});
+        o += fmt::format("<text x=\"{}\" y=\"{}\" fill=\"{}\">{}</text>\n", px(tx), px(ty), xml_escape(l.color),
+                         xml_escape(l.text));
+        // The text's extent counts as drawn for the legend's choice of corner.
+        const double w = 6.2 * static_cast<double>(text_length(l.text));
+        for (int k = 0; k <= 4; ++k) samples.emplace_back(tx + w * k / 4.0, ty - 4);
       }
       o += "</g>\n";
     }
-    if (!s.name.empty())
-      legend.push_back({s.name, color, false, draw_line, draw_markers, s.dashed, s.width});
   }
-  o += "</g>\n";
-
-  // Point labels: outside the clip group (a label near the frame may run past it), but only for
-  // points inside the plot area.
-  if (!fig.labels.empty()) {
-    o += fmt::format("<g class=\"labels\" font-size=\"{}\">\n", kTickFontSize);
-    // A label that would overlap one already placed (points close together, e.g. seeds at one
-    // state) moves down a line at a time, up to 8 lines, so that each stays readable.
-    struct Box {
-      double x0, x1, y0, y1;
-    };
-    std::vector<Box> placed;
-    const double line_h = kTickFontSize + 2;
-    for (const auto& l : fig.labels) {
-      const double lx = X(l.x), ly = Y(l.y, uses_y2(fig, l.on_secondary_y));
-      if (!std::isfinite(lx) || !std::isfinite(ly) || lx < x0 - 0.5 || lx > x1 + 0.5 || ly < yt - 0.5 || ly > yb + 0.5)
-        continue;
-      const double tx = lx + l.dx, width = 6.2 * static_cast<double>(text_length(l.text));
-      double ty = ly + l.dy;
-      auto collides = [&](double y) {
-        for (const Box& b : placed)
-          if (tx < b.x1 && tx + width > b.x0 && y - line_h + 2 < b.y1 && y + 2 > b.y0) return true;
-        return false;
-      };
-      for (int k = 0; k < 8 && collides(ty); ++k) ty += line_h;
-      placed.push_back({tx, tx + width, ty - line_h + 2, ty + 2});
-      o += fmt::format("<text x=\"{}\" y=\"{}\" fill=\"{}\">{}</text>\n", px(tx), px(ty), xml_escape(l.color),
-                       xml_escape(l.text));
-      // The text's extent counts as drawn for the legend's choice of corner.
-      const double w = 6.2 * static_cast<double>(text_length(l.text));
-      for (int k = 0; k <= 4; ++k) samples.emplace_back(tx + w * k / 4.0, ty - 4);
+  void frame_and_ticks() {
+    // Frame, ticks, tick labels.
+    o += fmt::format("<rect x=\"{}\" y=\"{}\" width=\"{}\" height=\"{}\" fill=\"none\" stroke=\"black\" stroke-width=\"1\"/>\n",
+                     px(x0), px(yt), px(A.width), px(A.height));
+    o += "<g stroke=\"black\" stroke-width=\"1\">\n";
+    for (const auto& t : FL.x.ticks) {
+      const double p = X(t.value);
+      o += fmt::format("<line x1=\"{0}\" y1=\"{1}\" x2=\"{0}\" y2=\"{2}\"/>\n", px(p), px(yb),
+                       px(yb + (t.major ? 5 : 3)));
+    }
+    for (const auto& t : FL.y.ticks) {
+      const double p = to_pixel(FL.y, t.value, yb, yt);
+      o += fmt::format("<line x1=\"{1}\" y1=\"{0}\" x2=\"{2}\" y2=\"{0}\"/>\n", px(p), px(x0 - (t.major ? 5 : 3)), px(x0));
+    }
+    if (FL.y2) {
+      for (const auto& t : FL.y2->ticks) {
+        const double p = to_pixel(*FL.y2, t.value, yb, yt);
+        o += fmt::format("<line x1=\"{1}\" y1=\"{0}\" x2=\"{2}\" y2=\"{0}\"/>\n", px(p), px(x1), px(x1 + (t.major ? 5 : 3)));
+      }
     }
     o += "</g>\n";
-  }
-
-  // Frame, ticks, tick labels.
-  o += fmt::format("<rect x=\"{}\" y=\"{}\" width=\"{}\" height=\"{}\" fill=\"none\" stroke=\"black\" stroke-width=\"1\"/>\n",
-                   px(x0), px(yt), px(A.width), px(A.height));
-  o += "<g stroke=\"black\" stroke-width=\"1\">\n";
-  for (const auto& t : FL.x.ticks) {
-    const double p = X(t.value);
-    o += fmt::format("<line x1=\"{0}\" y1=\"{1}\" x2=\"{0}\" y2=\"{2}\"/>\n", px(p), px(yb),
-                     px(yb + (t.major ? 5 : 3)));
-  }
-  for (const auto& t : FL.y.ticks) {
-    const double p = to_pixel(FL.y, t.value, yb, yt);
-    o += fmt::format("<line x1=\"{1}\" y1=\"{0}\" x2=\"{2}\" y2=\"{0}\"/>\n", px(p), px(x0 - (t.major ? 5 : 3)), px(x0));
-  }
-  if (FL.y2) {
-    for (const auto& t : FL.y2->ticks) {
-      const double p = to_pixel(*FL.y2, t.value, yb, yt);
-      o += fmt::format("<line x1=\"{1}\" y1=\"{0}\" x2=\"{2}\" y2=\"{0}\"/>\n", px(p), px(x1), px(x1 + (t.major ? 5 : 3)));
-    }
-  }
-  o += "</g>\n";
-  o += fmt::format("<g font-size=\"{}\" fill=\"black\">\n", kTickFontSize);
-  for (const auto& t : FL.x.ticks) {
-    if (t.label.empty()) continue;
-    o += fmt::format("<text x=\"{}\" y=\"{}\" text-anchor=\"middle\">{}</text>\n", px(X(t.value)),
-                     px(yb + 18), xml_escape(t.label));
-  }
-  for (const auto& t : FL.y.ticks) {
-    if (t.label.empty()) continue;
-    o += fmt::format("<text x=\"{}\" y=\"{}\" text-anchor=\"end\">{}</text>\n", px(x0 - 8),
-                     px(to_pixel(FL.y, t.value, yb, yt) + 4), xml_escape(t.label));
-  }
-  if (FL.y2) {
-    for (const auto& t : FL.y2->ticks) {
+    o += fmt::format("<g font-size=\"{}\" fill=\"black\">\n", kTickFontSize);
+    for (const auto& t : FL.x.ticks) {
       if (t.label.empty()) continue;
-      o += fmt::format("<text x=\"{}\" y=\"{}\" text-anchor=\"start\">{}</text>\n", px(x1 + 8),
-                       px(to_pixel(*FL.y2, t.value, yb, yt) + 4), xml_escape(t.label));
+      o += fmt::format("<text x=\"{}\" y=\"{}\" text-anchor=\"middle\">{}</text>\n", px(X(t.value)),
+                       px(yb + 18), xml_escape(t.label));
     }
-  }
-  o += "</g>\n";
-
-  // Axis titles and figure title.
-  if (!fig.x.label.empty())
-    o += fmt::format("<text x=\"{}\" y=\"{}\" text-anchor=\"middle\">{}</text>\n", px(x0 + A.width / 2),
-                     px(yb + 42), xml_escape(fig.x.label));
-  if (!fig.y.label.empty()) {
-    const double cx = 18, cy = yt + A.height / 2;
-    o += fmt::format("<text x=\"{0}\" y=\"{1}\" text-anchor=\"middle\" transform=\"rotate(-90 {0} {1})\">{2}</text>\n",
-                     px(cx), px(cy), xml_escape(fig.y.label));
-  }
-  if (fig.y2 && !fig.y2->label.empty()) {
-    const double cx = fig.width_px - 16.0, cy = yt + A.height / 2;
-    o += fmt::format("<text x=\"{0}\" y=\"{1}\" text-anchor=\"middle\" transform=\"rotate(90 {0} {1})\">{2}</text>\n",
-                     px(cx), px(cy), xml_escape(fig.y2->label));
-  }
-  if (!fig.title.empty())
-    o += fmt::format("<text x=\"{}\" y=\"{}\" text-anchor=\"middle\" font-size=\"{}\" font-weight=\"bold\">{}</text>\n",
-                     px(fig.width_px / 2.0), px(26), kTitleFontSize, xml_escape(fig.title));
-
-  // Legend.
-  if (fig.legend && !legend.empty()) {
-    std::size_t maxlen = 0;
-    for (const auto& e : legend) maxlen = std::max(maxlen, text_length(e.name));
-    const double row = 18, pad = 6;
-    const double bw = std::min(A.width - 16, 38 + 6.8 * static_cast<double>(maxlen) + pad);
-    const double bh = pad * 2 + row * static_cast<double>(legend.size());
-    struct Corner { double x, y; };
-    const Corner corners[4] = {{x0 + 8, yt + 8}, {x1 - 8 - bw, yt + 8},
-                               {x1 - 8 - bw, yb - 8 - bh}, {x0 + 8, yb - 8 - bh}};
-    int pickc = 0;
-    switch (fig.legend_corner) {
-      case LegendCorner::TopLeft: pickc = 0; break;
-      case LegendCorner::TopRight: pickc = 1; break;
-      case LegendCorner::BottomRight: pickc = 2; break;
-      case LegendCorner::BottomLeft: pickc = 3; break;
-      case LegendCorner::Auto: {
-        std::size_t best = std::numeric_limits<std::size_t>::max();
-        for (int c = 0; c < 4; ++c) {
-          std::size_t cnt = 0;
-          for (const auto& [sx, sy] : samples)
-            if (sx >= corners[c].x - 4 && sx <= corners[c].x + bw + 4 && sy >= corners[c].y - 4 &&
-                sy <= corners[c].y + bh + 4)
-              ++cnt;
-          if (cnt < best) {
-            best = cnt;
-            pickc = c;
-          }
-        }
-        break;
-      }
+    for (const auto& t : FL.y.ticks) {
+      if (t.label.empty()) continue;
+      o += fmt::format("<text x=\"{}\" y=\"{}\" text-anchor=\"end\">{}</text>\n", px(x0 - 8),
+                       px(to_pixel(FL.y, t.value, yb, yt) + 4), xml_escape(t.label));
     }
-    const double lx = corners[pickc].x, ly = corners[pickc].y;
-    o += "<g class=\"legend\">\n";
-    o += fmt::format("<rect x=\"{}\" y=\"{}\" width=\"{}\" height=\"{}\" fill=\"white\" fill-opacity=\"0.9\" stroke=\"#999999\" stroke-width=\"0.8\"/>\n",
-                     px(lx), px(ly), px(bw), px(bh));
-    for (std::size_t i = 0; i < legend.size(); ++i) {
-      const auto& e = legend[i];
-      const double cy = ly + pad + row * (static_cast<double>(i) + 0.5);
-      const std::string col = xml_escape(e.color);
-      if (e.bar) {
-        o += fmt::format("<rect x=\"{}\" y=\"{}\" width=\"22\" height=\"10\" fill=\"{}\" fill-opacity=\"0.55\" stroke=\"{}\"/>\n",
-                         px(lx + 6), px(cy - 5), col, col);
+    if (FL.y2) {
+      for (const auto& t : FL.y2->ticks) {
+        if (t.label.empty()) continue;
+        o += fmt::format("<text x=\"{}\" y=\"{}\" text-anchor=\"start\">{}</text>\n", px(x1 + 8),
+                         px(to_pixel(*FL.y2, t.value, yb, yt) + 4), xml_escape(t.label));
       }
-      if (e.line) {
-        o += fmt::format("<line x1=\"{}\" y1=\"{}\" x2=\"{}\" y2=\"{}\" stroke=\"{}\" stroke-width=\"{}\"{}/>\n",
-                         px(lx + 6), px(cy), px(lx + 28), px(cy), col, e.width,
-                         e.dashed ? " stroke-dasharray=\"6 4\"" : "");
-      }
-      if (e.markers)
-        o += fmt::format("<circle cx=\"{}\" cy=\"{}\" r=\"3\" fill=\"{}\"/>\n", px(lx + 17), px(cy), col);
-      o += fmt::format("<text x=\"{}\" y=\"{}\">{}</text>\n", px(lx + 34), px(cy + 4), xml_escape(e.name));
     }
     o += "</g>\n";
   }
-  o += "</svg>\n";
-  return o;
+  void titles() {
+    // Axis titles and figure title.
+    if (!fig.x.label.empty())
+      o += fmt::format("<text x=\"{}\" y=\"{}\" text-anchor=\"middle\">{}</text>\n", px(x0 + A.width / 2),
+                       px(yb + 42), xml_escape(fig.x.label));
+    if (!fig.y.label.empty()) {
+      const double cx = 18, cy = yt + A.height / 2;
+      o += fmt::format("<text x=\"{0}\" y=\"{1}\" text-anchor=\"middle\" transform=\"rotate(-90 {0} {1})\">{2}</text>\n",
+                       px(cx), px(cy), xml_escape(fig.y.label));
+    }
+    if (fig.y2 && !fig.y2->label.empty()) {
+      const double cx = fig.width_px - 16.0, cy = yt + A.height / 2;
+      o += fmt::format("<text x=\"{0}\" y=\"{1}\" text-anchor=\"middle\" transform=\"rotate(90 {0} {1})\">{2}</text>\n",
+                       px(cx), px(cy), xml_escape(fig.y2->label));
+    }
+    if (!fig.title.empty())
+      o += fmt::format("<text x=\"{}\" y=\"{}\" text-anchor=\"middle\" font-size=\"{}\" font-weight=\"bold\">{}</text>\n",
+                       px(fig.width_px / 2.0), px(26), kTitleFontSize, xml_escape(fig.title));
+  }
+  void legend_box() {
+    // Legend.
+    if (fig.legend && !legend.empty()) {
+      std::size_t maxlen = 0;
+      for (const auto& e : legend) maxlen = std::max(maxlen, text_length(e.name));
+      const double row = 18, pad = 6;
+      const double bw = std::min(A.width - 16, 38 + 6.8 * static_cast<double>(maxlen) + pad);
+      const double bh = pad * 2 + row * static_cast<double>(legend.size());
+      struct Corner { double x, y; };
+      const Corner corners[4] = {{x0 + 8, yt + 8}, {x1 - 8 - bw, yt + 8},
+                                 {x1 - 8 - bw, yb - 8 - bh}, {x0 + 8, yb - 8 - bh}};
+      int pickc = 0;
+      switch (fig.legend_corner) {
+        case LegendCorner::TopLeft: pickc = 0; break;
+        case LegendCorner::TopRight: pickc = 1; break;
+        case LegendCorner::BottomRight: pickc = 2; break;
+        case LegendCorner::BottomLeft: pickc = 3; break;
+        case LegendCorner::Auto: {
+          std::size_t best = std::numeric_limits<std::size_t>::max();
+          for (int c = 0; c < 4; ++c) {
+            std::size_t cnt = 0;
+            for (const auto& [sx, sy] : samples)
+              if (sx >= corners[c].x - 4 && sx <= corners[c].x + bw + 4 && sy >= corners[c].y - 4 &&
+                  sy <= corners[c].y + bh + 4)
+                ++cnt;
+            if (cnt < best) {
+              best = cnt;
+              pickc = c;
+            }
+          }
+          break;
+        }
+      }
+      const double lx = corners[pickc].x, ly = corners[pickc].y;
+      o += "<g class=\"legend\">\n";
+      o += fmt::format("<rect x=\"{}\" y=\"{}\" width=\"{}\" height=\"{}\" fill=\"white\" fill-opacity=\"0.9\" stroke=\"#999999\" stroke-width=\"0.8\"/>\n",
+                       px(lx), px(ly), px(bw), px(bh));
+      for (std::size_t i = 0; i < legend.size(); ++i) {
+        const auto& e = legend[i];
+        const double cy = ly + pad + row * (static_cast<double>(i) + 0.5);
+        const std::string col = xml_escape(e.color);
+        if (e.bar) {
+          o += fmt::format("<rect x=\"{}\" y=\"{}\" width=\"22\" height=\"10\" fill=\"{}\" fill-opacity=\"0.55\" stroke=\"{}\"/>\n",
+                           px(lx + 6), px(cy - 5), col, col);
+        }
+        if (e.line) {
+          o += fmt::format("<line x1=\"{}\" y1=\"{}\" x2=\"{}\" y2=\"{}\" stroke=\"{}\" stroke-width=\"{}\"{}/>\n",
+                           px(lx + 6), px(cy), px(lx + 28), px(cy), col, e.width,
+                           e.dashed ? " stroke-dasharray=\"6 4\"" : "");
+        }
+        if (e.markers)
+          o += fmt::format("<circle cx=\"{}\" cy=\"{}\" r=\"3\" fill=\"{}\"/>\n", px(lx + 17), px(cy), col);
+        o += fmt::format("<text x=\"{}\" y=\"{}\">{}</text>\n", px(lx + 34), px(cy + 4), xml_escape(e.name));
+      }
+      o += "</g>\n";
+    }
+  }
+};
+
+}  // namespace
+
+std::string render_svg(const Figure& fig) {
+  SvgRenderer r(fig);
+  r.clip_id();
+  r.header();
+  r.grid();
+  r.bars();
+  r.series();
+  r.point_labels();
+  r.frame_and_ticks();
+  r.titles();
+  r.legend_box();
+  r.o += "</svg>\n";
+  return r.o;
 }
 
 Expected<void> write_svg(const Figure& fig, const std::filesystem::path& path) {
