@@ -69,25 +69,18 @@ std::string row(const std::string& label, const gg::Characteristics& c) {
                      c.d_max * 1e3);
 }
 
-int run_grading(const GradingArgs& a) {
-  auto bad = [](const std::string& msg) {
-    fmt::print(stderr, "grainlab grading: error: {}\n", msg);
-    return exit_bad_input;
-  };
-  const bool parametric = a.d50_mm || a.cu;
-  if (parametric && !a.files.empty()) return bad("give either grading FILEs or --d50/--cu, not both");
-  if (!parametric && a.files.empty()) return bad("give a grading FILE (sieve CSV) or --d50 D_MM --cu C --family F");
-  if (parametric && !(a.d50_mm && a.cu)) return bad("--d50 and --cu go together");
-  if (!parametric && (a.dmin_mm || a.dmax_mm)) return bad("--dmin-mm/--dmax-mm apply to --family lognormal only");
-  if (a.n && *a.n == 0) return bad("--n must be at least 1");
-  auto method = gg::parse_sampling_method(a.method);
-  if (!method) return bad(method.error().message);
-  if (!(a.jitter >= 0 && a.jitter <= 1)) return bad(fmt::format("--jitter must be in [0, 1], got {}", a.jitter));
+// An error of the command and its exit code (bad input: 2; a failure to compute or write: 1).
+struct Failure {
+  int code;
+  std::string message;
+};
+Failure bad_input(std::string message) { return {exit_bad_input, std::move(message)}; }
 
-  std::vector<Entry> entries;
+// The gradings asked for: one from --d50/--cu/--family, or one per sieve FILE.
+std::optional<Failure> read_entries(const GradingArgs& a, bool parametric, std::vector<Entry>& out) {
   if (parametric) {
     auto fam = gg::parse_family(a.family);
-    if (!fam) return bad(fam.error().message);
+    if (!fam) return bad_input(fam.error().message);
     gg::FamilyDef def;
     def.family = fam.value();
     def.d50_m = *a.d50_mm * 1e-3;
@@ -95,58 +88,69 @@ int run_grading(const GradingArgs& a) {
     if (a.dmin_mm) def.d_min_m = *a.dmin_mm * 1e-3;
     if (a.dmax_mm) def.d_max_m = *a.dmax_mm * 1e-3;
     auto c = gg::make_grading(def);
-    if (!c) return bad(c.error().message);
+    if (!c) return bad_input(c.error().message);
     const std::string name = fmt::format("{}_d50-{}mm_cu-{}", def.family == gg::Family::LogLinear ? "loglinear" : "lognormal",
                                          number_name(*a.d50_mm), number_name(*a.cu));
-    entries.push_back({name, c->description(), std::move(c.value()), {}, {}});
+    out.push_back({name, c->description(), std::move(c.value()), {}, {}});
   } else {
     for (const auto& f : a.files) {
       auto c = gg::read_sieve_csv(f);
-      if (!c) return bad(c.error().message);
+      if (!c) return bad_input(c.error().message);
       std::string name = std::filesystem::path(f).stem().string();
-      for (const auto& e : entries)
-        if (e.name == name) name += fmt::format("-{}", entries.size() + 1);
-      entries.push_back({name, f, std::move(c.value()), {}, {}});
+      for (const auto& e : out)
+        if (e.name == name) name += fmt::format("-{}", out.size() + 1);
+      out.push_back({name, f, std::move(c.value()), {}, {}});
     }
   }
+  return std::nullopt;
+}
 
-  gg::MixDef mixdef;
+// The mix sheet's definition (--mix), checked; its options without --mix are an error.
+std::optional<Failure> read_mix(const GradingArgs& a, gg::MixDef& out) {
   if (a.mix) {
-    mixdef.diameter_m = a.diameter_mm * 1e-3;
-    mixdef.height_m = a.height_mm * 1e-3;
-    mixdef.e = a.e;
-    mixdef.dr = a.dr;
-    mixdef.e_max = a.emax;
-    mixdef.e_min = a.emin;
-    mixdef.gs = a.gs;
-    for (double s : a.sieves_mm) mixdef.sieves_m.push_back(s * 1e-3);
-    if (auto v = mixdef.validate(); !v) return bad(v.error().message);
+    out.diameter_m = a.diameter_mm * 1e-3;
+    out.height_m = a.height_mm * 1e-3;
+    out.e = a.e;
+    out.dr = a.dr;
+    out.e_max = a.emax;
+    out.e_min = a.emin;
+    out.gs = a.gs;
+    for (double s : a.sieves_mm) out.sieves_m.push_back(s * 1e-3);
+    if (auto v = out.validate(); !v) return bad_input(v.error().message);
   } else if (a.e || a.dr || a.emax || a.emin || !a.sieves_mm.empty()) {
-    return bad("--e, --dr, --emax, --emin and --sieves-mm belong to the mix sheet: add --mix");
+    return bad_input("--e, --dr, --emax, --emin and --sieves-mm belong to the mix sheet: add --mix");
   }
+  return std::nullopt;
+}
 
+// Each grading's realised specimen (--n spheres) and mix sheet, checked for finite values.
+std::optional<Failure> sample_and_mix(const GradingArgs& a, gg::SamplingMethod method, const gg::MixDef& mixdef,
+                                      std::vector<Entry>& entries) {
   for (auto& e : entries) {
     if (a.n) {
       gg::SamplerOptions opt;
-      opt.method = method.value();
+      opt.method = method;
       opt.jitter = a.jitter;
       e.sample = gg::sample_specimen(e.curve, *a.n, a.seed, opt);
       if (!finite(e.sample->realised) || !std::isfinite(e.sample->max_passing_error)) {
-        fmt::print(stderr, "grainlab grading: error: non-finite realised grading for {}\n", e.name);
-        return exit_failure;
+        return Failure{exit_failure, fmt::format("non-finite realised grading for {}", e.name)};
       }
     }
     if (a.mix) {
       auto m = gg::make_mix_sheet(e.curve, mixdef);
-      if (!m) return bad(fmt::format("{}: {}", e.name, m.error().message));
+      if (!m) return bad_input(fmt::format("{}: {}", e.name, m.error().message));
       e.mix = std::move(m.value());
     }
     if (!finite(e.curve.characteristics())) {
-      fmt::print(stderr, "grainlab grading: error: non-finite characteristic sizes for {}\n", e.name);
-      return exit_failure;
+      return Failure{exit_failure, fmt::format("non-finite characteristic sizes for {}", e.name)};
     }
   }
+  return std::nullopt;
+}
 
+// The CSV curves, grading.svg and summary.json into `dir`; `doc` is summary.json.
+std::optional<Failure> write_files(const GradingArgs& a, gg::SamplingMethod method, const std::vector<Entry>& entries,
+                                   const std::filesystem::path& dir, json& doc) {
   // Files.
   std::vector<std::string> files;
   for (const auto& e : entries) {
@@ -159,17 +163,12 @@ int run_grading(const GradingArgs& a) {
   }
   files.push_back("grading.svg");
   files.push_back("summary.json");
-  const std::filesystem::path dir =
-      a.out_dir.empty() ? unused_path("grainlab-grading") : std::filesystem::path(a.out_dir);
-  auto prepared = prepare_output_dir(dir, files);
-  if (!prepared) {
-    fmt::print(stderr, "grainlab grading: error: {}\n", prepared.error().message);
-    return exit_failure;
-  }
+  if (auto prepared = prepare_output_dir(dir, files); !prepared) return Failure{exit_failure, prepared.error().message};
 
+  std::optional<Failure> failed;
   auto write = [&](const std::string& name, const std::string& text) -> bool {
     auto r = write_text_file_atomic(dir / name, text);
-    if (!r) fmt::print(stderr, "grainlab grading: error: {}\n", r.error().message);
+    if (!r) failed = Failure{exit_failure, r.error().message};
     return bool(r);
   };
 
@@ -183,7 +182,7 @@ int run_grading(const GradingArgs& a) {
   fig.width_px = 720;
   fig.height_px = 480;
 
-  json doc;
+  doc = json::object();
   doc["command"] = "grading";
   doc["version"] = version_string;
   doc["git_revision"] = git_revision;
@@ -196,7 +195,7 @@ int run_grading(const GradingArgs& a) {
     json j = {{"name", e.name}, {"source", e.source}, {"target", to_json(ch)}};
     // The target as a sieve table: its own nodes plus the R10 sieves inside its range.
     const auto table = e.curve.diameters().size() <= 40 ? e.curve.with_points_at(gg::r10_sieves_m()) : e.curve;
-    if (!write(e.name + "_target.csv", gg::curve_to_csv(table))) return exit_failure;
+    if (!write(e.name + "_target.csv", gg::curve_to_csv(table))) return *failed;
 
     plot::Series target;
     target.name = fmt::format("Cu = {:.3g}{}", ch.cu, entries.size() > 1 ? "" : " (target)");
@@ -214,7 +213,7 @@ int run_grading(const GradingArgs& a) {
       const auto& s = *e.sample;
       j["sample"] = {{"n", s.diameters_m.size()},
                      {"seed", a.seed},
-                     {"method", std::string(gg::sampling_method_name(method.value()))},
+                     {"method", std::string(gg::sampling_method_name(method))},
                      {"jitter", a.jitter},
                      {"max_passing_error", s.max_passing_error},
                      {"realised", to_json(s.realised)}};
@@ -237,10 +236,10 @@ int run_grading(const GradingArgs& a) {
         }
       }
       fig.series.push_back(std::move(real));
-      if (!write(e.name + "_realised.csv", csv)) return exit_failure;
+      if (!write(e.name + "_realised.csv", csv)) return *failed;
       std::string dcsv = "diameter_m\n";
       for (double d : s.diameters_m) dcsv += fmt::format("{:.17g}\n", d);
-      if (!write(e.name + "_diameters.csv", dcsv)) return exit_failure;
+      if (!write(e.name + "_diameters.csv", dcsv)) return *failed;
     }
     if (e.mix) {
       const auto& m = *e.mix;
@@ -257,7 +256,7 @@ int run_grading(const GradingArgs& a) {
                   {"gs", m.gs},                   {"solid_volume_m3", m.solid_volume_m3},
                   {"dry_mass_g", m.dry_mass_kg * 1e3}, {"fractions", fr}};
       if (m.dr) j["mix"]["dr"] = *m.dr;
-      if (!write(e.name + "_mix.csv", csv)) return exit_failure;
+      if (!write(e.name + "_mix.csv", csv)) return *failed;
     }
     jg.push_back(std::move(j));
   }
@@ -266,16 +265,13 @@ int run_grading(const GradingArgs& a) {
   for (const auto& f : files) jf.push_back((dir / f).string());
   doc["files"] = jf;
 
-  if (auto r = plot::write_svg(fig, dir / "grading.svg"); !r) {
-    fmt::print(stderr, "grainlab grading: error: {}\n", r.error().message);
-    return exit_failure;
-  }
-  if (!write("summary.json", doc.dump(2) + "\n")) return exit_failure;
+  if (auto r = plot::write_svg(fig, dir / "grading.svg"); !r) return Failure{exit_failure, r.error().message};
+  if (!write("summary.json", doc.dump(2) + "\n")) return *failed;
+  return std::nullopt;
+}
 
-  if (a.json_out) {
-    fmt::print("{}\n", doc.dump(2));
-    return exit_ok;
-  }
+// The table of characteristic sizes, the sampling errors and the mix sheets, on stdout.
+void print_tables(const GradingArgs& a, gg::SamplingMethod method, const std::vector<Entry>& entries) {
   fmt::print("{:<34} {:>8} {:>8} {:>8} {:>8} {:>7} {:>6} {:>8} {:>8}\n", "grading", "d10 mm", "d30 mm",
              "d50 mm", "d60 mm", "Cu", "Cc", "dmin mm", "dmax mm");
   for (const auto& e : entries) {
@@ -287,7 +283,7 @@ int run_grading(const GradingArgs& a) {
     if (e.sample)
       fmt::print("{}: max |P_realised - P_target| = {:.3f} % passing (N = {}, seed {}, {})\n", e.name,
                  e.sample->max_passing_error * 100.0, e.sample->diameters_m.size(), a.seed,
-                 gg::sampling_method_name(method.value()));
+                 gg::sampling_method_name(method));
   for (const auto& e : entries) {
     if (!e.mix) continue;
     const auto& m = *e.mix;
@@ -300,6 +296,38 @@ int run_grading(const GradingArgs& a) {
       fmt::print("  {:>10.4g} {:>10.4g} {:>9.3f} {:>10.2f}\n", f.d_lo_m * 1e3, f.d_hi_m * 1e3,
                  f.mass_fraction * 100.0, f.mass_kg * 1e3);
   }
+}
+
+int run_grading(const GradingArgs& a) {
+  auto fail = [](const Failure& f) {
+    fmt::print(stderr, "grainlab grading: error: {}\n", f.message);
+    return f.code;
+  };
+  const bool parametric = a.d50_mm || a.cu;
+  if (parametric && !a.files.empty()) return fail(bad_input("give either grading FILEs or --d50/--cu, not both"));
+  if (!parametric && a.files.empty())
+    return fail(bad_input("give a grading FILE (sieve CSV) or --d50 D_MM --cu C --family F"));
+  if (parametric && !(a.d50_mm && a.cu)) return fail(bad_input("--d50 and --cu go together"));
+  if (!parametric && (a.dmin_mm || a.dmax_mm)) return fail(bad_input("--dmin-mm/--dmax-mm apply to --family lognormal only"));
+  if (a.n && *a.n == 0) return fail(bad_input("--n must be at least 1"));
+  auto method = gg::parse_sampling_method(a.method);
+  if (!method) return fail(bad_input(method.error().message));
+  if (!(a.jitter >= 0 && a.jitter <= 1)) return fail(bad_input(fmt::format("--jitter must be in [0, 1], got {}", a.jitter)));
+
+  std::vector<Entry> entries;
+  if (auto f = read_entries(a, parametric, entries)) return fail(*f);
+  gg::MixDef mixdef;
+  if (auto f = read_mix(a, mixdef)) return fail(*f);
+  if (auto f = sample_and_mix(a, *method, mixdef, entries)) return fail(*f);
+  const std::filesystem::path dir =
+      a.out_dir.empty() ? unused_path("grainlab-grading") : std::filesystem::path(a.out_dir);
+  json doc;
+  if (auto f = write_files(a, *method, entries, dir, doc)) return fail(*f);
+  if (a.json_out) {
+    fmt::print("{}\n", doc.dump(2));
+    return exit_ok;
+  }
+  print_tables(a, *method, entries);
   fmt::print(stderr, "files written to {}\n", dir.string());
   return exit_ok;
 }
