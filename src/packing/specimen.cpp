@@ -313,97 +313,126 @@ Expected<CompactionReport> compact_with_friction(dem::World& world, double mu_pr
   return second;
 }
 
-Expected<Specimen> prepare_specimen(const SpecimenDef& def, const Logger& log) {
-  const auto t0 = Clock::now();
-  if (auto r = def.world.validate(); !r) return r.error();
-  if (!(def.p0 > 0)) return make_error("p0: expected a number > 0 Pa, got {}", def.p0);
-  if (!(def.e_tolerance > 0)) return make_error("e tolerance: expected a number > 0, got {}", def.e_tolerance);
-  if (def.max_iterations < 1) return make_error("max iterations: expected ≥ 1, got {}", def.max_iterations);
-  auto cloud = make_cloud(def.grading, def.spheres, def.e0, def.sizing, def.box_length,
-                          def.placement_solid_fraction, def.density, def.seed, def.mass_scaling_d_m);
-  if (!cloud) return cloud.error();
-  const double L = cloud->box.length(0);
-  say(log, fmt::format("{} spheres placed in a {:.4g} mm cube (size scale {:.4f}), target e0 = {:.4f} at {:.0f} kPa, "
-                       "method {}", def.spheres, L * 1e3, cloud->size_scale, def.e0, def.p0 / 1e3,
-                       prep_method_name(def.method)));
-  CompactionDef comp = def.compaction;
-  comp.target_stress = def.p0;
-  const double mu_test = dem::friction(def.world.particle_law);
+namespace {
 
+// One preparation of a specimen to a target e0 (prepare_specimen): the placed cloud, the trials
+// (each a compaction from the shared loose start, with its own e_pre or μ_prep), the root search
+// over them, and the best trial kept. The loose start is saved once to a temporary checkpoint
+// that every later trial starts from.
+class Preparation {
+ public:
+  Preparation(const SpecimenDef& d, const Logger& logger, Cloud placed)
+      : def(d), log(logger), cloud(std::move(placed)), ckpt(temp_checkpoint_path()), guard{ckpt} {
+    comp = def.compaction;
+    comp.target_stress = def.p0;
+    mu_test = dem::friction(def.world.particle_law);
+    facts.method = std::string(prep_method_name(def.method));
+    facts.seed = def.seed;
+    facts.e0_target = def.e0;
+    facts.e_tolerance = def.e_tolerance;
+    facts.mu_test = mu_test;
+    facts.mu_prep = mu_test;
+    facts.mass_scaling_d = def.mass_scaling_d_m;
+  }
+
+  // The root search of the definition's method; then the facts of the best trial.
+  Expected<Specimen> run(Clock::time_point t0) {
+    if (auto r = def.method == PrepMethod::Study ? search_pre_void_ratio() : search_friction(); !r) return r.error();
+    if (!done) note_limit();
+    fill_facts(facts, *best, def, cloud);
+    facts.e0_within_tolerance = std::abs(facts.e0 - def.e0) <= def.e_tolerance;
+    if (def.method == PrepMethod::Study)
+      facts.e_pre = best_it.parameter;
+    else
+      facts.mu_prep = best_it.parameter;
+    facts.creep_rate = best_it.creep_rate;
+    facts.creep_steps = best_it.creep_steps;
+    facts.steps = total_steps;
+    facts.wall_seconds = seconds_since(t0);
+    return Specimen{std::move(*best), facts};
+  }
+
+ private:
+  using Trial = std::pair<PrepIteration, dem::World>;
+
+  const SpecimenDef& def;
+  const Logger& log;
+  const Cloud cloud;
+  CompactionDef comp;
+  double mu_test = 0;
   SpecimenFacts facts;
-  facts.method = std::string(prep_method_name(def.method));
-  facts.seed = def.seed;
-  facts.e0_target = def.e0;
-  facts.e_tolerance = def.e_tolerance;
-  facts.mu_test = mu_test;
-  facts.mu_prep = mu_test;
-  facts.mass_scaling_d = def.mass_scaling_d_m;
-
   std::optional<dem::World> best;
   double best_err = 1e300;
   PrepIteration best_it;
   RootState root;
   std::uint64_t total_steps = 0;
-  const std::string ckpt = temp_checkpoint_path();
+  bool done = false, insensitive = false;
+  const std::string ckpt;
   bool have_ckpt = false;
   double ckpt_e = 0;
   struct CkptGuard {
     std::string path;
     ~CkptGuard() { std::error_code ec; std::filesystem::remove(path, ec); }
-  } guard{ckpt};
+  } guard;
 
-  // Every preparation starts from the shared checkpoint when there is one, else from the cloud.
-  auto start_world = [&](std::optional<dem::World>& w, bool from_checkpoint) -> Expected<void> {
+  // Every trial starts from the shared checkpoint when there is one, else from the cloud.
+  Expected<void> start_world(std::optional<dem::World>& w, bool from_checkpoint) {
     auto made = from_checkpoint ? dem::World::load_checkpoint(ckpt)
-                                : dem::World::create(def.world, cloud->spheres, cloud->box);
+                                : dem::World::create(def.world, cloud.spheres, cloud.box);
     if (!made) return made.error();
     w.emplace(std::move(made.value()));
     return {};
-  };
-  auto evaluate = [&](double x) -> Expected<std::pair<PrepIteration, dem::World>> {
+  }
+
+  // The study's method: expansion to e_pre = x, fixed-wall cycling, then the servo to p0'.
+  Expected<Trial> trial_pre_void_ratio(double x) {
     PrepIteration it;
     it.parameter = x;
-    if (def.method == PrepMethod::Study) {
-      const double snap_e = def.e0 + 0.15;
-      std::optional<dem::World> w;
-      if (auto r = start_world(w, have_ckpt && ckpt_e >= x); !r) return r.error();
-      const std::uint64_t s0 = w->step_count();
-      auto on_snap = [&](dem::World& sw) -> Expected<void> {
-        std::error_code ec;
-        std::filesystem::remove(ckpt, ec);
-        if (auto r = sw.save_checkpoint(ckpt); !r) return r;
-        have_ckpt = true;
-        ckpt_e = sw.walls().volume() / sw.measure().solid_volume - 1;
-        return {};
-      };
-      auto ex = expand_to_void_ratio(*w, x, def.expansion_rate,
-                                     have_ckpt ? std::optional<double>{} : std::optional<double>{snap_e}, on_snap);
-      if (!ex) return ex.error();
-      auto rel = relax_fixed_walls(*w, def.relax_unbalanced, def.relax_max_steps, def.check_every);
-      if (!rel) return rel.error();
-      it.relax_steps = rel->steps;
-      it.relax_unbalanced = rel->unbalanced;
-      say(log, fmt::format("    expanded to e_pre = {:.5f} in {} steps; fixed-wall cycling: {} steps, unbalanced {:.2e}, "
-                           "wall stress {:.0f} kPa", x, *ex, rel->steps, rel->unbalanced,
-                           w->measure().wall_stress.x / 1e3));
-      ServoProgress sp;
-      auto c = compact_isotropically(*w, comp, [&](std::uint64_t s, const dem::Measures& m) {
-        const std::string tail = sp.tick("servo", s, m, comp.target_stress, comp, s % 20000 == 0);
-        if (!tail.empty())
-          say(log, fmt::format("    servo step {}: sigma {:.1f} {:.1f} {:.1f} kPa, e = {:.5f}, unbalanced {:.2e} {}", s,
-                               m.wall_stress.x / 1e3, m.wall_stress.y / 1e3, m.wall_stress.z / 1e3, m.void_ratio,
-                               m.unbalanced_max_ratio, tail));
-      });
-      if (!c) return c.error();
-      it.converged = c->converged;
-      it.settled = c->settled;
-      it.creep_rate = c->creep_rate;
-      it.creep_steps = c->creep_steps;
-      it.e0 = c->final.void_ratio;
-      it.steps = w->step_count() - s0;
-      return std::pair{it, std::move(*w)};
-    }
-    // Friction-adjusted: shared loose start, then growth with μ_prep.
+    const double snap_e = def.e0 + 0.15;
+    std::optional<dem::World> w;
+    if (auto r = start_world(w, have_ckpt && ckpt_e >= x); !r) return r.error();
+    const std::uint64_t s0 = w->step_count();
+    auto on_snap = [&](dem::World& sw) -> Expected<void> {
+      std::error_code ec;
+      std::filesystem::remove(ckpt, ec);
+      if (auto r = sw.save_checkpoint(ckpt); !r) return r;
+      have_ckpt = true;
+      ckpt_e = sw.walls().volume() / sw.measure().solid_volume - 1;
+      return {};
+    };
+    auto ex = expand_to_void_ratio(*w, x, def.expansion_rate,
+                                   have_ckpt ? std::optional<double>{} : std::optional<double>{snap_e}, on_snap);
+    if (!ex) return ex.error();
+    auto rel = relax_fixed_walls(*w, def.relax_unbalanced, def.relax_max_steps, def.check_every);
+    if (!rel) return rel.error();
+    it.relax_steps = rel->steps;
+    it.relax_unbalanced = rel->unbalanced;
+    say(log, fmt::format("    expanded to e_pre = {:.5f} in {} steps; fixed-wall cycling: {} steps, unbalanced {:.2e}, "
+                         "wall stress {:.0f} kPa", x, *ex, rel->steps, rel->unbalanced,
+                         w->measure().wall_stress.x / 1e3));
+    ServoProgress sp;
+    auto c = compact_isotropically(*w, comp, [&](std::uint64_t s, const dem::Measures& m) {
+      const std::string tail = sp.tick("servo", s, m, comp.target_stress, comp, s % 20000 == 0);
+      if (!tail.empty())
+        say(log, fmt::format("    servo step {}: sigma {:.1f} {:.1f} {:.1f} kPa, e = {:.5f}, unbalanced {:.2e} {}", s,
+                             m.wall_stress.x / 1e3, m.wall_stress.y / 1e3, m.wall_stress.z / 1e3, m.void_ratio,
+                             m.unbalanced_max_ratio, tail));
+    });
+    if (!c) return c.error();
+    it.converged = c->converged;
+    it.settled = c->settled;
+    it.creep_rate = c->creep_rate;
+    it.creep_steps = c->creep_steps;
+    it.e0 = c->final.void_ratio;
+    it.steps = w->step_count() - s0;
+    return std::pair{it, std::move(*w)};
+  }
+
+  // Friction-adjusted: x = sqrt(μ_prep).
+  Expected<Trial> trial_friction(double x) {
+    PrepIteration it;
+    it.parameter = x;
+    // A shared loose start, then growth with μ_prep.
     const double e_loose = def.e0 + def.friction_loose_offset;
     std::optional<dem::World> w;
     if (auto r = start_world(w, have_ckpt); !r) return r.error();
@@ -458,13 +487,15 @@ Expected<Specimen> prepare_specimen(const SpecimenDef& def, const Logger& log) {
     it.e0 = c->final.void_ratio;
     it.steps = w->step_count() - s0;
     return std::pair{it, std::move(*w)};
-  };
+  }
 
   // The variable the root search runs on: e_pre (Study) or sqrt(μ_prep) (FrictionAdjusted).
-  auto search_variable = [&](const PrepIteration& it) {
+  double search_variable(const PrepIteration& it) const {
     return def.method == PrepMethod::Study ? it.parameter : std::sqrt(it.parameter);
-  };
-  auto record = [&](std::pair<PrepIteration, dem::World>&& r) {
+  }
+
+  // Logs a trial, keeps it if it is the best so far, feeds the root search; true: within tolerance.
+  bool record(Trial&& r) {
     PrepIteration it = r.first;
     total_steps += it.steps;
     facts.iterations.push_back(it);
@@ -484,76 +515,79 @@ Expected<Specimen> prepare_specimen(const SpecimenDef& def, const Logger& log) {
     }
     root.add(search_variable(it), it.e0 - def.e0);
     return err <= def.e_tolerance;
-  };
-
-  bool done = false, insensitive = false;
-  if (def.method == PrepMethod::Study) {
-    double x = def.e0 + def.first_pre_offset;
-    for (int k = 0; k < def.max_iterations && !done; ++k) {
-      auto r = evaluate(x);
-      if (!r) return r.error();
-      const double g = r->first.e0 - def.e0;
-      done = record(std::move(r.value()));
-      if (done) break;
-      // e0 insensitive to e_pre (the expansion jams at one structure whatever e_pre, and the
-      // servo unloads it back there): further iterations cannot help.
-      if (const auto& its = facts.iterations; its.size() >= 2) {
-        const auto& a = its[its.size() - 2];
-        const auto& b = its.back();
-        if (std::abs(b.e0 - a.e0) < 0.2 * std::abs(b.parameter - a.parameter) &&
-            std::abs(b.e0 - def.e0) > 2 * std::abs(b.e0 - a.e0) + def.e_tolerance) {
-          insensitive = true;
-          break;
-        }
-      }
-      if (root.bracketed()) {
-        x = root.next();
-      } else {
-        // Not bracketed yet: a secant on the last two points when its slope is sane, else the
-        // unit-slope step (e0 ≈ e_pre + rebound); at most 0.05 per step.
-        double step = -g;
-        const auto& its = facts.iterations;
-        if (its.size() >= 2) {
-          const auto& a = its[its.size() - 2];
-          const auto& b = its.back();
-          const double slope = (b.e0 - a.e0) / (b.parameter - a.parameter);
-          if (std::isfinite(slope) && slope > 0.2) step = -g / slope;
-        }
-        x += std::clamp(step, -0.05, 0.05);
-      }
-    }
-  } else {
-    // The search runs on s = sqrt(μ_prep): e0 is close to linear in it (docs/specimens.md §3).
-    // First a guess, then secant steps (the first with the prior slope) clamped to
-    // [0, sqrt(μ_max)] (μ_max = friction_max, by default μ_test); once the root is bracketed, Illinois. A step that lands on a bound
-    // evaluates the bound: if the target is still beyond it, it cannot be reached.
-    const double s_max = std::sqrt(def.friction_max >= 0 ? std::max(def.friction_max, 0.0) : mu_test);
-    double x = std::clamp(std::sqrt(def.friction_first_guess), 0.0, s_max);
-    for (int k = 0; k < def.max_iterations && !done; ++k) {
-      auto r = evaluate(x);
-      if (!r) return r.error();
-      const double g = r->first.e0 - def.e0;
-      done = record(std::move(r.value()));
-      if (done) break;
-      if (root.bracketed()) {
-        x = root.next();
-        continue;
-      }
-      const bool at_low = x <= 0.0, at_high = x >= s_max;
-      if ((g > 0 && at_low) || (g < 0 && at_high)) break;  // beyond the densest / loosest state
-      double slope = def.friction_prior_slope;
-      if (const auto& its = facts.iterations; its.size() >= 2) {
-        const auto& a = its[its.size() - 2];
-        const auto& b = its.back();
-        const double sl = (b.e0 - a.e0) / (search_variable(b) - search_variable(a));
-        if (std::isfinite(sl) && sl > 0.02) slope = sl;
-      }
-      x = std::clamp(x - g / slope, 0.0, s_max);
-    }
   }
 
-  // Limits: what the method reached and by how much the target is missed.
-  if (!done) {
+  Expected<void> search_pre_void_ratio() {
+  double x = def.e0 + def.first_pre_offset;
+  for (int k = 0; k < def.max_iterations && !done; ++k) {
+    auto r = trial_pre_void_ratio(x);
+    if (!r) return r.error();
+    const double g = r->first.e0 - def.e0;
+    done = record(std::move(r.value()));
+    if (done) break;
+    // e0 insensitive to e_pre (the expansion jams at one structure whatever e_pre, and the
+    // servo unloads it back there): further iterations cannot help.
+    if (const auto& its = facts.iterations; its.size() >= 2) {
+      const auto& a = its[its.size() - 2];
+      const auto& b = its.back();
+      if (std::abs(b.e0 - a.e0) < 0.2 * std::abs(b.parameter - a.parameter) &&
+          std::abs(b.e0 - def.e0) > 2 * std::abs(b.e0 - a.e0) + def.e_tolerance) {
+        insensitive = true;
+        break;
+      }
+    }
+    if (root.bracketed()) {
+      x = root.next();
+    } else {
+      // Not bracketed yet: a secant on the last two points when its slope is sane, else the
+      // unit-slope step (e0 ≈ e_pre + rebound); at most 0.05 per step.
+      double step = -g;
+      const auto& its = facts.iterations;
+      if (its.size() >= 2) {
+        const auto& a = its[its.size() - 2];
+        const auto& b = its.back();
+        const double slope = (b.e0 - a.e0) / (b.parameter - a.parameter);
+        if (std::isfinite(slope) && slope > 0.2) step = -g / slope;
+      }
+      x += std::clamp(step, -0.05, 0.05);
+    }
+  }
+    return {};
+  }
+
+  Expected<void> search_friction() {
+  // The search runs on s = sqrt(μ_prep): e0 is close to linear in it (docs/specimens.md §3).
+  // First a guess, then secant steps (the first with the prior slope) clamped to
+  // [0, sqrt(μ_max)] (μ_max = friction_max, by default μ_test); once the root is bracketed, Illinois. A step that lands on a bound
+  // evaluates the bound: if the target is still beyond it, it cannot be reached.
+  const double s_max = std::sqrt(def.friction_max >= 0 ? std::max(def.friction_max, 0.0) : mu_test);
+  double x = std::clamp(std::sqrt(def.friction_first_guess), 0.0, s_max);
+  for (int k = 0; k < def.max_iterations && !done; ++k) {
+    auto r = trial_friction(x);
+    if (!r) return r.error();
+    const double g = r->first.e0 - def.e0;
+    done = record(std::move(r.value()));
+    if (done) break;
+    if (root.bracketed()) {
+      x = root.next();
+      continue;
+    }
+    const bool at_low = x <= 0.0, at_high = x >= s_max;
+    if ((g > 0 && at_low) || (g < 0 && at_high)) break;  // beyond the densest / loosest state
+    double slope = def.friction_prior_slope;
+    if (const auto& its = facts.iterations; its.size() >= 2) {
+      const auto& a = its[its.size() - 2];
+      const auto& b = its.back();
+      const double sl = (b.e0 - a.e0) / (search_variable(b) - search_variable(a));
+      if (std::isfinite(sl) && sl > 0.02) slope = sl;
+    }
+    x = std::clamp(x - g / slope, 0.0, s_max);
+  }
+    return {};
+  }
+
+  // What the method reached and by how much the target is missed (facts.limit_note).
+  void note_limit() {
     double lo = 1e300, hi = -1e300;
     for (const auto& it : facts.iterations) lo = std::min(lo, it.e0), hi = std::max(hi, it.e0);
     facts.limit_note = fmt::format(
@@ -568,17 +602,25 @@ Expected<Specimen> prepare_specimen(const SpecimenDef& def, const Logger& log) {
                     : "");
     say(log, facts.limit_note);
   }
-  fill_facts(facts, *best, def, *cloud);
-  facts.e0_within_tolerance = std::abs(facts.e0 - def.e0) <= def.e_tolerance;
-  if (def.method == PrepMethod::Study)
-    facts.e_pre = best_it.parameter;
-  else
-    facts.mu_prep = best_it.parameter;
-  facts.creep_rate = best_it.creep_rate;
-  facts.creep_steps = best_it.creep_steps;
-  facts.steps = total_steps;
-  facts.wall_seconds = seconds_since(t0);
-  return Specimen{std::move(*best), facts};
+};
+
+}  // namespace
+
+Expected<Specimen> prepare_specimen(const SpecimenDef& def, const Logger& log) {
+  const auto t0 = Clock::now();
+  if (auto r = def.world.validate(); !r) return r.error();
+  if (!(def.p0 > 0)) return make_error("p0: expected a number > 0 Pa, got {}", def.p0);
+  if (!(def.e_tolerance > 0)) return make_error("e tolerance: expected a number > 0, got {}", def.e_tolerance);
+  if (def.max_iterations < 1) return make_error("max iterations: expected ≥ 1, got {}", def.max_iterations);
+  auto cloud = make_cloud(def.grading, def.spheres, def.e0, def.sizing, def.box_length,
+                          def.placement_solid_fraction, def.density, def.seed, def.mass_scaling_d_m);
+  if (!cloud) return cloud.error();
+  const double L = cloud->box.length(0);
+  say(log, fmt::format("{} spheres placed in a {:.4g} mm cube (size scale {:.4f}), target e0 = {:.4f} at {:.0f} kPa, "
+                       "method {}", def.spheres, L * 1e3, cloud->size_scale, def.e0, def.p0 / 1e3,
+                       prep_method_name(def.method)));
+  Preparation prep(def, log, std::move(*cloud));
+  return prep.run(t0);
 }
 
 Expected<RestCheck> hold_at_constant_volume(dem::World& w, double inertial_times) {
