@@ -474,24 +474,66 @@ struct Snapshotter {
 
 }  // namespace
 
-Expected<RunOutcome> run_test(const TestSpec& spec, const fs::path& dir, const RunOptions& o) {
-  RunOutcome out;
-  out.dir = dir;
-  if (auto r = check_folder_request(spec, dir); !r) return r.error();
-  if (is_finished(dir)) {
-    auto s = read_json(dir / "summary.json");
-    if (!s) return s.error();
-    out.status = RunOutcome::Status::AlreadyDone;
-    out.summary = *s;
-    return out;
-  }
-  const auto t_start = Clock::now();
+namespace {
+
+// The folder's World and shear controller at the start of the shear: a new test prepared now, a
+// saved specimen not sheared yet, or a shear checkpoint (`generation` 'a', 'b' or 'L').
+struct ShearStart {
   std::optional<dem::World> world;
   std::optional<triaxial::ShearTest> test;
   json run;  // run.json: what is known before the shear ends (specimen, consolidation, wall time)
+  char generation = '\0';
+  bool interrupted = false;  // stopped during the preparation: nothing to shear
+};
+
+// A new test, or one killed during its preparation (its partial files are replaced: the
+// preparation is deterministic, so it starts again): the specimen is prepared and saved, with
+// run.json last (with specimen.ckpt it marks the specimen as saved).
+Expected<void> prepare_new(const TestSpec& spec, const fs::path& dir, const RunOptions& o, ShearStart& s,
+                           Clock::time_point t_start) {
+  json& run = s.run;
+  std::optional<dem::World>& world = s.world;
+  std::error_code ec;
+  for (const char* f : {"specimen.ckpt", "consolidation.csv", "history.csv"}) fs::remove(dir / f, ec);
+  auto d = prepare_output_dir(dir, {"history.csv", "summary.json", "specimen.ckpt", "run.json"});
+  if (!d) return d.error();
+  if (!spec.request.is_null() && !fs::exists(dir / "request.json"))
+    if (auto r = write_text_file_atomic(dir / "request.json", spec.request.dump(1)); !r) return r.error();
+  triaxial::ConsolidationDef cons = spec.consolidation;
+  cons.stop = o.stop;  // Ctrl-C acts within a check interval during preparation and consolidation too
+  auto sp = prepare_specimen(spec.specimen, cons, o.progress, spec.name);
+  if (!sp) {
+    fs::remove(dir / "request.json", ec);  // nothing was made: the folder is free again
+    if (o.stop && o.stop->load()) {
+      // Interrupted before the specimen was saved: nothing to continue from (a new run, or
+      // --resume, prepares it again; the preparation is deterministic).
+      s.interrupted = true;
+      return {};
+    }
+    return make_error("{}: {}", spec.name, sp.error().message);
+  }
+  world.emplace(std::move(sp->world));
+  if (auto r = world->save_checkpoint(dir / "specimen.ckpt"); !r) return r.error();
+  fault_point(o, "specimen.ckpt");
+  const std::string csv = sp->facts["consolidation_csv"].get<std::string>();
+  sp->facts.erase("consolidation_csv");
+  if (auto r = write_text_file_atomic(dir / "consolidation.csv", csv); !r) return r.error();
+  run["specimen"] = sp->facts;
+  run["provenance"] = io::provenance_json(spec.command_line);
+  run["wall_time_s"] = seconds_since(t_start);
+  // run.json last: with specimen.ckpt it marks the specimen as saved (a kill after it
+  // resumes with the shear).
+  if (auto r = write_text_file_atomic(dir / "run.json", run.dump(1)); !r) return r.error();
+  fault_point(o, "run.json");
+  return {};
+}
+
+Expected<ShearStart> start_shear(const TestSpec& spec, const fs::path& dir, const RunOptions& o,
+                                 Clock::time_point t_start) {
+  ShearStart s;
   const auto generation_r = current_generation(dir);
   if (!generation_r) return generation_r.error();
-  const char generation = generation_r.value();
+  const char generation = s.generation = generation_r.value();
   const bool prepared = generation == '\0' && fs::exists(dir / "run.json") && fs::exists(dir / "specimen.ckpt");
   if (is_interrupted(dir) && !o.resume)
     return make_error("'{}' holds an unfinished test ({}): pass --resume to continue it, or choose another -o DIR",
@@ -503,79 +545,49 @@ Expected<RunOutcome> run_test(const TestSpec& spec, const fs::path& dir, const R
     const fs::path sp = generation == 'L' ? dir / "shear.state" : pair_state(dir, generation);
     auto w = dem::World::load_checkpoint(wp);
     if (!w) return w.error();
-    world.emplace(std::move(w.value()));
-    auto t = triaxial::ShearTest::resume(*world, sp);
+    s.world.emplace(std::move(w.value()));
+    auto t = triaxial::ShearTest::resume(*s.world, sp);
     if (!t) return t.error();
-    test.emplace(std::move(t.value()));
+    s.test.emplace(std::move(t.value()));
     auto r = read_json(dir / "run.json");
     if (!r) return r.error();
-    run = *r;
-  } else {
-    if (prepared) {
-      // Killed after the specimen was saved, before the first shear checkpoint: shear it.
-      auto r = read_json(dir / "run.json");
-      if (!r) return r.error();
-      run = *r;
-      auto w = dem::World::load_checkpoint(dir / "specimen.ckpt");
-      if (!w) return w.error();
-      world.emplace(std::move(w.value()));
-    } else {
-      // A new test, or one killed during its preparation (its partial files are replaced: the
-      // preparation is deterministic, so it starts again).
-      std::error_code ec;
-      for (const char* f : {"specimen.ckpt", "consolidation.csv", "history.csv"}) fs::remove(dir / f, ec);
-      auto d = prepare_output_dir(dir, {"history.csv", "summary.json", "specimen.ckpt", "run.json"});
-      if (!d) return d.error();
-      if (!spec.request.is_null() && !fs::exists(dir / "request.json"))
-        if (auto r = write_text_file_atomic(dir / "request.json", spec.request.dump(1)); !r) return r.error();
-      triaxial::ConsolidationDef cons = spec.consolidation;
-      cons.stop = o.stop;  // Ctrl-C acts within a check interval during preparation and consolidation too
-      auto sp = prepare_specimen(spec.specimen, cons, o.progress, spec.name);
-      if (!sp) {
-        fs::remove(dir / "request.json", ec);  // nothing was made: the folder is free again
-        if (o.stop && o.stop->load()) {
-          // Interrupted before the specimen was saved: nothing to continue from (a new run, or
-          // --resume, prepares it again; the preparation is deterministic).
-          out.status = RunOutcome::Status::Interrupted;
-          return out;
-        }
-        return make_error("{}: {}", spec.name, sp.error().message);
-      }
-      world.emplace(std::move(sp->world));
-      if (auto r = world->save_checkpoint(dir / "specimen.ckpt"); !r) return r.error();
-      fault_point(o, "specimen.ckpt");
-      const std::string csv = sp->facts["consolidation_csv"].get<std::string>();
-      sp->facts.erase("consolidation_csv");
-      if (auto r = write_text_file_atomic(dir / "consolidation.csv", csv); !r) return r.error();
-      run["specimen"] = sp->facts;
-      run["provenance"] = io::provenance_json(spec.command_line);
-      run["wall_time_s"] = seconds_since(t_start);
-      // run.json last: with specimen.ckpt it marks the specimen as saved (a kill after it
-      // resumes with the shear).
-      if (auto r = write_text_file_atomic(dir / "run.json", run.dump(1)); !r) return r.error();
-      fault_point(o, "run.json");
-    }
-    if (world->def().threads != spec.threads) world->set_threads(spec.threads);
-    auto t = triaxial::ShearTest::start(*world, spec.shear);
-    if (!t) return make_error("{}: {}", spec.name, t.error().message);
-    test.emplace(std::move(t.value()));
+    s.run = *r;
+    return s;
   }
-  dem::World& w = *world;
-  triaxial::ShearTest& st = *test;
-  // A different thread count re-partitions the thread blocks only (no neighbour rebuild), so a
-  // test sheared, or resumed, at any thread count continues exactly as one at the specimen's.
-  if (w.def().threads != spec.threads) w.set_threads(spec.threads);
-  const double wall_before = run.value("wall_time_s", 0.0);
-  const auto t_shear = Clock::now();
-  Snapshotter snaps{dir / "snapshots", spec.snapshot_strains, spec.contact_network};
-  if (auto r = snaps.write_due(w, st.eps_a(w)); !r) return r.error();
+  if (prepared) {
+    // Killed after the specimen was saved, before the first shear checkpoint: shear it.
+    auto r = read_json(dir / "run.json");
+    if (!r) return r.error();
+    s.run = *r;
+    auto w = dem::World::load_checkpoint(dir / "specimen.ckpt");
+    if (!w) return w.error();
+    s.world.emplace(std::move(w.value()));
+  } else {
+    if (auto r = prepare_new(spec, dir, o, s, t_start); !r) return r.error();
+    if (s.interrupted) return s;
+  }
+  if (s.world->def().threads != spec.threads) s.world->set_threads(spec.threads);
+  auto t = triaxial::ShearTest::start(*s.world, spec.shear);
+  if (!t) return make_error("{}: {}", spec.name, t.error().message);
+  s.test.emplace(std::move(t.value()));
+  return s;
+}
 
-  // The World and the controller state are one unit: both are written into the generation not
-  // in use, then shear.checkpoint names it (one atomic rename), then the older pair goes. A kill
-  // at any point leaves the previous pair named, or the new one; run.json and history.csv follow
-  // from the named pair (a resume rewrites them).
-  char current = generation == 'a' || generation == 'b' ? generation : '\0';
-  auto checkpoint = [&]() -> Expected<void> {
+// The World and the controller state are one unit: both are written into the generation not in
+// use, then shear.checkpoint names it (one atomic rename), then the older pair goes. A kill at
+// any point leaves the previous pair named, or the new one; run.json and history.csv follow from
+// the named pair (a resume rewrites them).
+struct ShearCheckpoint {
+  const fs::path& dir;
+  const RunOptions& o;
+  dem::World& w;
+  triaxial::ShearTest& st;
+  json& run;
+  double wall_before;
+  Clock::time_point t_shear;
+  char current;
+
+  Expected<void> save() {
     const char next = current == 'a' ? 'b' : 'a';
     if (auto r = w.save_checkpoint(pair_world(dir, next)); !r) return r;
     fault_point(o, "shear-world");
@@ -592,15 +604,15 @@ Expected<RunOutcome> run_test(const TestSpec& spec, const fs::path& dir, const R
     if (auto r = write_text_file_atomic(dir / "history.csv", triaxial::history_csv(st.history())); !r) return r;
     fault_point(o, "history");
     return {};
-  };
-  if (!generation)
-    if (auto r = checkpoint(); !r) return r.error();
+  }
+};
 
-  const dem::StepProfile profile_at_start = w.profile();
-  auto shear_counts = [&] {
-    out.shear_pair_rebuilds = w.profile().pair_rebuilds - profile_at_start.pair_rebuilds;
-    out.shear_resorts = w.profile().resorts - profile_at_start.resorts;
-  };
+// The shear from where it stands to its final strain, or to a stop (signal, or the tests'
+// interrupt_at_strain): snapshots when due, progress, a checkpoint every checkpoint_every_s and at
+// a stop. Returns true when the test reached its end, false when it stopped.
+Expected<bool> shear_to_end(const TestSpec& spec, const RunOptions& o, dem::World& w, triaxial::ShearTest& st,
+                            Snapshotter& snaps, ShearCheckpoint& ckpt) {
+  const auto t_shear = ckpt.t_shear;
   auto last_ckpt = Clock::now(), last_progress = Clock::now();
   std::uint64_t chunk = 2000;
   const std::uint64_t step_at_start = w.step_count();
@@ -627,21 +639,54 @@ Expected<RunOutcome> run_test(const TestSpec& spec, const fs::path& dir, const R
                   rate > 0 ? rate * static_cast<double>(st.remaining_steps(w)) : -1, {}});
     }
     if (stop_now) {
-      if (auto c = checkpoint(); !c) return c.error();
-      out.status = RunOutcome::Status::Interrupted;
-      out.final_state_hash = w.state_hash();
-      shear_counts();
-      return out;
+      if (auto c = ckpt.save(); !c) return c.error();
+      return false;
     }
     if (!done && seconds_since(last_ckpt) >= spec.checkpoint_every_s) {
-      if (auto c = checkpoint(); !c) return c.error();
+      if (auto c = ckpt.save(); !c) return c.error();
       last_ckpt = Clock::now();
     }
   }
-  out.final_state_hash = w.state_hash();
-  shear_counts();
+  return true;
+}
 
-  // Results.
+// What the summary warns of: a shear that may not be quasi-static, a consolidation that did not
+// converge, a specimen not at rest or below the size rule, a constant-volume test that was not.
+json summary_warnings(const TestSpec& spec, const triaxial::ShearSummary& sh, const json& spf) {
+  json warnings = json::array();
+  if (sh.max_inertial > 1e-3)
+    warnings.push_back(fmt::format("max inertial number {:.3g} > 1e-3: the shear may not be quasi-static", sh.max_inertial));
+  // The consolidation the shear starts from: the one after the relaxation when there was one.
+  const char* last_consolidation = spf.contains("reconsolidation") ? "reconsolidation" : "consolidation";
+  if (spf.contains(last_consolidation) && !spf[last_consolidation].value("converged", true))
+    warnings.push_back(spf[last_consolidation].value("ended", "") == "settled"
+                           ? fmt::format("{} did not converge: settled (e steady over the settle window, "
+                                         "unbalanced max ratio {:.2e} above its tolerance)",
+                                         last_consolidation, spf[last_consolidation].value("unbalanced_max", 0.0))
+                           : fmt::format("{} did not converge within its step limit", last_consolidation));
+  // A specimen that loses p' at constant volume before any strain is not at rest: its undrained
+  // response begins with its own relaxation (docs/specimens.md §7). 1 %: the analogue that met the
+  // study's unbalanced criterion and still relaxed 0.3–1.2 % in 12.6 t_i; Table 2 test 3 0.0 % in 21.
+  if (spf.contains("rest_check") && spf["rest_check"].value("relaxation", 0.0) > 0.01)
+    warnings.push_back(fmt::format("specimen not at rest: p' fell {:.1f} % in {:g} inertial times at constant volume "
+                                   "before the shear ({:.1f} % of the contacts sliding)",
+                                   100 * spf["rest_check"].value("relaxation", 0.0),
+                                   spf["rest_check"].value("inertial_times", 0.0),
+                                   100 * spf["rest_check"].value("sliding_fraction_end", 0.0)));
+  if (spf.contains("size") && !spf["size"].value("representative", true))
+    warnings.push_back(fmt::format("specimen below the size rule ({}): box = {:.1f} d_max = {:.1f} d50; its result says "
+                                   "as much about the box as about the grading",
+                                   spf["size"].value("rule", ""), spf["size"].value("box_over_d_max", 0.0),
+                                   spf["size"].value("box_over_d50", 0.0)));
+  if (spec.shear.drainage == triaxial::Drainage::Undrained && sh.max_abs_eps_v >= 1e-6)
+    warnings.push_back(fmt::format("max |eps_v| = {:.3g} >= 1e-6 in a constant-volume test", sh.max_abs_eps_v));
+  return warnings;
+}
+
+// summary.json of a finished shear: the test, the specimen, the numerics, the checks, the
+// warnings, the provenance and the analysis of the history.
+json summary_json(const TestSpec& spec, const dem::World& w, const triaxial::ShearTest& st, const json& run,
+                  double wall_time_s) {
   const triaxial::ShearSummary sh = st.summary(w);
   const json& spf = run["specimen"];
   json summary;
@@ -671,36 +716,9 @@ Expected<RunOutcome> run_test(const TestSpec& spec, const fs::path& dir, const R
                        {"max_sigma3_error", sh.max_sigma3_error},
                        {"mean_sigma3_error", sh.mean_sigma3_error},
                        {"max_love_weber_p_deviation", sh.max_lw_deviation}};
-  json warnings = json::array();
-  if (sh.max_inertial > 1e-3)
-    warnings.push_back(fmt::format("max inertial number {:.3g} > 1e-3: the shear may not be quasi-static", sh.max_inertial));
-  // The consolidation the shear starts from: the one after the relaxation when there was one.
-  const char* last_consolidation = spf.contains("reconsolidation") ? "reconsolidation" : "consolidation";
-  if (spf.contains(last_consolidation) && !spf[last_consolidation].value("converged", true))
-    warnings.push_back(spf[last_consolidation].value("ended", "") == "settled"
-                           ? fmt::format("{} did not converge: settled (e steady over the settle window, "
-                                         "unbalanced max ratio {:.2e} above its tolerance)",
-                                         last_consolidation, spf[last_consolidation].value("unbalanced_max", 0.0))
-                           : fmt::format("{} did not converge within its step limit", last_consolidation));
-  // A specimen that loses p' at constant volume before any strain is not at rest: its undrained
-  // response begins with its own relaxation (docs/specimens.md §7). 1 %: the analogue that met the
-  // study's unbalanced criterion and still relaxed 0.3–1.2 % in 12.6 t_i; Table 2 test 3 0.0 % in 21.
-  if (spf.contains("rest_check") && spf["rest_check"].value("relaxation", 0.0) > 0.01)
-    warnings.push_back(fmt::format("specimen not at rest: p' fell {:.1f} % in {:g} inertial times at constant volume "
-                                   "before the shear ({:.1f} % of the contacts sliding)",
-                                   100 * spf["rest_check"].value("relaxation", 0.0),
-                                   spf["rest_check"].value("inertial_times", 0.0),
-                                   100 * spf["rest_check"].value("sliding_fraction_end", 0.0)));
-  if (spf.contains("size") && !spf["size"].value("representative", true))
-    warnings.push_back(fmt::format("specimen below the size rule ({}): box = {:.1f} d_max = {:.1f} d50; its result says "
-                                   "as much about the box as about the grading",
-                                   spf["size"].value("rule", ""), spf["size"].value("box_over_d_max", 0.0),
-                                   spf["size"].value("box_over_d50", 0.0)));
-  if (spec.shear.drainage == triaxial::Drainage::Undrained && sh.max_abs_eps_v >= 1e-6)
-    warnings.push_back(fmt::format("max |eps_v| = {:.3g} >= 1e-6 in a constant-volume test", sh.max_abs_eps_v));
-  summary["warnings"] = warnings;
+  summary["warnings"] = summary_warnings(spec, sh, spf);
   summary["provenance"] = run.value("provenance", json::object());
-  summary["wall_time_s"] = wall_before + seconds_since(t_shear);
+  summary["wall_time_s"] = wall_time_s;
   if (!spec.extra.is_null()) summary["study"] = spec.extra;
   const double e0 = spf.value("e0", analysis::nan);
   const double cu = spf.contains("grading") ? spf["grading"].value("cu", analysis::nan) : analysis::nan;
@@ -715,6 +733,56 @@ Expected<RunOutcome> run_test(const TestSpec& spec, const fs::path& dir, const R
     summary["results"]["critical_state_interior"] = analysis::interior_critical_state_json(ea, ev, q, p, e);
   }
   else summary["results"] = {{"status", "failed"}, {"error", res.error().message}};
+  return summary;
+}
+
+}  // namespace
+
+Expected<RunOutcome> run_test(const TestSpec& spec, const fs::path& dir, const RunOptions& o) {
+  RunOutcome out;
+  out.dir = dir;
+  if (auto r = check_folder_request(spec, dir); !r) return r.error();
+  if (is_finished(dir)) {
+    auto s = read_json(dir / "summary.json");
+    if (!s) return s.error();
+    out.status = RunOutcome::Status::AlreadyDone;
+    out.summary = *s;
+    return out;
+  }
+  const auto t_start = Clock::now();
+  auto started = start_shear(spec, dir, o, t_start);
+  if (!started) return started.error();
+  if (started->interrupted) {
+    out.status = RunOutcome::Status::Interrupted;
+    return out;
+  }
+  dem::World& w = *started->world;
+  triaxial::ShearTest& st = *started->test;
+  const char generation = started->generation;
+  json& run = started->run;
+  // A different thread count re-partitions the thread blocks only (no neighbour rebuild), so a
+  // test sheared, or resumed, at any thread count continues exactly as one at the specimen's.
+  if (w.def().threads != spec.threads) w.set_threads(spec.threads);
+  const double wall_before = run.value("wall_time_s", 0.0);
+  const auto t_shear = Clock::now();
+  Snapshotter snaps{dir / "snapshots", spec.snapshot_strains, spec.contact_network};
+  if (auto r = snaps.write_due(w, st.eps_a(w)); !r) return r.error();
+  ShearCheckpoint ckpt{dir, o, w, st, run, wall_before, t_shear, generation == 'a' || generation == 'b' ? generation : '\0'};
+  if (!generation)
+    if (auto r = ckpt.save(); !r) return r.error();
+
+  const dem::StepProfile profile_at_start = w.profile();
+  auto sheared = shear_to_end(spec, o, w, st, snaps, ckpt);
+  if (!sheared) return sheared.error();
+  out.final_state_hash = w.state_hash();
+  out.shear_pair_rebuilds = w.profile().pair_rebuilds - profile_at_start.pair_rebuilds;
+  out.shear_resorts = w.profile().resorts - profile_at_start.resorts;
+  if (!*sheared) {
+    out.status = RunOutcome::Status::Interrupted;
+    return out;
+  }
+
+  json summary = summary_json(spec, w, st, run, wall_before + seconds_since(t_shear));
   if (auto r = snaps.write_pvd(); !r) return r.error();
   if (auto r = write_text_file_atomic(dir / "history.csv", triaxial::history_csv(st.history())); !r) return r.error();
   if (auto r = write_text_file_atomic(dir / "summary.json", summary.dump(2)); !r) return r.error();
