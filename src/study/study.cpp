@@ -639,57 +639,44 @@ Expected<void> write_resolved_config(const fs::path& dir, const std::string& tom
 
 }  // namespace
 
-Expected<StudyOutcome> run_study(const StudyDef& def_in, const fs::path& dir, const StudyOptions& o) {
-  const auto t0 = std::chrono::steady_clock::now();
-  std::error_code ec;
-  fs::create_directories(dir, ec);
-  if (ec) return make_error("cannot create '{}': {}", dir.string(), ec.message());
-  if (auto r = check_run_folders(def_in, dir); !r) return r.error();
-  if (auto r = write_resolved_config(dir, def_in.resolved_toml); !r) return r.error();
-  int jobs = def_in.jobs > 0 ? def_in.jobs : static_cast<int>(std::max(1u, std::thread::hardware_concurrency()));
-  StudyOutcome out;
-  StudyDef def = def_in;
-  const fs::path cache = o.cache_dir.empty() ? dir / "cache" : o.cache_dir;
-  // The critical state line of every grading a built test uses, before the tests: their ψ (and
-  // state_parameter targets) need it.
+namespace {
+
+// The critical state line of every grading a built test uses (cached in `cache`), before the
+// tests: their ψ (and state_parameter targets) need it. Each line's record with its folder.
+Expected<std::map<std::string, json>> critical_state_lines(const StudyDef& def_in, const fs::path& cache, int jobs,
+                                                           const StudyOptions& o, StudyOutcome& out) {
   std::map<std::string, json> csls;
-  if (def_in.csl.compute) {
-    std::map<std::string, TestSpec> gradings;
-    for (const TestSpec& t : def_in.tests)
-      if (t.specimen.source == SpecimenSource::Build && t.extra.is_object())
-        gradings.emplace(t.extra.value("grading", ""), t);
-    auto resolve = [&](std::vector<TestSpec> tests) {
-      StudyDef d = def_in;
-      d.tests = std::move(tests);
-      return resolve_specimen_states(d, cache, jobs, o);
-    };
-    RunOptions ro;
-    ro.resume = true;  // a line's drained tests are cached folders: continue them
-    ro.stop = o.stop;
-    ro.progress = o.progress;
-    auto lines = run_csls(gradings, def_in.csl, cache, jobs, resolve, ro);
-    if (!lines) return lines.error();
-    if (o.stop && o.stop->load()) {
-      out.interrupted = true;
-      return out;
-    }
-    for (const auto& [g, rec] : *lines) {
-      csls[g] = rec.csl;
-      csls[g]["dir"] = rec.dir.string();
-      csls[g]["from_cache"] = rec.from_cache;
-    }
-    out.csl = *lines;
+  std::map<std::string, TestSpec> gradings;
+  for (const TestSpec& t : def_in.tests)
+    if (t.specimen.source == SpecimenSource::Build && t.extra.is_object())
+      gradings.emplace(t.extra.value("grading", ""), t);
+  auto resolve = [&](std::vector<TestSpec> tests) {
+    StudyDef d = def_in;
+    d.tests = std::move(tests);
+    return resolve_specimen_states(d, cache, jobs, o);
+  };
+  RunOptions ro;
+  ro.resume = true;  // a line's drained tests are cached folders: continue them
+  ro.stop = o.stop;
+  ro.progress = o.progress;
+  auto lines = run_csls(gradings, def_in.csl, cache, jobs, resolve, ro);
+  if (!lines) return lines.error();
+  if (o.stop && o.stop->load()) {
+    out.interrupted = true;
+    return csls;
   }
-  {
-    auto tests = resolve_specimen_states(def_in, cache, jobs, o, csls);
-    if (!tests) return tests.error();
-    def.tests = std::move(*tests);
-    if (o.stop && o.stop->load()) {
-      out.interrupted = true;
-      return out;
-    }
+  for (const auto& [g, rec] : *lines) {
+    csls[g] = rec.csl;
+    csls[g]["dir"] = rec.dir.string();
+    csls[g]["from_cache"] = rec.from_cache;
   }
-  jobs = std::min<int>(jobs, static_cast<int>(def.tests.size()));
+  out.csl = *lines;
+  return csls;
+}
+
+// Every test of the study, longest first, `jobs` at a time; a test's error is kept with it.
+std::vector<std::optional<Error>> run_tests(const StudyDef& def, const fs::path& dir, int jobs, const StudyOptions& o,
+                                            StudyOutcome& out) {
   out.runs.resize(def.tests.size());
   std::vector<std::optional<Error>> errors(def.tests.size());
   // Longest tests first (cost grows with the sphere count and, through the time step of the
@@ -714,107 +701,100 @@ Expected<StudyOutcome> run_study(const StudyDef& def_in, const fs::path& dir, co
     if (r) out.runs[k] = *r;
     else errors[k] = r.error();
   });
-  // A test that fails (e.g. a state its preparation cannot reach) does not take the others'
-  // results with it: the table lists it with its message, and the study reports the failure.
-  for (std::size_t k = 0; k < errors.size(); ++k)
-    if (errors[k])
-      out.failed.push_back({def.tests[k].name, errors[k]->message,
-                            errors[k]->message.find(state_not_reached_tag) != std::string::npos});
-  for (std::size_t k = 0; k < out.runs.size(); ++k)
-    if (!errors[k] && (out.runs[k].status == RunOutcome::Status::Interrupted || out.runs[k].summary.is_null()))
-      out.interrupted = true;
-  out.wall_time_s = std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count();
-  if (out.interrupted) return out;
+  return errors;
+}
 
-  // The study table: Table 2 as run, with each specimen's state (e0, D_r against its grading's
-  // index void ratios, ψ against its critical state line) and the SPEC §8 results.
-  std::string t = fmt::format("Study '{}' ({} tests; p0' in kPa, q in kPa, strains in %)\n", def.name, def.tests.size());
-  t += fmt::format("{:<8} {:>4} {:>5} {:>16} {:>6} {:>11} {:>6} {:>6} {:>7} {:>5} {:>7} {:>8} {:>9} {:>9} {:>9} {:>11} {:>6} {:>6}\n",
-                   "test", "type", "Cu", "box (mm)", "N", "asked", "e0", "D_r", "psi", "Z0", "rate/s", "max I", "q_s",
-                   "q_pt", "q_peak1", "d2W<0 at %", "phi_cs", "wall s");
+// A failed test's line in the study table and its study.json entry, with what was asked (for
+// the state maps: grainlab report draws a state out of reach where it was asked).
+std::string failed_row(const TestSpec& test, const Error& error, json& tests) {
+  std::string t;
+  const bool unreachable = error.message.find(state_not_reached_tag) != std::string::npos;
+  t += fmt::format("{:<8} {}: {}\n", test.name, unreachable ? "STATE NOT REACHED" : "FAILED",
+                   error.message);
+  json entry = {{"name", test.name},
+                {"status", unreachable ? "state_not_reached" : "failed"},
+                {"error", error.message}};
+  // The grading's Cu, the sphere count and the state record without a realised e0.
+  const SpecimenSpec& sp = test.specimen;
+  entry["cu"] = sp.grading.cu;
+  entry["spheres"] = sp.spheres;
+  if (sp.state_ref) entry["state"] = state_json(*sp.state_ref, std::numeric_limits<double>::quiet_NaN());
+  tests.push_back(std::move(entry));
+  return t;
+}
+
+// The q_s and q_pt of the undrained tests against Cu, for the fits.
+struct CuSeries {
   std::vector<double> cu_u, qs_u, cu_pt, qpt_u;
-  json tests = json::array();
-  for (std::size_t k = 0; k < out.runs.size(); ++k) {
-    if (errors[k]) {
-      const bool unreachable = errors[k]->message.find(state_not_reached_tag) != std::string::npos;
-      t += fmt::format("{:<8} {}: {}\n", def.tests[k].name, unreachable ? "STATE NOT REACHED" : "FAILED",
-                       errors[k]->message);
-      json entry = {{"name", def.tests[k].name},
-                    {"status", unreachable ? "state_not_reached" : "failed"},
-                    {"error", errors[k]->message}};
-      // What was asked, for the state maps (grainlab report draws a state out of reach where it
-      // was asked): the grading's Cu, the sphere count and the state record without a realised e0.
-      const SpecimenSpec& sp = def.tests[k].specimen;
-      entry["cu"] = sp.grading.cu;
-      entry["spheres"] = sp.spheres;
-      if (sp.state_ref) entry["state"] = state_json(*sp.state_ref, std::numeric_limits<double>::quiet_NaN());
-      tests.push_back(std::move(entry));
-      continue;
-    }
-    const json& s = out.runs[k].summary;
-    const json& sp = s["specimen"];
-    const json& res = s.value("results", json::object());
-    const auto& box = sp["box_mm"];
-    const double cu = sp["grading"].value("cu", 0.0);
-    const json qs = res.contains("q_s") ? res["q_s"].value("q_kPa", json()) : json();
-    json qpt = json();
-    if (res.contains("phase_transformation") &&
-        (res["phase_transformation"].value("status", "") == "found" ||
-         res["phase_transformation"].value("status", "") == "liquefied"))
-      qpt = res["phase_transformation"].value("q_kPa", json());
-    const json qpk = res.contains("first_local_peak") ? res["first_local_peak"].value("q_kPa", json()) : json();
-    std::string onset = "-";
-    if (res.contains("instability_onset"))
-      onset = res["instability_onset"].value("status", "") == "found"
-                  ? opt(res["instability_onset"]["eps_a"], "{:.2f}", 100)
-                  : res["instability_onset"].value("status", "") == "none" ? "never"
-                                                                             : res["instability_onset"].value("status", "-");
-    // φ_cs only of a critical state: "n/r" where q or the volume still change at the end.
-    const std::string phi = !res.contains("critical_state") ? "-"
-                            : res["critical_state"].value("status", "") == "not_reached"
-                                ? "n/r"
-                                : opt(res["critical_state"]["phi_cs_deg"], "{:.1f}");
-    // What the specimen was asked for: "D_r 0.42", "psi -0.05", "e0 0.691" (a growth specimen's
-    // e0 is only a reported reference: "(e0 0.691)").
-    std::string asked = "-";
-    const json st = sp.value("state", json());
-    if (st.is_object()) {
-      const std::string kind = st["target"].value("kind", "");
-      const json v = st["target"].value("value", json());
-      if (kind == "relative_density") asked = "D_r " + opt(v, "{:.2f}");
-      else if (kind == "state_parameter") asked = "psi " + opt(v, "{:+.3f}");
-      else if (v.is_number() && v.get<double>() > 0) asked = "e0 " + opt(v, "{:.3f}");
-    } else if (sp.contains("target_e0")) {
-      asked = "e0 " + opt(sp["target_e0"], "{:.3f}");
-    }
-    if (sp.contains("preparation") && sp["preparation"].value("source", "") == "built" && asked != "-")
-      asked = "(" + asked + ")";
-    const json d_r = st.is_object() ? st.value("D_r", json()) : json();
-    const json psi = st.is_object() ? st.value("psi", json()) : json();
-    t += fmt::format("{:<8} {:>4} {:>5.2f} {:>16} {:>6} {:>11} {:>6.3f} {:>6} {:>7} {:>5.2f} {:>7.3g} {:>8.2e} {:>9} {:>9} {:>9} {:>11} {:>6} {:>6.0f}\n",
-                     def.tests[k].name, s["test"].value("loading", ""), cu,
-                     fmt::format("{:.1f}x{:.1f}x{:.1f}", box[0].get<double>(), box[1].get<double>(), box[2].get<double>()),
-                     sp.value("n_spheres", 0), asked, sp.value("e0", 0.0), opt(d_r, "{:.3f}"), opt(psi, "{:+.3f}"),
-                     sp.value("z0", 0.0), s["test"].value("strain_rate_per_s", 0.0),
-                     s["numerics"].value("max_inertial_number", 0.0), opt(qs, "{:.1f}"), opt(qpt, "{:.1f}"),
-                     opt(qpk, "{:.1f}"), onset, phi, s.value("wall_time_s", 0.0));
-    if (s["test"].value("loading", "") == "CIUC") {
-      if (qs.is_number()) {
-        cu_u.push_back(cu);
-        qs_u.push_back(qs.get<double>());
-      }
-      if (qpt.is_number()) {
-        cu_pt.push_back(cu);
-        qpt_u.push_back(qpt.get<double>());
-      }
-    }
-    tests.push_back({{"name", def.tests[k].name}, {"dir", out.runs[k].dir.string()}, {"summary", s}});
+};
+
+// A finished test's line in the study table: Table 2 as run, the specimen's state and the SPEC §8
+// results.
+std::string test_row(const std::string& name, const json& s, CuSeries& series) {
+  std::string t;
+  auto& [cu_u, qs_u, cu_pt, qpt_u] = series;
+  const json& sp = s["specimen"];
+  const json& res = s.value("results", json::object());
+  const auto& box = sp["box_mm"];
+  const double cu = sp["grading"].value("cu", 0.0);
+  const json qs = res.contains("q_s") ? res["q_s"].value("q_kPa", json()) : json();
+  json qpt = json();
+  if (res.contains("phase_transformation") &&
+      (res["phase_transformation"].value("status", "") == "found" ||
+       res["phase_transformation"].value("status", "") == "liquefied"))
+    qpt = res["phase_transformation"].value("q_kPa", json());
+  const json qpk = res.contains("first_local_peak") ? res["first_local_peak"].value("q_kPa", json()) : json();
+  std::string onset = "-";
+  if (res.contains("instability_onset"))
+    onset = res["instability_onset"].value("status", "") == "found"
+                ? opt(res["instability_onset"]["eps_a"], "{:.2f}", 100)
+                : res["instability_onset"].value("status", "") == "none" ? "never"
+                                                                           : res["instability_onset"].value("status", "-");
+  // φ_cs only of a critical state: "n/r" where q or the volume still change at the end.
+  const std::string phi = !res.contains("critical_state") ? "-"
+                          : res["critical_state"].value("status", "") == "not_reached"
+                              ? "n/r"
+                              : opt(res["critical_state"]["phi_cs_deg"], "{:.1f}");
+  // What the specimen was asked for: "D_r 0.42", "psi -0.05", "e0 0.691" (a growth specimen's
+  // e0 is only a reported reference: "(e0 0.691)").
+  std::string asked = "-";
+  const json st = sp.value("state", json());
+  if (st.is_object()) {
+    const std::string kind = st["target"].value("kind", "");
+    const json v = st["target"].value("value", json());
+    if (kind == "relative_density") asked = "D_r " + opt(v, "{:.2f}");
+    else if (kind == "state_parameter") asked = "psi " + opt(v, "{:+.3f}");
+    else if (v.is_number() && v.get<double>() > 0) asked = "e0 " + opt(v, "{:.3f}");
+  } else if (sp.contains("target_e0")) {
+    asked = "e0 " + opt(sp["target_e0"], "{:.3f}");
   }
-  t += "asked = the state the specimen was prepared to (in brackets: a growth specimen, which only reports it); "
-       "e0, D_r, psi = realised at p0' (D_r against the grading's own index void ratios at the specimen's size, "
-       "psi against its critical state line; '-' where none was computed).\n";
-  // The critical state lines ψ was measured against, with what their points were.
-  json lines = json::object();
+  if (sp.contains("preparation") && sp["preparation"].value("source", "") == "built" && asked != "-")
+    asked = "(" + asked + ")";
+  const json d_r = st.is_object() ? st.value("D_r", json()) : json();
+  const json psi = st.is_object() ? st.value("psi", json()) : json();
+  t += fmt::format("{:<8} {:>4} {:>5.2f} {:>16} {:>6} {:>11} {:>6.3f} {:>6} {:>7} {:>5.2f} {:>7.3g} {:>8.2e} {:>9} {:>9} {:>9} {:>11} {:>6} {:>6.0f}\n",
+                   name, s["test"].value("loading", ""), cu,
+                   fmt::format("{:.1f}x{:.1f}x{:.1f}", box[0].get<double>(), box[1].get<double>(), box[2].get<double>()),
+                   sp.value("n_spheres", 0), asked, sp.value("e0", 0.0), opt(d_r, "{:.3f}"), opt(psi, "{:+.3f}"),
+                   sp.value("z0", 0.0), s["test"].value("strain_rate_per_s", 0.0),
+                   s["numerics"].value("max_inertial_number", 0.0), opt(qs, "{:.1f}"), opt(qpt, "{:.1f}"),
+                   opt(qpk, "{:.1f}"), onset, phi, s.value("wall_time_s", 0.0));
+  if (s["test"].value("loading", "") == "CIUC") {
+    if (qs.is_number()) {
+      cu_u.push_back(cu);
+      qs_u.push_back(qs.get<double>());
+    }
+    if (qpt.is_number()) {
+      cu_pt.push_back(cu);
+      qpt_u.push_back(qpt.get<double>());
+    }
+  }
+  return t;
+}
+
+// The critical state lines ψ was measured against, with what their points were.
+std::string csl_section(const StudyOutcome& out, json& lines) {
+  std::string t;
   for (const auto& [g, rec] : out.csl) {
     const json& c = rec.csl;
     auto n = [&](const char* key) { return c.contains(key) && c[key].is_number() ? c[key].get<double>() : 0.0; };
@@ -826,6 +806,31 @@ Expected<StudyOutcome> run_study(const StudyDef& def_in, const fs::path& dir, co
     lines[g]["dir"] = rec.dir.string();
     lines[g]["from_cache"] = rec.from_cache;
   }
+  return t;
+}
+
+// The study table and study.json from the tests' summaries.
+void study_table(const StudyDef& def, const std::vector<std::optional<Error>>& errors, StudyOutcome& out) {
+  std::string t = fmt::format("Study '{}' ({} tests; p0' in kPa, q in kPa, strains in %)\n", def.name, def.tests.size());
+  t += fmt::format("{:<8} {:>4} {:>5} {:>16} {:>6} {:>11} {:>6} {:>6} {:>7} {:>5} {:>7} {:>8} {:>9} {:>9} {:>9} {:>11} {:>6} {:>6}\n",
+                   "test", "type", "Cu", "box (mm)", "N", "asked", "e0", "D_r", "psi", "Z0", "rate/s", "max I", "q_s",
+                   "q_pt", "q_peak1", "d2W<0 at %", "phi_cs", "wall s");
+  CuSeries series;
+  json tests = json::array();
+  for (std::size_t k = 0; k < out.runs.size(); ++k) {
+    if (errors[k]) {
+      t += failed_row(def.tests[k], *errors[k], tests);
+      continue;
+    }
+    const json& s = out.runs[k].summary;
+    t += test_row(def.tests[k].name, s, series);
+    tests.push_back({{"name", def.tests[k].name}, {"dir", out.runs[k].dir.string()}, {"summary", s}});
+  }
+  t += "asked = the state the specimen was prepared to (in brackets: a growth specimen, which only reports it); "
+       "e0, D_r, psi = realised at p0' (D_r against the grading's own index void ratios at the specimen's size, "
+       "psi against its critical state line; '-' where none was computed).\n";
+  json lines = json::object();
+  t += csl_section(out, lines);
   json fits = json::object();
   auto fit = [&](const char* name, const std::vector<double>& x, const std::vector<double>& y) {
     auto f = analysis::fit_exponential(x, y);
@@ -840,16 +845,60 @@ Expected<StudyOutcome> run_study(const StudyDef& def_in, const fs::path& dir, co
       fits[name] = {{"status", f.error().message}};
     }
   };
-  fit("q_s", cu_u, qs_u);
-  fit("q_pt", cu_pt, qpt_u);
+  fit("q_s", series.cu_u, series.qs_u);
+  fit("q_pt", series.cu_pt, series.qpt_u);
   t += fmt::format("study wall time {:.0f} s (this invocation)\n", out.wall_time_s);
   out.table = t;
   out.json = {{"schema", "grainlab.study/1"}, {"name", def.name}, {"tests", tests}, {"fits", fits}, {"critical_state_lines", lines},
               {"wall_time_s", out.wall_time_s}};
+}
+
+}  // namespace
+
+Expected<StudyOutcome> run_study(const StudyDef& def_in, const fs::path& dir, const StudyOptions& o) {
+  const auto t0 = std::chrono::steady_clock::now();
+  std::error_code ec;
+  fs::create_directories(dir, ec);
+  if (ec) return make_error("cannot create '{}': {}", dir.string(), ec.message());
+  if (auto r = check_run_folders(def_in, dir); !r) return r.error();
+  if (auto r = write_resolved_config(dir, def_in.resolved_toml); !r) return r.error();
+  int jobs = def_in.jobs > 0 ? def_in.jobs : static_cast<int>(std::max(1u, std::thread::hardware_concurrency()));
+  StudyOutcome out;
+  StudyDef def = def_in;
+  const fs::path cache = o.cache_dir.empty() ? dir / "cache" : o.cache_dir;
+  std::map<std::string, json> csls;
+  if (def_in.csl.compute) {
+    auto lines = critical_state_lines(def_in, cache, jobs, o, out);
+    if (!lines) return lines.error();
+    if (out.interrupted) return out;
+    csls = std::move(*lines);
+  }
+  {
+    auto tests = resolve_specimen_states(def_in, cache, jobs, o, csls);
+    if (!tests) return tests.error();
+    def.tests = std::move(*tests);
+    if (o.stop && o.stop->load()) {
+      out.interrupted = true;
+      return out;
+    }
+  }
+  jobs = std::min<int>(jobs, static_cast<int>(def.tests.size()));
+  const auto errors = run_tests(def, dir, jobs, o, out);
+  // A test that fails (e.g. a state its preparation cannot reach) does not take the others'
+  // results with it: the table lists it with its message, and the study reports the failure.
+  for (std::size_t k = 0; k < errors.size(); ++k)
+    if (errors[k])
+      out.failed.push_back({def.tests[k].name, errors[k]->message,
+                            errors[k]->message.find(state_not_reached_tag) != std::string::npos});
+  for (std::size_t k = 0; k < out.runs.size(); ++k)
+    if (!errors[k] && (out.runs[k].status == RunOutcome::Status::Interrupted || out.runs[k].summary.is_null()))
+      out.interrupted = true;
+  out.wall_time_s = std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count();
+  if (out.interrupted) return out;
+
+  study_table(def, errors, out);
   // The table files are rewritten from the tests' summaries (the tests themselves never are).
-  if (auto r = write_text_file_atomic(dir / "study_table.txt", t); !r) return r.error();
-  json slim = out.json;
-  for (auto& x : slim["tests"]) x.erase("summary");
+  if (auto r = write_text_file_atomic(dir / "study_table.txt", out.table); !r) return r.error();
   if (auto r = write_text_file_atomic(dir / "study.json", out.json.dump(1)); !r) return r.error();
   return out;
 }
