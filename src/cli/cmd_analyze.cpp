@@ -62,22 +62,23 @@ std::string fit_line(const std::string& what, const json& j) {
                      f["b"].get<double>(), f["c"].get<double>(), f["r2"].get<double>(), f["n"].get<std::size_t>());
 }
 
-int run_analyze(const AnalyzeArgs& a) {
-  labdata::InputOptions in;
+// An error of the command and its exit code (bad input: 2; a failure to compute or write: 1).
+struct Failure {
+  int code;
+  std::string message;
+};
+
+// How the files are read: the mapping (file and --map), raw units, the specimen's size, the stage.
+std::optional<Failure> input_options(const AnalyzeArgs& a, labdata::InputOptions& in) {
   if (!a.mapping_file.empty()) {
     auto m = labdata::read_mapping_file(a.mapping_file);
-    if (!m) {
-      fmt::print(stderr, "grainlab analyze: {}\n", m.error().message);
-      return exit_bad_input;
-    }
+    if (!m) return Failure{exit_bad_input, m.error().message};
     in.map = *m;
     in.have_map = true;
   }
   for (const auto& kv : a.maps) {
-    if (auto r = labdata::apply_mapping(in.map, kv); !r) {
-      fmt::print(stderr, "grainlab analyze: --map {}: {}\n", kv, r.error().message);
-      return exit_bad_input;
-    }
+    if (auto r = labdata::apply_mapping(in.map, kv); !r)
+      return Failure{exit_bad_input, fmt::format("--map {}: {}", kv, r.error().message)};
     in.have_map = true;
   }
   if (a.raw) in.map.raw = true;
@@ -89,41 +90,39 @@ int run_analyze(const AnalyzeArgs& a) {
   in.gds.d0 = in.map.d0;
   if (!a.loading.empty()) {
     const auto l = analysis::loading_from_string(a.loading);
-    if (l == analysis::Loading::Unknown) {
-      fmt::print(stderr, "grainlab analyze: --loading: expected CIDC or CIUC, got '{}'\n", a.loading);
-      return exit_bad_input;
-    }
+    if (l == analysis::Loading::Unknown)
+      return Failure{exit_bad_input, fmt::format("--loading: expected CIDC or CIUC, got '{}'", a.loading)};
     in.map.loading = in.gds.loading = l;
   }
+  return std::nullopt;
+}
 
+// The tests to analyse: the files given, a study folder (no history.csv of its own) standing
+// for the runs below it.
+std::optional<Failure> test_files(const AnalyzeArgs& a, std::vector<std::string>& files) {
   // A study folder (no history.csv of its own) stands for the runs below it.
-  std::vector<std::string> files;
   for (const auto& f : a.files) {
     if (fs::is_directory(f) && !fs::exists(fs::path(f) / "history.csv")) {
       auto runs = report::find_runs(f);
-      if (!runs) {
-        fmt::print(stderr, "grainlab analyze: {}\n", runs.error().message);
-        return exit_bad_input;
-      }
+      if (!runs) return Failure{exit_bad_input, runs.error().message};
       for (const auto& r : *runs) files.push_back(r.string());
     } else {
       files.push_back(f);
     }
   }
-  if (!a.cu.empty() && a.cu.size() != files.size()) {
-    fmt::print(stderr, "grainlab analyze: --cu given {} times for {} tests (give one per test, in order)\n",
-               a.cu.size(), files.size());
-    return exit_bad_input;
-  }
+  if (!a.cu.empty() && a.cu.size() != files.size())
+    return Failure{exit_bad_input, fmt::format("--cu given {} times for {} tests (give one per test, in order)",
+                                               a.cu.size(), files.size())};
+  return std::nullopt;
+}
 
-  std::vector<analysis::TestResults> results;
-  json out = {{"schema", "grainlab.analyze/1"}, {"tests", json::array()}, {"warnings", json::array()}};
+// Each test read and analysed (SPEC §8), its warnings on stderr and in `out`.
+std::optional<Failure> analyze_files(const AnalyzeArgs& a, const labdata::InputOptions& in,
+                                     const std::vector<std::string>& files, std::vector<analysis::TestResults>& results,
+                                     json& out) {
   for (std::size_t i = 0; i < files.size(); ++i) {
     auto run = labdata::read_test(files[i], in);
-    if (!run) {
-      fmt::print(stderr, "grainlab analyze: {}\n", run.error().message);
-      return exit_bad_input;
-    }
+    if (!run) return Failure{exit_bad_input, run.error().message};
     for (const auto& w : run->read.warnings) {
       fmt::print(stderr, "warning: {}\n", w);
       out["warnings"].push_back(w);
@@ -133,10 +132,7 @@ int run_analyze(const AnalyzeArgs& a) {
     if (std::isfinite(in.map.cu) && !std::isfinite(c.cu)) c.cu = in.map.cu;
     if (std::isfinite(in.map.e0) && !std::isfinite(c.e0)) c.e0 = in.map.e0;
     auto r = analysis::analyze(c, a.opt);
-    if (!r) {
-      fmt::print(stderr, "grainlab analyze: {}: {}\n", files[i], r.error().message);
-      return exit_failure;
-    }
+    if (!r) return Failure{exit_failure, fmt::format("{}: {}", files[i], r.error().message)};
     json tj = analysis::to_json(*r);
     // A grainlab run also has the interior's stresses (measurement sphere, docs/triaxial.md §3).
     const auto& col = run->columns;
@@ -152,8 +148,11 @@ int run_analyze(const AnalyzeArgs& a) {
     out["tests"].push_back(tj);
     results.push_back(std::move(*r));
   }
+  return std::nullopt;
+}
 
-  // Across gradings (SPEC §9): fits of q_s and q_pt versus Cu, where at least 3 tests have them.
+// Across gradings (SPEC §9): fits of q_s and q_pt versus Cu, where at least 3 tests have them.
+std::string cu_fits(const std::vector<analysis::TestResults>& results, json& out) {
   std::vector<double> xs, ys, xp, yp;
   std::vector<std::string> ns, np;
   for (const auto& r : results) {
@@ -170,82 +169,94 @@ int run_analyze(const AnalyzeArgs& a) {
     fits_text += "Fits y = a + b·exp(−c·Cu) across tests:\n" + fit_line("q_s [kPa]", out["fits"]["q_s_kPa"]) +
                  fit_line("q_pt [kPa]", out["fits"]["q_pt_kPa"]);
   }
-  if (!a.index_file.empty()) {
-    auto rows = labdata::read_index_table(a.index_file);
-    if (!rows) {
-      fmt::print(stderr, "grainlab analyze: {}\n", rows.error().message);
-      return exit_bad_input;
+  return fits_text;
+}
+
+// An index table (--index): fits of e0, e_max, e_min versus Cu per material, and each row's D_r.
+std::optional<Failure> index_table_fits(const AnalyzeArgs& a, json& out, std::string& fits_text) {
+  auto rows = labdata::read_index_table(a.index_file);
+  if (!rows) return Failure{exit_bad_input, rows.error().message};
+  std::map<std::string, std::vector<labdata::IndexRow>> by;
+  for (const auto& r : *rows) by[r.material].push_back(r);
+  json ij = json::object();
+  for (const auto& [mat, rs] : by) {
+    const std::string key = mat.empty() ? "all" : mat;
+    fits_text += fmt::format("Index table {} ({}):\n", a.index_file, key);
+    json mj;
+    for (auto [name, member] : {std::pair{"e0", &labdata::IndexRow::e0}, std::pair{"e_max", &labdata::IndexRow::e_max},
+                                std::pair{"e_min", &labdata::IndexRow::e_min}}) {
+      std::vector<double> x, y;
+      std::vector<std::string> n;
+      for (const auto& r : rs)
+        if (std::isfinite(r.*member)) x.push_back(r.cu), y.push_back(r.*member), n.push_back(fmt::format("line {}", r.line));
+      if (x.empty()) continue;
+      mj[name] = fit_json(x, y, n);
+      fits_text += fit_line(name, mj[name]);
     }
-    std::map<std::string, std::vector<labdata::IndexRow>> by;
-    for (const auto& r : *rows) by[r.material].push_back(r);
-    json ij = json::object();
-    for (const auto& [mat, rs] : by) {
-      const std::string key = mat.empty() ? "all" : mat;
-      fits_text += fmt::format("Index table {} ({}):\n", a.index_file, key);
-      json mj;
-      for (auto [name, member] : {std::pair{"e0", &labdata::IndexRow::e0}, std::pair{"e_max", &labdata::IndexRow::e_max},
-                                  std::pair{"e_min", &labdata::IndexRow::e_min}}) {
-        std::vector<double> x, y;
-        std::vector<std::string> n;
-        for (const auto& r : rs)
-          if (std::isfinite(r.*member)) x.push_back(r.cu), y.push_back(r.*member), n.push_back(fmt::format("line {}", r.line));
-        if (x.empty()) continue;
-        mj[name] = fit_json(x, y, n);
-        fits_text += fit_line(name, mj[name]);
-      }
-      json dr = json::array();
-      for (const auto& r : rs) {
-        if (!std::isfinite(r.e0) || !std::isfinite(r.e_max) || !std::isfinite(r.e_min)) continue;
-        auto d = analysis::relative_density(r.e0, r.e_max, r.e_min);
-        if (!d) {
-          fmt::print(stderr, "grainlab analyze: {}:{}: {}\n", a.index_file, r.line, d.error().message);
-          return exit_bad_input;
-        }
-        dr.push_back({{"cu", r.cu}, {"dr", *d}, {"dr_given", std::isfinite(r.dr) ? json(r.dr) : json(nullptr)}});
-        fits_text += fmt::format("  Cu = {:<5} D_r = {:.1f} %\n", r.cu, *d * 100);
-      }
-      if (!dr.empty()) mj["relative_density"] = dr;
-      ij[key] = mj;
+    json dr = json::array();
+    for (const auto& r : rs) {
+      if (!std::isfinite(r.e0) || !std::isfinite(r.e_max) || !std::isfinite(r.e_min)) continue;
+      auto d = analysis::relative_density(r.e0, r.e_max, r.e_min);
+      if (!d) return Failure{exit_bad_input, fmt::format("{}:{}: {}", a.index_file, r.line, d.error().message)};
+      dr.push_back({{"cu", r.cu}, {"dr", *d}, {"dr_given", std::isfinite(r.dr) ? json(r.dr) : json(nullptr)}});
+      fits_text += fmt::format("  Cu = {:<5} D_r = {:.1f} %\n", r.cu, *d * 100);
     }
-    out["index"] = ij;
+    if (!dr.empty()) mj["relative_density"] = dr;
+    ij[key] = mj;
   }
+  out["index"] = ij;
+  return std::nullopt;
+}
+
+// -o DIR: results.csv, results.json, results.txt and one d²W CSV per test.
+std::optional<Failure> write_outputs(const AnalyzeArgs& a, const std::vector<analysis::TestResults>& results, json& out,
+                                     const std::string& csv, const std::string& table) {
+  std::vector<std::string> outputs = {"results.csv", "results.json", "results.txt"};
+  std::set<std::string> used;
+  std::vector<std::string> d2w_names;
+  for (std::size_t i = 0; i < results.size(); ++i) {
+    std::string n = "d2w_" + safe_name(fs::path(results[i].name).stem().string());
+    std::string cand = n + ".csv";
+    for (int k = 2; used.count(cand); ++k) cand = fmt::format("{}-{}.csv", n, k);
+    used.insert(cand);
+    d2w_names.push_back(cand);
+    outputs.push_back(cand);
+  }
+  auto dir = prepare_output_dir(a.out_dir, outputs);
+  if (!dir) return Failure{exit_bad_input, dir.error().message};
+  for (std::size_t i = 0; i < results.size(); ++i) {
+    out["tests"][i]["d2w_csv"] = d2w_names[i];
+    if (auto w = write_text_file_atomic(*dir / d2w_names[i], analysis::d2w_csv(results[i])); !w)
+      return Failure{exit_failure, w.error().message};
+  }
+  for (auto [name, text] : {std::pair<std::string, std::string>{"results.csv", csv}, {"results.json", out.dump(2) + "\n"},
+                            {"results.txt", table}})
+    if (auto w = write_text_file_atomic(*dir / name, text); !w) return Failure{exit_failure, w.error().message};
+  fmt::print(stderr, "grainlab analyze: wrote {}\n", dir->string());
+  return std::nullopt;
+}
+
+int run_analyze(const AnalyzeArgs& a) {
+  auto fail = [](const Failure& f) {
+    fmt::print(stderr, "grainlab analyze: {}\n", f.message);
+    return f.code;
+  };
+  labdata::InputOptions in;
+  if (auto f = input_options(a, in)) return fail(*f);
+  std::vector<std::string> files;
+  if (auto f = test_files(a, files)) return fail(*f);
+  std::vector<analysis::TestResults> results;
+  json out = {{"schema", "grainlab.analyze/1"}, {"tests", json::array()}, {"warnings", json::array()}};
+  if (auto f = analyze_files(a, in, files, results, out)) return fail(*f);
+  std::string fits_text = cu_fits(results, out);
+  if (!a.index_file.empty())
+    if (auto f = index_table_fits(a, out, fits_text)) return fail(*f);
 
   const std::string table = analysis::results_table(results) + (fits_text.empty() ? "" : "\n" + fits_text);
   std::string csv = analysis::results_csv_header();
   for (const auto& r : results) csv += analysis::results_csv_row(r);
-
-  if (!a.out_dir.empty()) {
-    std::vector<std::string> outputs = {"results.csv", "results.json", "results.txt"};
-    std::set<std::string> used;
-    std::vector<std::string> d2w_names;
-    for (std::size_t i = 0; i < results.size(); ++i) {
-      std::string n = "d2w_" + safe_name(fs::path(results[i].name).stem().string());
-      std::string cand = n + ".csv";
-      for (int k = 2; used.count(cand); ++k) cand = fmt::format("{}-{}.csv", n, k);
-      used.insert(cand);
-      d2w_names.push_back(cand);
-      outputs.push_back(cand);
-    }
-    auto dir = prepare_output_dir(a.out_dir, outputs);
-    if (!dir) {
-      fmt::print(stderr, "grainlab analyze: {}\n", dir.error().message);
-      return exit_bad_input;
-    }
-    for (std::size_t i = 0; i < results.size(); ++i) {
-      out["tests"][i]["d2w_csv"] = d2w_names[i];
-      if (auto w = write_text_file_atomic(*dir / d2w_names[i], analysis::d2w_csv(results[i])); !w) {
-        fmt::print(stderr, "grainlab analyze: {}\n", w.error().message);
-        return exit_failure;
-      }
-    }
-    for (auto [name, text] : {std::pair<std::string, std::string>{"results.csv", csv}, {"results.json", out.dump(2) + "\n"},
-                              {"results.txt", table}})
-      if (auto w = write_text_file_atomic(*dir / name, text); !w) {
-        fmt::print(stderr, "grainlab analyze: {}\n", w.error().message);
-        return exit_failure;
-      }
-    fmt::print(stderr, "grainlab analyze: wrote {}\n", dir->string());
-  }
+  if (!a.out_dir.empty())
+    if (auto f = write_outputs(a, results, out, csv, table)) return fail(*f);
   const std::string fmt_out = a.json_out ? "json" : a.format;
   if (fmt_out == "json") fmt::print("{}\n", out.dump(2));
   else if (fmt_out == "csv") fmt::print("{}", csv);
