@@ -348,12 +348,149 @@ Expected<triaxial::ConsolidationDef> read_consolidation_keys(config::Config& c, 
   return cons;
 }
 
+namespace {
+
+// Where a specimen comes from: built (the default), a World checkpoint or a text packing. A path is
+// relative to the study file, as grading files are (a built-in or generated config has no folder:
+// then relative to the working directory), and is checked here, so that a misspelt path stops the
+// study before its first test runs, not when this one starts.
+Expected<void> read_specimen_source(config::Config& c, const std::string& sp, const std::string& sname,
+                                    SpecimenSpec& s) {
+  using config::Range;
+  s.source = SpecimenSource::Build;
+  TRY_ASSIGN(ckpt_path, c.optional_string(sp + "checkpoint"));
+  TRY_ASSIGN(pack_path, c.optional_string(sp + "packing"));
+  if (ckpt_path && pack_path)
+    return make_error("{}: specimen '{}': give checkpoint or packing, not both", c.source_name(), sname);
+  if (ckpt_path || pack_path) {
+    s.source = ckpt_path ? SpecimenSource::Checkpoint : SpecimenSource::Packing;
+    const std::string key = sp + (ckpt_path ? "checkpoint" : "packing");
+    s.path = ckpt_path ? *ckpt_path : *pack_path;
+    if (s.path.is_relative()) s.path = fs::path(c.source_name()).parent_path() / s.path;
+    if (!fs::is_regular_file(s.path))
+      return make_error("{}: {}: cannot read '{}' (expected a {})", c.origin(key), key, s.path.string(),
+                        ckpt_path ? "World checkpoint, e.g. a run's specimen.ckpt" : "text packing 'x y z r'");
+    if (pack_path) {
+      // An imported packing is checked now (overlaps, spheres outside the box, too few), not
+      // when its test starts; packing_max_overlap raises the bound as an explicit choice.
+      TRY_ASSIGN(pmo, c.number(sp + "packing_max_overlap", 0.05, Range::open_closed(0, 2)));
+      s.packing_max_overlap = pmo;
+      packing::PackingChecks checks;
+      checks.max_overlap = pmo;
+      if (auto read = packing::read_text_packing(s.path, checks); !read)
+        return make_error("{}: {}: {}", c.origin(key), key, read.error().message);
+    }
+  }
+  return {};
+}
+
+// How a built specimen is made: to a target state — e0, or D_r against the grading's own index
+// void ratios, or ψ against its critical state line (study/specimen_state.hpp) — by
+// packing::prepare_specimen (friction-adjusted by default, or the study's method); or one radius
+// growth with a given friction (e0 is what it is; a given e0 is only reported).
+Expected<void> read_specimen_preparation(config::Config& c, const std::string& sp, const std::string& sname,
+                                         const StudyDef& def, SpecimenSpec& s) {
+  using config::Range;
+  TRY_ASSIGN(n, c.integer(sp + "spheres", 2429, Range::closed(2, 1e8)));
+  s.spheres = static_cast<std::size_t>(n);
+  TRY_ASSIGN(seed, c.integer(sp + "seed", 1, Range::closed(0, 9e15)));
+  s.seed = static_cast<std::uint64_t>(seed);
+  TRY_ASSIGN(e0, c.optional_number(sp + "e0", Range::open(0, 3)));
+  TRY_ASSIGN(d_r, c.optional_number(sp + "relative_density", Range::closed(0, 1)));
+  TRY_ASSIGN(psi, c.optional_number(sp + "state_parameter", Range::open(-0.5, 0.5)));
+  if ((e0 ? 1 : 0) + (d_r ? 1 : 0) + (psi ? 1 : 0) > 1)
+    return make_error("{}: specimen '{}': give one of e0, relative_density and state_parameter", c.origin(sp + (e0 ? "e0" : "relative_density")), sname);
+  const bool has_target = e0 || d_r || psi;
+  TRY_ASSIGN(method, c.choice(sp + "method", has_target ? "friction" : "growth", {"friction", "study", "growth"}));
+  if (method != "growth" && !has_target)
+    return make_error("{}: specimen '{}': method '{}' needs e0, relative_density or state_parameter",
+                      c.origin(sp + "method"), sname, method);
+  if (method == "growth" && (d_r || psi))
+    return make_error("{}: specimen '{}': method 'growth' cannot aim at a {}; use method = \"friction\" or \"study\"",
+                      c.origin(sp + "method"), sname, d_r ? "relative_density" : "state_parameter");
+  s.method = method == "growth" ? SpecimenSpec::Method::Growth : SpecimenSpec::Method::Prepared;
+  s.prep_method = method == "study" ? packing::PrepMethod::Study : packing::PrepMethod::FrictionAdjusted;
+  s.target_e0 = e0 ? *e0 : -1.0;
+  if (psi && !def.csl.compute)
+    return make_error("{}: specimen '{}': state_parameter needs the grading's critical state line: add a [csl] "
+                      "table (docs/specimens.md §8)", c.origin(sp + "state_parameter"), sname);
+  if (d_r) s.state = {StateKind::RelativeDensity, *d_r};
+  else if (psi) s.state = {StateKind::StateParameter, *psi};
+  else s.state = {StateKind::VoidRatio, s.target_e0};
+  TRY_ASSIGN(etol, c.number(sp + "e_tolerance", 0.003, Range::positive()));
+  s.e_tolerance = etol;
+  TRY_ASSIGN(box, c.number(sp + "box_mm", 0.0, Range::non_negative()));
+  s.box_length = box * 1e-3;
+  TRY_ASSIGN(pf, c.number(sp + "prep_friction", -1.0));
+  s.prep_friction = pf;
+  TRY_ASSIGN(pfm, c.number(sp + "prep_friction_max", -1.0, config::Range::closed(-1, 10)));
+  s.prep_friction_max = pfm;
+  TRY_ASSIGN(isf, c.number(sp + "initial_solid_fraction", 0.30, Range::open(0, 0.6)));
+  s.initial_solid_fraction = isf;
+  TRY_ASSIGN(ms, c.number(sp + "mass_scaling_d_mm", 0.0, Range::non_negative()));
+  s.mass_scaling_d_m = ms * 1e-3;
+  return {};
+}
+
+// The names a study file defines, and those its tests use (a table no test uses is skipped with
+// a note).
+struct StudyTables {
+  std::vector<std::string> materials, gradings, specimens;
+  std::vector<std::string> used_gradings, used_materials, used_specimens;
+};
+
+// A test's specimen table: its source, its grading and material tables, its state and how it is
+// made; the material's laws go into the specimen's World definition.
+Expected<void> read_specimen(config::Config& c, const std::string& sname, const std::string& fidelity,
+                             const StudyDef& def, StudyTables& tabs, TestSpec& spec) {
+  using config::Range;
+  const auto& gradings = tabs.gradings;
+  const auto& materials = tabs.materials;
+  const std::string sp = "specimens." + sname + ".";
+  SpecimenSpec& s = spec.specimen;
+  if (auto r = read_specimen_source(c, sp, sname, s); !r) return r.error();
+  if (s.source != SpecimenSource::Build && !c.has(sp + "grading")) c.mark_used(sp + "grading");
+  if (s.source == SpecimenSource::Build && !c.has(sp + "grading")) return make_error("{}: specimen '{}' needs 'grading'", c.source_name(), sname);
+  if (!c.has(sp + "material")) return make_error("{}: specimen '{}' needs 'material'", c.source_name(), sname);
+  TRY_ASSIGN(gname, c.string(sp + "grading", ""));
+  TRY_ASSIGN(mname, c.string(sp + "material", ""));
+  if (s.source == SpecimenSource::Build && std::find(gradings.begin(), gradings.end(), gname) == gradings.end())
+    return make_error("{}: {}grading: no [gradings.{}] table", c.origin(sp + "grading"), sp, gname);
+  if (std::find(materials.begin(), materials.end(), mname) == materials.end())
+    return make_error("{}: {}material: no [materials.{}] table", c.origin(sp + "material"), sp, mname);
+  if (auto r = read_specimen_preparation(c, sp, sname, def, s); !r) return r.error();
+  if (s.source == SpecimenSource::Build || c.has("gradings." + gname)) {
+    // Relative to the study file (a built-in or generated config has no folder: then relative
+    // to the working directory).
+    TRY_ASSIGN(grading, schema::read_grading(c, "gradings." + gname, fs::path(c.source_name()).parent_path()));
+    s.curve = grading.curve;
+    s.grading = grading.summary();  // a tabulated curve's own d50 and Cu (cost estimate, reports)
+  }
+  const std::string mp = "materials." + mname + ".";
+  TRY_ASSIGN(material, schema::read_material(c, "materials." + mname));
+  s.density = material.density_kg_per_m3;
+  if (auto r = check_stiffness_number(c, mp + "kn_N_per_m", material.normal_stiffness(), spec.shear.p0, s); !r)
+    return r.error();
+  schema::apply_material(material, s.world);
+  s.world.threads = 1;
+  spec.extra = {{"study", def.name}, {"fidelity", fidelity}, {"specimen", sname}, {"grading", gname},
+                {"material", mname}};
+  tabs.used_gradings.push_back(gname);
+  tabs.used_materials.push_back(mname);
+  tabs.used_specimens.push_back(sname);
+  return {};
+}
+
+}  // namespace
+
 Expected<StudyDef> parse_study(config::Config& c) {
   using config::Range;
   StudyDef def;
-  const auto materials = c.child_names("materials", true);
-  const auto gradings = c.child_names("gradings", true);
-  const auto specimens = c.child_names("specimens", true);
+  StudyTables tabs;
+  tabs.materials = c.child_names("materials", true);
+  tabs.gradings = c.child_names("gradings", true);
+  tabs.specimens = c.child_names("specimens", true);
+  const auto& specimens = tabs.specimens;
   const auto tests = c.child_names("tests", true);
   TRY_ASSIGN(name, c.string("study.name", "study"));
   def.name = name;
@@ -375,7 +512,6 @@ Expected<StudyDef> parse_study(config::Config& c) {
   def.csl = csl;
 
   if (tests.empty()) return make_error("{}: the study has no [tests.NAME] table", c.source_name());
-  std::vector<std::string> used_gradings, used_materials, used_specimens;
   int auto_index = 0;
   for (const std::string& t : tests) {
     const std::string tp = "tests." + t + ".";
@@ -400,106 +536,7 @@ Expected<StudyDef> parse_study(config::Config& c) {
     spec.contact_network = contacts;
     spec.checkpoint_every_s = ckpt;
 
-    // Specimen → grading and material.
-    const std::string sp = "specimens." + sname + ".";
-    SpecimenSpec& s = spec.specimen;
-    s.source = SpecimenSource::Build;
-    TRY_ASSIGN(ckpt_path, c.optional_string(sp + "checkpoint"));
-    TRY_ASSIGN(pack_path, c.optional_string(sp + "packing"));
-    if (ckpt_path && pack_path)
-      return make_error("{}: specimen '{}': give checkpoint or packing, not both", c.source_name(), sname);
-    if (ckpt_path || pack_path) {
-      // Relative to the study file, as grading files are (a built-in or generated config has no
-      // folder: then relative to the working directory). Checked here, so that a misspelt path
-      // stops the study before its first test runs, not when this one starts.
-      s.source = ckpt_path ? SpecimenSource::Checkpoint : SpecimenSource::Packing;
-      const std::string key = sp + (ckpt_path ? "checkpoint" : "packing");
-      s.path = ckpt_path ? *ckpt_path : *pack_path;
-      if (s.path.is_relative()) s.path = fs::path(c.source_name()).parent_path() / s.path;
-      if (!fs::is_regular_file(s.path))
-        return make_error("{}: {}: cannot read '{}' (expected a {})", c.origin(key), key, s.path.string(),
-                          ckpt_path ? "World checkpoint, e.g. a run's specimen.ckpt" : "text packing 'x y z r'");
-      if (pack_path) {
-        // An imported packing is checked now (overlaps, spheres outside the box, too few), not
-        // when its test starts; packing_max_overlap raises the bound as an explicit choice.
-        TRY_ASSIGN(pmo, c.number(sp + "packing_max_overlap", 0.05, Range::open_closed(0, 2)));
-        s.packing_max_overlap = pmo;
-        packing::PackingChecks checks;
-        checks.max_overlap = pmo;
-        if (auto read = packing::read_text_packing(s.path, checks); !read)
-          return make_error("{}: {}: {}", c.origin(key), key, read.error().message);
-      }
-    }
-    if (s.source != SpecimenSource::Build && !c.has(sp + "grading")) c.mark_used(sp + "grading");
-    if (s.source == SpecimenSource::Build && !c.has(sp + "grading")) return make_error("{}: specimen '{}' needs 'grading'", c.source_name(), sname);
-    if (!c.has(sp + "material")) return make_error("{}: specimen '{}' needs 'material'", c.source_name(), sname);
-    TRY_ASSIGN(gname, c.string(sp + "grading", ""));
-    TRY_ASSIGN(mname, c.string(sp + "material", ""));
-    if (s.source == SpecimenSource::Build && std::find(gradings.begin(), gradings.end(), gname) == gradings.end())
-      return make_error("{}: {}grading: no [gradings.{}] table", c.origin(sp + "grading"), sp, gname);
-    if (std::find(materials.begin(), materials.end(), mname) == materials.end())
-      return make_error("{}: {}material: no [materials.{}] table", c.origin(sp + "material"), sp, mname);
-    TRY_ASSIGN(n, c.integer(sp + "spheres", 2429, Range::closed(2, 1e8)));
-    s.spheres = static_cast<std::size_t>(n);
-    TRY_ASSIGN(seed, c.integer(sp + "seed", 1, Range::closed(0, 9e15)));
-    s.seed = static_cast<std::uint64_t>(seed);
-    // How a built specimen is made: to a target state — e0, or D_r against the grading's own
-    // index void ratios, or ψ against its critical state line (study/specimen_state.hpp) — by
-    // packing::prepare_specimen (friction-adjusted by default, or the study's method); or one
-    // radius growth with a given friction (e0 is what it is; a given e0 is only reported).
-    TRY_ASSIGN(e0, c.optional_number(sp + "e0", Range::open(0, 3)));
-    TRY_ASSIGN(d_r, c.optional_number(sp + "relative_density", Range::closed(0, 1)));
-    TRY_ASSIGN(psi, c.optional_number(sp + "state_parameter", Range::open(-0.5, 0.5)));
-    if ((e0 ? 1 : 0) + (d_r ? 1 : 0) + (psi ? 1 : 0) > 1)
-      return make_error("{}: specimen '{}': give one of e0, relative_density and state_parameter", c.origin(sp + (e0 ? "e0" : "relative_density")), sname);
-    const bool has_target = e0 || d_r || psi;
-    TRY_ASSIGN(method, c.choice(sp + "method", has_target ? "friction" : "growth", {"friction", "study", "growth"}));
-    if (method != "growth" && !has_target)
-      return make_error("{}: specimen '{}': method '{}' needs e0, relative_density or state_parameter",
-                        c.origin(sp + "method"), sname, method);
-    if (method == "growth" && (d_r || psi))
-      return make_error("{}: specimen '{}': method 'growth' cannot aim at a {}; use method = \"friction\" or \"study\"",
-                        c.origin(sp + "method"), sname, d_r ? "relative_density" : "state_parameter");
-    s.method = method == "growth" ? SpecimenSpec::Method::Growth : SpecimenSpec::Method::Prepared;
-    s.prep_method = method == "study" ? packing::PrepMethod::Study : packing::PrepMethod::FrictionAdjusted;
-    s.target_e0 = e0 ? *e0 : -1.0;
-    if (psi && !def.csl.compute)
-      return make_error("{}: specimen '{}': state_parameter needs the grading's critical state line: add a [csl] "
-                        "table (docs/specimens.md §8)", c.origin(sp + "state_parameter"), sname);
-    if (d_r) s.state = {StateKind::RelativeDensity, *d_r};
-    else if (psi) s.state = {StateKind::StateParameter, *psi};
-    else s.state = {StateKind::VoidRatio, s.target_e0};
-    TRY_ASSIGN(etol, c.number(sp + "e_tolerance", 0.003, Range::positive()));
-    s.e_tolerance = etol;
-    TRY_ASSIGN(box, c.number(sp + "box_mm", 0.0, Range::non_negative()));
-    s.box_length = box * 1e-3;
-    TRY_ASSIGN(pf, c.number(sp + "prep_friction", -1.0));
-    s.prep_friction = pf;
-    TRY_ASSIGN(pfm, c.number(sp + "prep_friction_max", -1.0, config::Range::closed(-1, 10)));
-    s.prep_friction_max = pfm;
-    TRY_ASSIGN(isf, c.number(sp + "initial_solid_fraction", 0.30, Range::open(0, 0.6)));
-    s.initial_solid_fraction = isf;
-    TRY_ASSIGN(ms, c.number(sp + "mass_scaling_d_mm", 0.0, Range::non_negative()));
-    s.mass_scaling_d_m = ms * 1e-3;
-    if (s.source == SpecimenSource::Build || c.has("gradings." + gname)) {
-      // Relative to the study file (a built-in or generated config has no folder: then relative
-      // to the working directory).
-      TRY_ASSIGN(grading, schema::read_grading(c, "gradings." + gname, fs::path(c.source_name()).parent_path()));
-      s.curve = grading.curve;
-      s.grading = grading.summary();  // a tabulated curve's own d50 and Cu (cost estimate, reports)
-    }
-    const std::string mp = "materials." + mname + ".";
-    TRY_ASSIGN(material, schema::read_material(c, "materials." + mname));
-    s.density = material.density_kg_per_m3;
-    if (auto r = check_stiffness_number(c, mp + "kn_N_per_m", material.normal_stiffness(), spec.shear.p0, s); !r)
-      return r.error();
-    schema::apply_material(material, s.world);
-    s.world.threads = 1;
-    spec.extra = {{"study", def.name}, {"fidelity", fidelity}, {"specimen", sname}, {"grading", gname},
-                  {"material", mname}};
-    used_gradings.push_back(gname);
-    used_materials.push_back(mname);
-    used_specimens.push_back(sname);
+    if (auto r = read_specimen(c, sname, fidelity, def, tabs, spec); !r) return r.error();
     def.tests.push_back(std::move(spec));
   }
   // A table that no test refers to is skipped with a note rather than reported key by key as
@@ -512,9 +549,9 @@ Expected<StudyDef> parse_study(config::Config& c) {
       c.mark_used(key);
     }
   };
-  skip_unused("specimens", specimens, used_specimens);
-  skip_unused("gradings", gradings, used_gradings);
-  skip_unused("materials", materials, used_materials);
+  skip_unused("specimens", tabs.specimens, tabs.used_specimens);
+  skip_unused("gradings", tabs.gradings, tabs.used_gradings);
+  skip_unused("materials", tabs.materials, tabs.used_materials);
   if (auto r = c.check_unknown(); !r) return r.error();
   std::sort(def.tests.begin(), def.tests.end(), [](const TestSpec& a, const TestSpec& b) {
     return a.index != b.index ? a.index < b.index : a.name < b.name;
