@@ -63,22 +63,16 @@ json grain_json(const shape::GrainShape& g, std::optional<double> px_mm) {
   return j;
 }
 
-int run_shape(const ShapeArgs& a) {
-  const auto t0 = std::chrono::steady_clock::now();
-  shape::ShapeOptions opt;
-  opt.min_area_px = a.min_area;
-  if (a.have_pixel_size) opt.pixel_size_mm = a.pixel_size;
-  if (a.have_threshold) opt.threshold = a.threshold;
-  opt.invert = a.invert;
-  opt.separate = a.separate;
-  opt.separation_depth_px = a.separate_depth;
-  if (auto v = opt.validate(); !v) {
-    fmt::print(stderr, "grainlab shape: {}\n", v.error().message);
-    return exit_bad_input;
-  }
+// An error of the command and its exit code (bad input: 2; a failure to compute or write: 1).
+struct Failure {
+  int code;
+  std::string message;
+};
 
-  // Output names first, so that an existing result is refused before any work is done.
-  std::vector<std::string> overlay_names;
+// The output names (one overlay per image, numbered where stems repeat), so that an existing
+// result is refused before any work is done.
+std::optional<Failure> output_names(const ShapeArgs& a, const fs::path& out_dir, std::vector<std::string>& overlay_names,
+                                    std::vector<std::string>& files) {
   std::set<std::string> used;
   for (const auto& img : a.images) {
     std::string n = "overlay_" + safe_stem(img), cand = n + ".png";
@@ -86,34 +80,37 @@ int run_shape(const ShapeArgs& a) {
     used.insert(cand);
     overlay_names.push_back(cand);
   }
-  std::vector<std::string> files = {"grains.csv", "summary.json", "beta_histogram.csv", "beta_histogram.svg"};
+  files = {"grains.csv", "summary.json", "beta_histogram.csv", "beta_histogram.svg"};
   if (!a.no_overlay) files.insert(files.end(), overlay_names.begin(), overlay_names.end());
-  const fs::path out_dir = a.out_dir.empty() ? unused_path("shape-results") : fs::path(a.out_dir);
   {
     std::error_code ec;
     for (const auto& f : files)
       if (fs::exists(out_dir / f, ec)) {
-        fmt::print(stderr,
-                   "grainlab shape: '{}' already exists: grainlab never overwrites results; choose another -o DIR\n",
-                   (out_dir / f).string());
-        return exit_bad_input;
+        return Failure{exit_bad_input, fmt::format("'{}' already exists: grainlab never overwrites results; choose another -o DIR", (out_dir / f).string())};
       }
   }
+  return std::nullopt;
+}
 
+// The images read and analysed, each with its facts for summary.json and its overlay.
+struct Analysed {
   std::vector<shape::ImageShapes> results;
   std::vector<shape::RgbImage> overlays;
   json images = json::array();
+};
+
+std::optional<Failure> analyse_images(const ShapeArgs& a, const shape::ShapeOptions& opt,
+                                      const std::vector<std::string>& overlay_names, Analysed& an) {
+  auto& [results, overlays, images] = an;
   for (std::size_t i = 0; i < a.images.size(); ++i) {
     const auto& file = a.images[i];
     auto img = shape::read_image(file);
     if (!img) {
-      fmt::print(stderr, "grainlab shape: {}\n", img.error().message);
-      return exit_bad_input;
+      return Failure{exit_bad_input, fmt::format("{}", img.error().message)};
     }
     auto r = shape::analyse_image(*img, opt, file);
     if (!r) {
-      fmt::print(stderr, "grainlab shape: {}\n", r.error().message);
-      return exit_bad_input;
+      return Failure{exit_bad_input, fmt::format("{}", r.error().message)};
     }
     fmt::print(stderr, "{}: {}x{} px, {}-bit; threshold {:.1f} ({}), grains are the {} phase; {} objects, "
                "{} specks < {} px and {} on the border dropped; {} grains\n",
@@ -141,7 +138,15 @@ int run_shape(const ShapeArgs& a) {
     images.push_back(std::move(ij));
     results.push_back(std::move(r.value()));
   }
+  return std::nullopt;
+}
 
+// Every grain, the β statistics and histogram, written with the overlays and summary.json.
+std::optional<Failure> write_results(const ShapeArgs& a, const shape::ShapeOptions& opt, const Analysed& an,
+                                     const fs::path& out_dir, const std::vector<std::string>& files,
+                                     const std::vector<std::string>& overlay_names,
+                                     std::chrono::steady_clock::time_point t0) {
+  const auto& [results, overlays, images] = an;
   std::vector<double> betas, minors;
   json grains = json::array();
   for (const auto& r : results)
@@ -153,11 +158,10 @@ int run_shape(const ShapeArgs& a) {
       grains.push_back(std::move(gj));
     }
   if (betas.empty()) {
-    fmt::print(stderr,
-               "grainlab shape: no grain found in {} image(s): every object touches the border or is smaller than "
-               "--min-area {} px (see the counts above; try --invert if the wrong phase was taken)\n",
-               a.images.size(), a.min_area);
-    return exit_failure;
+    return Failure{exit_failure,
+                   fmt::format("no grain found in {} image(s): every object touches the border or is smaller than "
+                               "--min-area {} px (see the counts above; try --invert if the wrong phase was taken)",
+                               a.images.size(), a.min_area)};
   }
   const auto s = shape::summarise(betas, minors);
   const auto h = shape::beta_histogram(betas);
@@ -180,10 +184,7 @@ int run_shape(const ShapeArgs& a) {
                   {"connectivity", "grains 8-connected, background 4-connected"}};
 
   auto dir = prepare_output_dir(out_dir, files);
-  if (!dir) {
-    fmt::print(stderr, "grainlab shape: {}\n", dir.error().message);
-    return exit_bad_input;
-  }
+  if (!dir) return Failure{exit_bad_input, dir.error().message};
   json doc = {{"schema", "grainlab.shape/1"},
               {"output_dir", dir->string()},
               {"options", options},
@@ -192,10 +193,7 @@ int run_shape(const ShapeArgs& a) {
               {"histogram", hist},
               {"files", files},
               {"grains", grains}};
-  auto fail = [](const Error& e) {
-    fmt::print(stderr, "grainlab shape: {}\n", e.message);
-    return exit_failure;
-  };
+  auto fail = [](const Error& e) { return Failure{exit_failure, e.message}; };
   if (auto w = write_text_file_atomic(*dir / "grains.csv", shape::grains_csv(results, opt.pixel_size_mm)); !w)
     return fail(w.error());
   if (auto w = write_text_file_atomic(*dir / "beta_histogram.csv", shape::histogram_csv(h)); !w) return fail(w.error());
@@ -218,6 +216,29 @@ int run_shape(const ShapeArgs& a) {
     fmt::print("files in {}: {}\n", dir->string(), fmt::join(files, ", "));
   }
   fmt::print(stderr, "shape: {} image(s) in {:.2f} s\n", a.images.size(), secs);
+  return std::nullopt;
+}
+
+int run_shape(const ShapeArgs& a) {
+  const auto t0 = std::chrono::steady_clock::now();
+  auto fail = [](const Failure& f) {
+    fmt::print(stderr, "grainlab shape: {}\n", f.message);
+    return f.code;
+  };
+  shape::ShapeOptions opt;
+  opt.min_area_px = a.min_area;
+  if (a.have_pixel_size) opt.pixel_size_mm = a.pixel_size;
+  if (a.have_threshold) opt.threshold = a.threshold;
+  opt.invert = a.invert;
+  opt.separate = a.separate;
+  opt.separation_depth_px = a.separate_depth;
+  if (auto v = opt.validate(); !v) return fail({exit_bad_input, v.error().message});
+  const fs::path out_dir = a.out_dir.empty() ? unused_path("shape-results") : fs::path(a.out_dir);
+  std::vector<std::string> overlay_names, files;
+  if (auto f = output_names(a, out_dir, overlay_names, files)) return fail(*f);
+  Analysed an;
+  if (auto f = analyse_images(a, opt, overlay_names, an)) return fail(*f);
+  if (auto f = write_results(a, opt, an, out_dir, files, overlay_names, t0)) return fail(*f);
   return exit_ok;
 }
 
