@@ -282,43 +282,17 @@ Expected<dem::ContactLaw> law_with(const dem::ContactLaw& base, const std::map<s
   return dem::make_contact_law(dem::contact_law_name(base), p);
 }
 
-Expected<CalibrationDef> parse_calibration(config::Config& c, const fs::path& base) {
-  CalibrationDef def;
-  TRY_ASSIGN(name, c.string("calibration.name", "calibration"));
-  def.name = name;
-  TRY_ASSIGN(mode, c.choice("calibration.specimen_mode", "fixed-fabric", {"fixed-fabric", "rebuild"}));
-  def.mode = mode == "rebuild" ? SpecimenMode::Rebuild : SpecimenMode::FixedFabric;
-  TRY_ASSIGN(par, c.boolean("calibration.parallel", true));
-  def.parallel = par;
-
-  // Strain grid and weights first: the lab curves are checked against them.
-  TRY_ASSIGN(g0, c.number("misfit.eps_start", 0.0, Range::closed_open(0, 0.9)));
-  TRY_ASSIGN(g1, c.number("misfit.eps_end", 0.05, Range::open_closed(0, 0.9)));
-  TRY_ASSIGN(gn, c.integer("misfit.points", 51, Range::closed(2, 100000)));
-  def.grid = {g0, g1, static_cast<int>(gn)};
-  if (auto r = def.grid.validate(); !r) return make_error("{}: {}", c.origin("misfit.eps_end"), r.error().message);
-  TRY_ASSIGN(wdq, c.number("misfit.weights.drained_q", 1.0, Range::non_negative()));
-  TRY_ASSIGN(wdv, c.number("misfit.weights.drained_eps_v", 1.0, Range::non_negative()));
-  TRY_ASSIGN(wuq, c.number("misfit.weights.undrained_q", 1.0, Range::non_negative()));
-  TRY_ASSIGN(wup, c.number("misfit.weights.undrained_path", 1.0, Range::non_negative()));
-  def.weights = {wdq, wdv, wuq, wup};
-  if (auto r = def.weights.validate(); !r) return make_error("{}: {}", c.source_name(), r.error().message);
-
-  // Material (the values that are not fitted; the study's by default).
-  TRY_ASSIGN(material, schema::read_material(c, "material"));
-  def.law = material.particle_law;
-  def.mu_wall = material.mu_wall;
-
-  // Parameters.
-  const auto allowed = parameter_names(def.law);
-  const auto law_keys = dem::contact_law_keys(dem::contact_law_name(def.law));
+// [parameters.NAME]: the fitted parameters, each a numeric key of the sphere law with its bounds.
+Expected<void> read_parameter_space(config::Config& c, const dem::ContactLaw& law, ParameterSpace& space) {
+  const auto allowed = parameter_names(law);
+  const auto law_keys = dem::contact_law_keys(dem::contact_law_name(law));
   for (const std::string& p : c.child_names("parameters", false)) {
     const std::string pp = "parameters." + p;
     if (std::find(allowed.begin(), allowed.end(), p) == allowed.end()) {
       std::string where = c.origin(pp + ".lo");
       for (const std::string& k : c.unknown_keys())
         if (k.rfind(pp + ".", 0) == 0 || k == pp) { where = c.origin(k); break; }
-      return make_error("{}: {}: {}", where, pp, unknown_parameter(p, def.law));
+      return make_error("{}: {}: {}", where, pp, unknown_parameter(p, law));
     }
     if (!c.has(pp + ".lo") || !c.has(pp + ".hi"))
       return make_error("{}: {}: expected both lo and hi (the bounds)", c.origin(c.has(pp + ".lo") ? pp + ".lo" : pp + ".hi"), pp);
@@ -350,27 +324,107 @@ Expected<CalibrationDef> parse_calibration(config::Config& c, const fs::path& ba
     }
     if (st && !(*st >= lo && *st <= hi))
       return make_error("{}: {}.start: expected a value in [{}, {}], got {}", c.origin(pp + ".start"), pp, lo, hi, *st);
-    def.space.params.push_back(d);
+    space.params.push_back(d);
   }
-  if (auto r = def.space.validate(); !r) return make_error("{}: {}", c.source_name(), r.error().message);
+  if (auto r = space.validate(); !r) return make_error("{}: {}", c.source_name(), r.error().message);
 
-  // Optimiser.
+  return {};
+}
+
+// [optimiser]: the algorithm and its stopping rules.
+Expected<void> read_optimiser(config::Config& c, OptimiserDef& opt) {
   TRY_ASSIGN(alg, c.choice("optimiser.algorithm", "bobyqa", algorithm_names()));
-  def.optimiser.algorithm = parse_algorithm(alg).value();
+  opt.algorithm = parse_algorithm(alg).value();
   TRY_ASSIGN(me, c.integer("optimiser.max_evaluations", 40, Range::closed(1, 100000)));
-  def.optimiser.max_evaluations = static_cast<int>(me);
-  TRY_ASSIGN(xt, c.number("optimiser.xtol", def.optimiser.xtol, Range::non_negative()));
-  def.optimiser.xtol = xt;
+  opt.max_evaluations = static_cast<int>(me);
+  TRY_ASSIGN(xt, c.number("optimiser.xtol", opt.xtol, Range::non_negative()));
+  opt.xtol = xt;
   TRY_ASSIGN(fa, c.number("optimiser.ftol_abs", 0.0, Range::non_negative()));
-  def.optimiser.ftol_abs = fa;
+  opt.ftol_abs = fa;
   TRY_ASSIGN(fr, c.number("optimiser.ftol_rel", 0.0, Range::non_negative()));
-  def.optimiser.ftol_rel = fr;
-  TRY_ASSIGN(is, c.number("optimiser.initial_step", def.optimiser.initial_step, Range::open_closed(0, 0.5)));
-  def.optimiser.initial_step = is;
+  opt.ftol_rel = fr;
+  TRY_ASSIGN(is, c.number("optimiser.initial_step", opt.initial_step, Range::open_closed(0, 0.5)));
+  opt.initial_step = is;
   TRY_ASSIGN(ig, c.integer("optimiser.initial_grid", 0, Range::closed(0, 50)));
-  def.optimiser.initial_grid = static_cast<int>(ig);
+  opt.initial_grid = static_cast<int>(ig);
   TRY_ASSIGN(sv, c.number("optimiser.stop_value", -1.0));
-  def.optimiser.stop_value = sv;
+  opt.stop_value = sv;
+
+  return {};
+}
+
+// [drained] / [undrained]: the lab curve on the strain grid, the specimen (the material's laws,
+// optionally another friction for its fabric), the shear (its p0' by default the lab's) and the
+// shared consolidation.
+Expected<TestSetup> read_test(config::Config& c, const std::string& test, const fs::path& base,
+                              const schema::MaterialDef& material, const triaxial::ConsolidationDef& cons,
+                              const StrainGrid& grid) {
+  TestSetup t;
+  t.name = test;
+  TRY_ASSIGN(lab, read_lab(c, test, base, grid));
+  t.lab = std::move(lab);
+  TRY_ASSIGN(spec, read_specimen(c, test, base));
+  t.spec.specimen = spec;
+  t.spec.specimen.density = material.density_kg_per_m3;
+  schema::apply_material(material, t.spec.specimen.world);
+  TRY_ASSIGN(ff, read_fabric_friction(c, test));
+  if (ff >= 0) t.spec.specimen.world.particle_law = dem::with_friction(material.particle_law, ff);
+  t.spec.specimen.world.threads = 1;
+  triaxial::ShearDef sd;
+  sd.strain_rate = 1.0;
+  sd.output_interval = 1e-3;
+  const double lab_p0 = t.lab.curve.initial_p();
+  TRY_ASSIGN(shear, read_shear(c, test, sd, lab_p0, grid.end));
+  t.spec.shear = shear;
+  if (!c.has(pick(c, test, "shear", "final_strain")))  // default: a little past the grid's end
+    t.spec.shear.final_strain = grid.end + 2 * t.spec.shear.output_interval;
+  t.spec.shear.drainage = test == "drained" ? triaxial::Drainage::Drained : triaxial::Drainage::Undrained;
+  if (t.spec.shear.final_strain < grid.end)
+    return make_error("{}: shear.final_strain = {} of the {} test is shorter than the strain grid (misfit.eps_end = {})",
+                      c.origin(pick(c, test, "shear", "final_strain")), t.spec.shear.final_strain, test, grid.end);
+  t.spec.consolidation = cons;
+  t.spec.consolidation.p0 = t.spec.shear.p0;
+  t.spec.name = test;
+  t.spec.index = test == "drained" ? 1 : 2;
+  t.spec.snapshot_strains = {};
+  t.spec.checkpoint_every_s = 120;
+  t.spec.threads = 1;
+  if (std::abs(lab_p0 - t.spec.shear.p0) > 0.05 * t.spec.shear.p0)
+    t.lab.warnings.push_back(fmt::format("the lab p'0 ({:.1f} kPa) differs from the DEM p0' ({:.1f} kPa) by more than 5 %",
+                                         lab_p0 / 1e3, t.spec.shear.p0 / 1e3));
+  return t;
+}
+
+Expected<CalibrationDef> parse_calibration(config::Config& c, const fs::path& base) {
+  CalibrationDef def;
+  TRY_ASSIGN(name, c.string("calibration.name", "calibration"));
+  def.name = name;
+  TRY_ASSIGN(mode, c.choice("calibration.specimen_mode", "fixed-fabric", {"fixed-fabric", "rebuild"}));
+  def.mode = mode == "rebuild" ? SpecimenMode::Rebuild : SpecimenMode::FixedFabric;
+  TRY_ASSIGN(par, c.boolean("calibration.parallel", true));
+  def.parallel = par;
+
+  // Strain grid and weights first: the lab curves are checked against them.
+  TRY_ASSIGN(g0, c.number("misfit.eps_start", 0.0, Range::closed_open(0, 0.9)));
+  TRY_ASSIGN(g1, c.number("misfit.eps_end", 0.05, Range::open_closed(0, 0.9)));
+  TRY_ASSIGN(gn, c.integer("misfit.points", 51, Range::closed(2, 100000)));
+  def.grid = {g0, g1, static_cast<int>(gn)};
+  if (auto r = def.grid.validate(); !r) return make_error("{}: {}", c.origin("misfit.eps_end"), r.error().message);
+  TRY_ASSIGN(wdq, c.number("misfit.weights.drained_q", 1.0, Range::non_negative()));
+  TRY_ASSIGN(wdv, c.number("misfit.weights.drained_eps_v", 1.0, Range::non_negative()));
+  TRY_ASSIGN(wuq, c.number("misfit.weights.undrained_q", 1.0, Range::non_negative()));
+  TRY_ASSIGN(wup, c.number("misfit.weights.undrained_path", 1.0, Range::non_negative()));
+  def.weights = {wdq, wdv, wuq, wup};
+  if (auto r = def.weights.validate(); !r) return make_error("{}: {}", c.source_name(), r.error().message);
+
+  // Material (the values that are not fitted; the study's by default).
+  TRY_ASSIGN(material, schema::read_material(c, "material"));
+  def.law = material.particle_law;
+  def.mu_wall = material.mu_wall;
+
+  if (auto r = read_parameter_space(c, def.law, def.space); !r) return r.error();
+
+  if (auto r = read_optimiser(c, def.optimiser); !r) return r.error();
 
   // Consolidation (shared).
   triaxial::ConsolidationDef cons_defaults;
@@ -381,39 +435,7 @@ Expected<CalibrationDef> parse_calibration(config::Config& c, const fs::path& ba
   for (const std::string test : {"drained", "undrained"}) {
     const bool present = c.has(test + ".lab") || !c.child_names(test, false).empty();
     if (!present) continue;
-    TestSetup t;
-    t.name = test;
-    TRY_ASSIGN(lab, read_lab(c, test, base, def.grid));
-    t.lab = std::move(lab);
-    TRY_ASSIGN(spec, read_specimen(c, test, base));
-    t.spec.specimen = spec;
-    t.spec.specimen.density = material.density_kg_per_m3;
-    schema::apply_material(material, t.spec.specimen.world);
-    TRY_ASSIGN(ff, read_fabric_friction(c, test));
-    if (ff >= 0) t.spec.specimen.world.particle_law = dem::with_friction(material.particle_law, ff);
-    t.spec.specimen.world.threads = 1;
-    triaxial::ShearDef sd;
-    sd.strain_rate = 1.0;
-    sd.output_interval = 1e-3;
-    const double lab_p0 = t.lab.curve.initial_p();
-    TRY_ASSIGN(shear, read_shear(c, test, sd, lab_p0, def.grid.end));
-    t.spec.shear = shear;
-    if (!c.has(pick(c, test, "shear", "final_strain")))  // default: a little past the grid's end
-      t.spec.shear.final_strain = def.grid.end + 2 * t.spec.shear.output_interval;
-    t.spec.shear.drainage = test == "drained" ? triaxial::Drainage::Drained : triaxial::Drainage::Undrained;
-    if (t.spec.shear.final_strain < def.grid.end)
-      return make_error("{}: shear.final_strain = {} of the {} test is shorter than the strain grid (misfit.eps_end = {})",
-                        c.origin(pick(c, test, "shear", "final_strain")), t.spec.shear.final_strain, test, def.grid.end);
-    t.spec.consolidation = cons;
-    t.spec.consolidation.p0 = t.spec.shear.p0;
-    t.spec.name = test;
-    t.spec.index = test == "drained" ? 1 : 2;
-    t.spec.snapshot_strains = {};
-    t.spec.checkpoint_every_s = 120;
-    t.spec.threads = 1;
-    if (std::abs(lab_p0 - t.spec.shear.p0) > 0.05 * t.spec.shear.p0)
-      t.lab.warnings.push_back(fmt::format("the lab p'0 ({:.1f} kPa) differs from the DEM p0' ({:.1f} kPa) by more than 5 %",
-                                           lab_p0 / 1e3, t.spec.shear.p0 / 1e3));
+    TRY_ASSIGN(t, read_test(c, test, base, material, cons, def.grid));
     (test == "drained" ? def.drained : def.undrained) = std::move(t);
   }
   if (!def.drained && !def.undrained)
