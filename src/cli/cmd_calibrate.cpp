@@ -51,86 +51,77 @@ std::string terms_text(const std::map<std::string, double>& t) {
   return s;
 }
 
-int run_calibrate(const CalibrateArgs& a) {
+// An error of the command and its exit code (bad input: 2; a failure to run or write: 1); an
+// empty message: already said on stderr.
+struct Failure {
+  int code;
+  std::string message;
+};
+
+// The calibration file with --set applied, parsed and checked, and the --evaluate values.
+std::optional<Failure> load_definition(const CalibrateArgs& a, std::optional<calibration::CalibrationDef>& def_out,
+                                       std::optional<std::map<std::string, double>>& eval_values) {
   auto cfg = config::Config::load(a.config);
-  if (!cfg) {
-    fmt::print(stderr, "grainlab calibrate: {}\n", cfg.error().message);
-    return exit_bad_input;
-  }
-  if (auto r = cfg->apply_overrides(a.sets); !r) {
-    fmt::print(stderr, "grainlab calibrate: {}\n", r.error().message);
-    return exit_bad_input;
-  }
+  if (!cfg) return Failure{exit_bad_input, cfg.error().message};
+  if (auto r = cfg->apply_overrides(a.sets); !r) return Failure{exit_bad_input, r.error().message};
   const fs::path base = fs::path(a.config).parent_path();
   auto def = calibration::parse_calibration(*cfg, base.empty() ? fs::path(".") : base);
-  if (!def) {
-    fmt::print(stderr, "grainlab calibrate: {}\n", def.error().message);
-    return exit_bad_input;
-  }
+  if (!def) return Failure{exit_bad_input, def.error().message};
   for (const auto* t : {&def->drained, &def->undrained})
     if (*t)
       for (const auto& w : (*t)->lab.warnings) log_line(fmt::format("{} lab curve: {}", (*t)->name, w));
-  std::optional<std::map<std::string, double>> eval_values;
   if (!a.evaluate.empty()) {
     auto v = calibration::parse_assignments(a.evaluate, def->law);
-    if (!v) {
-      fmt::print(stderr, "grainlab calibrate: --evaluate: {}\n", v.error().message);
-      return exit_bad_input;
-    }
-    if (auto l = calibration::law_with(def->law, *v); !l) {
-      fmt::print(stderr, "grainlab calibrate: --evaluate {}: {}\n", a.evaluate, l.error().message);
-      return exit_bad_input;
-    }
+    if (!v) return Failure{exit_bad_input, fmt::format("--evaluate: {}", v.error().message)};
+    if (auto l = calibration::law_with(def->law, *v); !l)
+      return Failure{exit_bad_input, fmt::format("--evaluate {}: {}", a.evaluate, l.error().message)};
     eval_values = *v;
   }
-  const fs::path dir = a.out.empty() ? fs::path("grainlab-runs") / ("calibrate-" + def->name) : fs::path(a.out);
+  def_out = std::move(*def);
+  return std::nullopt;
+}
+
+// --evaluate: the objective alone at the given values (its runs in dir/evals/<key>/).
+std::optional<Failure> evaluate_once(const CalibrateArgs& a, const calibration::CalibrationDef& d,
+                                     const std::map<std::string, double>& values, const fs::path& dir,
+                                     const std::atomic<bool>* stop) {
+  const calibration::CalibrationDef* def = &d;
+  const std::map<std::string, double>* eval_values = &values;
+  std::error_code ec;
+  fs::create_directories(dir, ec);
+  if (ec) return Failure{exit_failure, fmt::format("cannot create '{}': {}", dir.string(), ec.message())};
+  auto obj = calibration::DemObjective::create(*def, dir, log_line, stop);
+  if (!obj) return Failure{exit_failure, obj.error().message};
+  const auto t0 = std::chrono::steady_clock::now();
+  auto v = obj->evaluate(*eval_values);
+  const double wall = std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count();
+  if (!v) return Failure{exit_failure, v.error().message};
+  json params = json::object();
+  for (const auto& [k, x] : *eval_values) params[k] = x;
+  json out = {{"params", params}, {"misfit", v->total}, {"terms", v->terms},
+              {"folder", (dir / v->folder).string()}, {"wall_time_s", wall},
+              {"objective_fingerprint", def->fingerprint()}};
+  if (a.json) fmt::print("{}\n", out.dump(2));
+  else fmt::print("misfit J = {:.6g} ({}); runs in {}\n", v->total, terms_text(v->terms), (dir / v->folder).string());
+  return std::nullopt;
+}
+
+// The calibration: a new one into DIR, or --resume from its evaluations.jsonl; results never
+// overwrite a first run's (DIR/continued, ...).
+std::optional<Failure> calibrate(const CalibrateArgs& a, const calibration::CalibrationDef& d, const fs::path& dir,
+                                 const std::atomic<bool>* stop) {
+  const calibration::CalibrationDef* def = &d;
   const fs::path log_path = dir / "evaluations.jsonl";
-  const std::atomic<bool>* stop = study::install_stop_handler();
-
-  // ---- The objective alone ------------------------------------------------------------------
-  if (eval_values) {
-    std::error_code ec;
-    fs::create_directories(dir, ec);
-    if (ec) {
-      fmt::print(stderr, "grainlab calibrate: cannot create '{}': {}\n", dir.string(), ec.message());
-      return exit_failure;
-    }
-    auto obj = calibration::DemObjective::create(*def, dir, log_line, stop);
-    if (!obj) {
-      fmt::print(stderr, "grainlab calibrate: {}\n", obj.error().message);
-      return exit_failure;
-    }
-    const auto t0 = std::chrono::steady_clock::now();
-    auto v = obj->evaluate(*eval_values);
-    const double wall = std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count();
-    if (!v) {
-      fmt::print(stderr, "grainlab calibrate: {}\n", v.error().message);
-      return exit_failure;
-    }
-    json params = json::object();
-    for (const auto& [k, x] : *eval_values) params[k] = x;
-    json out = {{"params", params}, {"misfit", v->total}, {"terms", v->terms},
-                {"folder", (dir / v->folder).string()}, {"wall_time_s", wall},
-                {"objective_fingerprint", def->fingerprint()}};
-    if (a.json) fmt::print("{}\n", out.dump(2));
-    else fmt::print("misfit J = {:.6g} ({}); runs in {}\n", v->total, terms_text(v->terms), (dir / v->folder).string());
-    return exit_ok;
-  }
-
-  // ---- The calibration ----------------------------------------------------------------------
   const bool have_log = fs::exists(log_path);
   if (have_log && !a.resume) {
-    fmt::print(stderr, "grainlab calibrate: '{}' holds a calibration (evaluations.jsonl): pass --resume to continue it, "
-                       "or choose another -o DIR\n", dir.string());
-    return exit_bad_input;
+    return Failure{exit_bad_input, fmt::format("'{}' holds a calibration (evaluations.jsonl): pass --resume to "
+                                               "continue it, or choose another -o DIR", dir.string())};
   }
   // Results of a first run go into DIR; a resumed run that finds them there writes its own
   // results into DIR/continued, DIR/continued-2, ... (never overwritten).
   const fs::path result_dir = fs::exists(dir / "best.json") ? unused_path(dir / "continued") : dir;
-  if (auto d = prepare_output_dir(result_dir, {"best.json"}); !d) {
-    fmt::print(stderr, "grainlab calibrate: {}\n", d.error().message);
-    return exit_bad_input;
-  }
+  if (auto prepared = prepare_output_dir(result_dir, {"best.json"}); !prepared)
+    return Failure{exit_bad_input, prepared.error().message};
   // The resolved configuration and provenance of this invocation; a resumed run that finds the
   // first run's files adds its own beside them (config.resolved.resume-2.toml, ...).
   const json prov = io::provenance_json(a.command_line);
@@ -141,23 +132,14 @@ int run_calibrate(const CalibrateArgs& a) {
   };
   for (const auto& [file, text] : {std::pair{first_free("config.resolved", ".toml"), def->resolved_toml},
                                    std::pair{first_free("provenance", ".json"), prov.dump(2)}})
-    if (auto r = write_text_file_atomic(file, text); !r) {
-      fmt::print(stderr, "grainlab calibrate: {}\n", r.error().message);
-      return exit_failure;
-    }
+    if (auto r = write_text_file_atomic(file, text); !r) return Failure{exit_failure, r.error().message};
   auto log = calibration::EvaluationLog::open(log_path, def->space.names(), def->fingerprint());
-  if (!log) {
-    fmt::print(stderr, "grainlab calibrate: {}\n", log.error().message);
-    return exit_bad_input;
-  }
+  if (!log) return Failure{exit_bad_input, log.error().message};
   for (const auto& w : log->warnings()) log_line(w);
   if (have_log) log_line(fmt::format("resuming: {} evaluations in {}", log->entries().size(), log_path.string()));
   const auto t0 = std::chrono::steady_clock::now();
   auto obj = calibration::DemObjective::create(*def, dir, log_line, stop);
-  if (!obj) {
-    fmt::print(stderr, "grainlab calibrate: {}\n", obj.error().message);
-    return exit_failure;
-  }
+  if (!obj) return Failure{exit_failure, obj.error().message};
   const auto names = def->space.names();
   const bool two = def->parallel && def->drained && def->undrained && std::thread::hardware_concurrency() >= 2;
   log_line(fmt::format("{} parameter(s) [{}], {} (max {} evaluations), tests {}", names.size(),
@@ -176,10 +158,9 @@ int run_calibrate(const CalibrateArgs& a) {
     if (obj->interrupted()) {
       log_line(fmt::format("interrupted; the evaluations so far are in {}: continue with --resume -o {}",
                            log_path.string(), dir.string()));
-      return exit_failure;
+      return Failure{exit_failure, {}};  // said above
     }
-    fmt::print(stderr, "grainlab calibrate: {}\n", r.error().message);
-    return exit_failure;
+    return Failure{exit_failure, r.error().message};
   }
   const double wall = std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count();
   json extra = {{"wall_time_s_this_run", wall},
@@ -187,16 +168,31 @@ int run_calibrate(const CalibrateArgs& a) {
                 {"evaluation_log", log_path.string()},
                 {"provenance", prov}};
   auto res = calibration::write_results(*def, *obj, *r, *log, result_dir, extra);
-  if (!res) {
-    fmt::print(stderr, "grainlab calibrate: {}\n", res.error().message);
-    return exit_failure;
-  }
+  if (!res) return Failure{exit_failure, res.error().message};
   log_line(fmt::format("best: {}  J = {:.6g}  after {} evaluations ({} computed, {} replayed; {}); results in {}",
                        describe(names, r->best_x), r->best_total, r->evaluations, r->computed, r->replayed,
                        r->stop_reason, result_dir.string()));
   if (a.json) fmt::print("{}\n", res->best.dump(2));
   else fmt::print("best {}: J = {:.6g} ({})\n", describe(names, r->best_x), r->best_total,
                   terms_text(res->best["best"]["terms"].get<std::map<std::string, double>>()));
+  return std::nullopt;
+}
+
+int run_calibrate(const CalibrateArgs& a) {
+  auto fail = [](const Failure& f) {
+    if (!f.message.empty()) fmt::print(stderr, "grainlab calibrate: {}\n", f.message);
+    return f.code;
+  };
+  std::optional<calibration::CalibrationDef> def;
+  std::optional<std::map<std::string, double>> eval_values;
+  if (auto f = load_definition(a, def, eval_values)) return fail(*f);
+  const fs::path dir = a.out.empty() ? fs::path("grainlab-runs") / ("calibrate-" + def->name) : fs::path(a.out);
+  const std::atomic<bool>* stop = study::install_stop_handler();
+  if (eval_values) {
+    if (auto f = evaluate_once(a, *def, *eval_values, dir, stop)) return fail(*f);
+    return exit_ok;
+  }
+  if (auto f = calibrate(a, *def, dir, stop)) return fail(*f);
   return exit_ok;
 }
 
