@@ -62,11 +62,6 @@ std::string fit_line(const std::string& what, const json& j) {
                      f["b"].get<double>(), f["c"].get<double>(), f["r2"].get<double>(), f["n"].get<std::size_t>());
 }
 
-// An error of the command and its exit code (bad input: 2; a failure to compute or write: 1).
-struct Failure {
-  int code;
-  std::string message;
-};
 
 // How the files are read: the mapping (file and --map), raw units, the specimen's size, the stage.
 std::optional<Failure> input_options(const AnalyzeArgs& a, labdata::InputOptions& in) {

@@ -51,12 +51,6 @@ std::string terms_text(const std::map<std::string, double>& t) {
   return s;
 }
 
-// An error of the command and its exit code (bad input: 2; a failure to run or write: 1); an
-// empty message: already said on stderr.
-struct Failure {
-  int code;
-  std::string message;
-};
 
 // The calibration file with --set applied, parsed and checked, and the --evaluate values.
 std::optional<Failure> load_definition(const CalibrateArgs& a, std::optional<calibration::CalibrationDef>& def_out,

@@ -69,11 +69,6 @@ std::string row(const std::string& label, const gg::Characteristics& c) {
                      c.d_max * 1e3);
 }
 
-// An error of the command and its exit code (bad input: 2; a failure to compute or write: 1).
-struct Failure {
-  int code;
-  std::string message;
-};
 Failure bad_input(std::string message) { return {exit_bad_input, std::move(message)}; }
 
 // The gradings asked for: one from --d50/--cu/--family, or one per sieve FILE.

@@ -63,11 +63,6 @@ json grain_json(const shape::GrainShape& g, std::optional<double> px_mm) {
   return j;
 }
 
-// An error of the command and its exit code (bad input: 2; a failure to compute or write: 1).
-struct Failure {
-  int code;
-  std::string message;
-};
 
 // The output names (one overlay per image, numbered where stems repeat), so that an existing
 // result is refused before any work is done.

@@ -15,6 +15,14 @@ namespace grainlab::cli {
 /// Exit codes of the grainlab tool.
 enum ExitCode : int { exit_ok = 0, exit_failure = 1, exit_bad_input = 2 };
 
+/// An error of a subcommand's step and the exit code the command ends with (exit_bad_input,
+/// exit_failure); an empty message: already said on stderr. The steps of a command return
+/// std::optional<Failure>, and the command prints it once with its own prefix.
+struct Failure {
+  int code;
+  std::string message;
+};
+
 /// Registers a subcommand on `app`. The callback runs the command and returns its exit code.
 using CommandRunner = std::function<int()>;
 void register_command(CLI::App& app, CLI::App* sub, CommandRunner run);
