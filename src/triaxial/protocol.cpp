@@ -257,11 +257,7 @@ void servo_faces(dem::WallBox& b, double target, const ServoSettings& sv, double
                  int first, int last) {
   for (int fc = first; fc < last; ++fc) {
     const dem::Face f = static_cast<dem::Face>(fc);
-    const double err = target - dem::WallServo::face_stress(b, f);  // > 0: move inward
-    double vp;
-    if (b.contacts[fc] > 0) vp = sv.relaxation * b.area(f) * err / (b.contacts[fc] * kn * dt);
-    else vp = err > 0 ? sv.max_wall_speed : 0.0;
-    vp = std::clamp(vp, -sv.max_wall_speed, sv.max_wall_speed);
+    const double vp = dem::servo_inward_speed(b, f, target, sv.relaxation, sv.max_wall_speed, kn, dt);
     if (sv.integral_steps > 0)
       v_integral[fc] = std::clamp(v_integral[fc] + vp / sv.integral_steps, -sv.max_wall_speed, sv.max_wall_speed);
     const double inward = std::clamp(vp + v_integral[fc], -sv.max_wall_speed, sv.max_wall_speed);

@@ -71,11 +71,15 @@ TEST(DefaultStudy, IsThePapersTable2) {
           EXPECT_DOUBLE_EQ(t.specimen.box_length, box_mm[k] * 1e-3);
         } else {
           EXPECT_LT(t.specimen.spheres, n_paper[k]);
-          if (b == Builtin::Table2LiteralE0) EXPECT_EQ(t.specimen.method, SpecimenSpec::Method::Growth);
+          if (b == Builtin::Table2LiteralE0) {
+            EXPECT_EQ(t.specimen.method, SpecimenSpec::Method::Growth);
+          }
         }
       }
       // Tests 1 and 2 ask for the same state of the same grading: one specimen definition.
-      if (b == Builtin::Table2) EXPECT_EQ(d->tests[0].extra.at("specimen"), d->tests[1].extra.at("specimen"));
+      if (b == Builtin::Table2) {
+        EXPECT_EQ(d->tests[0].extra.at("specimen"), d->tests[1].extra.at("specimen"));
+      }
     }
 }
 
