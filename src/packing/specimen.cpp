@@ -375,6 +375,18 @@ class Preparation {
     ~CkptGuard() { std::error_code ec; std::filesystem::remove(path, ec); }
   } guard;
 
+  // What a trial's compaction ended with (the study method's is never arrested: its compaction
+  // has no stop_void_ratio).
+  static void take_compaction(PrepIteration& it, const CompactionReport& c, std::uint64_t steps) {
+    it.converged = c.converged;
+    it.settled = c.settled;
+    it.creep_rate = c.creep_rate;
+    it.creep_steps = c.creep_steps;
+    it.arrested = c.stopped_at_void_ratio;
+    it.e0 = c.final.void_ratio;
+    it.steps = steps;
+  }
+
   // Every trial starts from the shared checkpoint when there is one, else from the cloud.
   Expected<void> start_world(std::optional<dem::World>& w, bool from_checkpoint) {
     auto made = from_checkpoint ? dem::World::load_checkpoint(ckpt)
@@ -419,12 +431,7 @@ class Preparation {
                              m.unbalanced_max_ratio, tail));
     });
     if (!c) return c.error();
-    it.converged = c->converged;
-    it.settled = c->settled;
-    it.creep_rate = c->creep_rate;
-    it.creep_steps = c->creep_steps;
-    it.e0 = c->final.void_ratio;
-    it.steps = w->step_count() - s0;
+    take_compaction(it, *c, w->step_count() - s0);
     return std::pair{it, std::move(*w)};
   }
 
@@ -479,13 +486,7 @@ class Preparation {
                                                             m.void_ratio, m.unbalanced_max_ratio, tail));
                                    });
     if (!c) return c.error();
-    it.converged = c->converged;
-    it.settled = c->settled;
-    it.creep_rate = c->creep_rate;
-    it.creep_steps = c->creep_steps;
-    it.arrested = c->stopped_at_void_ratio;
-    it.e0 = c->final.void_ratio;
-    it.steps = w->step_count() - s0;
+    take_compaction(it, *c, w->step_count() - s0);
     return std::pair{it, std::move(*w)};
   }
 
