@@ -49,6 +49,7 @@ struct Mat3 {
   }
   static constexpr Mat3 identity() { return Mat3{{{1, 0, 0}, {0, 1, 0}, {0, 0, 1}}}; }
   constexpr double trace() const { return m[0][0] + m[1][1] + m[2][2]; }
+  friend constexpr bool operator==(const Mat3&, const Mat3&) = default;
 };
 
 /// a ⊗ b
@@ -69,6 +70,41 @@ constexpr Mat3 operator*(const Mat3& a, const Mat3& b) {
     for (int j = 0; j < 3; ++j)
       for (int k = 0; k < 3; ++k) r.m[i][j] += a.m[i][k] * b.m[k][j];
   return r;
+}
+constexpr Mat3 operator-(const Mat3& a, const Mat3& b) {
+  Mat3 r;
+  for (int i = 0; i < 3; ++i)
+    for (int j = 0; j < 3; ++j) r.m[i][j] = a.m[i][j] - b.m[i][j];
+  return r;
+}
+constexpr double determinant(const Mat3& a) {
+  return a.m[0][0] * (a.m[1][1] * a.m[2][2] - a.m[1][2] * a.m[2][1]) -
+         a.m[0][1] * (a.m[1][0] * a.m[2][2] - a.m[1][2] * a.m[2][0]) +
+         a.m[0][2] * (a.m[1][0] * a.m[2][1] - a.m[1][1] * a.m[2][0]);
+}
+/// Inverse by the adjugate; the caller ensures determinant(a) != 0.
+constexpr Mat3 inverse(const Mat3& a) {
+  const double d = determinant(a);
+  Mat3 r;
+  r.m[0][0] = (a.m[1][1] * a.m[2][2] - a.m[1][2] * a.m[2][1]) / d;
+  r.m[0][1] = (a.m[0][2] * a.m[2][1] - a.m[0][1] * a.m[2][2]) / d;
+  r.m[0][2] = (a.m[0][1] * a.m[1][2] - a.m[0][2] * a.m[1][1]) / d;
+  r.m[1][0] = (a.m[1][2] * a.m[2][0] - a.m[1][0] * a.m[2][2]) / d;
+  r.m[1][1] = (a.m[0][0] * a.m[2][2] - a.m[0][2] * a.m[2][0]) / d;
+  r.m[1][2] = (a.m[0][2] * a.m[1][0] - a.m[0][0] * a.m[1][2]) / d;
+  r.m[2][0] = (a.m[1][0] * a.m[2][1] - a.m[1][1] * a.m[2][0]) / d;
+  r.m[2][1] = (a.m[0][1] * a.m[2][0] - a.m[0][0] * a.m[2][1]) / d;
+  r.m[2][2] = (a.m[0][0] * a.m[1][1] - a.m[0][1] * a.m[1][0]) / d;
+  return r;
+}
+/// Column j of a matrix.
+constexpr Vec3 column(const Mat3& a, int j) { return {a.m[0][j], a.m[1][j], a.m[2][j]}; }
+/// Frobenius norm.
+inline double frobenius(const Mat3& a) {
+  double s = 0;
+  for (const auto& row : a.m)
+    for (double v : row) s += v * v;
+  return std::sqrt(s);
 }
 constexpr Mat3 transpose(const Mat3& a) {
   Mat3 r;

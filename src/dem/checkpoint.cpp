@@ -11,7 +11,10 @@ namespace grainlab::dem {
 namespace {
 
 constexpr char magic[16] = "GRAINLAB-CKPT";
-constexpr std::uint32_t format_version = 2;
+// 3: a periodic block appended (flag, cell, reference cell, pair images); version 2 (walls only)
+// still reads.
+constexpr std::uint32_t format_version = 3;
+constexpr std::uint32_t format_version_walls_only = 2;
 
 class Writer {
  public:
@@ -101,6 +104,7 @@ Expected<void> World::save_checkpoint(const std::filesystem::path& path) const {
     w.vec(x_ref_);
     w.pod(wall_lo_ref_); w.pod(wall_hi_ref_);
     w.pod(max_disp_); w.pod(growth_); w.pod(rebuilds_); w.pod(force_rebuild_);
+    w.pod(periodic_); w.pod(cell_); w.pod(h_ref_); w.vec(image_);
     o.flush();
     if (!o) return make_error("write failed for checkpoint '{}'", tmp.string());
   }
@@ -119,9 +123,9 @@ Expected<World> World::load_checkpoint(const std::filesystem::path& path) {
     return make_error("'{}' is not a grainlab checkpoint", path.string());
   Reader r(i);
   std::uint32_t version = 0;
-  if (!r.pod(version) || version != format_version)
-    return make_error("checkpoint '{}' has format version {}, this grainlab reads {}", path.string(),
-                      version, format_version);
+  if (!r.pod(version) || (version != format_version && version != format_version_walls_only))
+    return make_error("checkpoint '{}' has format version {}, this grainlab reads {} and {}", path.string(),
+                      version, format_version_walls_only, format_version);
   World w;
   bool ok = read_law(r, w.def_.particle_law) && read_law(r, w.def_.wall_law);
   ok = ok && r.pod(w.def_.time_step) && r.pod(w.def_.time_step_safety) && r.pod(w.def_.local_damping) &&
@@ -135,14 +139,20 @@ Expected<World> World::load_checkpoint(const std::filesystem::path& path) {
        r.vec(w.wc_torque_) && r.vec(w.wc_fn_) && r.vec(w.x_ref_);
   ok = ok && r.pod(w.wall_lo_ref_) && r.pod(w.wall_hi_ref_) && r.pod(w.max_disp_) && r.pod(w.growth_) &&
        r.pod(w.rebuilds_) && r.pod(w.force_rebuild_);
+  if (ok && version >= 3) ok = r.pod(w.periodic_) && r.pod(w.cell_) && r.pod(w.h_ref_) && r.vec(w.image_);
   if (!ok) return make_error("checkpoint '{}' is truncated or corrupt", path.string());
   const std::size_t n = w.p_.x.size();
   if (w.p_.v.size() != n || w.p_.r.size() != n || w.p_.id.size() != n || w.density_.size() != n ||
       (!w.pair_start_.empty() && w.pair_start_.size() != n + 1))
     return make_error("checkpoint '{}' is inconsistent (array sizes differ)", path.string());
   if (auto v = w.def_.validate(); !v) return make_error("checkpoint '{}': {}", path.string(), v.error().message);
-  if (w.touching_.size() != w.pair_j_.size())
+  if (w.touching_.size() != w.pair_j_.size() || (w.periodic_ && w.image_.size() != w.pair_j_.size()))
     return make_error("checkpoint '{}' is inconsistent (contact flags)", path.string());
+  if (w.periodic_) {
+    w.sphere_stress_.resize(n);
+    w.sphere_stiffness_.resize(n);
+    w.sphere_contacts_.resize(n);
+  }
   // The per-pair reactions are recomputed for touching pairs at the next step; for the others
   // they must be zero, as after a rebuild.
   w.pf_.assign(w.pair_j_.size(), Vec3{});

@@ -71,18 +71,56 @@ Expected<void> WorldDef::validate() const {
 
 Expected<World> World::create(const WorldDef& def, std::span<const SphereInit> spheres,
                               const WallBox& box) {
-  if (auto r = def.validate(); !r) return r.error();
   for (int a = 0; a < 3; ++a)
     if (!std::isfinite(box.lo[a]) || !std::isfinite(box.hi[a]) || !(box.hi[a] > box.lo[a]))
       return make_error("wall box: axis {} has lo = {} >= hi = {}", "xyz"[a], box.lo[a], box.hi[a]);
-  if (spheres.size() >= 0xffffffffu) return make_error("too many spheres");
+  for (std::size_t k = 0; k < spheres.size(); ++k)
+    for (int a = 0; a < 3; ++a)
+      if (spheres[k].x[a] < box.lo[a] || spheres[k].x[a] > box.hi[a])
+        return make_error("sphere {}: centre {} = {} m is outside the wall box [{}, {}]", k, "xyz"[a],
+                          spheres[k].x[a], box.lo[a], box.hi[a]);
   World w;
-  w.def_ = def;
   w.walls_ = box;
   w.walls_.force = {};
   w.walls_.contacts = {};
-  w.p_.resize(spheres.size());
-  w.density_.resize(spheres.size());
+  if (auto r = w.init_spheres(def, spheres); !r) return r.error();
+  return w;
+}
+
+Expected<World> World::create(const WorldDef& def, std::span<const SphereInit> spheres,
+                              const PeriodicCell& cell) {
+  for (int i = 0; i < 3; ++i)
+    for (int j = 0; j < 3; ++j)
+      if (!std::isfinite(cell.h(i, j)) || !std::isfinite(cell.velocity_gradient(i, j)))
+        return make_error("periodic cell: non-finite cell matrix or velocity gradient");
+  if (!(cell.volume() > 0))
+    return make_error("periodic cell: the edge vectors (columns of h) must span a positive volume, got {} m^3",
+                      cell.volume());
+  World w;
+  w.periodic_ = true;
+  w.cell_ = cell;
+  w.cell_.contact_stress = Mat3{};
+  w.cell_.stiffness = Mat3{};
+  w.cell_.contacts = 0;
+  w.h_ref_ = cell.h;
+  if (auto r = w.init_spheres(def, spheres); !r) return r.error();
+  if (!w.p_.r.empty()) {
+    const double r_max = *std::max_element(w.p_.r.begin(), w.p_.r.end());
+    if (!periodic_widths_suffice(w.cell_, r_max, w.skin_))
+      return make_error("periodic cell: its smallest width {} m is below 2·(2·r_max + skin) = {} m, so a sphere "
+                        "could touch two images of another; use a larger cell (more spheres)",
+                        w.cell_.min_width(), 2.0 * (2.0 * r_max + w.skin_));
+  }
+  w.wrap_into_cell();
+  return w;
+}
+
+Expected<void> World::init_spheres(const WorldDef& def, std::span<const SphereInit> spheres) {
+  if (auto r = def.validate(); !r) return r.error();
+  if (spheres.size() >= 0xffffffffu) return make_error("too many spheres");
+  def_ = def;
+  p_.resize(spheres.size());
+  density_.resize(spheres.size());
   for (std::size_t k = 0; k < spheres.size(); ++k) {
     const SphereInit& s = spheres[k];
     if (!(s.r > 0) || !std::isfinite(s.r)) return make_error("sphere {}: radius must be > 0 m, got {}", k, s.r);
@@ -90,38 +128,51 @@ Expected<World> World::create(const WorldDef& def, std::span<const SphereInit> s
       return make_error("sphere {}: density must be > 0 kg/m^3, got {}", k, s.density);
     if (!is_finite(s.x) || !is_finite(s.v) || !is_finite(s.w))
       return make_error("sphere {}: non-finite position or velocity", k);
-    for (int a = 0; a < 3; ++a)
-      if (s.x[a] < box.lo[a] || s.x[a] > box.hi[a])
-        return make_error("sphere {}: centre {} = {} m is outside the wall box [{}, {}]", k, "xyz"[a],
-                          s.x[a], box.lo[a], box.hi[a]);
-    w.p_.x[k] = s.x;
-    w.p_.v[k] = s.v;
-    w.p_.w[k] = s.w;
-    w.p_.r[k] = s.r;
-    w.p_.id[k] = static_cast<std::uint32_t>(k);
-    w.density_[k] = s.density * def.density_scale;
+    p_.x[k] = s.x;
+    p_.v[k] = s.v;
+    p_.w[k] = s.w;
+    p_.r[k] = s.r;
+    p_.id[k] = static_cast<std::uint32_t>(k);
+    density_[k] = s.density * def.density_scale;
   }
-  w.recompute_masses();
+  recompute_masses();
   if (def.skin > 0) {
-    w.skin_ = def.skin;
+    skin_ = def.skin;
   } else if (!spheres.empty()) {
-    std::vector<double> r(w.p_.r);
+    std::vector<double> r(p_.r);
     std::nth_element(r.begin(), r.begin() + static_cast<std::ptrdiff_t>(r.size() / 2), r.end());
-    w.skin_ = 0.2 * r[r.size() / 2];
+    skin_ = 0.2 * r[r.size() / 2];
   } else {
-    w.skin_ = 1e-4;
+    skin_ = 1e-4;
   }
-  const double crit = w.critical_time_step();
+  const double crit = critical_time_step();
   if (def.time_step > 0) {
     if (def.time_step > crit)
       return make_error("time_step {} s is above the critical time step {} s of these spheres",
                         def.time_step, crit);
-    w.dt_ = def.time_step;
+    dt_ = def.time_step;
   } else {
-    w.dt_ = def.time_step_safety * crit;
+    dt_ = def.time_step_safety * crit;
   }
-  w.partition_blocks();
-  return w;
+  partition_blocks();
+  return {};
+}
+
+void World::wrap_into_cell() {
+  // s = h⁻¹x folded into [0, 1): a sphere that left the cell re-enters at the opposite face.
+  const Mat3 h_inv = inverse(cell_.h);
+  for (Vec3& x : p_.x) {
+    Vec3 s = h_inv * x;
+    bool moved = false;
+    for (int a = 0; a < 3; ++a) {
+      const double f = std::floor(s[a]);
+      if (f != 0.0) {
+        s[a] -= f;
+        moved = true;
+      }
+    }
+    if (moved) x = cell_.h * s;
+  }
 }
 
 void World::recompute_masses() {
@@ -168,6 +219,8 @@ Expected<void> World::scale_scene(double factor) {
   for (Vec3& s : wc_shear_) s *= factor;
   walls_.lo *= factor;
   walls_.hi *= factor;
+  cell_.h *= factor;
+  h_ref_ *= factor;
   for (double& v : walls_.velocity) v *= factor;
   recompute_masses();
   force_rebuild_ = true;
@@ -225,18 +278,31 @@ void World::repartition() {
 // ---------------------------------------------------------------------------------------------
 // Stage 1: neighbours.
 
-void World::update_neighbours_if_needed() {
+Expected<void> World::update_neighbours_if_needed() {
+  if (periodic_) {
+    // A pair's branch vector changes by its two fluctuation displacements (max_disp_ is measured
+    // against the affinely moved reference) plus the affine change (h·h_ref⁻¹ − I)·d of a
+    // branch no longer than the largest reach 2·r_max + skin.
+    double affine = 0;
+    if (!force_rebuild_ && !p_.r.empty()) {
+      const double r_max = *std::max_element(p_.r.begin(), p_.r.end());
+      affine = frobenius(cell_.h * inverse(h_ref_) - Mat3::identity()) * (2.0 * r_max + skin_);
+    }
+    if (force_rebuild_ || 2.0 * (max_disp_ + growth_) + affine > skin_) return rebuild_pairs();
+    return {};
+  }
   const bool pairs_stale = force_rebuild_ || 2.0 * (max_disp_ + growth_) > skin_;
   if (pairs_stale) {
-    rebuild_pairs();
+    if (auto r = rebuild_pairs(); !r) return r;
     rebuild_walls();
-    return;
+    return {};
   }
   double wall_move = 0;
   for (int a = 0; a < 3; ++a)
     wall_move = std::max({wall_move, std::abs(walls_.lo[a] - wall_lo_ref_[a]),
                           std::abs(walls_.hi[a] - wall_hi_ref_[a])});
   if (wall_move + 2.0 * max_disp_ + growth_ > skin_) rebuild_walls();
+  return {};
 }
 
 void World::resort_particles() {
@@ -315,15 +381,24 @@ void World::resort_particles() {
   ++profile_.resorts;
 }
 
-void World::rebuild_pairs() {
+Expected<void> World::rebuild_pairs() {
   const std::size_t n = p_.size();
+  if (periodic_ && n > 0) {
+    const double r_max = *std::max_element(p_.r.begin(), p_.r.end());
+    if (!periodic_widths_suffice(cell_, r_max, skin_))
+      return make_error("step {}: the periodic cell's smallest width {} m fell below 2·(2·r_max + skin) = {} m "
+                        "(deformed too far for its size); use more spheres",
+                        steps_, cell_.min_width(), 2.0 * (2.0 * r_max + skin_));
+    wrap_into_cell();
+  }
   if (pair_start_.size() != n + 1) pair_start_.assign(n + 1, 0);
   if (wall_start_.size() != n + 1) wall_start_.assign(n + 1, 0);
   if (rebuilds_ % static_cast<std::uint64_t>(def_.resort_every) == 0) resort_particles();
   ++rebuilds_;
   ++profile_.pair_rebuilds;
 
-  find_pairs_multilevel(p_.x, p_.r, skin_, def_.threads, scratch_keys_);
+  if (periodic_) find_pairs_periodic(p_.x, p_.r, skin_, cell_.h, def_.threads, scratch_keys_, scratch_images_);
+  else find_pairs_multilevel(p_.x, p_.r, skin_, def_.threads, scratch_keys_);
 
   // Carry the history of pairs that persist: both lists are sorted by (i, j), so one merge.
   std::vector<std::uint32_t> new_start(n + 1, 0), new_j(scratch_keys_.size());
@@ -359,11 +434,19 @@ void World::rebuild_pairs() {
   for (std::size_t q = 0; q < pair_j_.size(); ++q)
     touching_[q] = (fn_[q] != 0.0 || norm2(shear_[q]) != 0.0) ? 1 : 0;
 
+  if (periodic_) {
+    image_ = scratch_images_;
+    h_ref_ = cell_.h;
+    sphere_stress_.resize(n);
+    sphere_stiffness_.resize(n);
+    sphere_contacts_.resize(n);
+  }
   x_ref_ = p_.x;
   max_disp_ = 0;
   growth_ = 0;
   force_rebuild_ = false;
   partition_blocks();
+  return {};
 }
 
 void World::partition_blocks() {
@@ -465,8 +548,18 @@ void World::rebuild_walls() {
 
 namespace {
 
-template <class Law>
-void block_pair_forces(const Law& law, std::uint32_t i0, std::uint32_t i1, double dt, const Vec3* __restrict x,
+// What the pair loop of a periodic world needs besides the wall box's: the images, the cell and
+// its velocity gradient, and the per-sphere shares of the cell stress it writes.
+struct CellPass {
+  const PairImage* __restrict image = nullptr;
+  Mat3 h, L;
+  Mat3* __restrict stress = nullptr;      // per sphere i: Σ over its pairs (i, j) of f_j ⊗ d
+  Mat3* __restrict stiffness = nullptr;   // per sphere i: Σ |d|²·n_a²·n_b²
+  std::uint32_t* __restrict contacts = nullptr;
+};
+
+template <bool Periodic, class Law>
+void block_pair_forces(const Law& law, const CellPass& cp, std::uint32_t i0, std::uint32_t i1, double dt, const Vec3* __restrict x,
                        const Vec3* __restrict v, const Vec3* __restrict w, const double* __restrict r,
                        const double* __restrict inv_m, Vec3* __restrict f, Vec3* __restrict t,
                        const std::uint32_t* __restrict start, const std::uint32_t* __restrict pj,
@@ -480,9 +573,16 @@ void block_pair_forces(const Law& law, std::uint32_t i0, std::uint32_t i1, doubl
     const Vec3 xi = x[i], vi = v[i], wi = w[i];
     const double ri = r[i], inv_mi = inv_m[i];
     Vec3 fi{}, ti{};
+    [[maybe_unused]] Mat3 si;
+    [[maybe_unused]] Mat3 ki;
+    [[maybe_unused]] std::uint32_t ci = 0;
     for (std::uint32_t q = start[i]; q < start[i + 1]; ++q) {
       const std::uint32_t j = pj[q];
-      const Vec3 d = x[j] - xi;
+      Vec3 d = x[j] - xi;
+      if constexpr (Periodic) {
+        const PairImage im = cp.image[q];
+        if (!im.is_zero()) d += cp.h * Vec3{double(im.n[0]), double(im.n[1]), double(im.n[2])};
+      }
       const double rsum = ri + r[j];
       const double dist2 = norm2(d);
       Vec3 fj, tj;
@@ -491,8 +591,10 @@ void block_pair_forces(const Law& law, std::uint32_t i0, std::uint32_t i1, doubl
         const Vec3 n = d * (1.0 / dist);
         const double delta = rsum - dist;
         const double arm_i = ri - 0.5 * delta, arm_j = r[j] - 0.5 * delta;
-        // Velocity of j relative to i at the contact point.
-        const Vec3 vrel = (v[j] - vi) - cross(arm_i * wi + arm_j * w[j], n);
+        // Velocity of j relative to i at the contact point (periodic: plus the affine velocity
+        // difference L·d of the two centres, the stored velocities being the fluctuations).
+        Vec3 vrel = (v[j] - vi) - cross(arm_i * wi + arm_j * w[j], n);
+        if constexpr (Periodic) vrel += cp.L * d;
         const double vn = dot(vrel, n);
         // m* = 1/(1/m_i + 1/m_j); a kinematic sphere (1/m = 0) pairs with the other's mass.
         const double inv_sum = inv_mi + inv_m[j];
@@ -508,6 +610,12 @@ void block_pair_forces(const Law& law, std::uint32_t i0, std::uint32_t i1, doubl
         ti -= arm_i * nxf;
         tj = -arm_j * nxf;
         touching[q] = cf.sliding ? 2 : 1;  // 2: at the Coulomb limit (Measures::sliding_fraction)
+        if constexpr (Periodic) {
+          si += outer(fj, d);
+          const Vec3 n2{dist2 * n.x * n.x, dist2 * n.y * n.y, dist2 * n.z * n.z};
+          ki += outer(n2, Vec3{n.x * n.x, n.y * n.y, n.z * n.z});
+          ++ci;
+        }
       } else if (touching[q]) {
         // The contact has just opened: clear its history and reaction once; a pair that
         // stays apart then costs no writes at all.
@@ -532,6 +640,11 @@ void block_pair_forces(const Law& law, std::uint32_t i0, std::uint32_t i1, doubl
     }
     f[i] += fi;
     t[i] += ti;
+    if constexpr (Periodic) {
+      cp.stress[i] = si;
+      cp.stiffness[i] = ki;
+      cp.contacts[i] = ci;
+    }
   }
 }
 
@@ -576,8 +689,10 @@ void block_wall_contacts(const WallLaw& law, std::uint32_t i0, std::uint32_t i1,
   }
 }
 
-// Returns the largest |x − x_ref|² of the block.
-double block_motion(std::uint32_t i0, std::uint32_t i1, double dt, double alpha, Vec3* __restrict x,
+// Returns the largest |x − x_ref|² of the block (periodic: |x − A·x_ref|², A = h(t+Δt)·h_ref⁻¹ the
+// affine map since the rebuild, so that only the fluctuation counts).
+template <bool Periodic>
+double block_motion(const Mat3& L, const Mat3& affine_since_ref, std::uint32_t i0, std::uint32_t i1, double dt, double alpha, Vec3* __restrict x,
                     Vec3* __restrict v, Vec3* __restrict w, Vec3* __restrict f, Vec3* __restrict t,
                     const double* __restrict inv_m, const double* __restrict inv_I, const Vec3* __restrict xr,
                     const std::uint32_t* __restrict rev_start, const std::uint32_t* __restrict rev_pair,
@@ -609,36 +724,73 @@ double block_motion(std::uint32_t i0, std::uint32_t i1, double dt, double alpha,
     }
     v[k] = vk;
     w[k] = wk;
-    const Vec3 xn = x[k] + dt * vk;
-    x[k] = xn;
-    max_d2 = std::max(max_d2, norm2(xn - xr[k]));
+    if constexpr (Periodic) {
+      const Vec3 xk = x[k];
+      const Vec3 xn = xk + dt * (vk + L * xk);
+      x[k] = xn;
+      max_d2 = std::max(max_d2, norm2(xn - affine_since_ref * xr[k]));
+    } else {
+      const Vec3 xn = x[k] + dt * vk;
+      x[k] = xn;
+      max_d2 = std::max(max_d2, norm2(xn - xr[k]));
+    }
   }
   return max_d2;
 }
 
 }  // namespace
 
-template <class Law, class WallLaw>
+template <bool Periodic, class Law, class WallLaw>
 void World::forces_and_motion(const Law& law, const WallLaw& wall_law) {
   const int nt = def_.threads;
   double max_d2 = 0;
+  CellPass cp;
+  Mat3 affine_since_ref = Mat3::identity();
+  if constexpr (Periodic) {
+    cp = CellPass{image_.data(), cell_.h, cell_.velocity_gradient, sphere_stress_.data(), sphere_stiffness_.data(),
+                  sphere_contacts_.data()};
+    Mat3 step_map = Mat3::identity();
+    Mat3 ldt = cell_.velocity_gradient;
+    ldt *= dt_;
+    step_map += ldt;
+    affine_since_ref = step_map * cell_.h * inverse(h_ref_);
+  }
 #pragma omp parallel num_threads(nt) reduction(max : max_d2)
   {
     const int b = omp_get_thread_num();
     const std::uint32_t i0 = block_start_[b], i1 = block_start_[b + 1];
-    block_pair_forces(law, i0, i1, dt_, p_.x.data(), p_.v.data(), p_.w.data(), p_.r.data(),
+    block_pair_forces<Periodic>(law, cp, i0, i1, dt_, p_.x.data(), p_.v.data(), p_.w.data(), p_.r.data(),
                                       p_.inv_m.data(), p_.f.data(), p_.t.data(), pair_start_.data(), pair_j_.data(),
                                       shear_.data(), fn_.data(), pf_.data(), pt_.data(), touching_.data(), gathers_.data());
     block_wall_contacts(wall_law, i0, i1, dt_, walls_, p_.x.data(), p_.v.data(), p_.w.data(), p_.r.data(),
                         p_.inv_m.data(), wall_start_.data(), wc_face_.data(), wc_shear_.data(), wc_force_.data(),
                         wc_torque_.data(), wc_fn_.data(), wc_active_.data());
 #pragma omp barrier
-    max_d2 = block_motion(i0, i1, dt_, def_.local_damping, p_.x.data(), p_.v.data(), p_.w.data(), p_.f.data(),
+    max_d2 = block_motion<Periodic>(cp.L, affine_since_ref, i0, i1, dt_, def_.local_damping, p_.x.data(), p_.v.data(), p_.w.data(), p_.f.data(),
                           p_.t.data(), p_.inv_m.data(), p_.inv_I.data(), x_ref_.data(), rev_start_.data(),
                           rev_pair_.data(), pf_.data(), pt_.data(), wall_start_.data(), wc_force_.data(),
                           wc_torque_.data());
   }
   max_disp_ = std::max(max_disp_, std::sqrt(max_d2));
+}
+
+void World::sum_cell_stress() {
+  // Serial, in slot order: the same sums at any thread count (the pair loop left each sphere's
+  // own share, summed in j order by one thread).
+  Mat3 s, k;
+  std::uint64_t c = 0;
+  for (std::size_t i = 0; i < sphere_stress_.size(); ++i) {
+    if (sphere_contacts_[i] == 0) continue;
+    s += sphere_stress_[i];
+    k += sphere_stiffness_[i];
+    c += sphere_contacts_[i];
+  }
+  const double inv_v = 1.0 / cell_.volume();
+  s *= inv_v;
+  cell_.contact_stress = s;
+  k *= max_normal_stiffness(def_.particle_law) * inv_v;
+  cell_.stiffness = k;
+  cell_.contacts = static_cast<int>(c);
 }
 
 void World::sum_wall_forces() {
@@ -663,28 +815,39 @@ Expected<void> World::check_finite() const {
   for (int a = 0; a < 3; ++a)
     if (!std::isfinite(walls_.lo[a]) || !std::isfinite(walls_.hi[a]))
       return make_error("non-finite wall position at step {}", steps_);
+  if (periodic_ && !(std::isfinite(cell_.volume()) && cell_.volume() > 0))
+    return make_error("periodic cell degenerate or non-finite at step {} (volume {} m^3)", steps_, cell_.volume());
   return {};
 }
 
 Expected<void> World::step(std::uint64_t nsteps) {
   for (std::uint64_t s = 0; s < nsteps; ++s) {
     auto t0 = Clock::now();
-    update_neighbours_if_needed();
+    if (auto r = update_neighbours_if_needed(); !r) return r;
     auto t1 = Clock::now();
     profile_.seconds[static_cast<int>(Stage::Neighbours)] += std::chrono::duration<double>(t1 - t0).count();
     std::visit(
         [&](const auto& law, const auto& wall_law) {
           using L = std::decay_t<decltype(law)>;
           using WL = std::decay_t<decltype(wall_law)>;
-          forces_and_motion<L, WL>(law, wall_law);
+          if (periodic_) forces_and_motion<true, L, WL>(law, wall_law);
+          else forces_and_motion<false, L, WL>(law, wall_law);
         },
         def_.particle_law, def_.wall_law);
     auto t2 = Clock::now();
     profile_.seconds[static_cast<int>(Stage::ForcesAndMotion)] += std::chrono::duration<double>(t2 - t1).count();
-    sum_wall_forces();
-    for (int fc = 0; fc < face_count; ++fc) {
-      const Face f = static_cast<Face>(fc);
-      walls_.set_position(f, walls_.position(f) + walls_.velocity[fc] * dt_);
+    if (periodic_) {
+      sum_cell_stress();
+      Mat3 step_map = Mat3::identity(), ldt = cell_.velocity_gradient;
+      ldt *= dt_;
+      step_map += ldt;
+      cell_.h = step_map * cell_.h;
+    } else {
+      sum_wall_forces();
+      for (int fc = 0; fc < face_count; ++fc) {
+        const Face f = static_cast<Face>(fc);
+        walls_.set_position(f, walls_.position(f) + walls_.velocity[fc] * dt_);
+      }
     }
     time_ += dt_;
     ++steps_;

@@ -1,5 +1,6 @@
 #pragma once
-// The DEM engine: spheres in a box of six rigid walls, advanced by a fixed pipeline of stages.
+// The DEM engine: spheres in a box of six rigid walls or in a periodic cell (dem/periodic_cell.hpp),
+// advanced by a fixed pipeline of stages.
 //
 // One step (World::step), stage by stage (docs/architecture.md has the read/write table):
 //   1. Neighbours   rebuild the Verlet pair list and the wall candidates when some sphere moved
@@ -10,7 +11,9 @@
 //                   the block's motion: gather of the reactions not added directly, local
 //                   damping, leapfrog update of velocities and positions, displacement tracking.
 //   3. WallTotals   wall forces summed over the wall contacts (serial, fixed order).
-//   4. Walls        wall positions advance by their velocities; end-of-step hooks run.
+//   4. Walls        wall positions advance by their velocities (periodic cell: the contact
+//                   stress is summed in slot order and the cell advances h ← (I + L·Δt)·h);
+//                   end-of-step hooks run.
 //
 // Determinism. Every sum over contacts has a fixed order. In deterministic mode (default) the
 // force on sphere k is always ((Σ over pairs (i, k), in i order) + (Σ over its own pairs (k, j),
@@ -40,6 +43,7 @@
 #include "dem/contact_law.hpp"
 #include "dem/neighbor/pair_search.hpp"
 #include "dem/particle_store.hpp"
+#include "dem/periodic_cell.hpp"
 #include "dem/wall_box.hpp"
 
 namespace grainlab::dem {
@@ -100,10 +104,17 @@ struct Measures {
   /// rest has ≈ 0; a network that creeps under a constant stress has a lasting share of sliding
   /// contacts (docs/specimens.md §3). 0 before the first step.
   double sliding_fraction = 0;
-  Mat3 love_weber_stress;            ///< (1/V)Σ f⊗l over all contacts, V = box volume [Pa]
-  Vec3 wall_stress;                  ///< normal stress on each axis from the wall forces [Pa]
+  Mat3 love_weber_stress;            ///< (1/V)Σ f⊗l over all contacts, V = box or cell volume [Pa]
+  /// (1/V)Σ m·u⊗u [Pa], u the velocity (the fluctuation in a periodic cell): the kinetic part of
+  /// the mean stress, reported beside the contact part (negligible in a quasi-static test).
+  Mat3 kinetic_stress;
+  Vec3 wall_stress;                  ///< normal stress on each axis from the wall forces [Pa] (0 in a periodic cell)
+  /// The normal stress the boundary carries on each axis [Pa]: wall_stress in the wall box, the
+  /// diagonal of the cell's contact stress (Love–Weber over the cell) in a periodic cell. The
+  /// stress a servo controls and a test reports as σ_xx, σ_yy, σ_zz.
+  Vec3 boundary_stress;
   double solid_volume = 0;           ///< Σ 4/3πr³ [m³]
-  double box_volume = 0;             ///< [m³]
+  double box_volume = 0;             ///< wall box or periodic cell volume [m³]
   double void_ratio = 0;             ///< (V − V_s)/V_s
 };
 
@@ -194,6 +205,10 @@ class World {
   /// the critical step) and builds the engine.
   static Expected<World> create(const WorldDef& def, std::span<const SphereInit> spheres,
                                 const WallBox& box);
+  /// The same in a periodic cell (no walls): centres anywhere (wrapped into the cell), `v` the
+  /// fluctuating velocity; every width of the cell at least 2·(2·r_max + skin).
+  static Expected<World> create(const WorldDef& def, std::span<const SphereInit> spheres,
+                                const PeriodicCell& cell);
 
   /// Advances `n` steps. Fails (and stops) if the state becomes non-finite.
   Expected<void> step(std::uint64_t n = 1);
@@ -207,6 +222,13 @@ class World {
 
   WallBox& walls() { return walls_; }
   const WallBox& walls() const { return walls_; }
+  /// A periodic cell instead of walls (then walls() is an empty box that nothing touches).
+  bool periodic() const { return periodic_; }
+  /// The cell of a periodic world; set its velocity_gradient to deform it.
+  PeriodicCell& cell() { return cell_; }
+  const PeriodicCell& cell() const { return cell_; }
+  /// The volume the spheres fill: the wall box's or the cell's [m³].
+  double volume() const { return periodic_ ? cell_.volume() : walls_.volume(); }
 
   double time_step() const { return dt_; }
   double time() const { return time_; }
@@ -260,13 +282,23 @@ class World {
 
  private:
   World() = default;
-  void update_neighbours_if_needed();
-  void rebuild_pairs();
+  Expected<void> init_spheres(const WorldDef& def, std::span<const SphereInit> spheres);
+  Expected<void> update_neighbours_if_needed();
+  Expected<void> rebuild_pairs();
+  void wrap_into_cell();
+  /// Branch vector of pair q of sphere i: x_j − x_i (+ h·n in a periodic cell).
+  Vec3 branch(std::uint32_t i, std::uint32_t q) const {
+    Vec3 d = p_.x[pair_j_[q]] - p_.x[i];
+    if (periodic_ && !image_[q].is_zero())
+      d += cell_.h * Vec3{double(image_[q].n[0]), double(image_[q].n[1]), double(image_[q].n[2])};
+    return d;
+  }
+  void sum_cell_stress();
   void rebuild_walls();
   void resort_particles();
   void partition_blocks();
   void repartition();  // new thread count or mode: blocks and gather lists only, no rebuild
-  template <class Law, class WallLaw>
+  template <bool Periodic, class Law, class WallLaw>
   void forces_and_motion(const Law& law, const WallLaw& wall_law);
   void sum_wall_forces();
   Expected<void> check_finite() const;
@@ -305,6 +337,19 @@ class World {
   double growth_ = 0;                      // radius growth since the last pair rebuild [m]
   std::uint64_t rebuilds_ = 0;
   bool force_rebuild_ = true;
+
+  // Periodic cell (periodic_ = true): the cell, its shape at the last pair rebuild, the image of
+  // each pair, and each sphere's share of Σ f⊗d and of the stiffness sum (its own pairs, in j
+  // order), summed in slot order after the force pass so the cell stress is the same at any
+  // thread count.
+  bool periodic_ = false;
+  PeriodicCell cell_;
+  Mat3 h_ref_;
+  std::vector<PairImage> image_;
+  std::vector<Mat3> sphere_stress_;
+  std::vector<Mat3> sphere_stiffness_;
+  std::vector<std::uint32_t> sphere_contacts_;
+  std::vector<PairImage> scratch_images_;
 
   std::vector<EndOfStepHook> hooks_;
   StepProfile profile_;

@@ -15,7 +15,7 @@ void World::for_each_contact(const std::function<void(const ContactView&)>& fn) 
   for (std::uint32_t i = 0; i < n; ++i) {
     for (std::uint32_t q = pair_start_[i]; q < pair_start_[i + 1]; ++q) {
       const std::uint32_t j = pair_j_[q];
-      const Vec3 d = p_.x[j] - p_.x[i];
+      const Vec3 d = branch(i, q);
       const double dist = norm(d);
       const double delta = p_.r[i] + p_.r[j] - dist;
       if (!(delta > 0)) continue;
@@ -90,6 +90,7 @@ RegionPorosity porosity_in_sphere(const World& w, const Vec3& centre, double rad
 }
 
 SphereRegion central_sphere_region(const World& w) {
+  if (w.periodic()) return {};  // no walls, no wall layer to leave out: the whole cell is the interior
   const WallBox& b = w.walls();
   const auto& r = w.particles().r;
   const double d_max = r.empty() ? 0.0 : 2.0 * *std::max_element(r.begin(), r.end());
@@ -171,17 +172,24 @@ Measures World::measure() const {
   if (n > n0 + n1)
     m.coordination_no_rattlers = (2.0 * static_cast<double>(m.contacts) - static_cast<double>(n1)) /
                                  static_cast<double>(n - n0 - n1);
-  m.box_volume = walls_.volume();
+  m.box_volume = volume();
   lw *= 1.0 / m.box_volume;
   m.love_weber_stress = lw;
-  for (int a = 0; a < 3; ++a) m.wall_stress[a] = walls_.normal_stress(a);
+  for (std::size_t k = 0; k < n; ++k) m.kinetic_stress += outer((1.0 / p_.inv_m[k]) * p_.v[k], p_.v[k]);
+  m.kinetic_stress *= 1.0 / m.box_volume;
+  if (periodic_) {
+    for (int a = 0; a < 3; ++a) m.boundary_stress[a] = cell_.contact_stress(a, a);
+  } else {
+    for (int a = 0; a < 3; ++a) m.wall_stress[a] = walls_.normal_stress(a);
+    m.boundary_stress = m.wall_stress;
+  }
   m.void_ratio = m.solid_volume > 0 ? (m.box_volume - m.solid_volume) / m.solid_volume : 0.0;
   // Elastic energy of every touching contact.
   std::visit(
       [&](const auto& law) {
         for (std::uint32_t i = 0; i + 1 < pair_start_.size(); ++i)
           for (std::uint32_t q = pair_start_[i]; q < pair_start_[i + 1]; ++q) {
-            const double delta = p_.r[i] + p_.r[pair_j_[q]] - norm(p_.x[pair_j_[q]] - p_.x[i]);
+            const double delta = p_.r[i] + p_.r[pair_j_[q]] - norm(branch(i, q));
             if (delta > 0) m.elastic_energy += law.elastic_energy(delta, shear_[q]);
           }
       },
@@ -223,6 +231,11 @@ std::uint64_t World::state_hash() const {
   h.add_value(walls_.force);
   h.add_value(time_);
   h.add_value(steps_);
+  if (periodic_) {  // (not added for the wall box, whose hashes stay those of earlier builds)
+    h.add_value(cell_.h);
+    h.add_value(cell_.velocity_gradient);
+    h.add(std::span<const PairImage>(image_));
+  }
   return h.value();
 }
 

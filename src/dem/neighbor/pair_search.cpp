@@ -152,4 +152,109 @@ void find_pairs_brute_force(std::span<const Vec3> x, std::span<const double> r, 
     }
 }
 
+bool periodic_widths_suffice(const PeriodicCell& cell, double r_max, double skin) {
+  return cell.min_width() >= 2.0 * (2.0 * r_max + skin);
+}
+
+void find_pairs_periodic(std::span<const Vec3> x, std::span<const double> r, double skin, const Mat3& h,
+                         int threads, std::vector<PairKey>& keys, std::vector<PairImage>& images) {
+  keys.clear();
+  images.clear();
+  const std::size_t n = x.size();
+  if (n < 2) return;
+  const double r_max = *std::max_element(r.begin(), r.end());
+  const Mat3 h_inv = inverse(h);
+  PeriodicCell cell;
+  cell.h = h;
+  double margin[3];  // a pair closer than 2·r_max + skin differs by less than this in s_a
+  for (int a = 0; a < 3; ++a) margin[a] = (2.0 * r_max + skin) / cell.width(a);
+  // The spheres, then their ghosts (owner and image).
+  std::vector<Vec3> xs(x.begin(), x.end());
+  std::vector<double> rs(r.begin(), r.end());
+  std::vector<std::uint32_t> owner;
+  std::vector<PairImage> ghost_image;
+  for (std::size_t k = 0; k < n; ++k) {
+    const Vec3 s = h_inv * x[k];
+    int lo[3], hi[3];
+    for (int a = 0; a < 3; ++a) {
+      lo[a] = s[a] > 1.0 - margin[a] ? -1 : 0;  // a ghost one cell back: near the far face
+      hi[a] = s[a] < margin[a] ? 1 : 0;         // one cell on: near the near face
+    }
+    for (int nz = lo[2]; nz <= hi[2]; ++nz)
+      for (int ny = lo[1]; ny <= hi[1]; ++ny)
+        for (int nx = lo[0]; nx <= hi[0]; ++nx) {
+          if (nx == 0 && ny == 0 && nz == 0) continue;
+          PairImage im;
+          im.n[0] = static_cast<std::int8_t>(nx);
+          im.n[1] = static_cast<std::int8_t>(ny);
+          im.n[2] = static_cast<std::int8_t>(nz);
+          xs.push_back(x[k] + h * Vec3{static_cast<double>(nx), static_cast<double>(ny), static_cast<double>(nz)});
+          rs.push_back(r[k]);
+          owner.push_back(static_cast<std::uint32_t>(k));
+          ghost_image.push_back(im);
+        }
+  }
+  std::vector<PairKey> found;
+  find_pairs_multilevel(xs, rs, skin, threads, found);
+  // Map to sphere pairs; a pair across a face is found from both sides (i with j's ghost, j
+  // with i's ghost at the opposite image), so equal entries are dropped after the sort.
+  std::vector<std::pair<PairKey, std::uint32_t>> mapped;
+  mapped.reserve(found.size());
+  auto pack = [](const PairImage& im) {
+    return static_cast<std::uint32_t>(static_cast<std::uint8_t>(im.n[0])) |
+           static_cast<std::uint32_t>(static_cast<std::uint8_t>(im.n[1])) << 8 |
+           static_cast<std::uint32_t>(static_cast<std::uint8_t>(im.n[2])) << 16;
+  };
+  for (const PairKey key : found) {
+    const std::uint32_t a = key_i(key), b = key_j(key);  // a < b
+    if (a >= n) continue;                               // two ghosts: found between spheres too
+    if (b < n) {
+      mapped.push_back({key, 0});
+      continue;
+    }
+    const std::uint32_t j = owner[b - n];
+    PairImage im = ghost_image[b - n];
+    if (j == a) continue;  // a sphere and its own image: impossible in a wide enough cell
+    if (j < a) {
+      for (auto& c : im.n) c = static_cast<std::int8_t>(-c);
+      mapped.push_back({make_pair_key(j, a), pack(im)});
+    } else {
+      mapped.push_back({make_pair_key(a, j), pack(im)});
+    }
+  }
+  std::sort(mapped.begin(), mapped.end());
+  mapped.erase(std::unique(mapped.begin(), mapped.end()), mapped.end());
+  keys.reserve(mapped.size());
+  images.reserve(mapped.size());
+  for (const auto& [key, packed] : mapped) {
+    keys.push_back(key);
+    PairImage im;
+    for (int a = 0; a < 3; ++a) im.n[a] = static_cast<std::int8_t>((packed >> (8 * a)) & 0xffu);
+    images.push_back(im);
+  }
+}
+
+void find_pairs_periodic_brute_force(std::span<const Vec3> x, std::span<const double> r, double skin,
+                                     const Mat3& h, std::vector<PairKey>& keys, std::vector<PairImage>& images) {
+  keys.clear();
+  images.clear();
+  for (std::size_t i = 0; i < x.size(); ++i)
+    for (std::size_t j = i + 1; j < x.size(); ++j) {
+      const double reach = r[i] + r[j] + skin;
+      for (int nz = -1; nz <= 1; ++nz)
+        for (int ny = -1; ny <= 1; ++ny)
+          for (int nx = -1; nx <= 1; ++nx) {
+            const Vec3 shift = h * Vec3{static_cast<double>(nx), static_cast<double>(ny), static_cast<double>(nz)};
+            if (norm2(x[j] + shift - x[i]) < reach * reach) {
+              keys.push_back(make_pair_key(static_cast<std::uint32_t>(i), static_cast<std::uint32_t>(j)));
+              PairImage im;
+              im.n[0] = static_cast<std::int8_t>(nx);
+              im.n[1] = static_cast<std::int8_t>(ny);
+              im.n[2] = static_cast<std::int8_t>(nz);
+              images.push_back(im);
+            }
+          }
+    }
+}
+
 }  // namespace grainlab::dem

@@ -15,6 +15,7 @@
 #include <vector>
 
 #include "core/vec3.hpp"
+#include "dem/periodic_cell.hpp"
 
 namespace grainlab::dem {
 
@@ -31,6 +32,22 @@ void find_pairs_multilevel(std::span<const Vec3> x, std::span<const double> r, d
 
 void find_pairs_brute_force(std::span<const Vec3> x, std::span<const double> r, double skin,
                             std::vector<PairKey>& out);
+
+/// Candidate pairs in the periodic cell h: every (i, j), i < j, with an image n such that
+/// |x_j + h·n − x_i| < r_i + r_j + skin, sorted by (i, j), `images[q]` the image of pair q. The
+/// positions lie in the cell (reduced coordinates in [0, 1]). A pair has one image at most when
+/// every width of the cell is at least 2·(2·r_max + skin), which the caller checks
+/// (periodic_widths_suffice). The search runs find_pairs_multilevel on the spheres and their
+/// ghosts: the copies x + h·n of those within 2·r_max + skin of a face.
+void find_pairs_periodic(std::span<const Vec3> x, std::span<const double> r, double skin, const Mat3& h,
+                         int threads, std::vector<PairKey>& keys, std::vector<PairImage>& images);
+
+/// O(N²·27) oracle of find_pairs_periodic.
+void find_pairs_periodic_brute_force(std::span<const Vec3> x, std::span<const double> r, double skin,
+                                     const Mat3& h, std::vector<PairKey>& keys, std::vector<PairImage>& images);
+
+/// Whether the cell is wide enough for one image per pair: min width ≥ 2·(2·r_max + skin).
+bool periodic_widths_suffice(const PeriodicCell& cell, double r_max, double skin);
 
 /// Number of grid levels find_pairs_multilevel uses for these radii.
 int multilevel_level_count(std::span<const double> r);

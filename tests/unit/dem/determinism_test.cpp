@@ -4,6 +4,7 @@
 
 #include <filesystem>
 
+#include "dem/cell_servo.hpp"
 #include "support/scenes.hpp"
 
 using namespace grainlab;
@@ -29,7 +30,57 @@ World squeezed_assembly(int threads, bool deterministic) {
   return w;
 }
 
+// The same in a periodic cell: a loose frictional cloud with random velocities (spheres cross
+// the faces and are wrapped) compressed by the cell servo to 200 kPa, so that contacts across
+// the faces form, the cell shrinks and the neighbour list is rebuilt with new images.
+void install_cell_servo(World& w) {
+  w.add_end_of_step_hook([](World& world) {
+    const std::array<CellAxisCommand, 3> cmd{{{true, 200e3}, {true, 200e3}, {true, 200e3}}};
+    set_axial_rates(world.cell(), cell_servo_rates(world.cell(), cmd, 0.5, cell_max_strain_rates(world.cell(), 5.0),
+                                                   world.time_step()));
+  });
+}
+World periodic_assembly(int threads, bool deterministic) {
+  const double L = 6e-3;
+  auto s = test::random_cloud(500, 0.28e-3, 0.45e-3, test::cube_box(L), 77, 2500.0, 2.0);  // φ ≈ 0.49
+  WorldDef def;
+  def.particle_law = LinearSpringCoulomb{.k_n = 3e7, .k_s = 1e7, .mu = 0.453};
+  def.local_damping = 0.3;
+  def.threads = threads;
+  def.deterministic = deterministic;
+  def.resort_every = 2;
+  auto w = World::create(def, s, PeriodicCell::box({L, L, L}));
+  if (!w) throw std::runtime_error(w.error().message);
+  install_cell_servo(*w);
+  return std::move(*w);
+}
+
 }  // namespace
+
+TEST(Determinism, PeriodicCellIsIdenticalAtOneAndTwoThreadsAndAfterACheckpoint) {
+  World one = periodic_assembly(1, true), two = periodic_assembly(2, true);
+  ASSERT_TRUE(one.step(8000));
+  ASSERT_TRUE(two.step(8000));
+  EXPECT_EQ(one.state_hash(), two.state_hash());
+  EXPECT_GT(one.profile().pair_rebuilds, 5u);
+  const Measures m = one.measure();
+  EXPECT_GT(m.contacts, 300u);
+  std::size_t across = 0;
+  one.for_each_contact([&](const ContactView& c) { across += norm(c.branch - (one.particles().x[c.b] - one.particles().x[c.a])) > 0; });
+  EXPECT_GT(across, 20u) << "contacts across the cell faces";
+  EXPECT_LT(one.cell().volume(), 0.9 * 6e-3 * 6e-3 * 6e-3) << "the servo compressed the cell";
+
+  const auto path = std::filesystem::temp_directory_path() / "grainlab_ckpt_periodic.bin";
+  ASSERT_TRUE(two.save_checkpoint(path));
+  ASSERT_TRUE(two.step(2000));
+  auto back = World::load_checkpoint(path);
+  ASSERT_TRUE(back) << back.error().message;
+  ASSERT_TRUE(back->periodic());
+  install_cell_servo(*back);
+  ASSERT_TRUE(back->step(2000));
+  EXPECT_EQ(back->state_hash(), two.state_hash());
+  std::filesystem::remove(path);
+}
 
 TEST(Determinism, SameInputSameThreadsSameHash) {
   for (bool det : {true, false}) {
