@@ -10,7 +10,7 @@
 
 #include "cli/command.hpp"
 #include "io/provenance.hpp"
-#include "dem/wall_servo.hpp"
+#include "dem/boundary_control.hpp"
 #include "schema/material.hpp"
 #include "packing/servo_compaction.hpp"
 #include "packing/text_packing.hpp"
@@ -128,7 +128,7 @@ int run_bench(const BenchOptions& o) {
     auto a = packing::build_dense_assembly(assembly_def(*bc, o.seed, o.threads), [](std::uint64_t s, const dem::Measures& m) {
       if (s % 20000 == 0)
         fmt::print(stderr, "  step {:>8}  sigma = {:.0f} {:.0f} {:.0f} kPa  e = {:.3f}  unbalanced = {:.2e}\n", s,
-                   m.wall_stress.x / 1e3, m.wall_stress.y / 1e3, m.wall_stress.z / 1e3, m.void_ratio,
+                   m.boundary_stress.x / 1e3, m.boundary_stress.y / 1e3, m.boundary_stress.z / 1e3, m.void_ratio,
                    m.unbalanced_max_ratio);
     });
     if (!a) {
@@ -148,12 +148,10 @@ int run_bench(const BenchOptions& o) {
   }
   w.set_threads(o.threads);
   w.set_deterministic(!o.nondeterministic);
-  dem::WallServoDef sd;
-  sd.target_stress = {400e3, 400e3, 400e3};
-  sd.contact_stiffness = 3.0e7;
-  dem::WallServo servo(sd);
+  // The servo hold at 400 kPa of the loaded benchmark state (walls or cell: dem::StressServo).
+  auto servo = std::make_shared<dem::StressServo>(dem::StressServo::isotropic(400e3, {0.5, 0.5, 0.0}));
   w.clear_hooks();
-  w.add_end_of_step_hook([servo](dem::World& wd) { servo.apply(wd); });
+  w.add_end_of_step_hook([servo](dem::World& wd) { servo->apply(wd); });
   // Warm-up (first rebuild after the thread change, caches), then the timed loop.
   if (auto r = w.step(200); !r) {
     fmt::print(stderr, "grainlab bench: {}\n", r.error().message);
@@ -183,7 +181,7 @@ int run_bench(const BenchOptions& o) {
                       {"state_hash", fmt::format("{:016x}", w.state_hash())},  // same input, same bits
                       {"void_ratio", m.void_ratio},
                       {"coordination", m.coordination},
-                      {"wall_stress_kPa", {m.wall_stress.x / 1e3, m.wall_stress.y / 1e3, m.wall_stress.z / 1e3}},
+                      {"wall_stress_kPa", {m.boundary_stress.x / 1e3, m.boundary_stress.y / 1e3, m.boundary_stress.z / 1e3}},
                       {"preparation_s", prep_seconds},
                       {"provenance", io::provenance_json("grainlab bench")}};
   nlohmann::json stages;

@@ -51,7 +51,7 @@ int run_demo(const DemoOptions& o) {
   auto a = packing::build_dense_assembly(def, [](std::uint64_t s, const dem::Measures& m) {
     if (s % 10000 == 0)
       fmt::print(stderr, "  servo step {:>7}  sigma = {:5.0f} {:5.0f} {:5.0f} kPa  e = {:.3f}  Z = {:.2f}  unbalanced = {:.2e}\n",
-                 s, m.wall_stress.x / 1e3, m.wall_stress.y / 1e3, m.wall_stress.z / 1e3, m.void_ratio,
+                 s, m.boundary_stress.x / 1e3, m.boundary_stress.y / 1e3, m.boundary_stress.z / 1e3, m.void_ratio,
                  m.coordination, m.unbalanced_max_ratio);
   });
   if (!a) {
@@ -82,7 +82,7 @@ int run_demo(const DemoOptions& o) {
       {"coordination_no_rattlers", m.coordination_no_rattlers},
       {"unbalanced_max_ratio", m.unbalanced_max_ratio},
       {"unbalanced_mean_ratio", m.unbalanced_mean_ratio},
-      {"wall_stress_kPa", {m.wall_stress.x / 1e3, m.wall_stress.y / 1e3, m.wall_stress.z / 1e3}},
+      {"wall_stress_kPa", {m.boundary_stress.x / 1e3, m.boundary_stress.y / 1e3, m.boundary_stress.z / 1e3}},
       {"love_weber_stress_kPa", {m.love_weber_stress(0, 0) / 1e3, m.love_weber_stress(1, 1) / 1e3,
                                  m.love_weber_stress(2, 2) / 1e3}},
       {"seed", o.seed},
@@ -102,8 +102,8 @@ int run_demo(const DemoOptions& o) {
   }
   fmt::print("{} spheres at 400 kPa: e = {:.3f}, Z = {:.2f}, unbalanced = {:.2e}\n", w.particles().size(),
              m.void_ratio, m.coordination, m.unbalanced_max_ratio);
-  fmt::print("wall stress {:.1f} {:.1f} {:.1f} kPa, Love-Weber {:.1f} {:.1f} {:.1f} kPa\n", m.wall_stress.x / 1e3,
-             m.wall_stress.y / 1e3, m.wall_stress.z / 1e3, m.love_weber_stress(0, 0) / 1e3,
+  fmt::print("wall stress {:.1f} {:.1f} {:.1f} kPa, Love-Weber {:.1f} {:.1f} {:.1f} kPa\n", m.boundary_stress.x / 1e3,
+             m.boundary_stress.y / 1e3, m.boundary_stress.z / 1e3, m.love_weber_stress(0, 0) / 1e3,
              m.love_weber_stress(1, 1) / 1e3, m.love_weber_stress(2, 2) / 1e3);
   fmt::print("{} steps in {:.2f} s ({:.3g} particle-steps/s), {} neighbour rebuilds\n", prof.steps, step_seconds, ps,
              prof.pair_rebuilds);

@@ -148,6 +148,7 @@ Expected<World> World::load_checkpoint(const std::filesystem::path& path) {
   if (auto v = w.def_.validate(); !v) return make_error("checkpoint '{}': {}", path.string(), v.error().message);
   if (w.touching_.size() != w.pair_j_.size() || (w.periodic_ && w.image_.size() != w.pair_j_.size()))
     return make_error("checkpoint '{}' is inconsistent (contact flags)", path.string());
+  w.def_.boundary = w.periodic_ ? Boundary::Periodic : Boundary::Walls;
   if (w.periodic_) {
     w.sphere_stress_.resize(n);
     w.sphere_stiffness_.resize(n);

@@ -74,6 +74,12 @@ Expected<World> World::create(const WorldDef& def, std::span<const SphereInit> s
   for (int a = 0; a < 3; ++a)
     if (!std::isfinite(box.lo[a]) || !std::isfinite(box.hi[a]) || !(box.hi[a] > box.lo[a]))
       return make_error("wall box: axis {} has lo = {} >= hi = {}", "xyz"[a], box.lo[a], box.hi[a]);
+  if (def.boundary == Boundary::Periodic) {
+    // The box is the initial cell: same edges, centres taken relative to its lo corner.
+    std::vector<SphereInit> shifted(spheres.begin(), spheres.end());
+    for (SphereInit& s : shifted) s.x -= box.lo;
+    return create(def, shifted, PeriodicCell::box(box.hi - box.lo));
+  }
   for (std::size_t k = 0; k < spheres.size(); ++k)
     for (int a = 0; a < 3; ++a)
       if (spheres[k].x[a] < box.lo[a] || spheres[k].x[a] > box.hi[a])
@@ -119,6 +125,7 @@ Expected<void> World::init_spheres(const WorldDef& def, std::span<const SphereIn
   if (auto r = def.validate(); !r) return r.error();
   if (spheres.size() >= 0xffffffffu) return make_error("too many spheres");
   def_ = def;
+  def_.boundary = periodic_ ? Boundary::Periodic : Boundary::Walls;
   p_.resize(spheres.size());
   density_.resize(spheres.size());
   for (std::size_t k = 0; k < spheres.size(); ++k) {

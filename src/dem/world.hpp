@@ -48,6 +48,9 @@
 
 namespace grainlab::dem {
 
+/// What bounds the spheres: six rigid walls, or a periodic cell (no walls; dem/periodic_cell.hpp).
+enum class Boundary : std::int32_t { Walls = 0, Periodic = 1 };
+
 struct WorldDef {
   ContactLaw particle_law = LinearSpringCoulomb{};  ///< sphere–sphere contacts
   ContactLaw wall_law = LinearSpringCoulomb{.mu = 0.0};  ///< sphere–wall (default frictionless)
@@ -60,6 +63,10 @@ struct WorldDef {
   bool deterministic = true;       ///< bit-identical results at any thread count
   int resort_every = 8;            ///< spatial re-sort every this many neighbour rebuilds (≥ 1)
   int finite_check_every = 256;    ///< steps between checks that the state is finite
+  /// Walls: World::create's box is a wall box. Periodic: it is the initial periodic cell (an
+  /// orthorhombic cell of the box's edges, origin at the box's lo corner), so that every builder
+  /// that makes a box makes a cell too.
+  Boundary boundary = Boundary::Walls;
 
   Expected<void> validate() const;
 };

@@ -14,12 +14,8 @@ Expected<CompactionReport> compact_isotropically(
     const std::function<void(std::uint64_t, const dem::Measures&)>& progress) {
   if (!(def.target_stress > 0)) return make_error("target stress must be > 0 Pa, got {}", def.target_stress);
   const auto t0 = std::chrono::steady_clock::now();
-  dem::WallServoDef sd;
-  sd.target_stress = {def.target_stress, def.target_stress, def.target_stress};
-  sd.relaxation = def.relaxation;
-  sd.max_speed = def.max_wall_speed;
-  sd.contact_stiffness = dem::max_normal_stiffness(world.def().wall_law);
-  dem::WallServo servo(sd);
+  // Proportional servo of the walls or the cell (no integral part), applied after every step.
+  dem::StressServo servo = dem::StressServo::isotropic(def.target_stress, {def.relaxation, def.max_wall_speed, 0.0});
   CompactionReport rep;
   std::uint64_t window = def.settle_window;
   if (window == 0 && def.settle_inertial_times > 0)
@@ -38,7 +34,7 @@ Expected<CompactionReport> compact_isotropically(
     const dem::Measures m = world.measure();
     e_trace.emplace_back(rep.steps, m.void_ratio);
     if (progress) progress(rep.steps, m);
-    if (servo.max_relative_error(world.walls()) < def.stress_tolerance &&
+    if (servo.max_relative_error(world) < def.stress_tolerance &&
         m.unbalanced_max_ratio < def.unbalanced_tolerance && m.contacts > 0) {
       rep.converged = true;
       break;
@@ -47,12 +43,12 @@ Expected<CompactionReport> compact_isotropically(
       rep.stopped_at_void_ratio = true;
       break;
     }
-    if (settle.settled(rep.steps, m.void_ratio, servo.max_relative_error(world.walls()) < def.stress_tolerance)) {
+    if (settle.settled(rep.steps, m.void_ratio, servo.max_relative_error(world) < def.stress_tolerance)) {
       rep.settled = true;
       break;
     }
   }
-  world.walls().velocity = {};
+  dem::hold_boundary(world);
   const std::uint64_t creep_window =
       window > 0 ? window : dem::inertial_window_steps(world, def.target_stress, dem::creep_window_inertial_times);
   const auto creep = dem::creep_rate(e_trace, creep_window, world.time_step());
@@ -105,8 +101,8 @@ Expected<std::uint64_t> grow_to_stress(dem::World& world, const GrowthDef& def) 
   double cap = def.max_rate;
   std::uint64_t steps = 0;
   for (; steps < def.max_steps; ++steps) {
-    const auto& b = world.walls();
-    const double sigma = (b.normal_stress(0) + b.normal_stress(1) + b.normal_stress(2)) / 3.0;
+    const Vec3 bs = dem::boundary_stress(world);
+    const double sigma = (bs.x + bs.y + bs.z) / 3.0;
     const double err = (def.target_stress - sigma) / def.target_stress;
     if (steps % def.check_every == 0) {
       if (def.stop && def.stop->load()) return make_error("interrupted");

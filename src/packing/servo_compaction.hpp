@@ -1,6 +1,6 @@
 #pragma once
-// Compress a sphere cloud with the six walls to an isotropic target stress (servo-controlled
-// walls, dem::WallServo), and build a dense confined assembly from a grading for the demo and
+// Compress a sphere cloud to an isotropic target stress with its boundary under the stress servo
+// (dem::StressServo: the six walls or the periodic cell), and build a dense confined assembly from a grading for the demo and
 // the benchmark. The study's full preparation (radius expansion to a target void ratio, then
 // consolidation) builds on the same pieces.
 #include <atomic>
@@ -9,7 +9,7 @@
 #include <string>
 
 #include "core/expected.hpp"
-#include "dem/wall_servo.hpp"
+#include "dem/boundary_control.hpp"
 #include "dem/world.hpp"
 #include "grading/grading.hpp"
 

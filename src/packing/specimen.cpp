@@ -110,7 +110,7 @@ class ServoProgress {
     if (!print) return {};
     if (phase_ == "growth") return servo_goal(target, d);
     double worst = 0;
-    for (double sg : {m.wall_stress.x, m.wall_stress.y, m.wall_stress.z})
+    for (double sg : {m.boundary_stress.x, m.boundary_stress.y, m.boundary_stress.z})
       worst = std::max(worst, std::abs(sg - target) / target);
     eta_.update(s - s0_, seconds_since(t0_), {worst / d.stress_tolerance, m.unbalanced_max_ratio / d.unbalanced_tolerance});
     return fmt::format("{} {}", servo_goal(target, d), eta_.text());
@@ -168,11 +168,11 @@ void fill_facts(SpecimenFacts& f, const dem::World& w, const SpecimenDef& def, c
   f.target_cu = tc.cu;
   f.max_passing_error = c.sample.max_passing_error;
   f.size_scale = c.size_scale;
-  const auto& b = w.walls();
-  f.box_lengths = {b.length(0), b.length(1), b.length(2)};
-  f.wall_stress = m.wall_stress;
+  f.boundary = std::string(dem::to_string(w.def().boundary));
+  f.box_lengths = {dem::boundary_length(w, 0), dem::boundary_length(w, 1), dem::boundary_length(w, 2)};
+  f.wall_stress = m.boundary_stress;
   f.love_weber_diagonal = {m.love_weber_stress(0, 0), m.love_weber_stress(1, 1), m.love_weber_stress(2, 2)};
-  f.p = (m.wall_stress.x + m.wall_stress.y + m.wall_stress.z) / 3.0;
+  f.p = (m.boundary_stress.x + m.boundary_stress.y + m.boundary_stress.z) / 3.0;
   f.coordination = m.coordination;
   f.coordination_no_rattlers = m.coordination_no_rattlers;
   f.rattlers = m.rattlers;
@@ -225,7 +225,7 @@ Expected<std::uint64_t> expand_to_void_ratio(dem::World& world, double e_target,
                                              std::optional<double> snapshot_at,
                                              const std::function<Expected<void>(dem::World&)>& on_snapshot) {
   if (!(rate > 0 && rate < 0.1)) return make_error("expansion rate: expected a number in (0, 0.1), got {}", rate);
-  const double V = world.walls().volume();
+  const double V = world.volume();
   double vs = world.measure().solid_volume;
   const double vs_target = V / (1.0 + e_target);
   if (vs_target < vs * (1 - 1e-12))
@@ -252,7 +252,7 @@ Expected<std::uint64_t> expand_to_void_ratio(dem::World& world, double e_target,
 Expected<RelaxReport> relax_fixed_walls(dem::World& world, double tolerance, std::uint64_t max_steps,
                                         std::uint64_t check_every) {
   RelaxReport rep;
-  world.walls().velocity = {};
+  dem::hold_boundary(world);
   while (rep.steps < max_steps) {
     if (auto r = world.step(check_every); !r) return r.error();
     rep.steps += check_every;
@@ -409,7 +409,7 @@ class Preparation {
       std::filesystem::remove(ckpt, ec);
       if (auto r = sw.save_checkpoint(ckpt); !r) return r;
       have_ckpt = true;
-      ckpt_e = sw.walls().volume() / sw.measure().solid_volume - 1;
+      ckpt_e = sw.volume() / sw.measure().solid_volume - 1;
       return {};
     };
     auto ex = expand_to_void_ratio(*w, x, def.expansion_rate,
@@ -421,13 +421,13 @@ class Preparation {
     it.relax_unbalanced = rel->unbalanced;
     say(log, fmt::format("    expanded to e_pre = {:.5f} in {} steps; fixed-wall cycling: {} steps, unbalanced {:.2e}, "
                          "wall stress {:.0f} kPa", x, *ex, rel->steps, rel->unbalanced,
-                         w->measure().wall_stress.x / 1e3));
+                         w->measure().boundary_stress.x / 1e3));
     ServoProgress sp;
     auto c = compact_isotropically(*w, comp, [&](std::uint64_t s, const dem::Measures& m) {
       const std::string tail = sp.tick("servo", s, m, comp.target_stress, comp, s % 20000 == 0);
       if (!tail.empty())
         say(log, fmt::format("    servo step {}: sigma {:.1f} {:.1f} {:.1f} kPa, e = {:.5f}, unbalanced {:.2e} {}", s,
-                             m.wall_stress.x / 1e3, m.wall_stress.y / 1e3, m.wall_stress.z / 1e3, m.void_ratio,
+                             m.boundary_stress.x / 1e3, m.boundary_stress.y / 1e3, m.boundary_stress.z / 1e3, m.void_ratio,
                              m.unbalanced_max_ratio, tail));
     });
     if (!c) return c.error();
@@ -460,7 +460,7 @@ class Preparation {
         const auto m = w->measure();
         say(log, fmt::format("    loose start: e = {:.4f} after {} expansion steps; fixed-wall cycling {} steps, "
                              "wall stress {:.1f} kPa, Z = {:.2f}", m.void_ratio, *ex, rel->steps,
-                             m.wall_stress.x / 1e3, m.coordination));
+                             m.boundary_stress.x / 1e3, m.coordination));
       }
       if (auto r = w->save_checkpoint(ckpt); !r) return r.error();
       have_ckpt = true;
@@ -481,8 +481,8 @@ class Preparation {
                                                  s % 20000 == 0 || std::string_view(phase) == "growth");
                                      if (!tail.empty())
                                        say(log, fmt::format("    {} step {}: sigma {:.1f} {:.1f} {:.1f} kPa, e = {:.5f}, "
-                                                            "unbalanced {:.2e} {}", phase, s, m.wall_stress.x / 1e3,
-                                                            m.wall_stress.y / 1e3, m.wall_stress.z / 1e3,
+                                                            "unbalanced {:.2e} {}", phase, s, m.boundary_stress.x / 1e3,
+                                                            m.boundary_stress.y / 1e3, m.boundary_stress.z / 1e3,
                                                             m.void_ratio, m.unbalanced_max_ratio, tail));
                                    });
     if (!c) return c.error();
@@ -629,8 +629,8 @@ Expected<RestCheck> hold_at_constant_volume(dem::World& w, double inertial_times
     return make_error("rest check: inertial_times must be > 0, got {}", inertial_times);
   const auto t0 = std::chrono::steady_clock::now();
   w.clear_hooks();  // the caller's servos: the walls stay where they are
-  for (double& v : w.walls().velocity) v = 0.0;
-  auto mean_wall_stress = [](const dem::Measures& m) { return (m.wall_stress.x + m.wall_stress.y + m.wall_stress.z) / 3.0; };
+  dem::hold_boundary(w);
+  auto mean_wall_stress = [](const dem::Measures& m) { return (m.boundary_stress.x + m.boundary_stress.y + m.boundary_stress.z) / 3.0; };
   const dem::Measures m0 = w.measure();
   RestCheck r;
   r.inertial_times = inertial_times;
@@ -714,8 +714,8 @@ Expected<IndexVoidRatios> index_void_ratios(const IndexVoidRatioDef& def, const 
                                        s % 200000 == 0 || std::string_view(phase) == "growth");
       if (!tail.empty())
         say(log, fmt::format("    {} {} step {}: sigma {:.2f} {:.2f} {:.2f} kPa, e = {:.5f}, unbalanced {:.2e} {}",
-                             pass == 0 ? "e_min" : "e_max", phase, s, m.wall_stress.x / 1e3, m.wall_stress.y / 1e3,
-                             m.wall_stress.z / 1e3, m.void_ratio, m.unbalanced_max_ratio, tail));
+                             pass == 0 ? "e_min" : "e_max", phase, s, m.boundary_stress.x / 1e3, m.boundary_stress.y / 1e3,
+                             m.boundary_stress.z / 1e3, m.void_ratio, m.unbalanced_max_ratio, tail));
     };
     auto c = compact_with_friction(w, mu, sigma_c, growth, comp, comp, tell);
     if (!c) return c.error();
@@ -742,7 +742,7 @@ Expected<IndexVoidRatios> index_void_ratios(const IndexVoidRatioDef& def, const 
     (pass == 0 ? out.e_min_change_per_window : out.e_max_change_per_window) = de_window;
     (pass == 0 ? out.e_min_unbalanced : out.e_max_unbalanced) = c->final.unbalanced_max_ratio;
     if (pass == 0) {
-      out.box_length = w.walls().length(0);
+      out.box_length = dem::boundary_length(w, 0);
       double dmax = 0;
       std::vector<double> dd(w.particles().size());
       for (std::size_t k = 0; k < dd.size(); ++k) dmax = std::max(dmax, dd[k] = 2 * w.particles().r[k]);
@@ -780,6 +780,7 @@ std::string facts_json(const SpecimenFacts& f, int indent) {
                    {"creep_rate_per_s", it.creep_rate}, {"creep_steps", it.creep_steps}});
   nlohmann::json j = {
       {"method", f.method},
+      {"boundary", f.boundary},
       {"seed", f.seed},
       {"spheres", f.spheres},
       {"e0_target", f.e0_target},
@@ -834,6 +835,7 @@ Expected<SpecimenFacts> parse_facts_json(std::string_view text, std::string_view
       return Vec3{a.at(0).get<double>() * s, a.at(1).get<double>() * s, a.at(2).get<double>() * s};
     };
     f.method = j.at("method").get<std::string>();
+    f.boundary = j.value("boundary", std::string("walls"));  // absent in older files: walls
     f.seed = j.at("seed").get<std::uint64_t>();
     f.spheres = j.at("spheres").get<std::size_t>();
     f.e0_target = j.at("e0_target").get<double>();

@@ -127,6 +127,7 @@ struct PrepIteration {
 /// Everything reported about a specimen (SPEC §2, §5, §6).
 struct SpecimenFacts {
   std::string method;
+  std::string boundary = "walls";  ///< "walls" or "periodic" (dem::Boundary)
   std::uint64_t seed = 0;
   std::size_t spheres = 0;
   double e0_target = 0, e0 = 0;
@@ -142,8 +143,8 @@ struct SpecimenFacts {
   grading::Characteristics realised;  ///< realised grading of the spheres [m]
   double target_d50 = 0, target_cu = 0;  ///< of the target curve (after the size scale)
   double max_passing_error = 0;
-  Vec3 box_lengths;                ///< [m]
-  Vec3 wall_stress;                ///< [Pa] per axis, compression positive
+  Vec3 box_lengths;                ///< [m] (periodic: the cell's widths)
+  Vec3 wall_stress;                ///< [Pa] per axis, compression positive: the boundary's (walls or cell, dem::boundary_stress)
   Vec3 love_weber_diagonal;        ///< [Pa]
   double p = 0;                    ///< mean wall stress [Pa]
   double coordination = 0, coordination_no_rattlers = 0;

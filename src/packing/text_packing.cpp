@@ -20,8 +20,18 @@ Expected<void> write_text_packing(const dem::World& world, const std::filesystem
   const auto& b = world.walls();
   std::vector<std::size_t> slot(p.size());
   for (std::size_t k = 0; k < p.size(); ++k) slot[p.id[k]] = k;
-  std::string out = fmt::format("# box {:.17g} {:.17g} {:.17g} {:.17g} {:.17g} {:.17g}\n", b.lo.x, b.lo.y,
-                                b.lo.z, b.hi.x, b.hi.y, b.hi.z);
+  std::string out;
+  if (world.periodic()) {
+    // The cell's bounding box for readers of the box line, and the cell itself: centres lie in
+    // {h·s : s ∈ [0, 1)³} (wrapped at the last neighbour rebuild).
+    const Mat3& h = world.cell().h;
+    out = fmt::format("# box 0 0 0 {:.17g} {:.17g} {:.17g}\n", h(0, 0), h(1, 1), h(2, 2));
+    out += fmt::format("# periodic cell h (rows) {:.17g} {:.17g} {:.17g} {:.17g} {:.17g} {:.17g} {:.17g} {:.17g} {:.17g}\n",
+                       h(0, 0), h(0, 1), h(0, 2), h(1, 0), h(1, 1), h(1, 2), h(2, 0), h(2, 1), h(2, 2));
+  } else {
+    out = fmt::format("# box {:.17g} {:.17g} {:.17g} {:.17g} {:.17g} {:.17g}\n", b.lo.x, b.lo.y, b.lo.z, b.hi.x,
+                      b.hi.y, b.hi.z);
+  }
   out += "# x_m y_m z_m r_m (grainlab text packing)\n";
   for (std::size_t id = 0; id < p.size(); ++id) {
     const std::size_t k = slot[id];

@@ -12,6 +12,7 @@
 
 #include "analysis/results_json.hpp"
 #include "core/eta.hpp"
+#include "dem/boundary_control.hpp"
 #include "core/output_dir.hpp"
 #include "core/text.hpp"
 #include "io/provenance.hpp"
@@ -207,14 +208,14 @@ json specimen_facts(const dem::World& w) {
     pass.push_back(curve.passing.back());
   }
   const dem::Measures m = w.measure();
-  const auto& b = w.walls();
   const auto ms = packing::measurement_sphere(w);
   // The size rule (packing::SizeRule, docs/specimens.md §8): is this a sample or a handful of grains?
-  const double side = std::min({b.length(0), b.length(1), b.length(2)});
+  const double side = std::min({dem::boundary_length(w, 0), dem::boundary_length(w, 1), dem::boundary_length(w, 2)});
   const packing::SizeRule rule;
   const auto size = packing::check_size(side, ch.d_max, ch.d50, rule);
   return {{"n_spheres", p.size()},
-          {"box_mm", {b.length(0) * 1e3, b.length(1) * 1e3, b.length(2) * 1e3}},
+          {"boundary", dem::to_string(w.def().boundary)},
+          {"box_mm", {dem::boundary_length(w, 0) * 1e3, dem::boundary_length(w, 1) * 1e3, dem::boundary_length(w, 2) * 1e3}},
           {"size",
            {{"box_over_d_max", size.box_over_d_max},
             {"box_over_d50", size.box_over_d50},
@@ -343,7 +344,7 @@ Expected<Specimen> prepare_specimen(const SpecimenSpec& s, const triaxial::Conso
   }
   dem::World& w = *world;
   w.clear_hooks();
-  w.walls().velocity = {};
+  dem::hold_boundary(w);
   std::uint64_t n_checks = 0;
   // The ETA of each consolidation (core/eta.hpp): its clock is restarted before each call.
   PhaseEta eta(c.max_steps);

@@ -12,7 +12,7 @@
 #include <fmt/core.h>
 
 #include "dem/region_measures.hpp"
-#include "dem/wall_servo.hpp"
+#include "dem/boundary_control.hpp"
 #include "grading/grading.hpp"
 #include "labdata/history.hpp"
 
@@ -63,27 +63,20 @@ Expected<void> ShearDef::validate() const {
 // ---- Consolidation -------------------------------------------------------------------------
 
 namespace {
-void servo_faces(dem::WallBox& b, double target, const ServoSettings& sv, double kn, double dt, double* v_integral,
-                 int first, int last);
+dem::ServoGains gains(const ServoSettings& sv) { return {sv.relaxation, sv.max_wall_speed, sv.integral_steps}; }
 }  // namespace
 
 Expected<ConsolidationReport> consolidate(dem::World& world, const ConsolidationDef& def,
                                           const ConsolidationProgress& progress) {
   if (auto v = def.validate(); !v) return v.error();
   const auto t0 = std::chrono::steady_clock::now();
-  dem::WallServoDef sd;
-  sd.target_stress = {def.p0, def.p0, def.p0};
-  sd.relaxation = def.servo.relaxation;
-  sd.max_speed = def.servo.max_wall_speed;
-  sd.contact_stiffness = dem::max_normal_stiffness(world.def().wall_law);
-  dem::WallServo servo(sd);
+  // The stress servo of the walls or the cell, with its integral part, at the end of every step
+  // (and once before the first, so that the boundary moves from the start).
   world.clear_hooks();
-  const double kn = sd.contact_stiffness;
-  auto vi = std::make_shared<std::array<double, 6>>();
-  vi->fill(0.0);
-  const ServoSettings sv = def.servo;
-  world.add_end_of_step_hook([=](dem::World& w) { servo_faces(w.walls(), def.p0, sv, kn, w.time_step(), vi->data(), 0, 6); });
-  servo_faces(world.walls(), def.p0, sv, kn, world.time_step(), vi->data(), 0, 6);
+  auto servo_state = std::make_shared<dem::StressServo>(dem::StressServo::isotropic(def.p0, gains(def.servo)));
+  dem::StressServo& servo = *servo_state;
+  world.add_end_of_step_hook([servo_state](dem::World& w) { servo_state->apply(w); });
+  servo.apply(world);
   ConsolidationReport rep;
   rep.settle_window = dem::inertial_window_steps(world, def.p0, def.settle_inertial_times);
   const double e_start = world.measure().void_ratio;
@@ -99,22 +92,22 @@ Expected<ConsolidationReport> consolidate(dem::World& world, const Consolidation
     }
     rep.steps += def.check_every;
     const dem::Measures m = world.measure();
-    ConsolidationPoint pt{rep.steps, {m.wall_stress.x, m.wall_stress.y, m.wall_stress.z}, m.unbalanced_max_ratio,
+    ConsolidationPoint pt{rep.steps, {m.boundary_stress.x, m.boundary_stress.y, m.boundary_stress.z}, m.unbalanced_max_ratio,
                           m.void_ratio};
     rep.trace.push_back(pt);
     if (progress) progress(pt);
-    if (servo.max_relative_error(world.walls()) < def.stress_tolerance &&
+    if (servo.max_relative_error(world) < def.stress_tolerance &&
         m.unbalanced_max_ratio < def.unbalanced_tolerance && m.contacts > 0) {
       rep.converged = true;
       break;
     }
-    if (settle.settled(rep.steps, m.void_ratio, servo.max_relative_error(world.walls()) < def.stress_tolerance)) {
+    if (settle.settled(rep.steps, m.void_ratio, servo.max_relative_error(world) < def.stress_tolerance)) {
       rep.settled = true;
       break;
     }
   }
   world.clear_hooks();
-  world.walls().velocity = {};
+  dem::hold_boundary(world);
   {
     std::vector<std::pair<std::uint64_t, double>> e_trace{{0, e_start}};
     for (const auto& pt : rep.trace) e_trace.emplace_back(pt.step, pt.void_ratio);
@@ -126,7 +119,7 @@ Expected<ConsolidationReport> consolidate(dem::World& world, const Consolidation
     rep.creep_steps = creep.steps;
   }
   const dem::Measures m = world.measure();
-  rep.max_stress_error = servo.max_relative_error(world.walls());
+  rep.max_stress_error = servo.max_relative_error(world);
   rep.unbalanced = m.unbalanced_max_ratio;
   rep.void_ratio = m.void_ratio;
   rep.wall_seconds = std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count();
@@ -195,16 +188,15 @@ QandP q_and_p(const Mat3& s) { return {s(2, 2) - 0.5 * (s(0, 0) + s(1, 1)), s.tr
 
 HistoryRow ShearTest::measure_row(const dem::World& w, const ShearState& s) {
   const dem::Measures m = w.measure();
-  const dem::WallBox& b = w.walls();
   HistoryRow r;
   r.t = w.time() - s.t0;
-  r.eps_a = (s.lz0 - b.length(2)) / s.lz0;
-  r.eps_v = (s.v0 - b.volume()) / s.v0;
+  r.eps_a = (s.lz0 - dem::boundary_length(w, 2)) / s.lz0;
+  r.eps_v = (s.v0 - w.volume()) / s.v0;
   r.eps_d = r.eps_a - r.eps_v / 3.0;
-  r.sigma1 = m.wall_stress.z;
-  r.sigma2 = m.wall_stress.y;
-  r.sigma3 = m.wall_stress.x;
-  const double s3 = 0.5 * (m.wall_stress.x + m.wall_stress.y);
+  r.sigma1 = m.boundary_stress.z;
+  r.sigma2 = m.boundary_stress.y;
+  r.sigma3 = m.boundary_stress.x;
+  const double s3 = 0.5 * (m.boundary_stress.x + m.boundary_stress.y);
   r.q = r.sigma1 - s3;
   r.p = (r.sigma1 + 2.0 * s3) / 3.0;
   r.du = s.drainage == 1 ? s.p0 - s3 : 0.0;
@@ -250,19 +242,34 @@ void constant_volume_walls(dem::WallBox& b, const ShearState& s, double dt) {
   b.velocity[3] = ((s.cy + 0.5 * s.ly0 * kn) - b.hi.y) / dt;
 }
 
-// The wall servo: proportional (dem::WallServo's stiffness-based gain, the wall takes
-// `relaxation` of the displacement A·Δσ/(N_c·k_n) that would remove its error) plus an integral
-// part v_I ← v_I + v_P/integral_steps, all capped at max_wall_speed. Faces [first, last).
-void servo_faces(dem::WallBox& b, double target, const ServoSettings& sv, double kn, double dt, double* v_integral,
-                 int first, int last) {
-  for (int fc = first; fc < last; ++fc) {
-    const dem::Face f = static_cast<dem::Face>(fc);
-    const double vp = dem::servo_inward_speed(b, f, target, sv.relaxation, sv.max_wall_speed, kn, dt);
-    if (sv.integral_steps > 0)
-      v_integral[fc] = std::clamp(v_integral[fc] + vp / sv.integral_steps, -sv.max_wall_speed, sv.max_wall_speed);
-    const double inward = std::clamp(vp + v_integral[fc], -sv.max_wall_speed, sv.max_wall_speed);
-    b.velocity[fc] = dem::is_plus(f) ? -inward : inward;
-  }
+// The same for a periodic cell: h_xx, h_yy set to their exact values for the current h_zz, and
+// L_xx, L_yy such that the engine's advance h ← (I + L·Δt)·h lands on the next exact values.
+void constant_volume_cell(dem::PeriodicCell& c, const ShearState& s, double dt) {
+  const double lz = c.h(2, 2);
+  const double k = std::sqrt(s.v0 / (s.lx0 * s.ly0 * lz));
+  c.h(0, 0) = s.lx0 * k;
+  c.h(1, 1) = s.ly0 * k;
+  const double lz_next = (1.0 + c.velocity_gradient(2, 2) * dt) * lz;
+  const double kn = std::sqrt(s.v0 / (s.lx0 * s.ly0 * lz_next));
+  c.velocity_gradient(0, 0) = (s.lx0 * kn / c.h(0, 0) - 1.0) / dt;
+  c.velocity_gradient(1, 1) = (s.ly0 * kn / c.h(1, 1) - 1.0) / dt;
+}
+
+// The axial compressive strain rate of the cell for the next step: the platens of the wall box
+// move at the constant speed ε̇·L_z0/2 each, so ε_a = (L_z0 − L_z)/L_z0 grows at ε̇ exactly; the
+// cell matches it with −L_zz = ε̇·L_z0/L_z.
+double cell_axial_rate(const dem::PeriodicCell& c, const ShearState& s) { return s.rate * s.lz0 / c.h(2, 2); }
+
+// The lateral stress servo of a drained test (σ_xx = σ_yy = p0', axis z strain-controlled), with
+// its integral parts kept in the shear state (faces x−, x+, y−, y+ of the walls; axes x, y of a
+// cell) so that a resumed test continues bit-identically.
+void lateral_servo(dem::World& w, ShearState& s) {
+  const double axial = w.periodic() ? cell_axial_rate(w.cell(), s) : 0.0;
+  dem::StressServo servo({{{true, s.p0}, {true, s.p0}, {false, 0.0, axial}}},
+                         {s.relaxation, s.max_wall_speed, s.integral_steps});
+  std::copy(std::begin(s.v_integral), std::end(s.v_integral), servo.integral().begin());
+  servo.apply(w);
+  std::copy(servo.integral().begin(), servo.integral().begin() + 4, std::begin(s.v_integral));
 }
 
 double row_target(const ShearState& s, std::uint64_t k) {
@@ -288,15 +295,18 @@ void ShearTest::install(dem::World& world) {
   auto st = state_;
   auto rows = rows_;
   world.add_end_of_step_hook([st, rows](dem::World& w) {
-    dem::WallBox& b = w.walls();
     if (st->drainage == 1) {
-      constant_volume_walls(b, *st, w.time_step());
-      st->max_abs_eps_v = std::max(st->max_abs_eps_v, std::abs((st->v0 - b.volume()) / st->v0));
+      if (w.periodic()) {
+        w.cell().velocity_gradient(2, 2) = -cell_axial_rate(w.cell(), *st);
+        constant_volume_cell(w.cell(), *st, w.time_step());
+      } else {
+        constant_volume_walls(w.walls(), *st, w.time_step());
+      }
+      st->max_abs_eps_v = std::max(st->max_abs_eps_v, std::abs((st->v0 - w.volume()) / st->v0));
     } else {
-      const ServoSettings sv{st->relaxation, st->max_wall_speed, st->integral_steps};
-      servo_faces(b, st->p0, sv, st->wall_kn, w.time_step(), st->v_integral, 0, 4);
+      lateral_servo(w, *st);
     }
-    const double eps = (st->lz0 - b.length(2)) / st->lz0;
+    const double eps = (st->lz0 - dem::boundary_length(w, 2)) / st->lz0;
     const bool final_done = !rows->empty() && rows->back().eps_a >= st->final_strain;
     if (!final_done && eps >= row_target(*st, st->next_row)) {
       record(*st, *rows, measure_row(w, *st));
@@ -311,7 +321,6 @@ Expected<ShearTest> ShearTest::start(dem::World& world, const ShearDef& def) {
   t.state_ = std::make_shared<ShearState>();
   t.rows_ = std::make_shared<std::vector<HistoryRow>>();
   ShearState& s = *t.state_;
-  const dem::WallBox& b = world.walls();
   s.drainage = def.drainage == Drainage::Drained ? 0 : 1;
   s.p0 = def.p0;
   s.final_strain = def.final_strain;
@@ -320,10 +329,11 @@ Expected<ShearTest> ShearTest::start(dem::World& world, const ShearDef& def) {
   s.max_wall_speed = def.servo.max_wall_speed;
   s.integral_steps = def.servo.integral_steps;
   s.wall_kn = dem::max_normal_stiffness(world.def().wall_law);
-  s.lx0 = b.length(0);
-  s.ly0 = b.length(1);
-  s.lz0 = b.length(2);
-  s.v0 = b.volume();
+  s.lx0 = dem::boundary_length(world, 0);
+  s.ly0 = dem::boundary_length(world, 1);
+  s.lz0 = dem::boundary_length(world, 2);
+  s.v0 = world.volume();
+  const dem::WallBox& b = world.walls();  // (a periodic world's is empty: cx, cy unused there)
   s.cx = 0.5 * (b.lo.x + b.hi.x);
   s.cy = 0.5 * (b.lo.y + b.hi.y);
   s.t0 = world.time();
@@ -336,16 +346,29 @@ Expected<ShearTest> ShearTest::start(dem::World& world, const ShearDef& def) {
   const double vz = 0.5 * s.rate * s.lz0;
   if (vz * world.time_step() > 1e-3 * s.lz0)
     return make_error("strain rate {} 1/s moves the platens more than 0.1 % of the height per step", s.rate);
-  world.walls().velocity = {};
-  world.walls().velocity[4] = vz;   // bottom platen up
-  world.walls().velocity[5] = -vz;  // top platen down
+  if (world.periodic()) {
+    if (world.cell().h(0, 1) != 0 || world.cell().h(0, 2) != 0 || world.cell().h(1, 0) != 0 ||
+        world.cell().h(1, 2) != 0 || world.cell().h(2, 0) != 0 || world.cell().h(2, 1) != 0)
+      return make_error("a triaxial test needs an orthorhombic periodic cell (h diagonal)");
+    world.cell().velocity_gradient = Mat3{};
+    world.cell().velocity_gradient(2, 2) = -cell_axial_rate(world.cell(), s);
+  } else {
+    world.walls().velocity = {};
+    world.walls().velocity[4] = vz;   // bottom platen up
+    world.walls().velocity[5] = -vz;  // top platen down
+  }
   t.install(world);
-  if (s.drainage == 1) constant_volume_walls(world.walls(), s, world.time_step());
+  if (s.drainage == 1) {
+    if (world.periodic()) constant_volume_cell(world.cell(), s, world.time_step());
+    else constant_volume_walls(world.walls(), s, world.time_step());
+  }
   record(s, *t.rows_, measure_row(world, s));
   return t;
 }
 
-double ShearTest::eps_a(const dem::World& w) const { return (state_->lz0 - w.walls().length(2)) / state_->lz0; }
+double ShearTest::eps_a(const dem::World& w) const {
+  return (state_->lz0 - dem::boundary_length(w, 2)) / state_->lz0;
+}
 
 std::uint64_t ShearTest::remaining_steps(const dem::World& w) const {
   const double left = state_->final_strain - eps_a(w);

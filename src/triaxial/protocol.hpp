@@ -1,18 +1,22 @@
 #pragma once
 #include <atomic>
-// The triaxial protocol (SPEC §7; axis z axial, x and y lateral; compression positive).
+// The triaxial protocol (SPEC §7; axis z axial, x and y lateral; compression positive), in the
+// wall box or the periodic cell (dem::World::periodic; the boundary is driven through
+// dem/boundary_control.hpp, so every step below reads the same for both).
 //
-//   1. Isotropic consolidation: all six walls servo-controlled (dem::WallServo: per step the wall
-//      takes `relaxation` of the displacement A·Δσ/(N_c·k_n) that would remove its stress error,
-//      capped at `max_wall_speed`) until every axis is within `stress_tolerance` of p0' and the
-//      unbalanced ratio (max |ΣF| / mean contact force) is below `unbalanced_tolerance`.
+//   1. Isotropic consolidation: every axis under the stress servo (dem::StressServo: per step a
+//      wall takes `relaxation` of the displacement A·Δσ/(N_c·k_n) that would remove its stress
+//      error, capped at `max_wall_speed`; a cell axis the strain its affine stiffness estimate
+//      gives, capped at 2·max_wall_speed/L) until every axis is within `stress_tolerance` of p0'
+//      and the unbalanced ratio (max |ΣF| / mean contact force) is below `unbalanced_tolerance`.
 //   2. Shear at a constant axial strain rate ε̇ (top and bottom walls move at ∓ε̇·L_z0/2, so
-//      the specimen's centre stays put):
+//      the specimen's centre stays put; a cell shortens at the same dL_z/dt = −ε̇·L_z0):
 //      - CIDC (drained): the four lateral walls keep σ_xx = σ_yy = p0' by the same servo.
 //      - CIUC (undrained = constant volume): at the end of every step the lateral wall positions
-//        are SET so that L_x·L_y·L_z = V0 exactly with equal lateral strains (L_x/L_x0 = L_y/L_y0),
-//        and their velocities are set so that the engine's own advance of the next step lands on
-//        the next exact position (only round-off is corrected). Δu = p0' − σ3'.
+//        (cell edges) are SET so that L_x·L_y·L_z = V0 exactly with equal lateral strains
+//        (L_x/L_x0 = L_y/L_y0), and their velocities (the cell's L_xx, L_yy) are set so that the
+//        engine's own advance of the next step lands on the next exact position (only round-off
+//        is corrected). Δu = p0' − σ3'.
 //   The rate is given directly or as a target inertial number I = ε̇·d50·√(ρ/p0'), with ρ the
 //   (scaled) particle density that the dynamics see. Every history row records the current I
 //   (with the current p'); the maximum is reported and a warning is due above 1e-3.
