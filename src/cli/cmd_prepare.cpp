@@ -107,6 +107,9 @@ Expected<Loaded> read_config(config::Config& c, const fs::path& config_path) {
   GET(material, schema::read_material(c, "material"));
   d.density = material.density_kg_per_m3;
   schema::apply_material(material, d.world);
+  std::string boundary;
+  GET(boundary, c.choice("specimen.boundary", "walls", {"walls", "periodic"}));
+  d.world.boundary = boundary == "periodic" ? dem::Boundary::Periodic : dem::Boundary::Walls;
   std::int64_t threads;
   double ms_d_mm = 0;  // explicit option, recorded in specimen.json; the saved specimen keeps these masses
   GET(ms_d_mm, c.number("numerics.mass_scaling_d_mm", 0.0, Range::closed(0, 1e3)));

@@ -26,6 +26,7 @@ struct TriaxialArgs {
   double prep_friction = -1, mass_scaling_d_mm = 0;
   double e0 = -1, relative_density = -1;  ///< the state of a built specimen (< 0: not given)
   std::string method;                     ///< friction | study | growth (default: friction with a state, else growth)
+  std::string boundary = "walls";         ///< walls | periodic
   std::string cache;
   std::string type = "CIUC";
   double p0_kpa = 400, rate = 0, inertial = 0, final_strain = 0.20, output_interval = 0.002;
@@ -60,6 +61,7 @@ std::string as_study(const TriaxialArgs& a) {
   if (a.e0 >= 0) s += fmt::format("e0 = {}\n", a.e0);
   if (a.relative_density >= 0) s += fmt::format("relative_density = {}\n", a.relative_density);
   if (!a.method.empty()) s += fmt::format("method = \"{}\"\n", a.method);
+  if (a.boundary != "walls") s += "boundary = " + toml_string(a.boundary) + "\n";  // (walls: the default, unwritten)
   if (!a.specimen.empty()) s += "checkpoint = " + toml_string(a.specimen) + "\n";
   if (!a.packing.empty()) s += "packing = " + toml_string(a.packing) + "\n";
   s += fmt::format("\n[consolidation]\nunbalanced_tolerance = {}\n\n[shear]\np0_kPa = {}\nfinal_strain = {}\n"
@@ -201,6 +203,11 @@ void add_triaxial_command(CLI::App& app) {
   sub->add_option("--relative-density", a->relative_density,
                   "Built specimen: relative density D_r in [0, 1] against the grading's own index void ratios")
       ->check(CLI::Range(0.0, 1.0));
+  sub->add_option("--boundary", a->boundary,
+                  "Built specimen: walls (a box of six rigid walls) or periodic (a periodic cell of the same "
+                  "initial shape, no walls; docs/periodic_cell.md)")
+      ->check(CLI::IsMember({"walls", "periodic"}))
+      ->capture_default_str();
   sub->add_option("--method", a->method, "Built specimen: friction, study or growth (default: friction when a state is "
                                          "given, else growth)")
       ->check(CLI::IsMember({"friction", "study", "growth"}));

@@ -17,7 +17,8 @@ nlohmann::json law_json(const dem::ContactLaw& law) {
 
 nlohmann::json numerics_json(const dem::World& w) {
   const auto& d = w.def();
-  return {{"time_step_s", w.time_step()},
+  return {{"boundary", w.periodic() ? "periodic" : "walls"},
+          {"time_step_s", w.time_step()},
           {"critical_time_step_s", w.critical_time_step()},
           {"time_step_safety", d.time_step_safety},
           {"local_damping", d.local_damping},

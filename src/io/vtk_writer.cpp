@@ -1,5 +1,7 @@
 #include "io/vtk_writer.hpp"
 
+#include <array>
+
 #include <fmt/core.h>
 
 #include "core/output_dir.hpp"
@@ -62,7 +64,21 @@ std::string spheres_vtp(const dem::World& world) {
 std::string walls_vtp(const dem::World& world) {
   const dem::WallBox& b = world.walls();
   std::vector<Vec3> pts;
-  for (int k = 0; k < 8; ++k) pts.push_back({(k & 1) ? b.hi.x : b.lo.x, (k & 2) ? b.hi.y : b.lo.y, (k & 4) ? b.hi.z : b.lo.z});
+  // Periodic: the cell's parallelepiped h·s, s ∈ {0, 1}³, each face with the force the contact
+  // stress puts on it (±σ·n·A, the wall box's convention: the force the spheres exert outward).
+  std::array<Vec3, 6> face_force{};
+  if (world.periodic()) {
+    const dem::PeriodicCell& c = world.cell();
+    for (int k = 0; k < 8; ++k) pts.push_back(c.h * Vec3{double(k & 1), double((k >> 1) & 1), double((k >> 2) & 1)});
+    for (int a = 0; a < 3; ++a) {
+      const Vec3 area = cross(column(c.h, (a + 1) % 3), column(c.h, (a + 2) % 3));  // outward on the + face
+      face_force[2 * a + 1] = c.contact_stress * area;
+      face_force[2 * a] = -face_force[2 * a + 1];
+    }
+  } else {
+    for (int k = 0; k < 8; ++k) pts.push_back({(k & 1) ? b.hi.x : b.lo.x, (k & 2) ? b.hi.y : b.lo.y, (k & 4) ? b.hi.z : b.lo.z});
+    for (int fc = 0; fc < 6; ++fc) face_force[fc] = b.force[fc];
+  }
   // Faces x−, x+, y−, y+, z−, z+ (corner index bits: x = 1, y = 2, z = 4).
   const std::size_t quads[6][4] = {{0, 2, 6, 4}, {1, 5, 7, 3}, {0, 4, 5, 1}, {2, 3, 7, 6}, {0, 1, 3, 2}, {4, 6, 7, 5}};
   std::vector<std::size_t> conn, off;
@@ -73,10 +89,10 @@ std::string walls_vtp(const dem::World& world) {
   std::string s;
   header(s, 8, 0, 0, 6);
   s += "<CellData>\n";
-  std::vector<Vec3> f(b.force.begin(), b.force.end());
+  std::vector<Vec3> f(face_force.begin(), face_force.end());
   vec_array(s, "force", f);
   std::vector<double> fn(6);
-  for (int fc = 0; fc < 6; ++fc) fn[fc] = std::abs(b.force[fc][fc / 2]);
+  for (int fc = 0; fc < 6; ++fc) fn[fc] = std::abs(face_force[fc][fc / 2]);
   scalar_array(s, "normal_force", fn);
   s += "</CellData>\n<Points>\n";
   vec_array(s, "points", pts);
@@ -93,7 +109,7 @@ std::string contacts_vtp(const dem::World& world) {
   world.for_each_contact([&](const dem::ContactView& c) {
     if (c.is_wall) return;
     pts.push_back(p.x[c.a]);
-    pts.push_back(p.x[c.b]);
+    pts.push_back(p.x[c.a] + c.branch);  // the image in contact (across a face of a periodic cell)
     force.push_back(c.force);
     fn.push_back(dot(c.force, c.normal));
   });

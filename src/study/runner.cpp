@@ -696,7 +696,8 @@ json summary_json(const TestSpec& spec, const dem::World& w, const triaxial::She
   summary["specimen"] = spf;
   const auto& ld = w.def().particle_law;
   const auto& lw = w.def().wall_law;
-  json numerics = {{"dt_s", w.time_step()},
+  json numerics = {{"boundary", dem::to_string(w.def().boundary)},
+                   {"dt_s", w.time_step()},
                    {"damping", w.def().local_damping},
                    {"density_scaling", w.def().density_scale},
                    {"mass_scaling", spec.specimen.mass_scaling_d_m > 0},

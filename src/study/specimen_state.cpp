@@ -65,7 +65,7 @@ json index_inputs_json(const packing::IndexVoidRatioDef& d) {
   const auto& w = d.world;
   // Bump "method" when index_void_ratios changes in a way that changes its results: old records
   // are then never taken for new ones.
-  return {{"method", "grainlab.index_void_ratios/1"},
+  json j = {{"method", "grainlab.index_void_ratios/1"},
           {"grading", {{"d_m", dm}, {"passing", pass}}},
           {"spheres", d.spheres},
           {"seed", d.seed},
@@ -88,6 +88,10 @@ json index_inputs_json(const packing::IndexVoidRatioDef& d) {
           {"density_scale", w.density_scale},
           {"skin_m", w.skin},
           {"resort_every", w.resort_every}};
+  // A periodic cell's index void ratios are its own (no wall layers); the key says so only for
+  // it, so that the records of wall-box specimens keep the names they had.
+  if (w.boundary == dem::Boundary::Periodic) j["boundary"] = "periodic";
+  return j;
 }
 
 json index_result_json(const packing::IndexVoidRatios& r) {

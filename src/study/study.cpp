@@ -473,6 +473,12 @@ Expected<void> read_specimen(config::Config& c, const std::string& sname, const 
     return r.error();
   schema::apply_material(material, s.world);
   s.world.threads = 1;
+  // The boundary (dem::Boundary): the wall box, or a periodic cell of the same initial shape.
+  // A checkpoint carries its own.
+  if (s.source == SpecimenSource::Checkpoint && c.has(sp + "boundary"))
+    return make_error("{}: {}boundary: a checkpoint specimen keeps the boundary it was made with", c.origin(sp + "boundary"), sp);
+  TRY_ASSIGN(boundary, c.choice(sp + "boundary", "walls", {"walls", "periodic"}));
+  s.world.boundary = boundary == "periodic" ? dem::Boundary::Periodic : dem::Boundary::Walls;
   spec.extra = {{"study", def.name}, {"fidelity", fidelity}, {"specimen", sname}, {"grading", gname},
                 {"material", mname}};
   tabs.used_gradings.push_back(gname);

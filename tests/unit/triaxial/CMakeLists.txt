@@ -1,4 +1,4 @@
-grainlab_add_test(NAME triaxial_tests SOURCES protocol_test.cpp
+grainlab_add_test(NAME triaxial_tests SOURCES protocol_test.cpp periodic_protocol_test.cpp
   LIBS grainlab::triaxial grainlab::study grainlab::packing grainlab::labdata grainlab::io)
 
 # Whole tests at 1 and 2 threads: serial in ctest, as dem_threads_tests (an oversubscribed OpenMP
