@@ -39,6 +39,7 @@ struct BenchOptions {
   std::string cache_dir = "build/bench-cache";
   std::string export_packing;
   std::string from_packing;
+  std::string boundary = "walls";  ///< walls | periodic: the assembly's boundary
 };
 
 // The peer-comparison protocol (bench/peers): a text packing, zero velocities, no history, no
@@ -82,7 +83,7 @@ int run_peer_protocol(const BenchOptions& o) {
   return exit_ok;
 }
 
-packing::DenseAssemblyDef assembly_def(const BenchCase& c, std::uint64_t seed, int threads) {
+packing::DenseAssemblyDef assembly_def(const BenchCase& c, std::uint64_t seed, int threads, dem::Boundary boundary) {
   packing::DenseAssemblyDef def;
   def.grading.d50_m = 0.9e-3;
   def.grading.cu = c.cu;
@@ -90,6 +91,7 @@ packing::DenseAssemblyDef assembly_def(const BenchCase& c, std::uint64_t seed, i
   def.seed = seed;
   schema::apply_material(schema::MaterialDef{}, def.world);  // the study's glass balls
   def.world.threads = threads;
+  def.world.boundary = boundary;
   def.compaction.target_stress = 400e3;
   def.compaction.stress_tolerance = 0.01;
   def.compaction.unbalanced_tolerance = 2e-2;
@@ -112,7 +114,10 @@ int run_bench(const BenchOptions& o) {
   }
   namespace fs = std::filesystem;
   fs::create_directories(o.cache_dir);
-  const fs::path cache = fs::path(o.cache_dir) / fmt::format("{}-seed{}-v{}.ckpt", bc->name, o.seed, dem::checkpoint_format_version());
+  const dem::Boundary boundary = o.boundary == "periodic" ? dem::Boundary::Periodic : dem::Boundary::Walls;
+  const fs::path cache = fs::path(o.cache_dir) / fmt::format("{}-seed{}{}-v{}.ckpt", bc->name, o.seed,
+                                                             o.boundary == "periodic" ? "-periodic" : "",
+                                                             dem::checkpoint_format_version());
   double prep_seconds = 0;
   std::optional<dem::World> world;
   if (fs::exists(cache)) {
@@ -125,7 +130,7 @@ int run_bench(const BenchOptions& o) {
   } else {
     fmt::print(stderr, "bench: building the {} assembly (cached in {})...\n", bc->name, cache.string());
     const auto t0 = std::chrono::steady_clock::now();
-    auto a = packing::build_dense_assembly(assembly_def(*bc, o.seed, o.threads), [](std::uint64_t s, const dem::Measures& m) {
+    auto a = packing::build_dense_assembly(assembly_def(*bc, o.seed, o.threads, boundary), [](std::uint64_t s, const dem::Measures& m) {
       if (s % 20000 == 0)
         fmt::print(stderr, "  step {:>8}  sigma = {:.0f} {:.0f} {:.0f} kPa  e = {:.3f}  unbalanced = {:.2e}\n", s,
                    m.boundary_stress.x / 1e3, m.boundary_stress.y / 1e3, m.boundary_stress.z / 1e3, m.void_ratio,
@@ -168,6 +173,7 @@ int run_bench(const BenchOptions& o) {
   const double n = static_cast<double>(w.particles().size());
   nlohmann::json j = {{"case", bc->name},
                       {"particles", w.particles().size()},
+                      {"boundary", dem::to_string(w.def().boundary)},
                       {"steps", o.steps},
                       {"threads", o.threads},
                       {"deterministic", w.def().deterministic},
@@ -191,7 +197,8 @@ int run_bench(const BenchOptions& o) {
   if (o.json) {
     fmt::print("{}\n", j.dump(2));
   } else {
-    fmt::print("case {}: {} spheres, {} contacts + {} wall contacts, dt = {:.3g} s, {} threads{}\n", bc->name,
+    fmt::print("case {}{}: {} spheres, {} contacts + {} wall contacts, dt = {:.3g} s, {} threads{}\n", bc->name,
+               w.periodic() ? " (periodic cell)" : "",
                w.particles().size(), m.contacts, m.wall_contacts, w.time_step(), o.threads,
                w.def().deterministic ? " (deterministic)" : "");
     fmt::print("{} steps in {:.3f} s: {:.3g} particle-steps/s\n", o.steps, secs, n * static_cast<double>(o.steps) / secs);
@@ -214,6 +221,9 @@ void add_bench_command(CLI::App& app) {
   sub->add_flag("--json", opts->json, "print the results as one JSON document");
   sub->add_flag("--nondeterministic", opts->nondeterministic,
                 "block-scatter force accumulation: reproducible only at a fixed thread count");
+  sub->add_option("--boundary", opts->boundary, "walls | periodic: the assembly in a wall box or a periodic cell")
+      ->check(CLI::IsMember({"walls", "periodic"}))
+      ->capture_default_str();
   sub->add_option("--cache", opts->cache_dir, "folder for the cached assemblies")->capture_default_str();
   sub->add_option("--export-packing", opts->export_packing, "also write the assembly as a text packing (x y z r)");
   sub->add_option("--from-packing", opts->from_packing,

@@ -750,10 +750,11 @@ Expected<IndexVoidRatios> index_void_ratios(const IndexVoidRatioDef& def, const 
       out.d50 = grading::realised_characteristics(dd).d50;
       out.time_step = w.time_step();
     }
-    say(log, fmt::format("  {} with mu = {}: e = {:.4f} at {:.1f} kPa (compacted at {:.0f} kPa), {:.4f} in the "
-                         "measurement sphere ({} steps, ended: {}; unbalanced max {:.2e}, mean {:.2e}; settle window "
-                         "{} steps)",
-                         pass == 0 ? "e_min" : "e_max", mu, e, def.stress / 1e3, sigma_c / 1e3, e_ms, c->steps, end,
+    // (A periodic cell has no walls and no measurement sphere: its e is the interior's.)
+    const std::string inside = w.periodic() ? std::string("no walls") : fmt::format("{:.4f} in the measurement sphere", e_ms);
+    say(log, fmt::format("  {} with mu = {}: e = {:.4f} at {:.1f} kPa (compacted at {:.0f} kPa), {} ({} steps, "
+                         "ended: {}; unbalanced max {:.2e}, mean {:.2e}; settle window {} steps)",
+                         pass == 0 ? "e_min" : "e_max", mu, e, def.stress / 1e3, sigma_c / 1e3, inside, c->steps, end,
                          c->final.unbalanced_max_ratio, c->final.unbalanced_mean_ratio, comp.settle_window));
   }
   std::error_code ec;

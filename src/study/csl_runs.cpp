@@ -58,7 +58,7 @@ json test_inputs_json(const TestSpec& t) {
   } else {
     g = {{"family", std::string(grading::family_name(s.grading.family))}, {"d50_m", s.grading.d50_m}, {"cu", s.grading.cu}};
   }
-  return {{"grading", g},
+  json key = {{"grading", g},
           {"spheres", s.spheres},
           {"seed", s.seed},
           {"density", s.density},
@@ -81,6 +81,10 @@ json test_inputs_json(const TestSpec& t) {
            {{"stress_tolerance", t.consolidation.stress_tolerance},
             {"unbalanced_tolerance", t.consolidation.unbalanced_tolerance},
             {"max_steps", t.consolidation.max_steps}}}};
+  // A periodic cell's line is its own; only its key names the boundary, so wall-box records keep
+  // their names.
+  if (s.world.boundary == dem::Boundary::Periodic) key["boundary"] = "periodic";
+  return key;
 }
 
 std::string hash_name(const char* prefix, const json& j) {
