@@ -37,12 +37,17 @@ void StressServo::apply(World& w) {
   if (!w.periodic()) {
     // Each face of a stress-controlled axis: the face law (servo_inward_speed) plus the
     // integral part, capped at max_wall_speed.
-    const double kn = max_normal_stiffness(w.def().wall_law);
     WallBox& b = w.walls();
     for (int fc = 0; fc < face_count; ++fc) {
       const Face f = static_cast<Face>(fc);
       const AxisControl& ax = axes_[axis_of(f)];
       if (!ax.stress_controlled) continue;
+      // What one step sees of one of the face's contacts at their mean force (the linear law:
+      // k_n; Hertz: its tangent stiffness at that load, for a sphere of the mean radius and
+      // mass; plus the normal dashpot over Δt, which answers the wall's speed at once).
+      const double f_mean = b.contacts[fc] > 0 ? std::abs(b.force[fc][axis_of(f)]) / b.contacts[fc] : 0.0;
+      double kn = one_step_stiffness_at_force(w.def().wall_law, f_mean, w.mean_radius(), w.mean_mass(), dt);
+      if (!(kn > 0)) kn = 1e-300;  // touching at no load (Hertz: zero stiffness): move at the cap
       const double vp = servo_inward_speed(b, f, ax.target, g.relaxation, g.max_wall_speed, kn, dt);
       if (g.integral_steps > 0)
         integral_[fc] = std::clamp(integral_[fc] + vp / g.integral_steps, -g.max_wall_speed, g.max_wall_speed);

@@ -67,6 +67,12 @@ bool read_law(Reader& r, ContactLaw& law) {
     law = l;
     return true;
   }
+  if (index == 1) {
+    HertzMindlin l;
+    if (!r.pod(l)) return false;
+    law = l;
+    return true;
+  }
   return false;
 }
 
@@ -149,6 +155,15 @@ Expected<World> World::load_checkpoint(const std::filesystem::path& path) {
   if (w.touching_.size() != w.pair_j_.size() || (w.periodic_ && w.image_.size() != w.pair_j_.size()))
     return make_error("checkpoint '{}' is inconsistent (contact flags)", path.string());
   w.def_.boundary = w.periodic_ ? Boundary::Periodic : Boundary::Walls;
+  {
+    double r_sum = 0, m_sum = 0;
+    for (std::size_t k = 0; k < n; ++k) {
+      r_sum += w.p_.r[k];
+      m_sum += w.density_[k] * 4.0 / 3.0 * 3.14159265358979323846 * w.p_.r[k] * w.p_.r[k] * w.p_.r[k];
+    }
+    w.r_mean_ = n ? r_sum / static_cast<double>(n) : 0.0;
+    w.m_mean_ = n ? m_sum / static_cast<double>(n) : 0.0;
+  }
   if (w.periodic_) {
     w.sphere_stress_.resize(n);
     w.sphere_stiffness_.resize(n);

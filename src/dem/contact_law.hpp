@@ -2,20 +2,22 @@
 // The set of contact laws the engine can run. The engine visits the variant once per step and
 // runs a loop specialised for the chosen law (no virtual call per contact).
 //
-// To add a law (Hertz–Mindlin, rolling resistance, ...): write its struct in dem/laws/ with the
-// members of LinearSpringCoulomb (validate, force, elastic_energy, max_*_stiffness), add it to
-// the variant below, and add one row to the table in laws/law_registry.cpp. Nothing else changes.
+// To add a law (rolling resistance, ...): write its struct in dem/laws/ with the members of
+// LinearSpringCoulomb (validate, force, elastic_energy, normal_stiffness, overlap_at_force,
+// normal_viscosity, critical_time_step, uses_contact_radius), add it to the variant below, and add one row to the
+// table in laws/law_registry.cpp (and its index to the checkpoint's read_law). Nothing else changes.
 #include <map>
 #include <string>
 #include <variant>
 #include <vector>
 
 #include "core/expected.hpp"
+#include "dem/laws/hertz_mindlin.hpp"
 #include "dem/laws/linear_spring_coulomb.hpp"
 
 namespace grainlab::dem {
 
-using ContactLaw = std::variant<LinearSpringCoulomb>;
+using ContactLaw = std::variant<LinearSpringCoulomb, HertzMindlin>;
 
 /// Parameter values by key, as read from a config table (numbers, or strings for modes). The
 /// keys are the config keys, units in their names (kn_N_per_m), the same in every file grainlab
@@ -56,7 +58,21 @@ double friction(const ContactLaw& law);
 ContactLaw with_friction(ContactLaw law, double mu);
 
 Expected<void> validate(const ContactLaw& law);
-double max_normal_stiffness(const ContactLaw& law);
-double max_tangential_stiffness(const ContactLaw& law);
+/// Tangent normal stiffness at overlap δ of a contact of effective radius R* [N/m].
+double normal_stiffness(const ContactLaw& law, double delta, double r_eff);
+/// The overlap at which a contact of effective radius R* carries the normal force f [m]
+/// (the servos' and the growth's gain estimates, the stiffness-number check).
+double overlap_at_force(const ContactLaw& law, double f, double r_eff);
+/// Normal dashpot coefficient of a contact at overlap δ, effective radius R* and mass m* [N·s/m].
+double normal_viscosity(const ContactLaw& law, double delta, double r_eff, double m_eff);
+/// What one step of a servo sees of a contact carrying force f: its stiffness plus its normal
+/// dashpot over Δt (a boundary moved by Δx within one step raises the force by
+/// (k + c/Δt)·Δx at once, the dashpot's share without delay) [N/m].
+double one_step_stiffness_at_force(const ContactLaw& law, double f, double r_eff, double m_eff, double dt);
+/// The law's time-step bound for a sphere of mass m, moment of inertia I and radius r [s].
+double critical_time_step(const ContactLaw& law, double m, double inertia, double r);
+/// The stiffness of a contact of effective radius R* carrying force f: normal_stiffness at
+/// overlap_at_force [N/m] (the linear law: k_n).
+double stiffness_at_force(const ContactLaw& law, double f, double r_eff);
 
 }  // namespace grainlab::dem

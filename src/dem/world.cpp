@@ -183,6 +183,13 @@ void World::wrap_into_cell() {
 }
 
 void World::recompute_masses() {
+  double r_sum = 0, m_sum = 0;
+  for (std::size_t k = 0; k < p_.size(); ++k) {
+    r_sum += p_.r[k];
+    m_sum += density_[k] * sphere_volume(p_.r[k]);
+  }
+  r_mean_ = p_.r.empty() ? 0.0 : r_sum / static_cast<double>(p_.r.size());
+  m_mean_ = p_.r.empty() ? 0.0 : m_sum / static_cast<double>(p_.r.size());
   for (std::size_t k = 0; k < p_.size(); ++k) {
     const double m = density_[k] * sphere_volume(p_.r[k]);
     p_.inv_m[k] = 1.0 / m;
@@ -191,13 +198,13 @@ void World::recompute_masses() {
 }
 
 double World::critical_time_step() const {
-  const double kn = std::max(max_normal_stiffness(def_.particle_law), max_normal_stiffness(def_.wall_law));
-  const double ks = std::max(max_tangential_stiffness(def_.particle_law), max_tangential_stiffness(def_.wall_law));
+  // The smallest bound any sphere has under either law (a periodic world has no wall contacts,
+  // but its wall law is kept, so that Δt is the same for both boundaries).
   double crit = std::numeric_limits<double>::infinity();
   for (std::size_t k = 0; k < p_.size(); ++k) {
     const double m = 1.0 / p_.inv_m[k], I = 1.0 / p_.inv_I[k], r = p_.r[k];
-    crit = std::min(crit, std::sqrt(m / (2.0 * kn)));
-    crit = std::min(crit, std::sqrt(I / (2.0 * ks * r * r)));
+    crit = std::min({crit, dem::critical_time_step(def_.particle_law, m, I, r),
+                     dem::critical_time_step(def_.wall_law, m, I, r)});
   }
   return crit;
 }
@@ -605,7 +612,8 @@ void block_pair_forces(const Law& law, const CellPass& cp, std::uint32_t i0, std
         const double vn = dot(vrel, n);
         // m* = 1/(1/m_i + 1/m_j); a kinematic sphere (1/m = 0) pairs with the other's mass.
         const double inv_sum = inv_mi + inv_m[j];
-        ContactGeom g{delta, n, vn, vrel - vn * n, inv_sum > 0 ? 1.0 / inv_sum : 0.0, dt};
+        ContactGeom g{delta, n, vn, vrel - vn * n, inv_sum > 0 ? 1.0 / inv_sum : 0.0, dt,
+                      Law::uses_contact_radius ? ri * r[j] / rsum : 0.0};
         Vec3 fs = shear[q];
         rotate_shear(fs, n, 0.5 * dot(wi + w[j], n) * dt);
         const ContactForce cf = law.force(g, fs);
@@ -619,7 +627,10 @@ void block_pair_forces(const Law& law, const CellPass& cp, std::uint32_t i0, std
         touching[q] = cf.sliding ? 2 : 1;  // 2: at the Coulomb limit (Measures::sliding_fraction)
         if constexpr (Periodic) {
           si += outer(fj, d);
-          const Vec3 n2{dist2 * n.x * n.x, dist2 * n.y * n.y, dist2 * n.z * n.z};
+          // The contact's one-step stiffness: its tangent stiffness (constant for the linear law)
+          // plus its normal dashpot over Δt, which answers a change of L within the step.
+          const double kc = (law.normal_stiffness(delta, g.r_eff) + law.normal_viscosity(delta, g.r_eff, g.m_eff) / dt) * dist2;
+          const Vec3 n2{kc * n.x * n.x, kc * n.y * n.y, kc * n.z * n.z};
           ki += outer(n2, Vec3{n.x * n.x, n.y * n.y, n.z * n.z});
           ++ci;
         }
@@ -683,7 +694,8 @@ void block_wall_contacts(const WallLaw& law, std::uint32_t i0, std::uint32_t i1,
       const double arm = r[i] - 0.5 * delta;
       const Vec3 vrel = v_wall - (v[i] + cross(w[i], arm * n));
       const double vn = dot(vrel, n);
-      ContactGeom g{delta, n, vn, vrel - vn * n, inv_m[i] > 0 ? 1.0 / inv_m[i] : 0.0, dt};
+      ContactGeom g{delta, n, vn, vrel - vn * n, inv_m[i] > 0 ? 1.0 / inv_m[i] : 0.0, dt,
+                    WallLaw::uses_contact_radius ? r[i] : 0.0};
       Vec3 fs = wc_shear[q];
       rotate_shear(fs, n, 0.5 * dot(w[i], n) * dt);
       const ContactForce cf = law.force(g, fs);
@@ -795,7 +807,7 @@ void World::sum_cell_stress() {
   const double inv_v = 1.0 / cell_.volume();
   s *= inv_v;
   cell_.contact_stress = s;
-  k *= max_normal_stiffness(def_.particle_law) * inv_v;
+  k *= inv_v;
   cell_.stiffness = k;
   cell_.contacts = static_cast<int>(c);
 }

@@ -241,6 +241,10 @@ class World {
   double time() const { return time_; }
   std::uint64_t step_count() const { return steps_; }
   double skin() const { return skin_; }
+  /// Number-mean sphere radius [m] (kept with the masses: changes with the radii only).
+  double mean_radius() const { return r_mean_; }
+  /// Number-mean sphere mass [kg] (density scaling included).
+  double mean_mass() const { return m_mean_; }
   const StepProfile& profile() const { return profile_; }
   void reset_profile() { profile_ = {}; }
 
@@ -315,7 +319,7 @@ class World {
   ParticleStore p_;
   std::vector<double> density_;  // solid density × density_scale, by slot
   WallBox walls_;
-  double dt_ = 0, time_ = 0, skin_ = 0;
+  double dt_ = 0, time_ = 0, skin_ = 0, r_mean_ = 0, m_mean_ = 0;
   std::uint64_t steps_ = 0;
 
   // Verlet pair list = persistent contact table (CSR by the lower index i, j ascending).

@@ -190,7 +190,8 @@ Measures World::measure() const {
         for (std::uint32_t i = 0; i + 1 < pair_start_.size(); ++i)
           for (std::uint32_t q = pair_start_[i]; q < pair_start_[i + 1]; ++q) {
             const double delta = p_.r[i] + p_.r[pair_j_[q]] - norm(branch(i, q));
-            if (delta > 0) m.elastic_energy += law.elastic_energy(delta, shear_[q]);
+            const double ri = p_.r[i], rj = p_.r[pair_j_[q]];
+            if (delta > 0) m.elastic_energy += law.elastic_energy(delta, ri * rj / (ri + rj), shear_[q]);
           }
       },
       def_.particle_law);
@@ -202,7 +203,7 @@ Measures World::measure() const {
             const int a = axis_of(fc);
             const double dist = is_plus(fc) ? walls_.hi[a] - p_.x[i][a] : p_.x[i][a] - walls_.lo[a];
             const double delta = p_.r[i] - dist;
-            if (delta > 0) m.elastic_energy += law.elastic_energy(delta, wc_shear_[q]);
+            if (delta > 0) m.elastic_energy += law.elastic_energy(delta, p_.r[i], wc_shear_[q]);
           }
       },
       def_.wall_law);

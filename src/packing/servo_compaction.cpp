@@ -89,7 +89,7 @@ Expected<RandomCloud> random_cloud(const grading::GradingCurve& curve, std::size
 Expected<std::uint64_t> grow_to_stress(dem::World& world, const GrowthDef& def) {
   if (!(def.target_stress > 0)) return make_error("growth target stress must be > 0 Pa, got {}", def.target_stress);
   if (!(def.inertial_number >= 0)) return make_error("growth inertial number must be ≥ 0, got {}", def.inertial_number);
-  const double kn = dem::max_normal_stiffness(world.def().particle_law);
+  const dem::ContactLaw& law = world.def().particle_law;
   // Effective density (density scaling included): growth keeps it, as masses follow the radii.
   const auto [r_mean0, rho] = dem::mean_size_and_density(world);
   double r_mean = r_mean0;
@@ -112,7 +112,10 @@ Expected<std::uint64_t> grow_to_stress(dem::World& world, const GrowthDef& def) 
         break;
       if (def.stop_void_ratio > 0 && m.void_ratio <= def.stop_void_ratio) break;
       if (sigma > 0.1 * def.target_stress && m.mean_contact_force > 0) {
-        const double overlap_at_target = m.mean_contact_force * def.target_stress / sigma / kn;
+        // The mean overlap at the target stress: the mean contact force scaled to it, through the
+        // law (linear: F/k_n; Hertz: its δ(F) for a pair of mean-radius spheres, R* = r̄/2).
+        const double overlap_at_target =
+            dem::overlap_at_force(law, m.mean_contact_force * def.target_stress / sigma, 0.5 * r_mean);
         gain = def.relaxation * overlap_at_target / (2.0 * r_mean);
       } else {
         gain = 0;

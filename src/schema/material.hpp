@@ -40,7 +40,8 @@ struct MaterialDef {
   /// Sphere–wall contacts: the sphere law with μ_wall.
   dem::ContactLaw wall_law() const { return dem::with_friction(particle_law, mu_wall); }
   /// The law's normal stiffness [N/m] (the stiffness number k_n/(p′·d50) is checked with it).
-  double normal_stiffness() const { return dem::max_normal_stiffness(particle_law); }
+  /// The overlap of a contact of effective radius r_eff carrying force f (dem::overlap_at_force).
+  double overlap_at_force(double f, double r_eff) const { return dem::overlap_at_force(particle_law, f, r_eff); }
 };
 
 /// Reads the material of table `table` ("materials.glass", "material"); every key is optional

@@ -216,15 +216,23 @@ Expected<void> check_shear_before_build(const config::Config& c, const std::stri
 // grains; such a k_n (or p0') is a slip of units, refused before anything runs. The study's glass
 // balls have κ ≈ 8e4 at 400 kPa.
 constexpr double kMinStiffnessNumber = 100.0;
-Expected<void> check_stiffness_number(const config::Config& c, const std::string& key, double kn, double p0,
-                                      const SpecimenSpec& s) {
+// The stiffness number κ = d50/δ: a diameter over the overlap of a contact carrying p0'·d50²
+// (two d50 spheres, R* = d50/4). The linear law: δ = p0'·d50²/k_n, κ = k_n/(p0'·d50).
+Expected<void> check_stiffness_number(const config::Config& c, const std::string& key, const schema::MaterialDef& m,
+                                      double p0, const SpecimenSpec& s) {
   if (s.source != SpecimenSource::Build || !(s.grading.d50_m > 0)) return {};  // d50 known only once loaded
-  const double kappa = kn / (p0 * s.grading.d50_m);
+  const double d = s.grading.d50_m;
+  const double kappa = d / m.overlap_at_force(p0 * d * d, 0.25 * d);
   if (kappa >= kMinStiffnessNumber) return {};
-  return make_error("{}: {} = {:.3g} N/m against p0' = {:.4g} kPa and d50 = {:.3g} mm gives a stiffness number "
-                    "k_n/(p0' d50) = {:.3g}: expected at least {} (overlaps below 1 % of a diameter; the study's "
-                    "glass has about 8e4): check the units of k_n and p0'",
-                    c.origin(key), key, kn, p0 / 1e3, s.grading.d50_m * 1e3, kappa, kMinStiffnessNumber);
+  const dem::LawParams params = dem::contact_law_params(m.particle_law);
+  const auto it = params.find(key.substr(key.rfind('.') + 1));
+  const double value = it != params.end() && std::holds_alternative<double>(it->second) ? std::get<double>(it->second) : 0.0;
+  const bool linear = dem::contact_law_name(m.particle_law) == "linear";
+  return make_error("{}: {} = {:.3g} against p0' = {:.4g} kPa and d50 = {:.3g} mm gives a stiffness number "
+                    "{} = {:.3g}: expected at least {} (overlaps below 1 % of a diameter; the study's glass has "
+                    "about 8e4): check the units of the stiffness and p0'",
+                    c.origin(key), key, value, p0 / 1e3, d * 1e3, linear ? "k_n/(p0' d50)" : "d50/overlap at p0'",
+                    kappa, kMinStiffnessNumber);
 }
 
 // What decides a test's results, as asked: its own tables of the resolved configuration
@@ -469,8 +477,12 @@ Expected<void> read_specimen(config::Config& c, const std::string& sname, const 
   const std::string mp = "materials." + mname + ".";
   TRY_ASSIGN(material, schema::read_material(c, "materials." + mname));
   s.density = material.density_kg_per_m3;
-  if (auto r = check_stiffness_number(c, mp + "kn_N_per_m", material.normal_stiffness(), spec.shear.p0, s); !r)
-    return r.error();
+  {
+    // The law's stiffness key (its first: kn_N_per_m, youngs_modulus_Pa) names the error.
+    const auto keys = dem::contact_law_keys(dem::contact_law_name(material.particle_law));
+    if (auto r = check_stiffness_number(c, mp + (keys.empty() ? "law" : keys.front().name), material, spec.shear.p0, s); !r)
+      return r.error();
+  }
   schema::apply_material(material, s.world);
   s.world.threads = 1;
   // The boundary (dem::Boundary): the wall box, or a periodic cell of the same initial shape.

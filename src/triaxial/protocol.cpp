@@ -328,7 +328,7 @@ Expected<ShearTest> ShearTest::start(dem::World& world, const ShearDef& def) {
   s.relaxation = def.servo.relaxation;
   s.max_wall_speed = def.servo.max_wall_speed;
   s.integral_steps = def.servo.integral_steps;
-  s.wall_kn = dem::max_normal_stiffness(world.def().wall_law);
+  s.wall_kn = dem::normal_stiffness(world.def().wall_law, 0.0, 0.0);  // recorded only (linear: k_n; Hertz: 0)
   s.lx0 = dem::boundary_length(world, 0);
   s.ly0 = dem::boundary_length(world, 1);
   s.lz0 = dem::boundary_length(world, 2);

@@ -12,6 +12,9 @@ struct ContactGeom {
   Vec3 vt;       ///< tangential relative velocity of B w.r.t. A at the contact point [m/s]
   double m_eff;  ///< effective mass m_A·m_B/(m_A+m_B); the particle's mass for a wall [kg]
   double dt;     ///< time step [s]
+  /// Effective radius r_A·r_B/(r_A+r_B), the particle's radius for a wall [m]; computed only for
+  /// a law that declares uses_contact_radius (0 otherwise).
+  double r_eff = 0;
 };
 
 /// Force on body B (the force on A is its opposite), split into its normal magnitude and

@@ -60,6 +60,18 @@ Expected<ContactLaw> make_linear(const LawParams& p) {
   GRAINLAB_TRY(law.validate());
   return ContactLaw{law};
 }
+
+Expected<ContactLaw> make_hertz_mindlin(const LawParams& p) {
+  HertzMindlin law;
+  ParamReader rd{p, {}};
+  GRAINLAB_TRY(rd.number("youngs_modulus_Pa", law.youngs_modulus));
+  GRAINLAB_TRY(rd.number("poisson_ratio", law.poisson_ratio));
+  GRAINLAB_TRY(rd.number("mu", law.mu));
+  GRAINLAB_TRY(rd.number("restitution", law.restitution));
+  GRAINLAB_TRY(rd.no_unknown_keys("hertz_mindlin"));
+  GRAINLAB_TRY(law.validate());
+  return ContactLaw{law};
+}
 #undef GRAINLAB_TRY
 
 // The upper stiffness bound is a sanity range, not physics: 1e12 N/m is far stiffer than any
@@ -73,6 +85,21 @@ const std::vector<LawKey> linear_keys = {
     {"dashpot_mode", true, 0, 0, false, false, "\"full\" or \"no_tension\" (clamp the damped normal force at 0)",
      {"full", "no_tension"}},
 };
+
+// E up to 1e13 Pa: stiffer than diamond (1.2e12) is a unit slip.
+const std::vector<LawKey> hertz_mindlin_keys = {
+    {"youngs_modulus_Pa", false, 0, 1e13, true, false, "Young's modulus of the grains [Pa]"},
+    {"poisson_ratio", false, 0, 0.5, false, true, "Poisson's ratio of the grains [-]"},
+    {"mu", false, 0, 1e3, false, false, "Coulomb friction coefficient [-]"},
+    {"restitution", false, 0, 1, true, false, "coefficient of restitution [-] (1: undamped)"},
+};
+
+LawParams hertz_mindlin_params(const HertzMindlin& l) {
+  return {{"youngs_modulus_Pa", l.youngs_modulus},
+          {"poisson_ratio", l.poisson_ratio},
+          {"mu", l.mu},
+          {"restitution", l.restitution}};
+}
 
 LawParams linear_params(const LinearSpringCoulomb& l) {
   return {{"kn_N_per_m", l.k_n},
@@ -90,14 +117,17 @@ struct Row {
 };
 const Row registry[] = {
     {"linear", &make_linear, &linear_keys},
+    {"hertz_mindlin", &make_hertz_mindlin, &hertz_mindlin_keys},
 };
 
 // What each alternative of ContactLaw is called and how its parameters are written.
 struct Describe {
   std::string operator()(const LinearSpringCoulomb&) const { return "linear"; }
+  std::string operator()(const HertzMindlin&) const { return "hertz_mindlin"; }
 };
 struct Params {
   LawParams operator()(const LinearSpringCoulomb& l) const { return linear_params(l); }
+  LawParams operator()(const HertzMindlin& l) const { return hertz_mindlin_params(l); }
 };
 
 }  // namespace
@@ -140,11 +170,28 @@ std::vector<std::string> contact_law_names() {
 Expected<void> validate(const ContactLaw& law) {
   return std::visit([](const auto& l) { return l.validate(); }, law);
 }
-double max_normal_stiffness(const ContactLaw& law) {
-  return std::visit([](const auto& l) { return l.max_normal_stiffness(); }, law);
+double normal_stiffness(const ContactLaw& law, double delta, double r_eff) {
+  return std::visit([&](const auto& l) { return l.normal_stiffness(delta, r_eff); }, law);
 }
-double max_tangential_stiffness(const ContactLaw& law) {
-  return std::visit([](const auto& l) { return l.max_tangential_stiffness(); }, law);
+double overlap_at_force(const ContactLaw& law, double f, double r_eff) {
+  return std::visit([&](const auto& l) { return l.overlap_at_force(f, r_eff); }, law);
+}
+double normal_viscosity(const ContactLaw& law, double delta, double r_eff, double m_eff) {
+  return std::visit([&](const auto& l) { return l.normal_viscosity(delta, r_eff, m_eff); }, law);
+}
+double one_step_stiffness_at_force(const ContactLaw& law, double f, double r_eff, double m_eff, double dt) {
+  return std::visit(
+      [&](const auto& l) {
+        const double d = l.overlap_at_force(f, r_eff);
+        return l.normal_stiffness(d, r_eff) + l.normal_viscosity(d, r_eff, m_eff) / dt;
+      },
+      law);
+}
+double critical_time_step(const ContactLaw& law, double m, double inertia, double r) {
+  return std::visit([&](const auto& l) { return l.critical_time_step(m, inertia, r); }, law);
+}
+double stiffness_at_force(const ContactLaw& law, double f, double r_eff) {
+  return std::visit([&](const auto& l) { return l.normal_stiffness(l.overlap_at_force(f, r_eff), r_eff); }, law);
 }
 
 }  // namespace grainlab::dem

@@ -1,6 +1,6 @@
 #pragma once
 // Linear spring–Coulomb contact (Cundall & Strack 1979; PFC3D's "linear model", the study's
-// "linear springs + limiting friction"). SPEC §3; equations in docs/contact_laws.md:
+// "linear springs + limiting friction"). SPEC §3; equations in docs/dem.md:
 //   F_n = k_n·δ                                    (no tension: F_n ≥ 0)
 //   F_s ← F_s − k_s·Δu_s,  Δu_s = v_t·Δt           (incremental; the engine has already rotated
 //                                                   the stored F_s into the current tangent plane)
@@ -9,6 +9,7 @@
 // default dashpot mode the normal dashpot may make the total normal force tensile
 // (DashpotMode::Full); DashpotMode::NoTension clamps the total at zero. The shear dashpot acts
 // only while the contact sticks.
+#include <algorithm>
 #include <cmath>
 
 #include "core/expected.hpp"
@@ -37,9 +38,21 @@ struct LinearSpringCoulomb {
     return {};
   }
 
-  /// Largest normal and tangential stiffness a contact can have [N/m] (for the time step).
-  double max_normal_stiffness() const { return k_n; }
-  double max_tangential_stiffness() const { return k_s; }
+  /// The force rule does not need the contact's effective radius (ContactGeom::r_eff).
+  static constexpr bool uses_contact_radius = false;
+
+  /// Tangent normal stiffness [N/m] (constant), and the overlap that carries a force f [m].
+  double normal_stiffness(double /*delta*/, double /*r_eff*/) const { return k_n; }
+  double overlap_at_force(double f, double /*r_eff*/) const { return f / k_n; }
+  /// Normal dashpot coefficient c = 2ζ_n·sqrt(m*·k_n) [N·s/m] (0 without the dashpot).
+  double normal_viscosity(double /*delta*/, double /*r_eff*/, double m_eff) const {
+    return damping_normal > 0.0 ? 2.0 * damping_normal * std::sqrt(m_eff * k_n) : 0.0;
+  }
+  /// Two-body bound of the time step of a sphere of mass m, moment of inertia I and radius r
+  /// (SPEC §4): min(sqrt(m/(2k_n)), sqrt(I/(2k_s r²))) [s].
+  double critical_time_step(double m, double inertia, double r) const {
+    return std::min(std::sqrt(m / (2.0 * k_n)), std::sqrt(inertia / (2.0 * k_s * r * r)));
+  }
 
   /// Advances the shear spring `fs_spring` (already rotated) and returns the contact force.
   ContactForce force(const ContactGeom& g, Vec3& fs_spring) const {
@@ -64,7 +77,7 @@ struct LinearSpringCoulomb {
   }
 
   /// Elastic energy stored in a contact [J]: ½k_nδ² + ½|F_s|²/k_s.
-  double elastic_energy(double delta, const Vec3& fs_spring) const {
+  double elastic_energy(double delta, double /*r_eff*/, const Vec3& fs_spring) const {
     return 0.5 * k_n * delta * delta + 0.5 * norm2(fs_spring) / k_s;
   }
 };

@@ -29,7 +29,7 @@ TEST(Material, DefaultsAreTheStudysGlassBalls) {
   EXPECT_EQ(l.damping_normal, 0.0);
   EXPECT_EQ(m->mu_wall, 0.0);
   EXPECT_EQ(m->damping, 0.628);
-  EXPECT_EQ(m->normal_stiffness(), 3.0e7);
+  EXPECT_EQ(m->overlap_at_force(3.0e7, 1e-3), 1.0);  // linear: δ = F/k_n
   // The resolved config records the stiffnesses and friction, not the optional law terms.
   const std::string resolved = c.resolved_toml();
   EXPECT_TRUE(contains(resolved, "kn_N_per_m")) << resolved;

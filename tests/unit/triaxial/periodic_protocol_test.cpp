@@ -104,7 +104,13 @@ TEST(PeriodicConsolidation, ReachesP0OnEveryAxis) {
   EXPECT_EQ(w->cell().h(0, 1), 0.0);
   const dem::Measures m = w->measure();
   EXPECT_NEAR(m.void_ratio, w->cell().volume() / m.solid_volume - 1, 1e-12);
-  EXPECT_GT(m.coordination, 3.5);
+  RecordProperty("z", std::to_string(m.coordination));
+  RecordProperty("z_no_rattlers", std::to_string(m.coordination_no_rattlers));
+  RecordProperty("e", std::to_string(m.void_ratio));
+  RecordProperty("steps", std::to_string(c.report.steps));
+  // A frictional network carries the load: above the isostatic Z = 4 of frictional spheres once
+  // the rattlers are left out (at most 6, the frictionless isostatic value, is not a bound here).
+  EXPECT_GT(m.coordination_no_rattlers, 4.0);
 }
 
 TEST(PeriodicCiuc, ConstantVolumeIsExact) {
