@@ -40,6 +40,7 @@ struct BenchOptions {
   std::string export_packing;
   std::string from_packing;
   std::string boundary = "walls";  ///< walls | periodic: the assembly's boundary
+  std::string law = "linear";      ///< a registry law at its defaults (linear: the study's glass)
 };
 
 // The peer-comparison protocol (bench/peers): a text packing, zero velocities, no history, no
@@ -83,7 +84,8 @@ int run_peer_protocol(const BenchOptions& o) {
   return exit_ok;
 }
 
-packing::DenseAssemblyDef assembly_def(const BenchCase& c, std::uint64_t seed, int threads, dem::Boundary boundary) {
+packing::DenseAssemblyDef assembly_def(const BenchCase& c, std::uint64_t seed, int threads, dem::Boundary boundary,
+                                       const dem::ContactLaw& law) {
   packing::DenseAssemblyDef def;
   def.grading.d50_m = 0.9e-3;
   def.grading.cu = c.cu;
@@ -92,6 +94,8 @@ packing::DenseAssemblyDef assembly_def(const BenchCase& c, std::uint64_t seed, i
   schema::apply_material(schema::MaterialDef{}, def.world);  // the study's glass balls
   def.world.threads = threads;
   def.world.boundary = boundary;
+  def.world.particle_law = law;
+  def.world.wall_law = dem::with_friction(law, 0.0);
   def.compaction.target_stress = 400e3;
   def.compaction.stress_tolerance = 0.01;
   def.compaction.unbalanced_tolerance = 2e-2;
@@ -115,8 +119,18 @@ int run_bench(const BenchOptions& o) {
   namespace fs = std::filesystem;
   fs::create_directories(o.cache_dir);
   const dem::Boundary boundary = o.boundary == "periodic" ? dem::Boundary::Periodic : dem::Boundary::Walls;
-  const fs::path cache = fs::path(o.cache_dir) / fmt::format("{}-seed{}{}-v{}.ckpt", bc->name, o.seed,
+  dem::ContactLaw law = schema::MaterialDef{}.particle_law;  // the study's glass balls
+  if (o.law != "linear") {
+    auto l = dem::make_contact_law(o.law, {});
+    if (!l) {
+      fmt::print(stderr, "grainlab bench: --law: {}\n", l.error().message);
+      return exit_bad_input;
+    }
+    law = *l;
+  }
+  const fs::path cache = fs::path(o.cache_dir) / fmt::format("{}-seed{}{}{}-v{}.ckpt", bc->name, o.seed,
                                                              o.boundary == "periodic" ? "-periodic" : "",
+                                                             o.law == "linear" ? "" : "-" + o.law,
                                                              dem::checkpoint_format_version());
   double prep_seconds = 0;
   std::optional<dem::World> world;
@@ -130,7 +144,7 @@ int run_bench(const BenchOptions& o) {
   } else {
     fmt::print(stderr, "bench: building the {} assembly (cached in {})...\n", bc->name, cache.string());
     const auto t0 = std::chrono::steady_clock::now();
-    auto a = packing::build_dense_assembly(assembly_def(*bc, o.seed, o.threads, boundary), [](std::uint64_t s, const dem::Measures& m) {
+    auto a = packing::build_dense_assembly(assembly_def(*bc, o.seed, o.threads, boundary, law), [](std::uint64_t s, const dem::Measures& m) {
       if (s % 20000 == 0)
         fmt::print(stderr, "  step {:>8}  sigma = {:.0f} {:.0f} {:.0f} kPa  e = {:.3f}  unbalanced = {:.2e}\n", s,
                    m.boundary_stress.x / 1e3, m.boundary_stress.y / 1e3, m.boundary_stress.z / 1e3, m.void_ratio,
@@ -174,6 +188,7 @@ int run_bench(const BenchOptions& o) {
   nlohmann::json j = {{"case", bc->name},
                       {"particles", w.particles().size()},
                       {"boundary", dem::to_string(w.def().boundary)},
+                      {"law", dem::contact_law_name(w.def().particle_law)},
                       {"steps", o.steps},
                       {"threads", o.threads},
                       {"deterministic", w.def().deterministic},
@@ -223,6 +238,9 @@ void add_bench_command(CLI::App& app) {
                 "block-scatter force accumulation: reproducible only at a fixed thread count");
   sub->add_option("--boundary", opts->boundary, "walls | periodic: the assembly in a wall box or a periodic cell")
       ->check(CLI::IsMember({"walls", "periodic"}))
+      ->capture_default_str();
+  sub->add_option("--law", opts->law, "contact law of the assembly at the registry's defaults (linear: the study's glass)")
+      ->check(CLI::IsMember(dem::contact_law_names()))
       ->capture_default_str();
   sub->add_option("--cache", opts->cache_dir, "folder for the cached assemblies")->capture_default_str();
   sub->add_option("--export-packing", opts->export_packing, "also write the assembly as a text packing (x y z r)");

@@ -567,6 +567,7 @@ namespace {
 struct CellPass {
   const PairImage* __restrict image = nullptr;
   Mat3 h, L;
+  double inv_dt = 0;
   Mat3* __restrict stress = nullptr;      // per sphere i: Σ over its pairs (i, j) of f_j ⊗ d
   Mat3* __restrict stiffness = nullptr;   // per sphere i: Σ |d|²·n_a²·n_b²
   std::uint32_t* __restrict contacts = nullptr;
@@ -588,7 +589,7 @@ void block_pair_forces(const Law& law, const CellPass& cp, std::uint32_t i0, std
     const double ri = r[i], inv_mi = inv_m[i];
     Vec3 fi{}, ti{};
     [[maybe_unused]] Mat3 si;
-    [[maybe_unused]] Mat3 ki;
+    [[maybe_unused]] double ki[6] = {0, 0, 0, 0, 0, 0};
     [[maybe_unused]] std::uint32_t ci = 0;
     for (std::uint32_t q = start[i]; q < start[i + 1]; ++q) {
       const std::uint32_t j = pj[q];
@@ -629,9 +630,15 @@ void block_pair_forces(const Law& law, const CellPass& cp, std::uint32_t i0, std
           si += outer(fj, d);
           // The contact's one-step stiffness: its tangent stiffness (constant for the linear law)
           // plus its normal dashpot over Δt, which answers a change of L within the step.
-          const double kc = (law.normal_stiffness(delta, g.r_eff) + law.normal_viscosity(delta, g.r_eff, g.m_eff) / dt) * dist2;
-          const Vec3 n2{kc * n.x * n.x, kc * n.y * n.y, kc * n.z * n.z};
-          ki += outer(n2, Vec3{n.x * n.x, n.y * n.y, n.z * n.z});
+          const double kc = (law.normal_stiffness(delta, g.r_eff) + law.normal_viscosity(delta, g.r_eff, g.m_eff) * cp.inv_dt) * dist2;
+          // K is symmetric: its six distinct entries (xx, yy, zz, xy, xz, yz), mirrored in sum_cell_stress.
+          const double nx2 = n.x * n.x, ny2 = n.y * n.y, nz2 = n.z * n.z;
+          ki[0] += kc * nx2 * nx2;
+          ki[1] += kc * ny2 * ny2;
+          ki[2] += kc * nz2 * nz2;
+          ki[3] += kc * nx2 * ny2;
+          ki[4] += kc * nx2 * nz2;
+          ki[5] += kc * ny2 * nz2;
           ++ci;
         }
       } else if (touching[q]) {
@@ -660,7 +667,14 @@ void block_pair_forces(const Law& law, const CellPass& cp, std::uint32_t i0, std
     t[i] += ti;
     if constexpr (Periodic) {
       cp.stress[i] = si;
-      cp.stiffness[i] = ki;
+      Mat3 k;
+      k(0, 0) = ki[0];
+      k(1, 1) = ki[1];
+      k(2, 2) = ki[2];
+      k(0, 1) = k(1, 0) = ki[3];
+      k(0, 2) = k(2, 0) = ki[4];
+      k(1, 2) = k(2, 1) = ki[5];
+      cp.stiffness[i] = k;
       cp.contacts[i] = ci;
     }
   }
@@ -766,8 +780,8 @@ void World::forces_and_motion(const Law& law, const WallLaw& wall_law) {
   CellPass cp;
   Mat3 affine_since_ref = Mat3::identity();
   if constexpr (Periodic) {
-    cp = CellPass{image_.data(), cell_.h, cell_.velocity_gradient, sphere_stress_.data(), sphere_stiffness_.data(),
-                  sphere_contacts_.data()};
+    cp = CellPass{image_.data(), cell_.h, cell_.velocity_gradient, 1.0 / dt_, sphere_stress_.data(),
+                  sphere_stiffness_.data(), sphere_contacts_.data()};
     Mat3 step_map = Mat3::identity();
     Mat3 ldt = cell_.velocity_gradient;
     ldt *= dt_;
