@@ -211,7 +211,9 @@ json specimen_facts(const dem::World& w) {
   const auto ms = packing::measurement_sphere(w);
   // The size rule (packing::SizeRule, docs/specimens.md §8): is this a sample or a handful of grains?
   const double side = std::min({dem::boundary_length(w, 0), dem::boundary_length(w, 1), dem::boundary_length(w, 2)});
-  const packing::SizeRule rule;
+  // A periodic cell has no wall layer: only the d_max part of the rule applies to it.
+  packing::SizeRule rule;
+  if (w.periodic()) rule.min_box_over_d50 = 0;
   const auto size = packing::check_size(side, ch.d_max, ch.d50, rule);
   return {{"n_spheres", p.size()},
           {"boundary", dem::to_string(w.def().boundary)},
@@ -220,8 +222,10 @@ json specimen_facts(const dem::World& w) {
            {{"box_over_d_max", size.box_over_d_max},
             {"box_over_d50", size.box_over_d50},
             {"representative", size.representative},
-            {"rule", fmt::format("shortest box side >= {} d_max and >= {} d50", rule.min_box_over_d_max,
-                                 rule.min_box_over_d50)}}},
+            {"rule", w.periodic() ? fmt::format("shortest cell width >= {} d_max (no wall layer in a periodic cell)",
+                                                rule.min_box_over_d_max)
+                                  : fmt::format("shortest box side >= {} d_max and >= {} d50", rule.min_box_over_d_max,
+                                                rule.min_box_over_d50)}}},
           {"e0", m.void_ratio},
           {"e0_measurement_sphere", ms.void_ratio},
           {"measurement_sphere_radius_mm", ms.radius * 1e3},
