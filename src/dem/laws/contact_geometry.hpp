@@ -1,6 +1,8 @@
 #pragma once
 // What a contact law sees of one contact: the geometry and kinematics, computed by the engine
 // (YADE's "Ig2" part), kept apart from the law's parameters and its force rule.
+#include <cmath>
+
 #include "core/vec3.hpp"
 
 namespace grainlab::dem {
@@ -16,6 +18,15 @@ struct ContactGeom {
   /// a law that declares uses_contact_radius (0 otherwise).
   double r_eff = 0;
 };
+
+/// The Coulomb cap of a shear spring, shared by the laws: a spring longer than fs_max is scaled
+/// back onto the limit (sliding, returns true); the spring is left as it is otherwise.
+inline bool cap_at_coulomb(Vec3& fs_spring, double fs_max) {
+  const double fs2 = norm2(fs_spring);
+  if (!(fs2 > fs_max * fs_max)) return false;
+  fs_spring *= fs_max / std::sqrt(fs2);
+  return true;
+}
 
 /// Force on body B (the force on A is its opposite), split into its normal magnitude and
 /// tangential vector: F_B = fn·n + fs.

@@ -65,14 +65,9 @@ struct HertzMindlin {
       if (fn < 0.0) fn = 0.0;  // a dashpot that would pull the grains together is clamped
     }
     fs_spring -= (st * g.dt) * g.vt;
-    const double fs_max = mu * fn_spring;
-    const double fs2 = norm2(fs_spring);
+    const bool sliding = cap_at_coulomb(fs_spring, mu * fn_spring);
     Vec3 fs = fs_spring;
-    const bool sliding = fs2 > fs_max * fs_max;
-    if (sliding) {
-      fs_spring *= fs_max / std::sqrt(fs2);
-      fs = fs_spring;
-    } else if (b < 0.0) {
+    if (!sliding && b < 0.0) {
       fs += (2.0 * std::sqrt(5.0 / 6.0) * b * std::sqrt(st * g.m_eff)) * g.vt;
     }
     return {fn, fs, sliding};

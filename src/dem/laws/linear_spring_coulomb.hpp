@@ -63,14 +63,9 @@ struct LinearSpringCoulomb {
       if (dashpot_mode == DashpotMode::NoTension && fn < 0.0) fn = 0.0;
     }
     fs_spring -= (k_s * g.dt) * g.vt;
-    const double fs_max = mu * fn_spring;
-    const double fs2 = norm2(fs_spring);
+    const bool sliding = cap_at_coulomb(fs_spring, mu * fn_spring);  // sliding: back onto the Coulomb limit
     Vec3 fs = fs_spring;
-    const bool sliding = fs2 > fs_max * fs_max;
-    if (sliding) {
-      fs_spring *= fs_max / std::sqrt(fs2);  // sliding: back onto the Coulomb limit
-      fs = fs_spring;
-    } else if (damping_shear > 0.0) {
+    if (!sliding && damping_shear > 0.0) {
       fs -= (2.0 * damping_shear * std::sqrt(g.m_eff * k_s)) * g.vt;
     }
     return {fn, fs, sliding};
