@@ -145,7 +145,7 @@ Expected<ObjectiveValue> DemObjective::evaluate(const std::map<std::string, doub
     const TestSetup& t = *tests[k];
     study::TestSpec spec = t.spec;
     spec.specimen.world.particle_law = *law;
-    spec.specimen.world.wall_law = dem::with_friction(*law, def.mu_wall);
+    spec.specimen.world.wall_law = dem::without_rolling(dem::with_friction(*law, def.mu_wall));
     if (def.mode == SpecimenMode::FixedFabric) {
       spec.specimen.source = study::SpecimenSource::Packing;
       spec.specimen.path = packing_.at(t.name);
@@ -345,7 +345,7 @@ Expected<ResultFiles> write_results(const CalibrationDef& def, const DemObjectiv
   json fixed = json::object();
   const dem::LawParams law_params = dem::contact_law_params(def.law);
   for (const auto& n : parameter_names(def.law))
-    if (def.space.find(n) < 0) fixed[n] = std::get<double>(law_params.at(n));
+    if (def.space.find(n) < 0 && law_params.count(n)) fixed[n] = std::get<double>(law_params.at(n));  // (rolling keys: only when on)
   json bounds = json::object();
   for (const auto& p : def.space.params) bounds[p.name] = {{"lo", p.lo}, {"hi", p.hi}, {"log", p.log}};
   double total_wall = 0;

@@ -274,10 +274,13 @@ Expected<std::map<std::string, double>> parse_assignments(std::string_view text,
 
 Expected<dem::ContactLaw> law_with(const dem::ContactLaw& base, const std::map<std::string, double>& v) {
   dem::LawParams p = dem::contact_law_params(base);
+  const auto names = parameter_names(base);
   for (const auto& [name, value] : v) {
+    // A numeric key the law declares but does not write (rolling resistance, off) is added.
+    if (std::find(names.begin(), names.end(), name) == names.end()) return make_error("{}", unknown_parameter(name, base));
     auto it = p.find(name);
-    if (it == p.end() || !std::holds_alternative<double>(it->second)) return make_error("{}", unknown_parameter(name, base));
-    it->second = value;
+    if (it != p.end() && !std::holds_alternative<double>(it->second)) return make_error("{}", unknown_parameter(name, base));
+    p[name] = value;
   }
   return dem::make_contact_law(dem::contact_law_name(base), p);
 }

@@ -41,6 +41,7 @@ struct BenchOptions {
   std::string from_packing;
   std::string boundary = "walls";  ///< walls | periodic: the assembly's boundary
   std::string law = "linear";      ///< a registry law at its defaults (linear: the study's glass)
+  double rolling_friction = 0;     ///< μ_r of rolling resistance in the timed loop (0: none)
 };
 
 // The peer-comparison protocol (bench/peers): a text packing, zero velocities, no history, no
@@ -95,7 +96,7 @@ packing::DenseAssemblyDef assembly_def(const BenchCase& c, std::uint64_t seed, i
   def.world.threads = threads;
   def.world.boundary = boundary;
   def.world.particle_law = law;
-  def.world.wall_law = dem::with_friction(law, 0.0);
+  def.world.wall_law = dem::without_rolling(dem::with_friction(law, 0.0));
   def.compaction.target_stress = 400e3;
   def.compaction.stress_tolerance = 0.01;
   def.compaction.unbalanced_tolerance = 2e-2;
@@ -167,6 +168,16 @@ int run_bench(const BenchOptions& o) {
   }
   w.set_threads(o.threads);
   w.set_deterministic(!o.nondeterministic);
+  if (o.rolling_friction > 0) {
+    // Rolling resistance is switched on for the timed loop on the cached assembly (built
+    // without it): the same state, the springs starting at zero, every contact paying for it.
+    dem::RollingResistance rr;
+    rr.mu_r = o.rolling_friction;
+    if (auto r = w.set_particle_law(dem::with_rolling(w.def().particle_law, rr)); !r) {
+      fmt::print(stderr, "grainlab bench: --rolling-friction: {}\n", r.error().message);
+      return exit_bad_input;
+    }
+  }
   // The servo hold at 400 kPa of the loaded benchmark state (walls or cell: dem::StressServo).
   auto servo = std::make_shared<dem::StressServo>(dem::StressServo::isotropic(400e3, {0.5, 0.5, 0.0}));
   w.clear_hooks();
@@ -189,6 +200,7 @@ int run_bench(const BenchOptions& o) {
                       {"particles", w.particles().size()},
                       {"boundary", dem::to_string(w.def().boundary)},
                       {"law", dem::contact_law_name(w.def().particle_law)},
+                      {"rolling_friction", dem::rolling_resistance(w.def().particle_law).mu_r},
                       {"steps", o.steps},
                       {"threads", o.threads},
                       {"deterministic", w.def().deterministic},
@@ -212,8 +224,9 @@ int run_bench(const BenchOptions& o) {
   if (o.json) {
     fmt::print("{}\n", j.dump(2));
   } else {
-    fmt::print("case {}{}: {} spheres, {} contacts + {} wall contacts, dt = {:.3g} s, {} threads{}\n", bc->name,
-               w.periodic() ? " (periodic cell)" : "",
+    fmt::print("case {}{}{}{}: {} spheres, {} contacts + {} wall contacts, dt = {:.3g} s, {} threads{}\n", bc->name,
+               w.periodic() ? " (periodic cell)" : "", o.law == "linear" ? "" : ", " + o.law,
+               o.rolling_friction > 0 ? fmt::format(", rolling mu_r = {}", o.rolling_friction) : "",
                w.particles().size(), m.contacts, m.wall_contacts, w.time_step(), o.threads,
                w.def().deterministic ? " (deterministic)" : "");
     fmt::print("{} steps in {:.3f} s: {:.3g} particle-steps/s\n", o.steps, secs, n * static_cast<double>(o.steps) / secs);
@@ -241,6 +254,10 @@ void add_bench_command(CLI::App& app) {
       ->capture_default_str();
   sub->add_option("--law", opts->law, "contact law of the assembly at the registry's defaults (linear: the study's glass)")
       ->check(CLI::IsMember(dem::contact_law_names()))
+      ->capture_default_str();
+  sub->add_option("--rolling-friction", opts->rolling_friction,
+                  "rolling resistance mu_r in the timed loop (0: none), on the same cached assembly")
+      ->check(CLI::Range(0.0, 10.0))
       ->capture_default_str();
   sub->add_option("--cache", opts->cache_dir, "folder for the cached assemblies")->capture_default_str();
   sub->add_option("--export-packing", opts->export_packing, "also write the assembly as a text packing (x y z r)");

@@ -11,10 +11,20 @@ namespace grainlab::dem {
 namespace {
 
 constexpr char magic[16] = "GRAINLAB-CKPT";
-// 3: a periodic block appended (flag, cell, reference cell, pair images); version 2 (walls only)
-// still reads.
-constexpr std::uint32_t format_version = 3;
-constexpr std::uint32_t format_version_walls_only = 2;
+// 3: a periodic block appended (flag, cell, reference cell, pair images).
+// 4: the laws carry their rolling resistance, and the rolling springs are appended.
+// Versions 2 (walls only) and 3 still read (their laws without rolling resistance).
+constexpr std::uint32_t format_version = 4;
+constexpr std::uint32_t format_version_oldest = 2;
+
+// The laws as versions 2 and 3 wrote them (before RollingResistance was a member).
+struct LinearSpringCoulombV3 {
+  double k_n, k_s, mu, damping_normal, damping_shear;
+  DashpotMode dashpot_mode;
+};
+struct HertzMindlinV3 {
+  double youngs_modulus, poisson_ratio, mu, restitution;
+};
 
 class Writer {
  public:
@@ -58,18 +68,32 @@ void write_law(Writer& w, const ContactLaw& law) {
   w.pod(static_cast<std::uint32_t>(law.index()));
   std::visit([&](const auto& l) { w.pod(l); }, law);
 }
-bool read_law(Reader& r, ContactLaw& law) {
+bool read_law(Reader& r, ContactLaw& law, std::uint32_t version) {
   std::uint32_t index = 0;
   if (!r.pod(index)) return false;
   if (index == 0) {
     LinearSpringCoulomb l;
-    if (!r.pod(l)) return false;
+    if (version >= 4) {
+      if (!r.pod(l)) return false;
+    } else {
+      LinearSpringCoulombV3 o;
+      if (!r.pod(o)) return false;
+      l = {.k_n = o.k_n, .k_s = o.k_s, .mu = o.mu, .damping_normal = o.damping_normal,
+           .damping_shear = o.damping_shear, .dashpot_mode = o.dashpot_mode};
+    }
     law = l;
     return true;
   }
   if (index == 1) {
     HertzMindlin l;
-    if (!r.pod(l)) return false;
+    if (version >= 4) {
+      if (!r.pod(l)) return false;
+    } else {
+      HertzMindlinV3 o;
+      if (!r.pod(o)) return false;
+      l = {.youngs_modulus = o.youngs_modulus, .poisson_ratio = o.poisson_ratio, .mu = o.mu,
+           .restitution = o.restitution};
+    }
     law = l;
     return true;
   }
@@ -111,6 +135,7 @@ Expected<void> World::save_checkpoint(const std::filesystem::path& path) const {
     w.pod(wall_lo_ref_); w.pod(wall_hi_ref_);
     w.pod(max_disp_); w.pod(growth_); w.pod(rebuilds_); w.pod(force_rebuild_);
     w.pod(periodic_); w.pod(cell_); w.pod(h_ref_); w.vec(image_);
+    w.vec(roll_);
     o.flush();
     if (!o) return make_error("write failed for checkpoint '{}'", tmp.string());
   }
@@ -129,11 +154,11 @@ Expected<World> World::load_checkpoint(const std::filesystem::path& path) {
     return make_error("'{}' is not a grainlab checkpoint", path.string());
   Reader r(i);
   std::uint32_t version = 0;
-  if (!r.pod(version) || (version != format_version && version != format_version_walls_only))
-    return make_error("checkpoint '{}' has format version {}, this grainlab reads {} and {}", path.string(),
-                      version, format_version_walls_only, format_version);
+  if (!r.pod(version) || version < format_version_oldest || version > format_version)
+    return make_error("checkpoint '{}' has format version {}, this grainlab reads {} to {}", path.string(),
+                      version, format_version_oldest, format_version);
   World w;
-  bool ok = read_law(r, w.def_.particle_law) && read_law(r, w.def_.wall_law);
+  bool ok = read_law(r, w.def_.particle_law, version) && read_law(r, w.def_.wall_law, version);
   ok = ok && r.pod(w.def_.time_step) && r.pod(w.def_.time_step_safety) && r.pod(w.def_.local_damping) &&
        r.pod(w.def_.density_scale) && r.pod(w.def_.skin) && r.pod(w.def_.threads) &&
        r.pod(w.def_.deterministic) && r.pod(w.def_.resort_every) && r.pod(w.def_.finite_check_every);
@@ -146,6 +171,7 @@ Expected<World> World::load_checkpoint(const std::filesystem::path& path) {
   ok = ok && r.pod(w.wall_lo_ref_) && r.pod(w.wall_hi_ref_) && r.pod(w.max_disp_) && r.pod(w.growth_) &&
        r.pod(w.rebuilds_) && r.pod(w.force_rebuild_);
   if (ok && version >= 3) ok = r.pod(w.periodic_) && r.pod(w.cell_) && r.pod(w.h_ref_) && r.vec(w.image_);
+  if (ok && version >= 4) ok = r.vec(w.roll_);
   if (!ok) return make_error("checkpoint '{}' is truncated or corrupt", path.string());
   const std::size_t n = w.p_.x.size();
   if (w.p_.v.size() != n || w.p_.r.size() != n || w.p_.id.size() != n || w.density_.size() != n ||
@@ -154,6 +180,8 @@ Expected<World> World::load_checkpoint(const std::filesystem::path& path) {
   if (auto v = w.def_.validate(); !v) return make_error("checkpoint '{}': {}", path.string(), v.error().message);
   if (w.touching_.size() != w.pair_j_.size() || (w.periodic_ && w.image_.size() != w.pair_j_.size()))
     return make_error("checkpoint '{}' is inconsistent (contact flags)", path.string());
+  if (rolling_resistance(w.def_.particle_law).on() ? w.roll_.size() != w.pair_j_.size() : !w.roll_.empty())
+    return make_error("checkpoint '{}' is inconsistent (rolling springs)", path.string());
   w.def_.boundary = w.periodic_ ? Boundary::Periodic : Boundary::Walls;
   {
     double r_sum = 0, m_sum = 0;

@@ -2,10 +2,12 @@
 // The set of contact laws the engine can run. The engine visits the variant once per step and
 // runs a loop specialised for the chosen law (no virtual call per contact).
 //
-// To add a law (rolling resistance, ...): write its struct in dem/laws/ with the members of
-// LinearSpringCoulomb (validate, force, elastic_energy, normal_stiffness, overlap_at_force,
-// normal_viscosity, critical_time_step, uses_contact_radius), add it to the variant below, and add one row to the
-// table in laws/law_registry.cpp (and its index to the checkpoint's read_law). Nothing else changes.
+// To add a law: write its struct in dem/laws/ with the members of LinearSpringCoulomb
+// (validate, force, elastic_energy, normal_stiffness, tangential_stiffness, overlap_at_force,
+// normal_viscosity, critical_time_step, uses_contact_radius, and a RollingResistance `rolling`,
+// which the engine applies with the law's tangential stiffness), add it to the variant below,
+// and add one row to the table in laws/law_registry.cpp (and its index to the checkpoint's
+// read_law). Nothing else changes.
 #include <map>
 #include <string>
 #include <variant>
@@ -49,13 +51,23 @@ std::vector<LawKey> contact_law_keys(const std::string& name);
 /// The registry name of a law ("linear").
 std::string contact_law_name(const ContactLaw& law);
 /// Every parameter of a law by its key: make_contact_law(contact_law_name(l), contact_law_params(l))
-/// gives `l` back.
+/// gives `l` back. The rolling-resistance keys are written only where they differ from "none"
+/// (absent keys read as their defaults), so that a law without it is recorded as before.
 LawParams contact_law_params(const ContactLaw& law);
 
 /// The law's Coulomb friction coefficient, and the same law with another one (a preparation
 /// that compacts with a different friction, a wall law from the sphere law).
 double friction(const ContactLaw& law);
 ContactLaw with_friction(ContactLaw law, double mu);
+
+/// The law's rolling resistance (off unless its rolling_friction > 0), and the same law without
+/// it (the wall law: a wall is a smooth plane).
+const RollingResistance& rolling_resistance(const ContactLaw& law);
+ContactLaw without_rolling(ContactLaw law);
+/// The same law with another rolling resistance.
+ContactLaw with_rolling(ContactLaw law, const RollingResistance& rolling);
+/// Tangential stiffness at overlap δ of a contact of effective radius R* [N/m].
+double tangential_stiffness(const ContactLaw& law, double delta, double r_eff);
 
 Expected<void> validate(const ContactLaw& law);
 /// Tangent normal stiffness at overlap δ of a contact of effective radius R* [N/m].

@@ -54,6 +54,9 @@ const char* stage_name(Stage s) {
 Expected<void> WorldDef::validate() const {
   if (auto r = dem::validate(particle_law); !r) return make_error("particle law: {}", r.error().message);
   if (auto r = dem::validate(wall_law); !r) return make_error("wall law: {}", r.error().message);
+  if (rolling_resistance(wall_law).on())
+    return make_error("wall law: rolling resistance is not applied at walls (a wall is a smooth plane); "
+                      "give the wall law rolling_friction = 0");
   if (!(time_step >= 0) || !std::isfinite(time_step))
     return make_error("time_step must be >= 0 s (0 = automatic), got {}", time_step);
   if (!(time_step_safety > 0 && time_step_safety <= 1))
@@ -230,6 +233,7 @@ Expected<void> World::scale_scene(double factor) {
   }
   for (Vec3& s : shear_) s *= factor;
   for (double& f : fn_) f *= factor;
+  for (Vec3& m : roll_) m *= factor * factor;  // a moment: force × length
   for (Vec3& s : wc_shear_) s *= factor;
   walls_.lo *= factor;
   walls_.hi *= factor;
@@ -244,10 +248,16 @@ Expected<void> World::scale_scene(double factor) {
 Expected<void> World::set_particle_law(const ContactLaw& law) {
   if (auto r = dem::validate(law); !r) return r.error();
   def_.particle_law = law;
+  // The rolling springs exist only while the law has rolling resistance: they start at zero
+  // when it is switched on, and are dropped when it is switched off.
+  if (!rolling_resistance(law).on()) roll_.clear();
+  else if (roll_.size() != pair_j_.size()) roll_.assign(pair_j_.size(), Vec3{});
   return {};
 }
 Expected<void> World::set_wall_law(const ContactLaw& law) {
   if (auto r = dem::validate(law); !r) return r.error();
+  if (rolling_resistance(law).on())
+    return make_error("wall law: rolling resistance is not applied at walls (a wall is a smooth plane)");
   def_.wall_law = law;
   return {};
 }
@@ -350,25 +360,35 @@ void World::resort_particles() {
     density_.swap(d);
   }
   // Re-key the contact history under the new slots; a pair whose order flips carries the
-  // reaction, so its shear spring changes sign.
-  std::vector<std::pair<PairKey, std::pair<Vec3, double>>> moved;
+  // reaction, so its shear spring and its rolling moment (both on j from i) change sign.
+  struct Moved {
+    PairKey key;
+    Vec3 shear;
+    double fn;
+    Vec3 roll;
+  };
+  const bool rolling = !roll_.empty();
+  std::vector<Moved> moved;
   moved.reserve(pair_j_.size());
   for (std::uint32_t i = 0; i + 1 < pair_start_.size(); ++i)
     for (std::uint32_t q = pair_start_[i]; q < pair_start_[i + 1]; ++q) {
       const std::uint32_t a = inv[i], b = inv[pair_j_[q]];
-      if (a < b) moved.push_back({make_pair_key(a, b), {shear_[q], fn_[q]}});
-      else moved.push_back({make_pair_key(b, a), {-shear_[q], fn_[q]}});
+      const Vec3 m = rolling ? roll_[q] : Vec3{};
+      if (a < b) moved.push_back({make_pair_key(a, b), shear_[q], fn_[q], m});
+      else moved.push_back({make_pair_key(b, a), -shear_[q], fn_[q], -m});
     }
-  std::sort(moved.begin(), moved.end(), [](const auto& u, const auto& v) { return u.first < v.first; });
+  std::sort(moved.begin(), moved.end(), [](const Moved& u, const Moved& v) { return u.key < v.key; });
   pair_start_.assign(n + 1, 0);
   pair_j_.resize(moved.size());
   shear_.resize(moved.size());
   fn_.resize(moved.size());
+  if (rolling) roll_.resize(moved.size());
   for (std::size_t q = 0; q < moved.size(); ++q) {
-    ++pair_start_[key_i(moved[q].first) + 1];
-    pair_j_[q] = key_j(moved[q].first);
-    shear_[q] = moved[q].second.first;
-    fn_[q] = moved[q].second.second;
+    ++pair_start_[key_i(moved[q].key) + 1];
+    pair_j_[q] = key_j(moved[q].key);
+    shear_[q] = moved[q].shear;
+    fn_[q] = moved[q].fn;
+    if (rolling) roll_[q] = moved[q].roll;
   }
   for (std::size_t k = 1; k <= n; ++k) pair_start_[k] += pair_start_[k - 1];
   // Wall history: remap the particle index, then sort by (particle, face).
@@ -418,6 +438,9 @@ Expected<void> World::rebuild_pairs() {
   std::vector<std::uint32_t> new_start(n + 1, 0), new_j(scratch_keys_.size());
   std::vector<Vec3> new_shear(scratch_keys_.size());
   std::vector<double> new_fn(scratch_keys_.size(), 0.0);
+  const bool rolling = rolling_resistance(def_.particle_law).on();
+  std::vector<Vec3> new_roll(rolling ? scratch_keys_.size() : 0);
+  const bool carry_roll = rolling && roll_.size() == pair_j_.size();
   std::uint32_t old_i = 0;
   std::size_t q_old = 0;
   const std::size_t n_old = pair_j_.size();
@@ -433,6 +456,7 @@ Expected<void> World::rebuild_pairs() {
     if (q_old < n_old && old_key(q_old) == k) {
       new_shear[q] = shear_[q_old];
       new_fn[q] = fn_[q_old];
+      if (carry_roll) new_roll[q] = roll_[q_old];
     }
   }
   for (std::size_t k = 1; k <= n; ++k) new_start[k] += new_start[k - 1];
@@ -440,13 +464,14 @@ Expected<void> World::rebuild_pairs() {
   pair_j_.swap(new_j);
   shear_.swap(new_shear);
   fn_.swap(new_fn);
+  roll_.swap(new_roll);
   pf_.assign(pair_j_.size(), Vec3{});
   pt_.assign(pair_j_.size(), Vec3{});
   // "Touching" = history or force may be non-zero; pf/pt start at zero, so a touching pair
   // rewrites them on its next evaluation and an open pair clears its history once.
   touching_.assign(pair_j_.size(), 0);
   for (std::size_t q = 0; q < pair_j_.size(); ++q)
-    touching_[q] = (fn_[q] != 0.0 || norm2(shear_[q]) != 0.0) ? 1 : 0;
+    touching_[q] = (fn_[q] != 0.0 || norm2(shear_[q]) != 0.0 || (rolling && norm2(roll_[q]) != 0.0)) ? 1 : 0;
 
   if (periodic_) {
     image_ = scratch_images_;
@@ -573,10 +598,18 @@ struct CellPass {
   std::uint32_t* __restrict contacts = nullptr;
 };
 
-template <bool Periodic, class Law>
+// 1/(I + m·r²) of a sphere about a point on its surface (0 for a kinematic sphere): its share of
+// the pair's rolling inertia I_r (dem/laws/rolling_resistance.hpp).
+inline double inv_rolling_inertia(double inv_m, double inv_I, double r) {
+  if (inv_m == 0.0 || inv_I == 0.0) return 0.0;
+  return 1.0 / (1.0 / inv_I + r * r / inv_m);
+}
+
+template <bool Periodic, bool Rolling, class Law>
 void block_pair_forces(const Law& law, const CellPass& cp, std::uint32_t i0, std::uint32_t i1, double dt, const Vec3* __restrict x,
                        const Vec3* __restrict v, const Vec3* __restrict w, const double* __restrict r,
-                       const double* __restrict inv_m, Vec3* __restrict f, Vec3* __restrict t,
+                       const double* __restrict inv_m, const double* __restrict inv_I, Vec3* __restrict roll,
+                       Vec3* __restrict f, Vec3* __restrict t,
                        const std::uint32_t* __restrict start, const std::uint32_t* __restrict pj,
                        Vec3* __restrict shear, double* __restrict fn_out, Vec3* __restrict pf, Vec3* __restrict pt,
                        std::uint8_t* __restrict touching, const std::uint8_t* __restrict gathers) {
@@ -614,9 +647,10 @@ void block_pair_forces(const Law& law, const CellPass& cp, std::uint32_t i0, std
         // m* = 1/(1/m_i + 1/m_j); a kinematic sphere (1/m = 0) pairs with the other's mass.
         const double inv_sum = inv_mi + inv_m[j];
         ContactGeom g{delta, n, vn, vrel - vn * n, inv_sum > 0 ? 1.0 / inv_sum : 0.0, dt,
-                      Law::uses_contact_radius ? ri * r[j] / rsum : 0.0};
+                      (Law::uses_contact_radius || Rolling) ? ri * r[j] / rsum : 0.0};
+        const double spin_n_dt = 0.5 * dot(wi + w[j], n) * dt;
         Vec3 fs = shear[q];
-        rotate_shear(fs, n, 0.5 * dot(wi + w[j], n) * dt);
+        rotate_shear(fs, n, spin_n_dt);
         const ContactForce cf = law.force(g, fs);
         shear[q] = fs;
         fn_out[q] = cf.fn;
@@ -625,6 +659,25 @@ void block_pair_forces(const Law& law, const CellPass& cp, std::uint32_t i0, std
         fi -= fj;
         ti -= arm_i * nxf;
         tj = -arm_j * nxf;
+        if constexpr (Rolling) {
+          // The rolling spring, rotated into the current tangent plane like the shear spring,
+          // advanced by the relative bending angular velocity; its moment acts on j, −it on i.
+          const RollingResistance& rr = law.rolling;
+          Vec3 mr = roll[q];
+          rotate_shear(mr, n, spin_n_dt);
+          const Vec3 wrel = w[j] - wi;
+          const Vec3 wb = wrel - dot(wrel, n) * n;
+          double inertia_r = 0.0;
+          if (rr.damping > 0.0) {
+            const double s = inv_rolling_inertia(inv_mi, inv_I[i], ri) + inv_rolling_inertia(inv_m[j], inv_I[j], r[j]);
+            inertia_r = s > 0.0 ? 1.0 / s : 0.0;
+          }
+          bool at_limit = false;
+          const Vec3 m = rr.moment(mr, wb, law.tangential_stiffness(delta, g.r_eff), g.r_eff, cf.fn, inertia_r, dt, at_limit);
+          roll[q] = mr;
+          ti -= m;
+          tj += m;
+        }
         touching[q] = cf.sliding ? 2 : 1;  // 2: at the Coulomb limit (Measures::sliding_fraction)
         if constexpr (Periodic) {
           si += outer(fj, d);
@@ -647,6 +700,7 @@ void block_pair_forces(const Law& law, const CellPass& cp, std::uint32_t i0, std
         touching[q] = 0;
         shear[q] = Vec3{};
         fn_out[q] = 0.0;
+        if constexpr (Rolling) roll[q] = Vec3{};
         if (j >= i1 || gathers[j]) {
           pf[q] = Vec3{};
           pt[q] = Vec3{};
@@ -773,7 +827,7 @@ double block_motion(const Mat3& L, const Mat3& affine_since_ref, std::uint32_t i
 
 }  // namespace
 
-template <bool Periodic, class Law, class WallLaw>
+template <bool Periodic, bool Rolling, class Law, class WallLaw>
 void World::forces_and_motion(const Law& law, const WallLaw& wall_law) {
   const int nt = def_.threads;
   double max_d2 = 0;
@@ -792,8 +846,8 @@ void World::forces_and_motion(const Law& law, const WallLaw& wall_law) {
   {
     const int b = omp_get_thread_num();
     const std::uint32_t i0 = block_start_[b], i1 = block_start_[b + 1];
-    block_pair_forces<Periodic>(law, cp, i0, i1, dt_, p_.x.data(), p_.v.data(), p_.w.data(), p_.r.data(),
-                                      p_.inv_m.data(), p_.f.data(), p_.t.data(), pair_start_.data(), pair_j_.data(),
+    block_pair_forces<Periodic, Rolling>(law, cp, i0, i1, dt_, p_.x.data(), p_.v.data(), p_.w.data(), p_.r.data(),
+                                      p_.inv_m.data(), p_.inv_I.data(), roll_.data(), p_.f.data(), p_.t.data(), pair_start_.data(), pair_j_.data(),
                                       shear_.data(), fn_.data(), pf_.data(), pt_.data(), touching_.data(), gathers_.data());
     block_wall_contacts(wall_law, i0, i1, dt_, walls_, p_.x.data(), p_.v.data(), p_.w.data(), p_.r.data(),
                         p_.inv_m.data(), wall_start_.data(), wc_face_.data(), wc_shear_.data(), wc_force_.data(),
@@ -863,8 +917,16 @@ Expected<void> World::step(std::uint64_t nsteps) {
         [&](const auto& law, const auto& wall_law) {
           using L = std::decay_t<decltype(law)>;
           using WL = std::decay_t<decltype(wall_law)>;
-          if (periodic_) forces_and_motion<true, L, WL>(law, wall_law);
-          else forces_and_motion<false, L, WL>(law, wall_law);
+          // The rolling springs are sized with the pair list whenever the law has rolling
+          // resistance (set_particle_law, rebuild_pairs, load_checkpoint).
+          const bool rolling = law.rolling.on();
+          if (periodic_) {
+            if (rolling) forces_and_motion<true, true, L, WL>(law, wall_law);
+            else forces_and_motion<true, false, L, WL>(law, wall_law);
+          } else {
+            if (rolling) forces_and_motion<false, true, L, WL>(law, wall_law);
+            else forces_and_motion<false, false, L, WL>(law, wall_law);
+          }
         },
         def_.particle_law, def_.wall_law);
     auto t2 = Clock::now();

@@ -101,6 +101,7 @@ struct Measures {
   double kinetic_translational = 0;  ///< ½Σm|v|² from the half-step velocities [J]
   double kinetic_rotational = 0;     ///< ½ΣI|ω|² [J]
   double elastic_energy = 0;         ///< energy stored in contact springs, walls included [J]
+  double rolling_elastic_energy = 0; ///< the rolling springs' share of elastic_energy, ½Σ|M_r|²/k_r [J]
   std::size_t contacts = 0;          ///< touching sphere–sphere pairs
   std::size_t wall_contacts = 0;     ///< touching sphere–wall pairs
   double coordination = 0;           ///< Z = 2C/N (sphere–sphere contacts)
@@ -309,7 +310,7 @@ class World {
   void resort_particles();
   void partition_blocks();
   void repartition();  // new thread count or mode: blocks and gather lists only, no rebuild
-  template <bool Periodic, class Law, class WallLaw>
+  template <bool Periodic, bool Rolling, class Law, class WallLaw>
   void forces_and_motion(const Law& law, const WallLaw& wall_law);
   void sum_wall_forces();
   Expected<void> check_finite() const;
@@ -327,6 +328,7 @@ class World {
   std::vector<std::uint32_t> pair_j_;
   std::vector<Vec3> shear_;                // shear spring force on j from i [N] (history)
   std::vector<double> fn_;                 // normal force magnitude at t [N]
+  std::vector<Vec3> roll_;                 // rolling spring moment on j from i [N·m] (history); empty without rolling resistance
   std::vector<std::uint8_t> touching_;     // ≠ 0 while a pair's history/reaction may be non-zero; 2: sliding at the last force evaluation
   std::vector<Vec3> pf_, pt_;              // per-pair force / moment on j, for the gather
   std::vector<std::uint32_t> rev_start_, rev_pair_;  // pairs gathered by each sphere j

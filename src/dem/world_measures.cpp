@@ -191,7 +191,11 @@ Measures World::measure() const {
           for (std::uint32_t q = pair_start_[i]; q < pair_start_[i + 1]; ++q) {
             const double delta = p_.r[i] + p_.r[pair_j_[q]] - norm(branch(i, q));
             const double ri = p_.r[i], rj = p_.r[pair_j_[q]];
-            if (delta > 0) m.elastic_energy += law.elastic_energy(delta, ri * rj / (ri + rj), shear_[q]);
+            if (!(delta > 0)) continue;
+            const double r_eff = ri * rj / (ri + rj);
+            m.elastic_energy += law.elastic_energy(delta, r_eff, shear_[q]);
+            if (!roll_.empty())
+              m.rolling_elastic_energy += law.rolling.elastic_energy(roll_[q], law.tangential_stiffness(delta, r_eff), r_eff);
           }
       },
       def_.particle_law);
@@ -207,6 +211,7 @@ Measures World::measure() const {
           }
       },
       def_.wall_law);
+  m.elastic_energy += m.rolling_elastic_energy;
   return m;
 }
 
@@ -232,6 +237,7 @@ std::uint64_t World::state_hash() const {
   h.add_value(walls_.force);
   h.add_value(time_);
   h.add_value(steps_);
+  if (!roll_.empty()) h.add(std::span<const Vec3>(roll_));  // (only with rolling resistance: earlier hashes hold)
   if (periodic_) {  // (not added for the wall box, whose hashes stay those of earlier builds)
     h.add_value(cell_.h);
     h.add_value(cell_.velocity_gradient);

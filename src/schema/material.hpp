@@ -38,7 +38,8 @@ struct MaterialDef {
   double time_step_safety = 0.6;   ///< [-] in (0, 1]
 
   /// Sphere–wall contacts: the sphere law with μ_wall.
-  dem::ContactLaw wall_law() const { return dem::with_friction(particle_law, mu_wall); }
+  /// The sphere law with the wall friction, without rolling resistance (a wall is a smooth plane).
+  dem::ContactLaw wall_law() const { return dem::without_rolling(dem::with_friction(particle_law, mu_wall)); }
   /// The law's normal stiffness [N/m] (the stiffness number k_n/(p′·d50) is checked with it).
   /// The overlap of a contact of effective radius r_eff carrying force f (dem::overlap_at_force).
   double overlap_at_force(double f, double r_eff) const { return dem::overlap_at_force(particle_law, f, r_eff); }

@@ -18,6 +18,7 @@
 
 #include "core/expected.hpp"
 #include "dem/laws/contact_geometry.hpp"
+#include "dem/laws/rolling_resistance.hpp"
 
 namespace grainlab::dem {
 
@@ -26,6 +27,7 @@ struct HertzMindlin {
   double poisson_ratio = 0.23;   ///< ν [-] in [0, 0.5)
   double mu = 0.453;             ///< Coulomb friction coefficient [-] ≥ 0
   double restitution = 1.0;      ///< coefficient of restitution e [-] in (0, 1]; 1 = undamped
+  RollingResistance rolling{};   ///< rolling resistance (off by default), k_r = β_r·k_t(δ)·R*²
 
   /// The force rule needs the contact's effective radius R* (ContactGeom::r_eff).
   static constexpr bool uses_contact_radius = true;
@@ -37,7 +39,7 @@ struct HertzMindlin {
       return make_error("poisson_ratio must be in [0, 0.5), got {}", poisson_ratio);
     if (!(mu >= 0) || !std::isfinite(mu)) return make_error("mu must be >= 0, got {}", mu);
     if (!(restitution > 0 && restitution <= 1)) return make_error("restitution must be in (0, 1], got {}", restitution);
-    return {};
+    return rolling.validate();
   }
 
   double e_star() const { return youngs_modulus / (2.0 * (1.0 - poisson_ratio * poisson_ratio)); }
@@ -88,6 +90,8 @@ struct HertzMindlin {
   }
   /// Tangent normal stiffness dF_n/dδ = 2·E*·sqrt(R*·δ) [N/m].
   double normal_stiffness(double delta, double r_eff) const { return 2.0 * e_star() * std::sqrt(r_eff * delta); }
+  /// Tangential (Mindlin) stiffness k_t = 8·G*·sqrt(R*·δ) [N/m]: the rolling stiffness is built on it.
+  double tangential_stiffness(double delta, double r_eff) const { return 8.0 * g_star() * std::sqrt(r_eff * delta); }
   /// The overlap that carries a normal force f [m]: δ = (3f/(4E*·sqrt(R*)))^(2/3).
   double overlap_at_force(double f, double r_eff) const {
     return std::cbrt(std::pow(3.0 * f / (4.0 * e_star() * std::sqrt(r_eff)), 2.0));
@@ -95,12 +99,14 @@ struct HertzMindlin {
   /// Time step bound of a sphere of mass m and radius r [s]: 0.3 of its Rayleigh time
   /// t_R = π·r·sqrt(ρ/G)/(0.1631·ν + 0.8766), the bound of Hertzian DEM codes (LIGGGHTS warns
   /// above 0.2 t_R: with the default time_step_safety 0.6 the step is 0.18 t_R). A stiffness
-  /// bound does not exist: the Hertz stiffness grows without limit with the overlap.
+  /// bound does not exist: the Hertz stiffness grows without limit with the overlap. A rolling
+  /// spring stiffer than k_t·r² (β_r > 1) shortens it by sqrt(β_r).
   double critical_time_step(double m, double /*inertia*/, double r) const {
     const double rho = m / (4.0 / 3.0 * std::numbers::pi * r * r * r);
     const double g = youngs_modulus / (2.0 * (1.0 + poisson_ratio));
     const double t_r = std::numbers::pi * r * std::sqrt(rho / g) / (0.1631 * poisson_ratio + 0.8766);
-    return 0.3 * t_r;
+    const double beta_r = rolling.on() ? rolling.stiffness_factor : 1.0;
+    return 0.3 * t_r / (beta_r > 1.0 ? std::sqrt(beta_r) : 1.0);
   }
 };
 

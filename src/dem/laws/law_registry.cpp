@@ -43,6 +43,14 @@ struct ParamReader {
 #define GRAINLAB_TRY(expr) \
   if (auto r_ = (expr); !r_) return r_.error()
 
+// The rolling-resistance keys every law carries (dem/laws/rolling_resistance.hpp).
+Expected<void> read_rolling(ParamReader& rd, RollingResistance& rr) {
+  GRAINLAB_TRY(rd.number("rolling_friction", rr.mu_r));
+  GRAINLAB_TRY(rd.number("rolling_stiffness_factor", rr.stiffness_factor));
+  GRAINLAB_TRY(rd.number("rolling_damping", rr.damping));
+  return {};
+}
+
 Expected<ContactLaw> make_linear(const LawParams& p) {
   LinearSpringCoulomb law;
   ParamReader rd{p, {}};
@@ -56,6 +64,7 @@ Expected<ContactLaw> make_linear(const LawParams& p) {
   if (mode == "full") law.dashpot_mode = DashpotMode::Full;
   else if (mode == "no_tension") law.dashpot_mode = DashpotMode::NoTension;
   else return make_error("contact law key 'dashpot_mode' must be \"full\" or \"no_tension\", got \"{}\"", mode);
+  GRAINLAB_TRY(read_rolling(rd, law.rolling));
   GRAINLAB_TRY(rd.no_unknown_keys("linear"));
   GRAINLAB_TRY(law.validate());
   return ContactLaw{law};
@@ -68,15 +77,36 @@ Expected<ContactLaw> make_hertz_mindlin(const LawParams& p) {
   GRAINLAB_TRY(rd.number("poisson_ratio", law.poisson_ratio));
   GRAINLAB_TRY(rd.number("mu", law.mu));
   GRAINLAB_TRY(rd.number("restitution", law.restitution));
+  GRAINLAB_TRY(read_rolling(rd, law.rolling));
   GRAINLAB_TRY(rd.no_unknown_keys("hertz_mindlin"));
   GRAINLAB_TRY(law.validate());
   return ContactLaw{law};
 }
 #undef GRAINLAB_TRY
 
+const LawKey rolling_keys[] = {
+    {"rolling_friction", false, 0, 10, false, false, "rolling friction coefficient mu_r [-] (0: none; limit mu_r*R*F_n)"},
+    {"rolling_stiffness_factor", false, 0, 10, true, false, "rolling stiffness k_r = factor*k_s*R*^2 [-]"},
+    {"rolling_damping", false, 0, 1, false, true, "rolling dashpot, critical damping ratio [-]"},
+};
+std::vector<LawKey> with_rolling_keys(std::vector<LawKey> keys) {
+  keys.insert(keys.end(), std::begin(rolling_keys), std::end(rolling_keys));
+  return keys;
+}
+
+// The rolling keys are written only where they differ from "none", so that the records (and
+// the cache keys built from them) of a law without rolling resistance read as before it existed.
+void add_rolling_params(LawParams& p, const RollingResistance& rr) {
+  const RollingResistance none;
+  if (rr.mu_r == none.mu_r && rr.stiffness_factor == none.stiffness_factor && rr.damping == none.damping) return;
+  p["rolling_friction"] = rr.mu_r;
+  p["rolling_stiffness_factor"] = rr.stiffness_factor;
+  p["rolling_damping"] = rr.damping;
+}
+
 // The upper stiffness bound is a sanity range, not physics: 1e12 N/m is far stiffer than any
 // grain a time step could resolve, and a value beyond it is a unit slip (e.g. Pa for N/m).
-const std::vector<LawKey> linear_keys = {
+const std::vector<LawKey> linear_keys = with_rolling_keys({
     {"kn_N_per_m", false, 0, 1e12, true, false, "normal contact stiffness [N/m]"},
     {"ks_N_per_m", false, 0, 1e12, true, false, "tangential contact stiffness [N/m]"},
     {"mu", false, 0, 1e3, false, false, "Coulomb friction coefficient [-]"},
@@ -84,30 +114,34 @@ const std::vector<LawKey> linear_keys = {
     {"damping_shear", false, 0, 1, false, true, "shear dashpot, critical damping ratio [-]"},
     {"dashpot_mode", true, 0, 0, false, false, "\"full\" or \"no_tension\" (clamp the damped normal force at 0)",
      {"full", "no_tension"}},
-};
+});
 
 // E up to 1e13 Pa: stiffer than diamond (1.2e12) is a unit slip.
-const std::vector<LawKey> hertz_mindlin_keys = {
+const std::vector<LawKey> hertz_mindlin_keys = with_rolling_keys({
     {"youngs_modulus_Pa", false, 0, 1e13, true, false, "Young's modulus of the grains [Pa]"},
     {"poisson_ratio", false, 0, 0.5, false, true, "Poisson's ratio of the grains [-]"},
     {"mu", false, 0, 1e3, false, false, "Coulomb friction coefficient [-]"},
     {"restitution", false, 0, 1, true, false, "coefficient of restitution [-] (1: undamped)"},
-};
+});
 
 LawParams hertz_mindlin_params(const HertzMindlin& l) {
-  return {{"youngs_modulus_Pa", l.youngs_modulus},
-          {"poisson_ratio", l.poisson_ratio},
-          {"mu", l.mu},
-          {"restitution", l.restitution}};
+  LawParams p = {{"youngs_modulus_Pa", l.youngs_modulus},
+                 {"poisson_ratio", l.poisson_ratio},
+                 {"mu", l.mu},
+                 {"restitution", l.restitution}};
+  add_rolling_params(p, l.rolling);
+  return p;
 }
 
 LawParams linear_params(const LinearSpringCoulomb& l) {
-  return {{"kn_N_per_m", l.k_n},
-          {"ks_N_per_m", l.k_s},
-          {"mu", l.mu},
-          {"damping_normal", l.damping_normal},
-          {"damping_shear", l.damping_shear},
-          {"dashpot_mode", std::string(l.dashpot_mode == DashpotMode::Full ? "full" : "no_tension")}};
+  LawParams p = {{"kn_N_per_m", l.k_n},
+                 {"ks_N_per_m", l.k_s},
+                 {"mu", l.mu},
+                 {"damping_normal", l.damping_normal},
+                 {"damping_shear", l.damping_shear},
+                 {"dashpot_mode", std::string(l.dashpot_mode == DashpotMode::Full ? "full" : "no_tension")}};
+  add_rolling_params(p, l.rolling);
+  return p;
 }
 
 struct Row {
@@ -149,6 +183,21 @@ double friction(const ContactLaw& law) {
 ContactLaw with_friction(ContactLaw law, double mu) {
   std::visit([&](auto& l) { l.mu = mu; }, law);
   return law;
+}
+
+const RollingResistance& rolling_resistance(const ContactLaw& law) {
+  return std::visit([](const auto& l) -> const RollingResistance& { return l.rolling; }, law);
+}
+
+ContactLaw with_rolling(ContactLaw law, const RollingResistance& rolling) {
+  std::visit([&](auto& l) { l.rolling = rolling; }, law);
+  return law;
+}
+
+ContactLaw without_rolling(ContactLaw law) { return with_rolling(std::move(law), RollingResistance{}); }
+
+double tangential_stiffness(const ContactLaw& law, double delta, double r_eff) {
+  return std::visit([&](const auto& l) { return l.tangential_stiffness(delta, r_eff); }, law);
 }
 
 Expected<ContactLaw> make_contact_law(const std::string& name, const LawParams& params) {

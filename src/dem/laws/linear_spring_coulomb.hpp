@@ -14,6 +14,7 @@
 
 #include "core/expected.hpp"
 #include "dem/laws/contact_geometry.hpp"
+#include "dem/laws/rolling_resistance.hpp"
 
 namespace grainlab::dem {
 
@@ -26,6 +27,7 @@ struct LinearSpringCoulomb {
   double damping_normal = 0.0;  ///< normal dashpot, critical damping ratio ζ_n [-] in [0, 1)
   double damping_shear = 0.0;   ///< shear dashpot, critical damping ratio ζ_s [-] in [0, 1)
   DashpotMode dashpot_mode = DashpotMode::Full;
+  RollingResistance rolling{};  ///< rolling resistance (off by default), k_r = β_r·k_s·R*²
 
   Expected<void> validate() const {
     if (!(k_n > 0) || !std::isfinite(k_n)) return make_error("k_n must be > 0 N/m, got {}", k_n);
@@ -35,7 +37,7 @@ struct LinearSpringCoulomb {
       return make_error("damping_normal (critical ratio) must be in [0, 1), got {}", damping_normal);
     if (!(damping_shear >= 0 && damping_shear < 1))
       return make_error("damping_shear (critical ratio) must be in [0, 1), got {}", damping_shear);
-    return {};
+    return rolling.validate();
   }
 
   /// The force rule does not need the contact's effective radius (ContactGeom::r_eff).
@@ -44,14 +46,19 @@ struct LinearSpringCoulomb {
   /// Tangent normal stiffness [N/m] (constant), and the overlap that carries a force f [m].
   double normal_stiffness(double /*delta*/, double /*r_eff*/) const { return k_n; }
   double overlap_at_force(double f, double /*r_eff*/) const { return f / k_n; }
+  /// Tangential stiffness [N/m] (constant): the rolling stiffness is built on it.
+  double tangential_stiffness(double /*delta*/, double /*r_eff*/) const { return k_s; }
   /// Normal dashpot coefficient c = 2ζ_n·sqrt(m*·k_n) [N·s/m] (0 without the dashpot).
   double normal_viscosity(double /*delta*/, double /*r_eff*/, double m_eff) const {
     return damping_normal > 0.0 ? 2.0 * damping_normal * std::sqrt(m_eff * k_n) : 0.0;
   }
   /// Two-body bound of the time step of a sphere of mass m, moment of inertia I and radius r
-  /// (SPEC §4): min(sqrt(m/(2k_n)), sqrt(I/(2k_s r²))) [s].
+  /// (SPEC §4): min(sqrt(m/(2k_n)), sqrt(I/(2k_s r²))) [s]. A rolling spring stiffer than
+  /// k_s·r² (β_r > 1; R* < r) adds its own rotational bound sqrt(I/(2β_r·k_s·r²)).
   double critical_time_step(double m, double inertia, double r) const {
-    return std::min(std::sqrt(m / (2.0 * k_n)), std::sqrt(inertia / (2.0 * k_s * r * r)));
+    const double t = std::min(std::sqrt(m / (2.0 * k_n)), std::sqrt(inertia / (2.0 * k_s * r * r)));
+    if (!(rolling.on() && rolling.stiffness_factor > 1.0)) return t;
+    return std::min(t, std::sqrt(inertia / (2.0 * rolling.stiffness(k_s, r))));
   }
 
   /// Advances the shear spring `fs_spring` (already rotated) and returns the contact force.

@@ -40,7 +40,7 @@ hi = 0.2
 check unknown '[parameters.phi]
 lo = 0.1
 hi = 0.2
-' "unknown.toml:8: parameters.phi: unknown parameter 'phi' (expected one of kn_N_per_m, ks_N_per_m, mu, damping_normal, damping_shear: the numeric keys of law 'linear')"
+' "unknown.toml:8: parameters.phi: unknown parameter 'phi' (expected one of kn_N_per_m, ks_N_per_m, mu, damping_normal, damping_shear, rolling_friction, rolling_stiffness_factor, rolling_damping: the numeric keys of law 'linear')"
 check logzero '[parameters.kn_N_per_m]
 lo = 0
 hi = 1e8

@@ -1,7 +1,7 @@
 grainlab_add_test(NAME dem_tests
   SOURCES impact_test.cpp tangential_test.cpp energy_test.cpp frame_test.cpp
           neighbor_test.cpp validation_test.cpp porosity_test.cpp region_test.cpp servo_scales_test.cpp
-          periodic_test.cpp hertz_test.cpp
+          periodic_test.cpp hertz_test.cpp rolling_test.cpp
   LIBS grainlab::dem)
 target_include_directories(dem_tests PRIVATE ${PROJECT_SOURCE_DIR}/tests)
 

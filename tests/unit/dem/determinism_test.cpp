@@ -40,11 +40,11 @@ void install_cell_servo(World& w) {
                                                    world.time_step()));
   });
 }
-World periodic_assembly(int threads, bool deterministic) {
+World periodic_assembly(int threads, bool deterministic, ContactLaw law = LinearSpringCoulomb{.k_n = 3e7, .k_s = 1e7, .mu = 0.453}) {
   const double L = 6e-3;
   auto s = test::random_cloud(500, 0.28e-3, 0.45e-3, test::cube_box(L), 77, 2500.0, 2.0);  // φ ≈ 0.49
   WorldDef def;
-  def.particle_law = LinearSpringCoulomb{.k_n = 3e7, .k_s = 1e7, .mu = 0.453};
+  def.particle_law = law;
   def.local_damping = 0.3;
   def.threads = threads;
   def.deterministic = deterministic;
@@ -78,6 +78,30 @@ TEST(Determinism, PeriodicCellIsIdenticalAtOneAndTwoThreadsAndAfterACheckpoint) 
   ASSERT_TRUE(back->periodic());
   install_cell_servo(*back);
   ASSERT_TRUE(back->step(2000));
+  EXPECT_EQ(back->state_hash(), two.state_hash());
+  std::filesystem::remove(path);
+}
+
+TEST(Determinism, RollingResistanceIsIdenticalAtOneAndTwoThreadsAndAfterACheckpoint) {
+  // The rolling springs are contact history like the shear springs: carried through rebuilds,
+  // re-sorts (a flipped pair flips its moment) and checkpoints, summed in the same fixed order.
+  const ContactLaw law = LinearSpringCoulomb{.k_n = 3e7, .k_s = 1e7, .mu = 0.453, .rolling = {.mu_r = 0.1, .damping = 0.3}};
+  World one = periodic_assembly(1, true, law), two = periodic_assembly(2, true, law);
+  ASSERT_TRUE(one.step(6000));
+  ASSERT_TRUE(two.step(6000));
+  EXPECT_EQ(one.state_hash(), two.state_hash());
+  EXPECT_GT(one.profile().resorts, 1u);
+  EXPECT_GT(one.measure().rolling_elastic_energy, 0.0);
+  World plain = periodic_assembly(1, true);
+  ASSERT_TRUE(plain.step(6000));
+  EXPECT_NE(plain.state_hash(), one.state_hash()) << "the rolling moments changed the motion";
+  const auto path = std::filesystem::temp_directory_path() / "grainlab_ckpt_rolling.bin";
+  ASSERT_TRUE(two.save_checkpoint(path));
+  ASSERT_TRUE(two.step(1500));
+  auto back = World::load_checkpoint(path);
+  ASSERT_TRUE(back) << back.error().message;
+  install_cell_servo(*back);
+  ASSERT_TRUE(back->step(1500));
   EXPECT_EQ(back->state_hash(), two.state_hash());
   std::filesystem::remove(path);
 }

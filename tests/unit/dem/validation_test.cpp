@@ -94,7 +94,8 @@ TEST(ContactLawRegistry, ParamsRoundTripAndEveryKeyIsDeclared) {
   // Writer and reader are one vocabulary: a law's params build the same law, and each param is a
   // key the registry declares (so a config reader can ask for exactly those).
   const ContactLaw l = LinearSpringCoulomb{.k_n = 4e7, .k_s = 2e7, .mu = 0.3, .damping_normal = 0.2,
-                                           .damping_shear = 0.1, .dashpot_mode = DashpotMode::NoTension};
+                                           .damping_shear = 0.1, .dashpot_mode = DashpotMode::NoTension,
+                                           .rolling = {.mu_r = 0.1, .stiffness_factor = 0.5, .damping = 0.2}};
   EXPECT_EQ(contact_law_name(l), "linear");
   const LawParams p = contact_law_params(l);
   auto back = make_contact_law(contact_law_name(l), p);
@@ -106,9 +107,22 @@ TEST(ContactLawRegistry, ParamsRoundTripAndEveryKeyIsDeclared) {
   EXPECT_EQ(b.damping_normal, 0.2);
   EXPECT_EQ(b.damping_shear, 0.1);
   EXPECT_EQ(b.dashpot_mode, DashpotMode::NoTension);
+  EXPECT_EQ(b.rolling.mu_r, 0.1);
+  EXPECT_EQ(b.rolling.stiffness_factor, 0.5);
+  EXPECT_EQ(b.rolling.damping, 0.2);
   const auto keys = contact_law_keys("linear");
   ASSERT_EQ(keys.size(), p.size());
   for (const LawKey& k : keys) EXPECT_TRUE(p.count(k.name)) << k.name;
+  // A law without rolling resistance writes no rolling keys (its records read as before).
+  const LawParams plain = contact_law_params(LinearSpringCoulomb{});
+  EXPECT_EQ(plain.count("rolling_friction"), 0u);
+  EXPECT_EQ(plain.size(), keys.size() - 3);
+  // The wall law drops the rolling resistance, and a world refuses it at the walls.
+  EXPECT_FALSE(rolling_resistance(without_rolling(l)).on());
+  WorldDef def;
+  def.wall_law = l;
+  ASSERT_FALSE(def.validate());
+  EXPECT_NE(def.validate().error().message.find("rolling"), std::string::npos);
   EXPECT_TRUE(contact_law_keys("hertz-ish").empty());
   // Friction: read and replaced, everything else kept.
   EXPECT_EQ(friction(l), 0.3);
