@@ -741,6 +741,7 @@ Expected<IndexVoidRatios> index_void_ratios(const IndexVoidRatioDef& def, const 
     (pass == 0 ? out.e_min_creep_steps : out.e_max_creep_steps) = c->creep_steps;
     (pass == 0 ? out.e_min_change_per_window : out.e_max_change_per_window) = de_window;
     (pass == 0 ? out.e_min_unbalanced : out.e_max_unbalanced) = c->final.unbalanced_max_ratio;
+    (pass == 0 ? out.e_min_coordination : out.e_max_coordination) = c->final.coordination_no_rattlers;
     if (pass == 0) {
       out.box_length = dem::boundary_length(w, 0);
       double dmax = 0;
@@ -753,9 +754,10 @@ Expected<IndexVoidRatios> index_void_ratios(const IndexVoidRatioDef& def, const 
     // (A periodic cell has no walls and no measurement sphere: its e is the interior's.)
     const std::string inside = w.periodic() ? std::string("no walls") : fmt::format("{:.4f} in the measurement sphere", e_ms);
     say(log, fmt::format("  {} with mu = {}: e = {:.4f} at {:.1f} kPa (compacted at {:.0f} kPa), {} ({} steps, "
-                         "ended: {}; unbalanced max {:.2e}, mean {:.2e}; settle window {} steps)",
+                         "ended: {}; unbalanced max {:.2e}, mean {:.2e}; Z without rattlers {:.3f}; settle window {} steps)",
                          pass == 0 ? "e_min" : "e_max", mu, e, def.stress / 1e3, sigma_c / 1e3, inside, c->steps, end,
-                         c->final.unbalanced_max_ratio, c->final.unbalanced_mean_ratio, comp.settle_window));
+                         c->final.unbalanced_max_ratio, c->final.unbalanced_mean_ratio, c->final.coordination_no_rattlers,
+                         comp.settle_window));
   }
   std::error_code ec;
   std::filesystem::remove(ckpt, ec);

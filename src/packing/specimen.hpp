@@ -242,6 +242,9 @@ struct IndexVoidRatios {
   std::uint64_t e_min_creep_steps = 0, e_max_creep_steps = 0;
   double e_min_change_per_window = 0, e_max_change_per_window = 0;
   double e_min_unbalanced = 0, e_max_unbalanced = 0;  ///< max/mean unbalanced ratio at the end
+  /// Coordination number without rattlers at the end (Measures::coordination_no_rattlers); NaN
+  /// in a record written before it was kept.
+  double e_min_coordination = 0, e_max_coordination = 0;
   std::uint64_t settle_window = 0;  ///< [steps]
   double box_length = 0;            ///< side of the (cubic) box at e_min [m]
   double d_max = 0, d50 = 0;        ///< of the spheres [m]

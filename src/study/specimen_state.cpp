@@ -1,5 +1,6 @@
 #include "study/specimen_state.hpp"
 
+#include <limits>
 #include <chrono>
 #include <cmath>
 #include <fstream>
@@ -109,6 +110,8 @@ json index_result_json(const packing::IndexVoidRatios& r) {
           {"e_max_change_per_settle_window", r.e_max_change_per_window},
           {"e_min_unbalanced_max_ratio", r.e_min_unbalanced},
           {"e_max_unbalanced_max_ratio", r.e_max_unbalanced},
+          {"e_min_coordination_no_rattlers", r.e_min_coordination},
+          {"e_max_coordination_no_rattlers", r.e_max_coordination},
           {"settle_window_steps", r.settle_window},
           {"box_mm", r.box_length * 1e3},
           {"d_max_mm", r.d_max * 1e3},
@@ -137,6 +140,9 @@ Expected<packing::IndexVoidRatios> parse_index_result_json(const json& j, std::s
     r.e_max_change_per_window = j.at("e_max_change_per_settle_window").get<double>();
     r.e_min_unbalanced = j.at("e_min_unbalanced_max_ratio").get<double>();
     r.e_max_unbalanced = j.at("e_max_unbalanced_max_ratio").get<double>();
+    // (absent from records written before it was kept)
+    r.e_min_coordination = j.value("e_min_coordination_no_rattlers", std::numeric_limits<double>::quiet_NaN());
+    r.e_max_coordination = j.value("e_max_coordination_no_rattlers", std::numeric_limits<double>::quiet_NaN());
     r.settle_window = j.at("settle_window_steps").get<std::uint64_t>();
     r.box_length = j.at("box_mm").get<double>() * 1e-3;
     r.d_max = j.at("d_max_mm").get<double>() * 1e-3;

@@ -55,3 +55,46 @@ TEST(Jamming, FrictionlessMonodisperseNearRandomClosePackingAndPolydisperseDense
   EXPECT_GT(p->phi_max, small->phi_max);
   std::printf("phi (mu = 0, 10 kPa, 1000 spheres): monodisperse %.4f, Cu = 2.5 %.4f\n", small->phi_max, p->phi_max);
 }
+
+// The same check in the periodic cell, where there are no wall layers: the box value itself is
+// the interior's. Frictionless, monodisperse, the index protocol (growth, servo at 400 kPa,
+// unloaded to 10 kPa). Random close packing: φ ≈ 0.636–0.640 (O'Hern et al. 2003; Agnolin & Roux
+// 2007: 0.636–0.639 for fast, damped compressions) with an isostatic network, Z = 2d = 6 without
+// rattlers.
+TEST(Jamming, FrictionlessPeriodicCellNearRandomClosePackingAndIsostatic) {
+  auto mono = GradingCurve::from_points({0.9e-3, 0.9e-3 * 1.0001}, {0, 1});
+  ASSERT_TRUE(mono);
+  auto log = [](const std::string& l) { std::printf("%s\n", l.c_str()); };
+  gp::IndexVoidRatioDef d = jam_def(*mono, 1000);
+  d.world.boundary = grainlab::dem::Boundary::Periodic;
+  auto r = gp::index_void_ratios(d, log);
+  ASSERT_TRUE(r) << r.error().message;
+  std::printf("periodic, monodisperse, 1000: phi %.4f, Z without rattlers %.3f, ended %s\n", r->phi_max,
+              r->e_min_coordination, r->e_min_end.c_str());
+  EXPECT_GE(r->phi_max, 0.630);
+  EXPECT_LE(r->phi_max, 0.645);
+  EXPECT_NEAR(r->e_min_coordination, 6.0, 0.2);
+}
+
+// Jamming depends on the protocol: a slower compression jams denser (Chaudhuri, Berthier &
+// Sastry 2010). The index protocol's growth at inertial number 1e-3 (above) against 1e-4,
+// same 1000 monodisperse frictionless spheres in the periodic cell.
+TEST(Jamming, SlowerGrowthJamsDenserInThePeriodicCell) {
+  auto mono = GradingCurve::from_points({0.9e-3, 0.9e-3 * 1.0001}, {0, 1});
+  ASSERT_TRUE(mono);
+  auto log = [](const std::string& l) { std::printf("%s\n", l.c_str()); std::fflush(stdout); };
+  double phi[2] = {0, 0};
+  int k = 0;
+  for (double inertial : {1e-4, 1e-3}) {
+    gp::IndexVoidRatioDef d = jam_def(*mono, 1000);
+    d.world.boundary = grainlab::dem::Boundary::Periodic;
+    d.growth_inertial_number = inertial;
+    auto r = gp::index_void_ratios(d, log);
+    ASSERT_TRUE(r) << r.error().message;
+    phi[k++] = r->phi_max;
+    std::printf("periodic, monodisperse, 1000, growth at I = %g: phi %.4f, Z without rattlers %.3f, ended %s\n", inertial,
+                r->phi_max, r->e_min_coordination, r->e_min_end.c_str());
+    std::fflush(stdout);
+  }
+  EXPECT_GT(phi[0], phi[1]);
+}

@@ -377,3 +377,4 @@ TEST(Relaxation, TheLowDampingHoldReachesTheSameEquilibriumInPlaceAndRestoresThe
   EXPECT_FALSE(gp::relax_at_constant_volume(w, 10, 1.0));  // damping outside [0, 1)
   EXPECT_DOUBLE_EQ(w.def().local_damping, 0.628);
 }
+
