@@ -6,6 +6,8 @@ function(grainlab_add_test)
   cmake_parse_arguments(T "" "NAME" "SOURCES;LIBS;LABELS" ${ARGN})
   add_executable(${T_NAME} ${T_SOURCES})
   target_link_libraries(${T_NAME} PRIVATE grainlab_flags ${T_LIBS} GTest::gtest_main GTest::gmock)
+  # tests/support: helpers shared by the test programs (scenes, scratch folders).
+  target_include_directories(${T_NAME} PRIVATE ${PROJECT_SOURCE_DIR}/tests)
   if(NOT T_LABELS)
     set(T_LABELS unit)
   endif()

@@ -13,6 +13,7 @@
 #include "labdata/lab_csv.hpp"
 #include "labdata/table.hpp"
 #include "schema/material.hpp"
+#include "schema/stages.hpp"
 #include "study/study.hpp"
 
 namespace grainlab::calibration {
@@ -59,34 +60,6 @@ std::string pick(const config::Config& c, const std::string& test, const std::st
 fs::path resolve(const fs::path& base, const std::string& p) {
   fs::path f = p;
   return f.is_relative() ? base / f : f;
-}
-
-Expected<triaxial::ShearDef> read_shear(config::Config& c, const std::string& test, triaxial::ShearDef d,
-                                        double default_p0, double default_final) {
-  auto k = [&](const char* key) { return pick(c, test, "shear", key); };
-  TRY_ASSIGN(p0, c.number(k("p0_kPa"), default_p0 / 1e3, Range::positive()));
-  d.p0 = p0 * 1e3;
-  TRY_ASSIGN(fs_, c.number(k("final_strain"), default_final, Range::open(0, 0.9)));
-  d.final_strain = fs_;
-  const bool has_rate = c.has(k("strain_rate_per_s")), has_i = c.has(k("inertial_number"));
-  if (has_rate && has_i)
-    return make_error("{}: give strain_rate_per_s or inertial_number, not both", c.origin(k("inertial_number")));
-  if (has_i) d.strain_rate = 0;
-  TRY_ASSIGN(rate, c.number(k("strain_rate_per_s"), d.strain_rate, Range::non_negative()));
-  d.strain_rate = rate;
-  TRY_ASSIGN(in, c.number(k("inertial_number"), d.inertial_number, Range::non_negative()));
-  d.inertial_number = in;
-  if (!(d.strain_rate > 0) && !(d.inertial_number > 0))
-    return make_error("{}: shear needs strain_rate_per_s > 0 or inertial_number > 0", c.origin(k("strain_rate_per_s")));
-  TRY_ASSIGN(oi, c.number(k("output_interval"), d.output_interval, Range::open_closed(0, 0.9)));
-  d.output_interval = oi;
-  TRY_ASSIGN(rel, c.number(k("servo_relaxation"), d.servo.relaxation, Range::open_closed(0, 1)));
-  d.servo.relaxation = rel;
-  TRY_ASSIGN(vm, c.number(k("servo_max_wall_speed"), d.servo.max_wall_speed, Range::positive()));
-  d.servo.max_wall_speed = vm;
-  TRY_ASSIGN(is, c.number(k("servo_integral_steps"), d.servo.integral_steps, Range::non_negative()));
-  d.servo.integral_steps = is;
-  return d;
 }
 
 Expected<study::SpecimenSpec> read_specimen(config::Config& c, const std::string& test, const fs::path& base) {
@@ -186,19 +159,6 @@ json spec_json(const study::SpecimenSpec& s) {
   return j;
 }
 
-json shear_json(const triaxial::ShearDef& d) {
-  return {{"p0_Pa", d.p0}, {"final_strain", d.final_strain}, {"strain_rate_per_s", d.strain_rate},
-          {"inertial_number", d.inertial_number}, {"output_interval", d.output_interval},
-          {"servo_relaxation", d.servo.relaxation}, {"servo_max_wall_speed", d.servo.max_wall_speed},
-          {"servo_integral_steps", d.servo.integral_steps}};
-}
-
-json consolidation_json(const triaxial::ConsolidationDef& d) {
-  return {{"p0_Pa", d.p0}, {"stress_tolerance", d.stress_tolerance}, {"unbalanced_tolerance", d.unbalanced_tolerance},
-          {"relaxation", d.servo.relaxation}, {"max_wall_speed", d.servo.max_wall_speed},
-          {"integral_steps", d.servo.integral_steps}, {"max_steps", d.max_steps}};
-}
-
 json curve_hash(const analysis::TestCurve& c) {
   StateHasher h;
   for (const auto* v : {&c.eps_a, &c.eps_v, &c.q, &c.p}) h.add(std::span<const double>(*v));
@@ -219,8 +179,8 @@ json CalibrationDef::dem_json() const {
                      {"damping", s.specimen.world.local_damping},
                      {"density_scale", s.specimen.world.density_scale},
                      {"time_step_safety", s.specimen.world.time_step_safety},
-                     {"consolidation", consolidation_json(s.consolidation)},
-                     {"shear", shear_json(s.shear)}};
+                     {"consolidation", schema::consolidation_json(s.consolidation)},
+                     {"shear", schema::shear_json(s.shear)}};
   }
   return j;
 }
@@ -377,8 +337,15 @@ Expected<TestSetup> read_test(config::Config& c, const std::string& test, const 
   sd.strain_rate = 1.0;
   sd.output_interval = 1e-3;
   const double lab_p0 = t.lab.curve.initial_p();
-  TRY_ASSIGN(shear, read_shear(c, test, sd, lab_p0, grid.end));
+  sd.p0 = lab_p0;  // the lab curve's p'0 by default
+  sd.final_strain = grid.end;
+  // [shear] shared by both tests, then the test's own [drained.shear] key by key.
+  TRY_ASSIGN(shared, schema::read_shear(c, "shear", sd));
+  TRY_ASSIGN(shear, schema::read_shear(c, test + ".shear", shared));
   t.spec.shear = shear;
+  if (!(shear.strain_rate > 0) && !(shear.inertial_number > 0))
+    return make_error("{}: shear needs strain_rate_per_s > 0 or inertial_number > 0",
+                      c.origin(pick(c, test, "shear", "strain_rate_per_s")));
   if (!c.has(pick(c, test, "shear", "final_strain")))  // default: a little past the grid's end
     t.spec.shear.final_strain = grid.end + 2 * t.spec.shear.output_interval;
   t.spec.shear.drainage = test == "drained" ? triaxial::Drainage::Drained : triaxial::Drainage::Undrained;
@@ -432,7 +399,7 @@ Expected<CalibrationDef> parse_calibration(config::Config& c, const fs::path& ba
   // Consolidation (shared).
   triaxial::ConsolidationDef cons_defaults;
   cons_defaults.max_steps = 5'000'000;
-  TRY_ASSIGN(cons, study::read_consolidation_keys(c, cons_defaults));
+  TRY_ASSIGN(cons, schema::read_consolidation(c, "consolidation", cons_defaults));
 
   // The two tests: lab curve, specimen, shear.
   for (const std::string test : {"drained", "undrained"}) {

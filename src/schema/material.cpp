@@ -98,7 +98,7 @@ void apply_material(const MaterialDef& m, dem::WorldDef& w) {
   w.time_step_safety = m.time_step_safety;
 }
 
-Expected<void> check_renamed(const config::Config& c, std::initializer_list<RenamedKey> renamed) {
+Expected<void> check_renamed(const config::Config& c, const std::vector<RenamedKey>& renamed) {
   std::string msg;
   for (const RenamedKey& r : renamed)
     if (c.has(r.old_key))

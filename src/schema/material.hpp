@@ -19,6 +19,7 @@
 //
 // The defaults are the study's glass balls (its Table 1).
 #include <string>
+#include <vector>
 
 #include <nlohmann/json.hpp>
 
@@ -59,9 +60,9 @@ void apply_material(const MaterialDef& m, dem::WorldDef& w);
 /// Keys that were renamed: if a config still has `old_key`, an error naming its line and the
 /// new key (an old key read silently as unknown, or ignored, would change a result unseen).
 struct RenamedKey {
-  const char* old_key;
-  const char* new_key;
+  std::string old_key;
+  std::string new_key;
 };
-Expected<void> check_renamed(const config::Config& c, std::initializer_list<RenamedKey> renamed);
+Expected<void> check_renamed(const config::Config& c, const std::vector<RenamedKey>& renamed);
 
 }  // namespace grainlab::schema

@@ -21,6 +21,7 @@
 #include "packing/random_placement.hpp"
 #include "packing/servo_compaction.hpp"
 #include "packing/text_packing.hpp"
+#include "schema/stages.hpp"
 
 namespace grainlab::study {
 namespace fs = std::filesystem;
@@ -50,22 +51,19 @@ std::string consolidation_csv(const triaxial::ConsolidationReport& r) {
 }
 
 json consolidation_json(const triaxial::ConsolidationReport& r, const triaxial::ConsolidationDef& d) {
-  return {{"p0_kPa", d.p0 / 1e3},
-          {"converged", r.converged},
-          {"ended", r.converged ? "equilibrium" : r.settled ? "settled" : "step cap"},
-          {"steps", r.steps},
-          {"max_stress_error", r.max_stress_error},
-          {"unbalanced_max", r.unbalanced},
-          {"stress_tolerance", d.stress_tolerance},
-          {"unbalanced_tolerance", d.unbalanced_tolerance},
-          {"servo_relaxation", d.servo.relaxation},
-          {"servo_max_wall_speed_m_per_s", d.servo.max_wall_speed},
-          {"settle_inertial_times", d.settle_inertial_times},
-          {"settle_e_change", d.settle_e_change},
-          {"settle_window_steps", r.settle_window},
-          {"creep_rate_per_s", r.creep_rate},
-          {"creep_steps", r.creep_steps},
-          {"wall_time_s", r.wall_seconds}};
+  // The settings under their config keys (schema/stages.hpp), then how it ended.
+  json j = schema::consolidation_json(d);
+  j["p0_kPa"] = d.p0 / 1e3;
+  j.update(json{{"converged", r.converged},
+                {"ended", r.converged ? "equilibrium" : r.settled ? "settled" : "step cap"},
+                {"steps", r.steps},
+                {"max_stress_error", r.max_stress_error},
+                {"unbalanced_max", r.unbalanced},
+                {"settle_window_steps", r.settle_window},
+                {"creep_rate_per_s", r.creep_rate},
+                {"creep_steps", r.creep_steps},
+                {"wall_time_s", r.wall_seconds}});
+  return j;
 }
 
 }  // namespace
@@ -414,7 +412,7 @@ json test_json(const TestSpec& spec, double rate) {
             {"index", spec.index},
             {"loading", std::string(triaxial::to_string(spec.shear.drainage))},
             {"p0_kPa", spec.shear.p0 / 1e3},
-            {"eps_a_final", spec.shear.final_strain},
+            {"final_strain", spec.shear.final_strain},
             {"strain_rate_per_s", rate},
             {"output_interval", spec.shear.output_interval}};
   if (spec.shear.inertial_number > 0) t["inertial_number_target"] = spec.shear.inertial_number;

@@ -21,6 +21,7 @@
 #include "packing/text_packing.hpp"
 #include "schema/grading.hpp"
 #include "schema/material.hpp"
+#include "schema/stages.hpp"
 
 namespace grainlab::study {
 namespace fs = std::filesystem;
@@ -154,38 +155,6 @@ namespace {
   auto var##_r = (expr);                      \
   if (!var##_r) return var##_r.error();       \
   auto var = *var##_r;
-
-struct ShearKeys {
-  // Reads the [shear]-style keys under `prefix` with defaults `d`.
-  static Expected<triaxial::ShearDef> read(config::Config& c, const std::string& prefix, triaxial::ShearDef d) {
-    using config::Range;
-    // Up to 1 GPa: far above any soil test; a larger p0' is a unit slip (Pa given as kPa).
-    TRY_ASSIGN(p0, c.number(prefix + "p0_kPa", d.p0 / 1e3, Range::open_closed(0, 1e6)));
-    d.p0 = p0 * 1e3;
-    TRY_ASSIGN(fs_, c.number(prefix + "final_strain", d.final_strain, Range::open(0, 0.9)));
-    d.final_strain = fs_;
-    const bool has_rate = c.has(prefix + "strain_rate_per_s"), has_i = c.has(prefix + "inertial_number");
-    if (has_rate && has_i)
-      return make_error("{}: give strain_rate_per_s or inertial_number, not both", c.origin(prefix + "inertial_number"));
-    if (has_rate || has_i) {
-      d.strain_rate = 0;
-      d.inertial_number = 0;
-    }
-    TRY_ASSIGN(rate, c.number(prefix + "strain_rate_per_s", d.strain_rate, Range::non_negative()));
-    d.strain_rate = rate;
-    TRY_ASSIGN(in, c.number(prefix + "inertial_number", d.inertial_number, Range::non_negative()));
-    d.inertial_number = in;
-    TRY_ASSIGN(oi, c.number(prefix + "output_interval", d.output_interval, Range::open_closed(0, 0.9)));
-    d.output_interval = oi;
-    TRY_ASSIGN(rel, c.number(prefix + "servo_relaxation", d.servo.relaxation, Range::open_closed(0, 1)));
-    d.servo.relaxation = rel;
-    TRY_ASSIGN(vm, c.number(prefix + "servo_max_wall_speed", d.servo.max_wall_speed, Range::positive()));
-    d.servo.max_wall_speed = vm;
-    TRY_ASSIGN(is, c.number(prefix + "servo_integral_steps", d.servo.integral_steps, Range::non_negative()));
-    d.servo.integral_steps = is;
-    return d;
-  }
-};
 
 // The origin of a [shear]-style key of test `tp`: its own table if it sets it, else [shear], else
 // the file (a default).
@@ -327,33 +296,6 @@ Expected<CslSettings> read_csl_keys(config::Config& c) {
   TRY_ASSIGN(oi, c.number("csl.output_interval", 0.0, Range::closed_open(0, 0.9)));
   d.output_interval = oi;
   return d;
-}
-
-Expected<triaxial::ConsolidationDef> read_consolidation_keys(config::Config& c, triaxial::ConsolidationDef cons) {
-  using config::Range;
-  TRY_ASSIGN(st, c.number("consolidation.stress_tolerance", cons.stress_tolerance, Range::open(0, 1)));
-  cons.stress_tolerance = st;
-  TRY_ASSIGN(ut, c.number("consolidation.unbalanced_tolerance", cons.unbalanced_tolerance, Range::positive()));
-  cons.unbalanced_tolerance = ut;
-  TRY_ASSIGN(cr, c.number("consolidation.relaxation", cons.servo.relaxation, Range::open_closed(0, 1)));
-  cons.servo.relaxation = cr;
-  TRY_ASSIGN(cv, c.number("consolidation.max_wall_speed", cons.servo.max_wall_speed, Range::positive()));
-  cons.servo.max_wall_speed = cv;
-  TRY_ASSIGN(ci, c.number("consolidation.integral_steps", cons.servo.integral_steps, Range::non_negative()));
-  cons.servo.integral_steps = ci;
-  TRY_ASSIGN(cm, c.integer("consolidation.max_steps", static_cast<std::int64_t>(cons.max_steps), Range::closed(1, 1e12)));
-  cons.max_steps = static_cast<std::uint64_t>(cm);
-  TRY_ASSIGN(sw, c.number("consolidation.settle_inertial_times", cons.settle_inertial_times, Range::non_negative()));
-  cons.settle_inertial_times = sw;
-  TRY_ASSIGN(se, c.number("consolidation.settle_e_change", cons.settle_e_change, Range::positive()));
-  cons.settle_e_change = se;
-  TRY_ASSIGN(rc, c.number("consolidation.rest_check_inertial_times", cons.rest_check_inertial_times, Range::non_negative()));
-  cons.rest_check_inertial_times = rc;
-  TRY_ASSIGN(ri, c.number("consolidation.relax_inertial_times", cons.relax_inertial_times, Range::non_negative()));
-  cons.relax_inertial_times = ri;
-  TRY_ASSIGN(rd, c.number("consolidation.relax_damping", cons.relax_damping, Range::closed_open(0, 1)));
-  cons.relax_damping = rd;
-  return cons;
 }
 
 namespace {
@@ -517,10 +459,10 @@ Expected<StudyDef> parse_study(config::Config& c) {
   TRY_ASSIGN(fidelity, c.string("study.fidelity", "custom"));
 
   // Consolidation, shear defaults, outputs.
-  TRY_ASSIGN(cons, read_consolidation_keys(c, triaxial::ConsolidationDef{}));
+  TRY_ASSIGN(cons, schema::read_consolidation(c, "consolidation", triaxial::ConsolidationDef{}));
   triaxial::ShearDef shear_default;
   shear_default.strain_rate = 1.0;
-  TRY_ASSIGN(shear, ShearKeys::read(c, "shear.", shear_default));
+  TRY_ASSIGN(shear, schema::read_shear(c, "shear", shear_default));
   TRY_ASSIGN(snaps, c.numbers("outputs.snapshots", {0.0, 0.05, 0.10, 0.20}, Range::closed(0, 0.9)));
   TRY_ASSIGN(contacts, c.boolean("outputs.contact_network", false));
   TRY_ASSIGN(ckpt, c.number("outputs.checkpoint_every_s", 60.0, Range::positive()));
@@ -544,7 +486,7 @@ Expected<StudyDef> parse_study(config::Config& c) {
       return make_error("{}: {}specimen: no [specimens.{}] table", c.origin(tp + "specimen"), tp, sname);
     if (!c.has(tp + "loading")) return make_error("{}: test '{}' needs 'loading' (CIDC or CIUC)", c.source_name(), t);
     TRY_ASSIGN(loading, c.choice(tp + "loading", "CIUC", {"CIDC", "CIUC"}));
-    TRY_ASSIGN(sh, ShearKeys::read(c, tp, shear));
+    TRY_ASSIGN(sh, schema::read_shear(c, "tests." + t, shear));
     spec.shear = sh;
     if (auto r = check_shear_before_build(c, tp, spec.shear); !r) return r.error();
     spec.shear.drainage = loading == "CIDC" ? triaxial::Drainage::Drained : triaxial::Drainage::Undrained;

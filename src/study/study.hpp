@@ -77,11 +77,6 @@ Expected<IndexSettings> read_index_keys(config::Config& c);
 /// Reads the [csl] keys (the table's presence turns it on; compute = false turns it off).
 Expected<CslSettings> read_csl_keys(config::Config& c);
 
-/// Reads the [consolidation] keys (stress_tolerance, unbalanced_tolerance, relaxation,
-/// max_wall_speed, integral_steps, max_steps) over `defaults`; shared by every config that
-/// consolidates specimens (study, calibration).
-Expected<triaxial::ConsolidationDef> read_consolidation_keys(config::Config& c, triaxial::ConsolidationDef defaults);
-
 struct StudyOptions {
   bool resume = false;
   /// Where index void ratios (and critical state lines) are cached; empty = <study dir>/cache.

@@ -6,14 +6,14 @@
 #include <functional>
 #include <string>
 
-#include <unistd.h>
-
+#include "support/scratch.hpp"
 #include "triaxial/protocol.hpp"
 
 namespace grainlab::calibration::testing {
 
+/// A fresh folder `name` in the process's scratch folder (removed at exit).
 inline std::filesystem::path temp_dir(const std::string& name) {
-  const auto d = std::filesystem::temp_directory_path() / ("grainlab-calib-" + name + "-" + std::to_string(::getpid()));
+  const auto d = grainlab::test::scratch_dir("calibration", name);
   std::filesystem::remove_all(d);
   std::filesystem::create_directories(d);
   return d;

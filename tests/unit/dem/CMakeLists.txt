@@ -3,7 +3,6 @@ grainlab_add_test(NAME dem_tests
           neighbor_test.cpp validation_test.cpp porosity_test.cpp region_test.cpp servo_scales_test.cpp
           periodic_test.cpp hertz_test.cpp rolling_test.cpp
   LIBS grainlab::dem)
-target_include_directories(dem_tests PRIVATE ${PROJECT_SOURCE_DIR}/tests)
 
 # Tests that run two OpenMP threads: serial in ctest, so that they never share the 2 cores with
 # another test (an oversubscribed OpenMP barrier costs a scheduler time slice).

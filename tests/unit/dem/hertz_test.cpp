@@ -6,6 +6,7 @@
 #include <cmath>
 #include <numbers>
 
+#include "support/scratch.hpp"
 #include "support/scenes.hpp"
 
 using namespace grainlab;
@@ -153,7 +154,7 @@ TEST(HertzLaw, ACheckpointKeepsTheLaw) {
   std::vector<SphereInit> s = {{{0.005, 0.005, 0.005}, rad, rho}};
   auto w = World::create(def, s, test::cube_box(0.01));
   ASSERT_TRUE(w) << w.error().message;
-  const auto path = std::filesystem::temp_directory_path() / "grainlab_hertz_ckpt.bin";
+  const auto path = test::scratch_dir("hertz") / "hertz.ckpt";
   ASSERT_TRUE(w->save_checkpoint(path));
   auto back = World::load_checkpoint(path);
   ASSERT_TRUE(back) << back.error().message;

@@ -7,6 +7,7 @@
 #include <cstdio>
 #include <filesystem>
 
+#include "support/scratch.hpp"
 #include "support/scenes.hpp"
 
 using namespace grainlab;
@@ -197,7 +198,7 @@ TEST(RollingResistance, CheckpointKeepsTheRollingSprings) {
   const double r_eff = r / 2, k_r = c.k_s * r_eff * r_eff, m_max = 0.1 * r_eff * c.f_n;
   World a = counter_rotating_pair(c.law, m_max / k_r / (2 * 100 * dt));
   ASSERT_TRUE(a.step(40));
-  const auto path = std::filesystem::temp_directory_path() / "grainlab_rolling_ckpt.bin";
+  const auto path = test::scratch_dir("rolling") / "rolling.ckpt";
   ASSERT_TRUE(a.save_checkpoint(path));
   auto b = World::load_checkpoint(path);
   ASSERT_TRUE(b) << b.error().message;

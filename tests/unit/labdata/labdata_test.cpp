@@ -10,6 +10,7 @@
 #include <fstream>
 #include <sstream>
 
+#include "support/scratch.hpp"
 #include "labdata/history.hpp"
 
 namespace grainlab::labdata {
@@ -17,25 +18,8 @@ namespace {
 namespace fs = std::filesystem;
 using ::testing::HasSubstr;
 
-fs::path temp_dir() {
-  static const fs::path d = [] {
-    fs::path p = fs::temp_directory_path() / fmt::format("grainlab-labdata-{}", ::getpid());
-    fs::create_directories(p);
-    return p;
-  }();
-  return d;
-}
-
-// Remove the temporary folder when the test program ends (the report test keeps its browser
-// artifacts in the build folder, not here).
-class TempCleanup : public ::testing::Environment {
- public:
-  void TearDown() override {
-    std::error_code ec;
-    fs::remove_all(temp_dir(), ec);
-  }
-};
-[[maybe_unused]] ::testing::Environment* const temp_cleanup = ::testing::AddGlobalTestEnvironment(new TempCleanup);
+// The process's scratch folder, removed at exit (tests/support/scratch.hpp).
+fs::path temp_dir() { return test::scratch_dir("labdata"); }
 
 fs::path write(const std::string& name, const std::string& text) {
   const fs::path p = temp_dir() / name;

@@ -13,6 +13,7 @@
 
 #include <gtest/gtest.h>
 
+#include "support/scratch.hpp"
 #include "plot/figure.hpp"
 
 namespace gp = grainlab::plot;
@@ -332,7 +333,7 @@ TEST(PlotFormat, TickLabels) {
 }
 
 TEST(PlotWriteSvg, WritesFileAndNamesPathOnError) {
-  const auto dir = std::filesystem::temp_directory_path() / "grainlab_plot_test";
+  const auto dir = grainlab::test::scratch_dir("plot");
   std::filesystem::create_directories(dir);
   const auto p = dir / "fig.svg";
   std::filesystem::remove(p);

@@ -80,7 +80,7 @@ inline void write_synthetic_run(const std::filesystem::path& dir, const Syntheti
   nlohmann::json j = {
       {"schema", "grainlab.summary/1"},
       {"test", {{"name", fmt::format("test{}", t.index)}, {"index", t.index}, {"loading", t.drained ? "CIDC" : "CIUC"},
-                {"p0_kPa", p0}, {"eps_a_final", 0.2}, {"strain_rate_per_s", 0.5}}},
+                {"p0_kPa", p0}, {"final_strain", 0.2}, {"strain_rate_per_s", 0.5}}},
       {"specimen", {{"n_spheres", t.n_spheres}, {"box_mm", {t.box_mm, t.box_mm, t.box_mm}}, {"e0", t.e0}, {"z0", 4.6},
                     {"e_max", 0.55 + 0.45 * std::exp(-0.35 * t.cu)}, {"e_min", 0.30 + 0.30 * std::exp(-0.35 * t.cu)},
                     {"grading", {{"cu", t.cu}, {"d10_mm", 0.9 * std::exp(s * -0.4)}, {"d50_mm", 0.9},

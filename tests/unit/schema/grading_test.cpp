@@ -7,6 +7,8 @@
 #include <fstream>
 #include <string>
 
+#include "support/scratch.hpp"
+
 namespace grainlab::schema {
 namespace {
 
@@ -43,7 +45,7 @@ TEST(Grading, PointsAndAFileGiveTheirOwnD50AndCu) {
   EXPECT_NEAR(g->summary().cu, 2.0, 1e-9);
   EXPECT_TRUE(c.check_unknown());
 
-  const auto dir = std::filesystem::temp_directory_path() / "grainlab-schema-grading";
+  const auto dir = test::scratch_dir("schema-grading", "sieve");
   std::filesystem::create_directories(dir);
   {
     std::ofstream f(dir / "sieve.csv");

@@ -10,6 +10,7 @@
 #include <gtest/gtest.h>
 
 #include "shape/analysis.hpp"
+#include "support/scratch.hpp"
 #include "shape/report.hpp"
 #include "synth.hpp"
 
@@ -17,6 +18,9 @@ using namespace grainlab::shape;
 using namespace grainlab::shape::test;
 
 namespace {
+
+// A folder in the process's scratch folder (removed at exit).
+std::filesystem::path temp_dir(const std::string& name) { return grainlab::test::scratch_dir("shape", name); }
 
 struct Errors {
   std::vector<double> rel;  // beta_measured / beta_true - 1, one per grain

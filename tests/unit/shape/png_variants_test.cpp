@@ -13,11 +13,15 @@
 #include <vector>
 
 #include "shape/image.hpp"
+#include "support/scratch.hpp"
 #include "synth.hpp"
 
 using namespace grainlab::shape;
 
 namespace {
+
+// A folder in the process's scratch folder (removed at exit).
+std::filesystem::path temp_dir(const std::string& name) { return grainlab::test::scratch_dir("shape", name); }
 // Writes raw rows (already in PNG byte order) with the given header.
 void write_raw_png(const std::filesystem::path& path, int w, int h, int depth, int ctype, int interlace,
                    const std::vector<unsigned char>& data, std::size_t rowbytes,
@@ -41,7 +45,7 @@ unsigned luma(unsigned r, unsigned g, unsigned b) { return (299u * r + 587u * g 
 }  // namespace
 
 TEST(ShapeImage, ReadsInterlacedRgbaPaletteAndGreyAlpha) {
-  auto dir = test::temp_dir("pngvar");
+  auto dir = temp_dir("pngvar");
   const int w = 37, h = 23;
   {  // Adam7-interlaced RGBA: alpha ignored, luma of RGB
     std::vector<unsigned char> d(w * h * 4);
@@ -134,7 +138,7 @@ long peak_rss_kb() {
 // A header that claims more than max_image_pixels is refused before the pixels are allocated:
 // 20000 x 20000 in a 400 kB file would otherwise take 800 MB for the grey image alone.
 TEST(ShapeImage, HugeDimensionsAreRefusedBeforeAllocating) {
-  auto dir = test::temp_dir("huge");
+  auto dir = temp_dir("huge");
   static_assert(max_image_pixels == 100'000'000);
   const long rss0 = peak_rss_kb();
   {

@@ -81,12 +81,5 @@ inline std::vector<SynthGrain> grid_of_grains(int cols, int rows, double cell, d
   return out;
 }
 
-/// A fresh temporary folder for one test.
-inline std::filesystem::path temp_dir(const std::string& name) {
-  auto d = std::filesystem::temp_directory_path() / ("grainlab_shape_test_" + name + "_" +
-                                                     std::to_string(std::random_device{}()));
-  std::filesystem::create_directories(d);
-  return d;
-}
 
 }  // namespace grainlab::shape::test

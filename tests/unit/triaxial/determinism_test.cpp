@@ -15,6 +15,7 @@
 #include <sstream>
 #include <string>
 
+#include "support/scratch.hpp"
 #include "packing/servo_compaction.hpp"
 #include "study/runner.hpp"
 #include "triaxial/protocol.hpp"
@@ -25,23 +26,8 @@ namespace fs = std::filesystem;
 
 constexpr double p0 = 400e3;
 
-fs::path temp_dir() {
-  static const fs::path d = [] {
-    fs::path p = fs::temp_directory_path() / ("grainlab-triaxial-threads-test-" + std::to_string(::getpid()));
-    fs::remove_all(p);
-    fs::create_directories(p);
-    return p;
-  }();
-  return d;
-}
-
-struct Cleanup {
-  fs::path dir = temp_dir();
-  ~Cleanup() {
-    std::error_code ec;
-    fs::remove_all(dir, ec);
-  }
-} cleanup;
+// The process's scratch folder, removed at exit (tests/support/scratch.hpp).
+fs::path temp_dir() { return test::scratch_dir("triaxial-threads-test"); }
 
 // 300 spheres (Cu = 1.5, d50 = 0.9 mm), study laws, compacted and consolidated to p0' at one
 // thread (as study specimens are prepared), re-sorted at every second rebuild.

@@ -12,6 +12,7 @@
 
 #include <unistd.h>
 
+#include "support/scratch.hpp"
 #include "dem/boundary_control.hpp"
 #include "packing/servo_compaction.hpp"
 #include "study/runner.hpp"
@@ -23,22 +24,8 @@ namespace fs = std::filesystem;
 
 constexpr double p0 = 400e3;
 
-fs::path temp_dir() {
-  static const fs::path d = [] {
-    fs::path p = fs::temp_directory_path() / ("grainlab-periodic-test-" + std::to_string(::getpid()));
-    fs::remove_all(p);
-    fs::create_directories(p);
-    return p;
-  }();
-  return d;
-}
-struct Cleanup {
-  fs::path dir = temp_dir();
-  ~Cleanup() {
-    std::error_code ec;
-    fs::remove_all(dir, ec);
-  }
-} cleanup;
+// The process's scratch folder, removed at exit (tests/support/scratch.hpp).
+fs::path temp_dir() { return test::scratch_dir("periodic-test"); }
 
 // 300 spheres (Cu = 1.5, d50 = 0.9 mm) grown and compacted to 100 kPa in a periodic cell, then
 // consolidated to p0' = 400 kPa; saved once.

@@ -21,6 +21,7 @@
 #include <fstream>
 #include <sstream>
 
+#include "support/scratch.hpp"
 #include "labdata/history.hpp"
 #include "packing/servo_compaction.hpp"
 #include "study/runner.hpp"
@@ -40,23 +41,8 @@ dem::WorldDef study_world() {
   return w;
 }
 
-fs::path temp_dir() {
-  static const fs::path d = [] {
-    fs::path p = fs::temp_directory_path() / ("grainlab-triaxial-test-" + std::to_string(::getpid()));
-    fs::remove_all(p);
-    fs::create_directories(p);
-    return p;
-  }();
-  return d;
-}
-
-struct Cleanup {
-  fs::path dir = temp_dir();  // a copy: the function's static may be gone at exit
-  ~Cleanup() {
-    std::error_code ec;
-    fs::remove_all(dir, ec);
-  }
-} cleanup;
+// The process's scratch folder, removed at exit (tests/support/scratch.hpp).
+fs::path temp_dir() { return test::scratch_dir("triaxial-test"); }
 
 // A 300-sphere specimen (Cu = 1.5, d50 = 0.9 mm) compacted to 100 kPa, saved once.
 const fs::path& loose_specimen() {
