@@ -77,6 +77,21 @@ std::string stress_text(double q_pa) {
   return std::abs(q_pa) > 10e6 ? fmt::format("{:.3g} MPa", q_pa / 1e6) : fmt::format("{:.0f} kPa", q_pa / 1e3);
 }
 
+// Deviator stresses of a group of tests in one unit: "31/32/59 kPa", or MPa when one of them is
+// above 10 MPa; "–" for a value the test does not have.
+std::string stress_list(const std::vector<double>& q_pa) {
+  double top = 0;
+  for (double q : q_pa)
+    if (std::isfinite(q)) top = std::max(top, std::abs(q));
+  const bool mpa = top > 10e6;
+  std::string s;
+  for (std::size_t k = 0; k < q_pa.size(); ++k) {
+    s += k ? "/" : "";
+    s += !std::isfinite(q_pa[k]) ? std::string("–") : mpa ? fmt::format("{:.3g}", q_pa[k] / 1e6) : fmt::format("{:.0f}", q_pa[k] / 1e3);
+  }
+  return s + (mpa ? " MPa" : " kPa");
+}
+
 const json* at(const json& j, const char* ptr) {
   const json::json_pointer p(ptr);
   if (!j.is_object() || !j.contains(p) || j.at(p).is_null()) return nullptr;
@@ -540,8 +555,8 @@ void state_map_figures(ReportContext& c) {
     f.title = fmt::format("{} versus Cu: kind of undrained response", what);
     f.x.label = "coefficient of uniformity Cu [-]";
     f.y.label = what;
-    f.width_px = 720;
-    f.height_px = 480;
+    f.width_px = 880;  // room for a group's label to the right of its markers
+    f.height_px = 520;
     double cu_lo = analysis::nan, cu_hi = analysis::nan, y_lo = analysis::nan, y_hi = analysis::nan;
     // A point of the map, widening the ranges it is drawn over.
     auto add_point = [&](plot::Series& pts, double cu, double y) {
@@ -552,20 +567,74 @@ void state_map_figures(ReportContext& c) {
       y_lo = std::isfinite(y_lo) ? std::min(y_lo, y) : y;
       y_hi = std::isfinite(y_hi) ? std::max(y_hi, y) : y;
     };
-    for (Response kind : kResponses) {
-      plot::Series pts = line_of(response_name(kind), {}, {}, plot::SeriesStyle::Markers);
-      pts.color = response_color(kind);
-      for (std::size_t k = 0; k < runs.size(); ++k) {
-        const auto& r = runs[k].res;
-        const double y = c.states[k].*member;
-        if (response_of(r) != kind || !std::isfinite(r.cu) || !std::isfinite(y)) continue;
-        add_point(pts, r.cu, y);
+    // Tests at one grading and state (seeds of one level of a sweep) form a group: their
+    // markers stand side by side, ordered by kind, and one label lists their q_pt and q_s, so
+    // that three seeds read as three markers and one line of text rather than a pile.
+    struct Point {
+      double cu, y;
+      Response kind;
+      const analysis::TestResults* r;
+    };
+    std::vector<Point> points;
+    for (std::size_t k = 0; k < runs.size(); ++k) {
+      const auto& r = runs[k].res;
+      const double y = c.states[k].*member;
+      const Response kind = response_of(r);
+      if (kind == Response::NotUndrained || !std::isfinite(r.cu) || !std::isfinite(y)) continue;
+      points.push_back({r.cu, y, kind, &r});
+    }
+    // One level: the same Cu and a state within 0.01 in D_r (0.002 in ψ) — the spread of the
+    // realised states of seeds asked for one value.
+    const double same_y = member == &StateInfo::psi ? 0.002 : 0.01;
+    // By Cu rounded to 1 % (the grouping tolerance), then by state.
+    std::stable_sort(points.begin(), points.end(), [](const Point& a, const Point& b) {
+      const double ka = std::round(100 * std::log(a.cu)), kb = std::round(100 * std::log(b.cu));
+      return ka != kb ? ka < kb : a.y < b.y;
+    });
+    std::vector<std::vector<Point>> groups;
+    for (const Point& pt : points) {
+      // Cu within 2 %: the realised Cu of a sampled grading differs a little from seed to seed.
+      if (!groups.empty() && std::abs(pt.cu - groups.back().front().cu) <= 0.02 * groups.back().front().cu &&
+          std::abs(pt.y - groups.back().front().y) <= same_y)
+        groups.back().push_back(pt);
+      else
+        groups.push_back({pt});
+    }
+    double all_lo = analysis::nan, all_hi = analysis::nan;
+    for (const Point& pt : points) {
+      all_lo = std::isfinite(all_lo) ? std::min(all_lo, pt.cu) : pt.cu;
+      all_hi = std::isfinite(all_hi) ? std::max(all_hi, pt.cu) : pt.cu;
+    }
+    const double step = 0.012 * (all_hi > all_lo ? all_hi - all_lo : 0.2 * all_lo);  // between markers of a group
+    std::map<Response, plot::Series> by_kind;
+    for (auto& g : groups) {
+      std::stable_sort(g.begin(), g.end(), [](const Point& a, const Point& b) { return a.kind < b.kind; });
+      std::vector<double> q_pt, q_s;
+      double y_sum = 0;
+      for (std::size_t k = 0; k < g.size(); ++k) {
+        const Point& pt = g[k];
+        auto [it, fresh] = by_kind.try_emplace(pt.kind, line_of(response_name(pt.kind), {}, {}, plot::SeriesStyle::Markers));
+        if (fresh) it->second.color = response_color(pt.kind);
+        add_point(it->second, g.front().cu + (static_cast<double>(k) - 0.5 * static_cast<double>(g.size() - 1)) * step, pt.y);
+        y_sum += pt.y;
+        const auto& r = *pt.r;
+        q_s.push_back(r.q_s.reached ? r.q_s.q : analysis::nan);
+        q_pt.push_back(r.pt.kind == analysis::PtKind::Found ? r.pt.point.q : analysis::nan);
+      }
+      const double x_end = g.front().cu + 0.5 * static_cast<double>(g.size() - 1) * step;
+      if (g.size() == 1) {  // one test: its own values, in its kind's colour
+        const auto& r = *g.front().r;
         std::string text = r.q_s.reached ? "q_s " + stress_text(r.q_s.q) : "q_s not reached";
         if (r.pt.kind == analysis::PtKind::Found) text += ", q_pt " + stress_text(r.pt.point.q);
-        f.labels.push_back({r.cu, y, text, pts.color});
+        f.labels.push_back({x_end, g.front().y, text, response_color(g.front().kind)});
+      } else {
+        f.labels.push_back({x_end, y_sum / static_cast<double>(g.size()),
+                            fmt::format("{} tests: q_pt {}; q_s {}", g.size(), stress_list(q_pt), stress_list(q_s)),
+                            "#333333"});
       }
-      if (!pts.x.empty()) f.series.push_back(std::move(pts));
     }
+    for (Response kind : kResponses)
+      if (auto it = by_kind.find(kind); it != by_kind.end()) f.series.push_back(std::move(it->second));
     {  // states asked for but out of the preparation's reach (no test ran): where they were asked
       plot::Series pts = line_of("state not reached (asked)", {}, {}, plot::SeriesStyle::Markers);
       pts.color = "#7f7f7f";

@@ -5,6 +5,7 @@
 #include <gtest/gtest.h>
 #include <unistd.h>
 
+#include <algorithm>
 #include <cmath>
 #include <fstream>
 #include <map>
@@ -226,6 +227,57 @@ TEST(ReportState, TheCacheAndUnfinishedRunsAreNotTestsOfTheStudy) {
     EXPECT_EQ(r.find("cache"), std::string::npos) << r;
     EXPECT_EQ(r.find("test9"), std::string::npos) << r;
   }
+}
+
+// The x positions of the markers of colour `color`.
+std::vector<double> marker_x(const std::string& svg, const std::string& color) {
+  std::vector<double> xs;
+  const std::string open = "<g fill=\"" + color + "\">\n";
+  const std::regex cx("<circle cx=\"([0-9.]+)\"");
+  for (std::size_t k = svg.find(open); k != std::string::npos; k = svg.find(open, k + 1)) {
+    const std::string g = svg.substr(k, svg.find("</g>", k) - k);
+    for (auto it = std::sregex_iterator(g.begin(), g.end(), cx); it != std::sregex_iterator(); ++it)
+      xs.push_back(std::stod((*it)[1]));
+  }
+  return xs;
+}
+
+TEST(ReportState, SeedsOfOneStateStandSideBySideWithOneLabel) {
+  // Three seeds of one grading at one D_r (their realised Cu and D_r differ a little, as sampled
+  // specimens' do): two phase transformations and one dilative; and one test at another D_r.
+  using testing::SyntheticShape;
+  const fs::path root = temp_root() / "seeds-study";
+  const testing::SyntheticTest tests[] = {
+      {1, 1.100, 0.70, false, 1100, 9, SyntheticShape::Default, state_json("relative_density", 0.3, 0.70, 0.296, false),
+       size_json(8.8, true), "g11"},
+      {2, 1.103, 0.70, false, 1100, 9, SyntheticShape::Dilative, state_json("relative_density", 0.3, 0.70, 0.299, false),
+       size_json(8.8, true), "g11"},
+      {3, 1.098, 0.70, false, 1100, 9, SyntheticShape::Default, state_json("relative_density", 0.3, 0.70, 0.297, false),
+       size_json(8.8, true), "g11"},
+      {4, 1.100, 0.68, false, 1100, 9, SyntheticShape::Dilative, state_json("relative_density", 0.42, 0.68, 0.417, false),
+       size_json(8.8, true), "g11"},
+  };
+  for (const auto& t : tests) testing::write_synthetic_run(root / fmt::format("test{}", t.index), t, 400 + t.index);
+  ReportOptions o;
+  o.input = root;
+  o.out_dir = temp_root() / "seeds-report";
+  auto r = write_report(o);
+  ASSERT_TRUE(r) << r.error().message;
+  const std::string svg = slurp(o.out_dir / "state_cu.svg");
+  auto pt = marker_x(svg, kPhaseTransformation), dil = marker_x(svg, kDilative);
+  ASSERT_EQ(pt.size(), 2u) << svg;
+  ASSERT_EQ(dil.size(), 2u) << svg;
+  // The group's three markers at three distinct x (not on top of each other).
+  std::vector<double> xs = {pt[0], pt[1]};
+  xs.insert(xs.end(), dil.begin(), dil.end());
+  std::sort(xs.begin(), xs.end());
+  std::size_t distinct = std::unique(xs.begin(), xs.end(), [](double a, double b) { return std::abs(a - b) < 1; }) - xs.begin();
+  EXPECT_GE(distinct, 3u) << svg;
+  // One label for the group (its q_pt: two found, one "–"), one for the single test.
+  EXPECT_EQ(count(svg, ">3 tests: q_pt "), 1u) << svg;
+  EXPECT_TRUE(std::regex_search(svg, std::regex(">3 tests: q_pt [0-9]+/[0-9]+/– kPa; q_s [^<]+<"))) << svg;
+  EXPECT_EQ(count(svg, "tests: q_pt"), 1u);
+  EXPECT_EQ(count(svg, ">q_s "), 1u);  // the D_r 0.42 test alone
 }
 
 TEST(ReportState, StateMapOfPsiOnlyForTestsOnAGradingWithALine) {
