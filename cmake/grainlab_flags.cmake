@@ -5,9 +5,13 @@
 # results in the last bits, so the choice is one per build: bit-identity tests compare runs of the
 # same binary, never across builds. A portable build (-DGRAINLAB_NATIVE=OFF) uses -O2 generic code
 # with contraction off.
+#
+# -fno-math-errno: nothing reads errno after a math call (non-finite states are caught by the
+# engine's own checks), and without it every sqrt carries a compare and a branch to the library
+# call that would set errno. Results are unchanged (the same correctly rounded sqrt).
 add_library(grainlab_flags INTERFACE)
 target_compile_options(grainlab_flags INTERFACE
-  -Wall -Wextra -Wpedantic -Wshadow -Wnon-virtual-dtor)
+  -Wall -Wextra -Wpedantic -Wshadow -Wnon-virtual-dtor -fno-math-errno)
 if(GRAINLAB_WARNINGS_AS_ERRORS)
   target_compile_options(grainlab_flags INTERFACE -Werror)
 endif()

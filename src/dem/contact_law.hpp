@@ -4,8 +4,9 @@
 //
 // To add a law: write its struct in dem/laws/ with the members of LinearSpringCoulomb
 // (validate, force, elastic_energy, normal_stiffness, tangential_stiffness, overlap_at_force,
-// normal_viscosity, critical_time_step, uses_contact_radius, and a RollingResistance `rolling`,
-// which the engine applies with the law's tangential stiffness), add it to the variant below,
+// normal_viscosity, critical_time_step, uses_contact_radius, uses_effective_mass, and a
+// RollingResistance `rolling`, which the engine applies with the law's tangential stiffness),
+// add it to the variant below,
 // and add one row to the table in laws/law_registry.cpp (and its index to the checkpoint's
 // read_law). Nothing else changes.
 #include <map>

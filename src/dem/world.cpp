@@ -26,19 +26,6 @@ std::uint32_t spread_bits(std::uint32_t v) {
   return v;
 }
 
-/// Rotates the stored shear spring into the current tangent plane (SPEC §3): first the twist
-/// of the pair about the normal, by the mean spin ½(ω_a + ω_b)·n·Δt, then the tilt of the
-/// normal itself, by projecting onto the new plane and restoring the magnitude. Both are
-/// rotations, so a rigidly rotated scene carries its history with it.
-inline void rotate_shear(Vec3& fs, const Vec3& n, double spin_n_dt) {
-  const double mag2 = norm2(fs);
-  if (mag2 == 0.0) return;
-  fs += spin_n_dt * cross(n, fs);
-  fs -= dot(fs, n) * n;
-  const double new2 = norm2(fs);
-  if (new2 > 0.0) fs *= std::sqrt(mag2 / new2);
-}
-
 }  // namespace
 
 const char* stage_name(Stage s) {
@@ -617,6 +604,7 @@ void block_pair_forces(const Law& law, const CellPass& cp, std::uint32_t i0, std
     f[i] = Vec3{};
     t[i] = Vec3{};
   }
+  const bool mass_needed = law.uses_effective_mass();
   for (std::uint32_t i = i0; i < i1; ++i) {
     const Vec3 xi = x[i], vi = v[i], wi = w[i];
     const double ri = r[i], inv_mi = inv_m[i];
@@ -644,13 +632,15 @@ void block_pair_forces(const Law& law, const CellPass& cp, std::uint32_t i0, std
         Vec3 vrel = (v[j] - vi) - cross(arm_i * wi + arm_j * w[j], n);
         if constexpr (Periodic) vrel += cp.L * d;
         const double vn = dot(vrel, n);
-        // m* = 1/(1/m_i + 1/m_j); a kinematic sphere (1/m = 0) pairs with the other's mass.
+        // m* = 1/(1/m_i + 1/m_j) (a kinematic sphere, 1/m = 0, pairs with the other's mass), made
+        // only for a law with dashpots: a division per contact.
         const double inv_sum = inv_mi + inv_m[j];
-        ContactGeom g{delta, n, vn, vrel - vn * n, inv_sum > 0 ? 1.0 / inv_sum : 0.0, dt,
+        const double m_eff = (mass_needed && inv_sum > 0) ? 1.0 / inv_sum : 0.0;
+        ContactGeom g{delta, n, vn, vrel - vn * n, m_eff, dt,
                       (Law::uses_contact_radius || Rolling) ? ri * r[j] / rsum : 0.0};
         const double spin_n_dt = 0.5 * dot(wi + w[j], n) * dt;
         Vec3 fs = shear[q];
-        rotate_shear(fs, n, spin_n_dt);
+        rotate_spring(fs, n, spin_n_dt);
         const ContactForce cf = law.force(g, fs);
         shear[q] = fs;
         fn_out[q] = cf.fn;
@@ -664,7 +654,7 @@ void block_pair_forces(const Law& law, const CellPass& cp, std::uint32_t i0, std
           // advanced by the relative bending angular velocity; its moment acts on j, −it on i.
           const RollingResistance& rr = law.rolling;
           Vec3 mr = roll[q];
-          rotate_shear(mr, n, spin_n_dt);
+          rotate_spring(mr, n, spin_n_dt);
           const Vec3 wrel = w[j] - wi;
           const Vec3 wb = wrel - dot(wrel, n) * n;
           double inertia_r = 0.0;
@@ -741,6 +731,7 @@ void block_wall_contacts(const WallLaw& law, std::uint32_t i0, std::uint32_t i1,
                          const std::uint32_t* __restrict wall_start, const std::uint8_t* __restrict wc_face,
                          Vec3* __restrict wc_shear, Vec3* __restrict wc_force, Vec3* __restrict wc_torque,
                          double* __restrict wc_fn, std::uint8_t* __restrict wc_active) {
+  const bool mass_needed = law.uses_effective_mass();
   for (std::uint32_t i = i0; i < i1; ++i) {
     for (std::uint32_t q = wall_start[i]; q < wall_start[i + 1]; ++q) {
       const Face fc = static_cast<Face>(wc_face[q]);
@@ -762,10 +753,10 @@ void block_wall_contacts(const WallLaw& law, std::uint32_t i0, std::uint32_t i1,
       const double arm = r[i] - 0.5 * delta;
       const Vec3 vrel = v_wall - (v[i] + cross(w[i], arm * n));
       const double vn = dot(vrel, n);
-      ContactGeom g{delta, n, vn, vrel - vn * n, inv_m[i] > 0 ? 1.0 / inv_m[i] : 0.0, dt,
+      ContactGeom g{delta, n, vn, vrel - vn * n, (mass_needed && inv_m[i] > 0) ? 1.0 / inv_m[i] : 0.0, dt,
                     WallLaw::uses_contact_radius ? r[i] : 0.0};
       Vec3 fs = wc_shear[q];
-      rotate_shear(fs, n, 0.5 * dot(w[i], n) * dt);
+      rotate_spring(fs, n, 0.5 * dot(w[i], n) * dt);
       const ContactForce cf = law.force(g, fs);
       wc_shear[q] = fs;
       wc_fn[q] = cf.fn;

@@ -28,6 +28,22 @@ inline bool cap_at_coulomb(Vec3& fs_spring, double fs_max) {
   return true;
 }
 
+/// Rotates a stored spring (the shear force, or the rolling moment) into the current tangent
+/// plane (SPEC §3): the twist of the pair about the normal n by the angle spin_n_dt (the mean
+/// spin ½(ω_a + ω_b)·n·Δt), and the tilt of the normal itself, by projecting onto the plane ⟂ n;
+/// then the magnitude is restored. Both are rotations, so a rigidly rotated scene carries its
+/// history with it. (Restoring the magnitude by 1 − ε/2 for the tiny turns of a step, instead of
+/// the square root, is 6.6 % faster and equal to round-off, but shelved: docs/performance.md,
+/// "The spring rotation".)
+inline void rotate_spring(Vec3& fs, const Vec3& n, double spin_n_dt) {
+  const double mag2 = norm2(fs);
+  if (mag2 == 0.0) return;
+  fs += spin_n_dt * cross(n, fs);
+  fs -= dot(fs, n) * n;
+  const double new2 = norm2(fs);
+  if (new2 > 0.0) fs *= std::sqrt(mag2 / new2);
+}
+
 /// Force on body B (the force on A is its opposite), split into its normal magnitude and
 /// tangential vector: F_B = fn·n + fs.
 struct ContactForce {

@@ -54,6 +54,9 @@ struct HertzMindlin {
     return l / std::sqrt(l * l + std::numbers::pi * std::numbers::pi);
   }
 
+  /// The force rule reads ContactGeom::m_eff (only its damping does, e < 1).
+  bool uses_effective_mass() const { return restitution < 1.0; }
+
   ContactForce force(const ContactGeom& g, Vec3& fs_spring) const {
     const double es = e_star();
     const double a = std::sqrt(g.r_eff * g.delta);

@@ -42,6 +42,9 @@ struct LinearSpringCoulomb {
 
   /// The force rule does not need the contact's effective radius (ContactGeom::r_eff).
   static constexpr bool uses_contact_radius = false;
+  /// The force rule reads ContactGeom::m_eff (only its dashpots do); without them the engine
+  /// skips the division that makes it.
+  bool uses_effective_mass() const { return damping_normal > 0.0 || damping_shear > 0.0; }
 
   /// Tangent normal stiffness [N/m] (constant), and the overlap that carries a force f [m].
   double normal_stiffness(double /*delta*/, double /*r_eff*/) const { return k_n; }

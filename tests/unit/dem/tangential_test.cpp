@@ -1,6 +1,10 @@
 // Tangential loading of one contact: elastic branch of slope k_s, then sliding at μ·F_n.
 #include <gtest/gtest.h>
 
+#include <cmath>
+#include <cstdint>
+
+#include "dem/laws/contact_geometry.hpp"
 #include "support/scenes.hpp"
 
 using namespace grainlab;
@@ -46,4 +50,36 @@ TEST(TangentialLoading, ElasticBranchThenCoulombSliding) {
   }
   EXPECT_GT(checked_elastic, 20);
   EXPECT_GT(checked_sliding, 20);
+}
+
+// The spring rotation (dem/laws/contact_geometry.hpp): over random springs, tilts of the normal
+// from 1e-9 to 0.1 rad and twists, the rotated spring keeps its magnitude and lies in the plane
+// ⟂ n to a few roundings (1e-15 of |fs|, about 5 ulp), and it turns by the twist about n: its
+// component along n × fs0' (fs0' the projected spring) is θ·|fs| to first order.
+TEST(SpringRotation, KeepsTheMagnitudeInTheNewTangentPlane) {
+  std::uint64_t state = 12345;
+  auto uniform = [&state] {  // xorshift: a fixed sequence, no library dependence
+    state ^= state << 13;
+    state ^= state >> 7;
+    state ^= state << 17;
+    return static_cast<double>(state >> 11) * 0x1.0p-53;
+  };
+  auto unit = [](const Vec3& v) { return v * (1.0 / norm(v)); };
+  for (int k = 0; k < 20000; ++k) {
+    const double tilt = std::pow(10.0, -9.0 + 8.0 * uniform());
+    const Vec3 n0 = unit(Vec3{uniform() - 0.5, uniform() - 0.5, uniform() - 0.5});
+    Vec3 fs = cross(n0, Vec3{uniform() - 0.5, uniform() - 0.5, uniform() - 0.5});
+    fs *= 0.01 + uniform();
+    const Vec3 axis = unit(cross(n0, Vec3{uniform() - 0.5, uniform() - 0.5, uniform() - 0.5}));
+    const Vec3 n = unit(n0 + tilt * axis);
+    const double twist = (uniform() - 0.5) * tilt;
+    Vec3 got = fs;
+    rotate_spring(got, n, twist);
+    const double mag = norm(fs);
+    ASSERT_NEAR(norm(got), mag, 1e-15 * mag) << "k = " << k << ", tilt " << tilt;
+    ASSERT_LE(std::abs(dot(got, n)), 1e-15 * mag) << "k = " << k;
+    const Vec3 projected = fs - dot(fs, n) * n;
+    const double turned = dot(got, unit(cross(n, projected))) / mag;  // sin of the twist angle
+    ASSERT_NEAR(turned, twist, 2.0 * twist * twist + 1e-15) << "k = " << k;
+  }
 }
