@@ -4,6 +4,9 @@
 #include <chrono>
 #include <cstdio>
 #include <filesystem>
+#include <numbers>
+
+#include <sys/resource.h>
 
 #include <fmt/core.h>
 #include <nlohmann/json.hpp>
@@ -22,12 +25,49 @@ struct BenchCase {
   const char* name;
   double cu;
   std::size_t spheres;
+  /// > 0: a periodic cell of tile³ copies of the cu1.1-2429 cell assembly (the scale cases:
+  /// a loaded state of any size without preparing it, each copy at 400 kPa; built at every run,
+  /// not cached). The copies start without contact history, like an exported packing.
+  int tile = 0;
 };
 constexpr BenchCase bench_cases[] = {
     {"cu1.1-2429", 1.1, 2429},
     {"cu1.1-18k", 1.1, 18000},
     {"cu5-16k", 5.0, 16417},
+    {"cu1.1-19k-tiled", 1.1, 2429, 2},
+    {"cu1.1-1.2m-tiled", 1.1, 2429, 8},
 };
+constexpr const char* bench_case_names = "cu1.1-2429 | cu1.1-18k | cu5-16k | cu1.1-19k-tiled | cu1.1-1.2m-tiled";
+
+// Peak resident memory of this process [bytes] (getrusage: the kernel's high-water mark).
+double peak_rss_bytes() {
+  rusage u{};
+  getrusage(RUSAGE_SELF, &u);
+  return static_cast<double>(u.ru_maxrss) * 1024.0;
+}
+
+// tile³ copies of a periodic world's spheres in a cell tile times as large on each edge, with
+// the same settings; the servo of the bench holds the copies at 400 kPa as it held the original.
+Expected<dem::World> tiled(const dem::World& w, int tile) {
+  const dem::ParticleStore& p = w.particles();
+  std::vector<dem::SphereInit> s;
+  s.reserve(p.size() * static_cast<std::size_t>(tile * tile * tile));
+  const Mat3& h = w.cell().h;
+  for (int a = 0; a < tile; ++a)
+    for (int b = 0; b < tile; ++b)
+      for (int c = 0; c < tile; ++c) {
+        const Vec3 shift = h * Vec3{double(a), double(b), double(c)};
+        for (std::size_t k = 0; k < p.size(); ++k)
+          s.push_back({p.x[k] + shift, p.r[k], 1.0 / (p.inv_m[k] * (4.0 / 3.0 * std::numbers::pi * p.r[k] * p.r[k] * p.r[k])),
+                       p.v[k], p.w[k]});
+      }
+  dem::PeriodicCell cell = w.cell();
+  cell.h *= static_cast<double>(tile);
+  dem::WorldDef def = w.def();
+  def.density_scale = 1.0;  // the densities above are the effective ones already
+  def.time_step = w.time_step();
+  return dem::World::create(def, s, cell);
+}
 
 struct BenchOptions {
   std::string case_name = "cu1.1-2429";
@@ -114,9 +154,14 @@ int run_bench(const BenchOptions& o) {
   for (const auto& c : bench_cases)
     if (o.case_name == c.name) bc = &c;
   if (!bc) {
-    fmt::print(stderr, "grainlab bench: unknown case '{}' (known: cu1.1-2429, cu1.1-18k, cu5-16k)\n", o.case_name);
+    fmt::print(stderr, "grainlab bench: unknown case '{}' (known: {})\n", o.case_name, bench_case_names);
     return exit_bad_input;
   }
+  if (bc->tile > 0 && o.boundary != "periodic") {
+    fmt::print(stderr, "grainlab bench: case {} is a tiled periodic cell: give --boundary periodic\n", bc->name);
+    return exit_bad_input;
+  }
+  const BenchCase& base = bc->tile > 0 ? bench_cases[0] : *bc;  // what is built and cached
   namespace fs = std::filesystem;
   fs::create_directories(o.cache_dir);
   const dem::Boundary boundary = o.boundary == "periodic" ? dem::Boundary::Periodic : dem::Boundary::Walls;
@@ -129,7 +174,7 @@ int run_bench(const BenchOptions& o) {
     }
     law = *l;
   }
-  const fs::path cache = fs::path(o.cache_dir) / fmt::format("{}-seed{}{}{}-v{}.ckpt", bc->name, o.seed,
+  const fs::path cache = fs::path(o.cache_dir) / fmt::format("{}-seed{}{}{}-v{}.ckpt", base.name, o.seed,
                                                              o.boundary == "periodic" ? "-periodic" : "",
                                                              o.law == "linear" ? "" : "-" + o.law,
                                                              dem::checkpoint_format_version());
@@ -143,9 +188,9 @@ int run_bench(const BenchOptions& o) {
     }
     world.emplace(std::move(w.value()));
   } else {
-    fmt::print(stderr, "bench: building the {} assembly (cached in {})...\n", bc->name, cache.string());
+    fmt::print(stderr, "bench: building the {} assembly (cached in {})...\n", base.name, cache.string());
     const auto t0 = std::chrono::steady_clock::now();
-    auto a = packing::build_dense_assembly(assembly_def(*bc, o.seed, o.threads, boundary, law), [](std::uint64_t s, const dem::Measures& m) {
+    auto a = packing::build_dense_assembly(assembly_def(base, o.seed, o.threads, boundary, law), [](std::uint64_t s, const dem::Measures& m) {
       if (s % 20000 == 0)
         fmt::print(stderr, "  step {:>8}  sigma = {:.0f} {:.0f} {:.0f} kPa  e = {:.3f}  unbalanced = {:.2e}\n", s,
                    m.boundary_stress.x / 1e3, m.boundary_stress.y / 1e3, m.boundary_stress.z / 1e3, m.void_ratio,
@@ -158,6 +203,16 @@ int run_bench(const BenchOptions& o) {
     prep_seconds = std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count();
     if (auto r = a->world.save_checkpoint(cache); !r) fmt::print(stderr, "bench: warning: {}\n", r.error().message);
     world.emplace(std::move(a->world));
+  }
+  if (bc->tile > 0) {
+    const auto t0 = std::chrono::steady_clock::now();
+    auto t = tiled(*world, bc->tile);
+    if (!t) {
+      fmt::print(stderr, "grainlab bench: tiling {}: {}\n", bc->name, t.error().message);
+      return exit_failure;
+    }
+    world.emplace(std::move(t.value()));
+    prep_seconds += std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count();
   }
   dem::World& w = *world;
   if (!o.export_packing.empty()) {
@@ -216,6 +271,8 @@ int run_bench(const BenchOptions& o) {
                       {"coordination", m.coordination},
                       {"wall_stress_kPa", {m.boundary_stress.x / 1e3, m.boundary_stress.y / 1e3, m.boundary_stress.z / 1e3}},
                       {"preparation_s", prep_seconds},
+                      {"peak_rss_MiB", peak_rss_bytes() / (1024.0 * 1024.0)},
+                      {"peak_rss_bytes_per_sphere", peak_rss_bytes() / n},
                       {"provenance", io::provenance_json("grainlab bench")}};
   nlohmann::json stages;
   for (int s = 0; s < static_cast<int>(dem::Stage::Count); ++s)
@@ -242,7 +299,7 @@ int run_bench(const BenchOptions& o) {
 void add_bench_command(CLI::App& app) {
   auto opts = std::make_shared<BenchOptions>();
   auto* sub = app.add_subcommand("bench", "Time the DEM step loop on a dense assembly confined at 400 kPa");
-  sub->add_option("--case", opts->case_name, "cu1.1-2429 | cu1.1-18k | cu5-16k")->capture_default_str();
+  sub->add_option("--case", opts->case_name, bench_case_names)->capture_default_str();
   sub->add_option("--threads", opts->threads, "OpenMP threads")->check(thread_count(1))->capture_default_str();
   sub->add_option("--steps", opts->steps, "timed steps")->check(CLI::PositiveNumber)->capture_default_str();
   sub->add_option("--seed", opts->seed, "seed of the assembly")->capture_default_str();

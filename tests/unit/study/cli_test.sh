@@ -50,6 +50,16 @@ refused "--rate -1" "--rate: expected a finite number > 0, got -1" triaxial --ra
 refused "--inertial-number 0" "--inertial-number: expected a finite number > 0" triaxial --inertial-number 0
 refused "study --jobs -1" "--jobs: expected an integer in \[0, " study --jobs -1
 refused "bench --threads 100000" "--threads: expected an integer in \[1, " bench --threads 100000
+# bench has no -o (its files are its --cache): the two checks of its case are written out.
+bench_refused() {  # what, message, args...
+  local what="$1" msg="$2"; shift 2
+  "$G" bench --cache "$T/bench-cache" "$@" > "$T/out_bad" 2> "$T/err_bad"; rc=$?
+  [ $rc -eq 2 ] || fail "$what: exit $rc, expected 2: $(cat "$T/err_bad")"
+  grep -q -- "$msg" "$T/err_bad" || fail "$what: message: $(cat "$T/err_bad")"
+  [ ! -e "$T/bench-cache" ] || fail "$what: a cache folder was made"
+}
+bench_refused "bench tiled case in a wall box" "is a tiled periodic cell: give --boundary periodic" --case cu1.1-19k-tiled
+bench_refused "bench unknown case" "unknown case 'cu9' (known: cu1.1-2429 | cu1.1-18k" --case cu9
 refused "output interval above the final strain" "shear.output_interval = 0.5 is above the final strain 0.1" \
   triaxial --output-interval 0.5 --final-strain 0.1
 refused "zero rate in the file" "the test has no loading rate" triaxial --set shear.strain_rate_per_s=0
