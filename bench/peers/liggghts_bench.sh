@@ -33,21 +33,13 @@ read -r natoms d50 xlo xhi ylo yhi zlo zhi < <(
 import sys
 src, dst = sys.argv[1], sys.argv[2]
 sys.path.insert(0, sys.argv[3])
-from text_packing import read_text_packing
+from text_packing import read_text_packing, median_diameter, write_liggghts_data
 try:
     box, spheres = read_text_packing(src)
 except (OSError, ValueError) as err:
     sys.stderr.write("%s\n" % err); sys.exit(2)
-d = sorted(2 * s[3] for s in spheres); n = len(d)
-d50 = d[n // 2] if n % 2 else 0.5 * (d[n // 2 - 1] + d[n // 2])
-with open(dst, "w") as g:
-    g.write("LIGGGHTS data from %s\n\n%d atoms\n2 atom types\n\n" % (src, n))
-    for k, a in enumerate("xyz"):
-        g.write("%.17g %.17g %slo %shi\n" % (box[k], box[k+3], a, a))
-    g.write("\nAtoms\n\n")
-    for i, (x, y, z, r) in enumerate(spheres, 1):
-        g.write("%d 1 %.17g 2500 %.17g %.17g %.17g\n" % (i, 2 * r, x, y, z))
-print(n, repr(d50), *(repr(v) for k in range(3) for v in (box[k], box[k+3])))
+write_liggghts_data(spheres, [(box[k], box[k + 3]) for k in range(3)], dst, src)
+print(len(spheres), repr(median_diameter(spheres)), *(repr(v) for k in range(3) for v in (box[k], box[k+3])))
 PY
 ) || { echo "$0: could not convert '$packing'" >&2; exit 2; }
 [[ -n "${natoms:-}" ]] || { echo "$0: could not convert '$packing'" >&2; exit 2; }

@@ -35,23 +35,16 @@ read -r natoms d50 < <(
 import sys
 src, out = sys.argv[1], sys.argv[2]
 sys.path.insert(0, sys.argv[3])
-from text_packing import read_text_packing
+from text_packing import read_text_packing, median_diameter, write_liggghts_data
 try:
     box, spheres = read_text_packing(src)
 except (OSError, ValueError) as err:
     sys.stderr.write("%s\n" % err); sys.exit(2)
-d = sorted(2 * s[3] for s in spheres); n = len(d)
-d50 = d[n // 2] if n % 2 else 0.5 * (d[n // 2 - 1] + d[n // 2])
+n, d50 = len(spheres), median_diameter(spheres)
 lo3, hi3 = box[:3], box[3:]
 span = max(hi3[k] - lo3[k] for k in range(3))
 lo, hi = min(lo3) - 0.15 * span, max(hi3) + 0.15 * span
-with open(out + "/pack.data", "w") as g:
-    g.write("LIGGGHTS data from %s\n\n%d atoms\n2 atom types\n\n" % (src, n))
-    for a in "xyz":
-        g.write("%.17g %.17g %slo %shi\n" % (lo, hi, a, a))
-    g.write("\nAtoms\n\n")
-    for i, (x, y, z, r) in enumerate(spheres, 1):
-        g.write("%d 1 %.17g 2500 %.17g %.17g %.17g\n" % (i, 2 * r, x, y, z))
+write_liggghts_data(spheres, [(lo, hi)] * 3, out + "/pack.data", src)
 def stl(path, axis, pos, a, b):
     o = [k for k in range(3) if k != axis]
     def vertex(u, v):

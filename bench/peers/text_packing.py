@@ -50,3 +50,22 @@ def read_text_packing(path):
     if not all(inside(sp[:3]) for sp in spheres):
         fail(1, "the '# box' line must come before the spheres")
     return box, spheres
+
+
+def median_diameter(spheres):
+    """The number median of 2r over the packing [m] (the peers' skin is 0.1 of it)."""
+    d = sorted(2 * s[3] for s in spheres)
+    n = len(d)
+    return d[n // 2] if n % 2 else 0.5 * (d[n // 2 - 1] + d[n // 2])
+
+
+def write_liggghts_data(spheres, bounds, path, source):
+    """A LIGGGHTS data file (atom_style granular, type 1 = spheres of density 2500 kg/m^3, two atom
+    types: 2 = walls) with the simulation box `bounds` = [(xlo, xhi), (ylo, yhi), (zlo, zhi)]."""
+    with open(path, "w") as g:
+        g.write("LIGGGHTS data from %s\n\n%d atoms\n2 atom types\n\n" % (source, len(spheres)))
+        for (lo, hi), a in zip(bounds, "xyz"):
+            g.write("%.17g %.17g %slo %shi\n" % (lo, hi, a, a))
+        g.write("\nAtoms\n\n")
+        for i, (x, y, z, r) in enumerate(spheres, 1):
+            g.write("%d 1 %.17g 2500 %.17g %.17g %.17g\n" % (i, 2 * r, x, y, z))
