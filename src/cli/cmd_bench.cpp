@@ -73,6 +73,7 @@ struct BenchOptions {
   std::string case_name = "cu1.1-2429";
   int threads = default_threads;
   std::uint64_t steps = 20000;
+  std::uint64_t warmup_steps = 200;  ///< untimed steps before the timed loop
   bool json = false;
   bool nondeterministic = false;
   std::uint64_t seed = 1;
@@ -238,7 +239,7 @@ int run_bench(const BenchOptions& o) {
   w.clear_hooks();
   w.add_end_of_step_hook([servo](dem::World& wd) { servo->apply(wd); });
   // Warm-up (first rebuild after the thread change, caches), then the timed loop.
-  if (auto r = w.step(200); !r) {
+  if (auto r = w.step(o.warmup_steps); !r) {
     fmt::print(stderr, "grainlab bench: {}\n", r.error().message);
     return exit_failure;
   }
@@ -257,6 +258,7 @@ int run_bench(const BenchOptions& o) {
                       {"law", dem::contact_law_name(w.def().particle_law)},
                       {"rolling_friction", dem::rolling_resistance(w.def().particle_law).mu_r},
                       {"steps", o.steps},
+                      {"warmup_steps", o.warmup_steps},
                       {"threads", o.threads},
                       {"deterministic", w.def().deterministic},
                       {"contacts", m.contacts},
@@ -302,6 +304,9 @@ void add_bench_command(CLI::App& app) {
   sub->add_option("--case", opts->case_name, bench_case_names)->capture_default_str();
   sub->add_option("--threads", opts->threads, "OpenMP threads")->check(thread_count(1))->capture_default_str();
   sub->add_option("--steps", opts->steps, "timed steps")->check(CLI::PositiveNumber)->capture_default_str();
+  sub->add_option("--warmup-steps", opts->warmup_steps,
+                  "untimed steps before the timed loop (0: time from the first step, rebuild included)")
+      ->capture_default_str();
   sub->add_option("--seed", opts->seed, "seed of the assembly")->capture_default_str();
   sub->add_flag("--json", opts->json, "print the results as one JSON document");
   sub->add_flag("--nondeterministic", opts->nondeterministic,

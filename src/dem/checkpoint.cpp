@@ -198,9 +198,7 @@ Expected<World> World::load_checkpoint(const std::filesystem::path& path) {
     w.sphere_contacts_.resize(n);
   }
   // The per-pair reactions are recomputed for touching pairs at the next step; for the others
-  // they must be zero, as after a rebuild.
-  w.pf_.assign(w.pair_j_.size(), Vec3{});
-  w.pt_.assign(w.pair_j_.size(), Vec3{});
+  // they must be zero, as after a rebuild (partition_blocks).
   w.wc_active_.assign(w.wc_face_.size(), 0);
   w.partition_blocks();
   return w;

@@ -280,9 +280,7 @@ void World::repartition() {
   // shifted every later re-sort and a run at 2 threads left the one at 1 thread in the last
   // bits at its next re-sort (docs/dem.md, Reproducibility). The per-pair reactions start at
   // zero, as after a rebuild or a checkpoint load: a touching pair rewrites its own before the
-  // gather, an open one that the new partition gathers must read zero.
-  pf_.assign(pair_j_.size(), Vec3{});
-  pt_.assign(pair_j_.size(), Vec3{});
+  // gather, an open one that the new partition gathers must read zero (partition_blocks).
   partition_blocks();
 }
 
@@ -452,9 +450,8 @@ Expected<void> World::rebuild_pairs() {
   shear_.swap(new_shear);
   fn_.swap(new_fn);
   roll_.swap(new_roll);
-  pf_.assign(pair_j_.size(), Vec3{});
-  pt_.assign(pair_j_.size(), Vec3{});
-  // "Touching" = history or force may be non-zero; pf/pt start at zero, so a touching pair
+  // "Touching" = history or force may be non-zero; pf/pt start at zero (partition_blocks, at the
+  // end of the rebuild), so a touching pair
   // rewrites them on its next evaluation and an open pair clears its history once.
   touching_.assign(pair_j_.size(), 0);
   for (std::size_t q = 0; q < pair_j_.size(); ++q)
@@ -499,7 +496,9 @@ void World::partition_blocks() {
   // one-thread direct scatter sums it; every other sphere is scattered into directly, which is
   // that same sum. Only spheres next to a block boundary pay for the gather.
   rev_start_.assign(n + 1, 0);
-  rev_pair_.clear();
+  gather_slot_.assign(pair_j_.size(), no_gather_slot);
+  pf_.clear();
+  pt_.clear();
   gathers_.assign(n, 0);
   if (pair_start_.size() != n + 1) return;
   if (def_.deterministic)
@@ -514,11 +513,14 @@ void World::partition_blocks() {
         if (gathers_[pair_j_[q]] || pair_j_[q] >= block_start_[b + 1]) ++count[pair_j_[q] + 1];
   for (std::size_t k = 1; k <= n; ++k) count[k] += count[k - 1];
   rev_start_ = count;
-  rev_pair_.resize(count[n]);
   for (int b = 0; b < nt; ++b)
     for (std::uint32_t i = block_start_[b]; i < block_start_[b + 1]; ++i)
       for (std::uint32_t q = pair_start_[i]; q < pair_start_[i + 1]; ++q)
-        if (gathers_[pair_j_[q]] || pair_j_[q] >= block_start_[b + 1]) rev_pair_[count[pair_j_[q]]++] = q;
+        if (gathers_[pair_j_[q]] || pair_j_[q] >= block_start_[b + 1]) gather_slot_[q] = count[pair_j_[q]]++;
+  // The reactions start at zero: a touching pair writes its own before the gather, an open one
+  // must read zero.
+  pf_.assign(rev_start_[n], Vec3{});
+  pt_.assign(rev_start_[n], Vec3{});
 }
 
 void World::rebuild_walls() {
@@ -599,7 +601,7 @@ void block_pair_forces(const Law& law, const CellPass& cp, std::uint32_t i0, std
                        Vec3* __restrict f, Vec3* __restrict t,
                        const std::uint32_t* __restrict start, const std::uint32_t* __restrict pj,
                        Vec3* __restrict shear, double* __restrict fn_out, Vec3* __restrict pf, Vec3* __restrict pt,
-                       std::uint8_t* __restrict touching, const std::uint8_t* __restrict gathers) {
+                       std::uint8_t* __restrict touching, const std::uint32_t* __restrict gather_slot) {
   for (std::uint32_t i = i0; i < i1; ++i) {
     f[i] = Vec3{};
     t[i] = Vec3{};
@@ -691,17 +693,17 @@ void block_pair_forces(const Law& law, const CellPass& cp, std::uint32_t i0, std
         shear[q] = Vec3{};
         fn_out[q] = 0.0;
         if constexpr (Rolling) roll[q] = Vec3{};
-        if (j >= i1 || gathers[j]) {
-          pf[q] = Vec3{};
-          pt[q] = Vec3{};
+        if (const std::uint32_t gs = gather_slot[q]; gs != no_gather_slot) {
+          pf[gs] = Vec3{};
+          pt[gs] = Vec3{};
         }
         continue;
       } else {
         continue;
       }
-      if (j >= i1 || gathers[j]) {
-        pf[q] = fj;
-        pt[q] = tj;
+      if (const std::uint32_t gs = gather_slot[q]; gs != no_gather_slot) {
+        pf[gs] = fj;
+        pt[gs] = tj;
       } else {
         f[j] += fj;
         t[j] += tj;
@@ -773,8 +775,7 @@ template <bool Periodic>
 double block_motion(const Mat3& L, const Mat3& affine_since_ref, std::uint32_t i0, std::uint32_t i1, double dt, double alpha, Vec3* __restrict x,
                     Vec3* __restrict v, Vec3* __restrict w, Vec3* __restrict f, Vec3* __restrict t,
                     const double* __restrict inv_m, const double* __restrict inv_I, const Vec3* __restrict xr,
-                    const std::uint32_t* __restrict rev_start, const std::uint32_t* __restrict rev_pair,
-                    const Vec3* __restrict pf, const Vec3* __restrict pt, const std::uint32_t* __restrict wall_start,
+                    const std::uint32_t* __restrict rev_start, const Vec3* __restrict pf, const Vec3* __restrict pt, const std::uint32_t* __restrict wall_start,
                     const Vec3* __restrict wc_force, const Vec3* __restrict wc_torque) {
   double max_d2 = 0;
   for (std::uint32_t k = i0; k < i1; ++k) {
@@ -782,8 +783,8 @@ double block_motion(const Mat3& L, const Mat3& affine_since_ref, std::uint32_t i
     // exactly the association of the one-thread direct scatter, ((0 + b1) + b2 ...) + A_k.
     Vec3 fb{}, tb{};
     for (std::uint32_t q = rev_start[k]; q < rev_start[k + 1]; ++q) {
-      fb += pf[rev_pair[q]];
-      tb += pt[rev_pair[q]];
+      fb += pf[q];
+      tb += pt[q];
     }
     Vec3 fk = fb + f[k], tk = tb + t[k];
     for (std::uint32_t q = wall_start[k]; q < wall_start[k + 1]; ++q) {
@@ -839,14 +840,14 @@ void World::forces_and_motion(const Law& law, const WallLaw& wall_law) {
     const std::uint32_t i0 = block_start_[b], i1 = block_start_[b + 1];
     block_pair_forces<Periodic, Rolling>(law, cp, i0, i1, dt_, p_.x.data(), p_.v.data(), p_.w.data(), p_.r.data(),
                                       p_.inv_m.data(), p_.inv_I.data(), roll_.data(), p_.f.data(), p_.t.data(), pair_start_.data(), pair_j_.data(),
-                                      shear_.data(), fn_.data(), pf_.data(), pt_.data(), touching_.data(), gathers_.data());
+                                      shear_.data(), fn_.data(), pf_.data(), pt_.data(), touching_.data(), gather_slot_.data());
     block_wall_contacts(wall_law, i0, i1, dt_, walls_, p_.x.data(), p_.v.data(), p_.w.data(), p_.r.data(),
                         p_.inv_m.data(), wall_start_.data(), wc_face_.data(), wc_shear_.data(), wc_force_.data(),
                         wc_torque_.data(), wc_fn_.data(), wc_active_.data());
 #pragma omp barrier
     max_d2 = block_motion<Periodic>(cp.L, affine_since_ref, i0, i1, dt_, def_.local_damping, p_.x.data(), p_.v.data(), p_.w.data(), p_.f.data(),
                           p_.t.data(), p_.inv_m.data(), p_.inv_I.data(), x_ref_.data(), rev_start_.data(),
-                          rev_pair_.data(), pf_.data(), pt_.data(), wall_start_.data(), wc_force_.data(),
+                          pf_.data(), pt_.data(), wall_start_.data(), wc_force_.data(),
                           wc_torque_.data());
   }
   max_disp_ = std::max(max_disp_, std::sqrt(max_d2));

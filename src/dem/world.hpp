@@ -204,6 +204,9 @@ struct ContactView {
 /// Version of the checkpoint format this build writes and reads.
 std::uint32_t checkpoint_format_version();
 
+/// A pair whose reaction is scattered into sphere j directly (no slot in the gather arrays).
+inline constexpr std::uint32_t no_gather_slot = 0xffffffffu;
+
 /// A callback run at the end of every step (servo controllers, recorders).
 using EndOfStepHook = std::function<void(class World&)>;
 
@@ -330,8 +333,13 @@ class World {
   std::vector<double> fn_;                 // normal force magnitude at t [N]
   std::vector<Vec3> roll_;                 // rolling spring moment on j from i [N·m] (history); empty without rolling resistance
   std::vector<std::uint8_t> touching_;     // ≠ 0 while a pair's history/reaction may be non-zero; 2: sliding at the last force evaluation
-  std::vector<Vec3> pf_, pt_;              // per-pair force / moment on j, for the gather
-  std::vector<std::uint32_t> rev_start_, rev_pair_;  // pairs gathered by each sphere j
+  // The gather: the force / moment on j of each gathered pair, stored in gather order (sphere j's
+  // incoming pairs at rev_start_[j] … rev_start_[j + 1], in ascending pair order), and each
+  // pair's slot there (no_gather_slot: scattered directly). Only gathered pairs have a slot, so
+  // one thread allocates none (48 B per pair saved; docs/performance.md).
+  std::vector<Vec3> pf_, pt_;
+  std::vector<std::uint32_t> rev_start_;
+  std::vector<std::uint32_t> gather_slot_;
   std::vector<std::uint8_t> gathers_;      // deterministic mode: 1 = sphere j gathers all its incoming pairs
   std::vector<std::uint32_t> block_start_; // thread blocks of spheres, size threads + 1
 
