@@ -306,6 +306,7 @@ void add_bench_command(CLI::App& app) {
   sub->add_option("--steps", opts->steps, "timed steps")->check(CLI::PositiveNumber)->capture_default_str();
   sub->add_option("--warmup-steps", opts->warmup_steps,
                   "untimed steps before the timed loop (0: time from the first step, rebuild included)")
+      ->check(CLI::Range(0.0, 1e9))  // an unsigned option would take "-5" as 2^64 − 5
       ->capture_default_str();
   sub->add_option("--seed", opts->seed, "seed of the assembly")->capture_default_str();
   sub->add_flag("--json", opts->json, "print the results as one JSON document");

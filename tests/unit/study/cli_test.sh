@@ -60,6 +60,7 @@ bench_refused() {  # what, message, args...
 }
 bench_refused "bench tiled case in a wall box" "is a tiled periodic cell: give --boundary periodic" --case cu1.1-19k-tiled
 bench_refused "bench unknown case" "unknown case 'cu9' (known: cu1.1-2429 | cu1.1-18k" --case cu9
+bench_refused "bench negative warm-up" "--warmup-steps: Value -5 not in range" --warmup-steps -5
 refused "output interval above the final strain" "shear.output_interval = 0.5 is above the final strain 0.1" \
   triaxial --output-interval 0.5 --final-strain 0.1
 refused "zero rate in the file" "the test has no loading rate" triaxial --set shear.strain_rate_per_s=0
