@@ -3,6 +3,7 @@
 #include <algorithm>
 #include <cmath>
 #include <limits>
+#include <stdexcept>
 
 #include <fmt/format.h>
 
@@ -208,6 +209,100 @@ std::string results_table(const std::vector<TestResults>& rs) {
                      r.onset.found ? f(r.onset.eps_a * 100, "{:.2f}") : "never");
   }
   return s;
+}
+
+namespace {
+
+// A number of the object: null (a value that does not exist) is NaN.
+double number_at(const json& j, const char* key) {
+  const json& v = j.at(key);
+  return v.is_null() ? nan : v.get<double>();
+}
+
+StatePoint point_from(const json& j) {
+  StatePoint p;
+  p.eps_a = number_at(j, "eps_a");
+  p.eps_v = j.contains("eps_v") ? number_at(j, "eps_v") : nan;
+  p.q = number_at(j, "q_kPa") * 1e3;
+  p.p = j.contains("p_kPa") ? number_at(j, "p_kPa") * 1e3 : nan;
+  return p;
+}
+
+PtKind pt_kind_from(const std::string& s) {
+  for (PtKind k : {PtKind::Found, PtKind::None, PtKind::Liquefied, PtKind::NotReached})
+    if (to_string(k) == s) return k;
+  throw std::invalid_argument("phase_transformation.status: unknown value '" + s + "'");
+}
+
+}  // namespace
+
+Expected<TestResults> results_from_json(const json& j, std::string_view source) {
+  TestResults r;
+  try {
+    if (j.at("schema").get<std::string>() != results_schema)
+      return make_error("{}: results schema '{}', expected '{}'", source, j.at("schema").get<std::string>(),
+                        results_schema);
+    r.name = j.at("name").get<std::string>();
+    r.loading = loading_from_string(j.at("loading").get<std::string>());
+    r.cu = number_at(j, "cu");
+    r.p0 = number_at(j, "p0_kPa") * 1e3;
+    r.e0 = number_at(j, "e0");
+    r.n_points = j.at("n_points").get<std::size_t>();
+    r.eps_a_max = number_at(j, "eps_a_max");
+    const json& o = j.at("options");
+    r.options.q_s_strain = o.at("q_s_strain").get<double>();
+    r.options.smoothing_window = o.at("smoothing_window").get<double>();
+    r.options.peak_prominence = o.at("peak_prominence").get<double>();
+    r.options.pt_tolerance = o.at("pt_tolerance").get<double>();
+    r.options.liquefaction_ratio = o.at("liquefaction_ratio").get<double>();
+    r.options.cs_window = o.at("cs_window").get<double>();
+    r.options.onset_k = o.at("onset_k").get<double>();
+    r.options.onset_persistence = o.at("onset_persistence").get<double>();
+
+    const json& qs = j.at("q_s");
+    r.q_s.reached = qs.at("status").get<std::string>() == "found";
+    r.q_s.eps_a = number_at(qs, "eps_a");
+    r.q_s.q = number_at(qs, "q_kPa") * 1e3;
+    r.q_s.p = number_at(qs, "p_kPa") * 1e3;
+
+    r.peak = point_from(j.at("peak"));
+    r.peak.index = j.at("peak").at("status").get<std::string>() == "at_end" && r.n_points > 0 ? r.n_points - 1 : 0;
+    const json& fp = j.at("first_local_peak");
+    r.first_peak.found = fp.at("status").get<std::string>() == "found";
+    if (r.first_peak.found) r.first_peak.point = point_from(fp);
+
+    const json& pt = j.at("phase_transformation");
+    r.pt.kind = pt_kind_from(pt.at("status").get<std::string>());
+    if (r.pt.kind != PtKind::None) r.pt.point = point_from(pt);
+    r.pt.p_min_ratio = number_at(pt, "p_min_over_p0");
+
+    const json& ch = j.at("characteristic_state");
+    const std::string chs = ch.at("status").get<std::string>();
+    r.characteristic.kind = chs == "found" ? CharKind::Found : chs == "not_reached" ? CharKind::NotReached : CharKind::None;
+    if (r.characteristic.kind != CharKind::None) r.characteristic.point = point_from(ch);
+
+    const json& cs = j.at("critical_state");
+    const std::string css = cs.at("status").get<std::string>();
+    r.critical.valid = css != "too_few_points";
+    r.critical.stationary = css == "found";
+    r.critical.M = number_at(cs, "M_window");
+    // φ_cs from M by the rule that made it (exact), not back from degrees.
+    if (r.critical.valid) r.critical.phi_cs = friction_angle_from_M(r.critical.M);
+    r.critical.e_cs = number_at(cs, "e_cs");  // written only for a critical state
+    r.critical.q_change = number_at(cs, "q_change_over_window");
+    r.critical.eps_from = number_at(cs, "eps_a_from");
+    r.critical.eps_to = number_at(cs, "eps_a_to");
+    r.critical.n = cs.at("n_points").get<std::size_t>();
+    r.critical.dq_deps = number_at(cs, "dq_deps_a_kPa") * 1e3;
+    r.critical.deps_v_deps = number_at(cs, "deps_v_deps_a");
+
+    const json& on = j.at("instability_onset");
+    r.onset.found = on.at("status").get<std::string>() == "found";
+    r.onset.eps_a = number_at(on, "eps_a");
+  } catch (const std::exception& e) {
+    return make_error("{}: not a results object: {}", source, e.what());
+  }
+  return r;
 }
 
 }  // namespace grainlab::analysis

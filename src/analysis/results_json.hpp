@@ -4,6 +4,7 @@
 // runner calls results_json(curve) and stores what it returns. Stresses in kPa, strains as
 // fractions; a value that does not exist is null and its "status" says why (never NaN).
 #include <string>
+#include <string_view>
 #include <vector>
 
 #include <nlohmann/json.hpp>
@@ -18,6 +19,13 @@ inline constexpr const char* results_schema = "grainlab.results/1";
 nlohmann::json to_json(const TestResults& r);
 nlohmann::json to_json(const ExpFit& f);
 nlohmann::json to_json(const CriticalState& c);  ///< the "critical_state" object
+
+/// Reads to_json(TestResults)'s object back (a finished test's summary.json "results"): every
+/// value it holds, in SI units (kPa × 1e3, so a stress may differ from the one written by an
+/// ulp). Not in the object, so left empty: the second-order-work series (d2W per increment;
+/// `grainlab analyze` writes them) and the options the object does not list. The error names
+/// `source` and the key.
+Expected<TestResults> results_from_json(const nlohmann::json& j, std::string_view source);
 
 /// The critical-state rule on the interior's q, p' [Pa] and e (the measurement-sphere columns of
 /// history.csv), rows with a non-finite value left out: "critical_state_interior" of a test's

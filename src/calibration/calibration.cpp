@@ -111,7 +111,6 @@ Expected<DemObjective> DemObjective::create(const CalibrationDef& def, const fs:
       if (!sp) return make_error("{} specimen: {}", t->name, sp.error().message);
       if (auto r = packing::write_text_packing(sp->world, pack); !r) return r.error();
       facts = sp->facts;
-      facts.erase("consolidation_csv");
     }
     facts["law_during_preparation"] = io::law_json(s.world.particle_law);
     facts["definition"] = spec;
@@ -151,7 +150,9 @@ Expected<ObjectiveValue> DemObjective::evaluate(const std::map<std::string, doub
       spec.specimen.path = packing_.at(t.name);
     }
     spec.command_line = "grainlab calibrate (evaluation " + key + ")";
-    spec.extra = {{"calibration", def.name}, {"params", params}};
+    spec.origin = {};
+    spec.origin.calibration = def.name;
+    spec.origin.params = values;
     const fs::path run = edir / t.name;
     if (auto r = clear_incomplete(run); !r) {
       errors[k] = r.error();

@@ -17,6 +17,7 @@
 #include "packing/text_packing.hpp"
 #include "schema/grading.hpp"
 #include "schema/material.hpp"
+#include "schema/specimen.hpp"
 #include "study/specimen_state.hpp"
 #include "study/study.hpp"
 
@@ -41,6 +42,7 @@ struct Loaded {
   std::optional<double> lab_e_max, lab_e_min;
   double rest_check_inertial_times = 10;  ///< 0: no rest check
   std::string name;
+  schema::SpecimenRecipe recipe;   ///< [specimen] (the study's reader)
 };
 
 // Reads every key (docs/specimens.md); errors name the file, line and key.
@@ -64,36 +66,38 @@ Expected<Loaded> read_config(config::Config& c, const fs::path& config_path) {
                                          {"numerics.density_scale", "material.density_scale"}});
       !r)
     return r.error();
+  // Keys a study's [specimens.NAME] table names otherwise (schema/specimen.hpp).
+  if (auto r = schema::check_renamed(c, {{"preparation.e_tolerance", "specimen.e_tolerance"},
+                                         {"preparation.friction_max", "specimen.prep_friction_max"},
+                                         {"preparation.placement_solid_fraction", "specimen.initial_solid_fraction"},
+                                         {"numerics.mass_scaling_d_mm", "specimen.mass_scaling_d_mm"},
+                                         {"specimen.sizing", "specimen.box_mm (> 0: sized by the box; left out: by the grading)"}});
+      !r)
+    return r.error();
   GET(L.name, c.string("specimen.name", config_path.stem().string()));
-  std::string method;
-  GET(method, c.choice("specimen.method", "study", {"study", "friction"}));
-  d.method = packing::parse_prep_method(method).value();
-  std::int64_t n, seed;
-  GET(n, c.integer("specimen.spheres", 2429, Range::closed(2, 5e7)));
-  d.spheres = static_cast<std::size_t>(n);
-  std::optional<double> e0, d_r;
-  GET(e0, c.optional_number("specimen.e0", Range::open(0, 3)));
-  GET(d_r, c.optional_number("specimen.relative_density", Range::closed(0, 1)));
-  if (e0 && d_r) return make_error("{}: give specimen.e0 or specimen.relative_density, not both", c.origin("specimen.relative_density"));
   if (c.has("specimen.state_parameter"))
     return make_error("{}: specimen.state_parameter: a state parameter needs the grading's critical state line, which "
                       "grainlab prepare does not measure; use a study with [csl] or specimen.e0 / relative_density",
                       c.origin("specimen.state_parameter"));
-  d.e0 = e0 ? *e0 : 0.66;
-  L.state = d_r ? study::StateTarget{study::StateKind::RelativeDensity, *d_r}
-                : study::StateTarget{study::StateKind::VoidRatio, d.e0};
-  GET(seed, c.integer("specimen.seed", 1, Range::closed(0, 9e15)));
-  d.seed = static_cast<std::uint64_t>(seed);
-  double p0_kPa, box_mm;
+  GET(L.recipe, schema::read_specimen_recipe(c, "specimen"));
+  const schema::SpecimenRecipe& recipe = L.recipe;
+  d.method = recipe.method == schema::SpecimenRecipe::Method::Study ? packing::PrepMethod::Study
+                                                                    : packing::PrepMethod::FrictionAdjusted;
+  d.spheres = recipe.spheres;
+  d.seed = recipe.seed;
+  d.e0 = recipe.e0.value_or(0);  // a relative_density target sets it once the index void ratios are known
+  L.state = recipe.relative_density ? study::StateTarget{study::StateKind::RelativeDensity, *recipe.relative_density}
+                                    : study::StateTarget{study::StateKind::VoidRatio, d.e0};
+  d.sizing = recipe.box_mm > 0 ? packing::Sizing::Box : packing::Sizing::Grading;
+  d.box_length = recipe.box_mm * 1e-3;
+  d.e_tolerance = recipe.e_tolerance;
+  d.friction_max = recipe.prep_friction_max;
+  d.placement_solid_fraction = recipe.initial_solid_fraction;
+  d.mass_scaling_d_m = recipe.mass_scaling_d_mm * 1e-3;  // recorded in specimen.json; the saved specimen keeps these masses
+  d.world.boundary = recipe.boundary;
+  double p0_kPa = 0;
   GET(p0_kPa, c.number("specimen.p0_kPa", 400, Range::positive()));
   d.p0 = p0_kPa * 1e3;
-  std::string sizing;
-  GET(sizing, c.choice("specimen.sizing", c.has("specimen.box_mm") ? "box" : "grading", {"box", "grading"}));
-  d.sizing = sizing == "box" ? packing::Sizing::Box : packing::Sizing::Grading;
-  if (d.sizing == packing::Sizing::Box) {
-    GET(box_mm, c.number("specimen.box_mm", 12, Range::positive()));
-    d.box_length = box_mm * 1e-3;
-  }
 
   // Grading: a sieve CSV (relative to the config file), points or a family (schema/grading.hpp).
   schema::GradingDef grading;
@@ -107,21 +111,13 @@ Expected<Loaded> read_config(config::Config& c, const fs::path& config_path) {
   GET(material, schema::read_material(c, "material"));
   d.density = material.density_kg_per_m3;
   schema::apply_material(material, d.world);
-  std::string boundary;
-  GET(boundary, c.choice("specimen.boundary", "walls", {"walls", "periodic"}));
-  d.world.boundary = boundary == "periodic" ? dem::Boundary::Periodic : dem::Boundary::Walls;
   std::int64_t threads;
-  double ms_d_mm = 0;  // explicit option, recorded in specimen.json; the saved specimen keeps these masses
-  GET(ms_d_mm, c.number("numerics.mass_scaling_d_mm", 0.0, Range::closed(0, 1e3)));
-  d.mass_scaling_d_m = ms_d_mm * 1e-3;
   GET(threads, c.integer("numerics.threads", default_threads, Range::closed(1, max_threads())));
   d.world.threads = static_cast<int>(threads);
 
   std::int64_t iters, relax_max, check, servo_max;
-  GET(d.e_tolerance, c.number("preparation.e_tolerance", 0.003, Range::positive()));
   GET(iters, c.integer("preparation.max_iterations", 12, Range::closed(1, 100)));
   d.max_iterations = static_cast<int>(iters);
-  GET(d.placement_solid_fraction, c.number("preparation.placement_solid_fraction", 0.30, Range::open(0.01, 0.45)));
   GET(d.expansion_rate, c.number("preparation.expansion_rate", 5e-5, Range::open(0, 0.1)));
   GET(d.relax_unbalanced, c.number("preparation.relax_unbalanced", 1e-3, Range::positive()));
   GET(relax_max, c.integer("preparation.relax_max_steps", 200000, Range::closed(1, 1e10)));
@@ -143,7 +139,6 @@ Expected<Loaded> read_config(config::Config& c, const fs::path& config_path) {
   GET(d.growth.inertial_number, c.number("preparation.growth_inertial_number", 0.0, Range::closed_open(0, 1)));
   GET(d.friction_first_guess, c.number("preparation.friction_first_guess", 0.05, Range::closed(0, 10)));
   GET(d.friction_prior_slope, c.number("preparation.friction_prior_slope", 0.22, Range::positive()));
-  GET(d.friction_max, c.number("preparation.friction_max", -1.0, Range::closed(-1, 10)));
   GET(d.compaction.stress_tolerance, c.number("servo.stress_tolerance", 0.005, Range::open(0, 1)));
   GET(d.compaction.unbalanced_tolerance, c.number("servo.unbalanced_tolerance", 1e-3, Range::positive()));
   GET(d.compaction.relaxation, c.number("servo.relaxation", 0.5, Range::open_closed(0, 1)));
@@ -164,6 +159,13 @@ Expected<Loaded> read_config(config::Config& c, const fs::path& config_path) {
   if (L.lab_e_max && !(*L.lab_e_max > *L.lab_e_min))
     return make_error("{}: index.lab_e_max: expected a number > index.lab_e_min", c.origin("index.lab_e_max"));
   if (auto r = c.check_unknown(); !r) return r.error();
+  // grainlab prepare makes a specimen at a state; a growth specimen (e0 is what it is) is a study's.
+  if (!recipe.e0 && !recipe.relative_density)
+    return make_error("{}: specimen: give e0 or relative_density (the state grainlab prepare makes the specimen at)",
+                      c.source_name());
+  if (recipe.method == schema::SpecimenRecipe::Method::Growth)
+    return make_error("{}: specimen.method: \"growth\" is a study's specimen method; grainlab prepare makes a specimen "
+                      "at its e0 or relative_density with \"friction\" or \"study\"", c.origin("specimen.method"));
   return L;
 }
 
@@ -207,14 +209,14 @@ int run_prepare(const PrepareOptions& o, const std::string& command_line) {
   auto spec = packing::prepare_specimen(def, log);
   if (!spec) return fail(spec.error().message, exit_failure);
   const auto& f = spec->facts;
-  nlohmann::json j = nlohmann::json::parse(packing::facts_json(f));
+  nlohmann::json j = packing::facts_json(f);
   j["name"] = loaded->name;
   j["state"] = study::state_json(ref, f.e0);
   if (loaded->rest_check_inertial_times > 0) {
     // On a copy, before anything is saved: the specimen itself is not moved.
     auto rc = packing::check_rest_at_constant_volume(spec->world, loaded->rest_check_inertial_times);
     if (!rc) return fail(rc.error().message, exit_failure);
-    j["rest_check"] = nlohmann::json::parse(packing::rest_check_json(*rc));
+    j["rest_check"] = packing::rest_check_json(*rc);
   }
   if (!f.e0_within_tolerance && loaded->state.kind == study::StateKind::RelativeDensity)
     j["limit_note"] = fmt::format("relative_density {} asks for e0 = {:.4f}: {}", loaded->state.value, def.e0, f.limit_note);

@@ -161,24 +161,22 @@ int run_triaxial(const TriaxialArgs& a) {
                          "nothing to continue from; the same command prepares it again\n");
     return exit_failure;
   }
-  const auto& s = r->summary;
-  for (const auto& w : s.value("warnings", nlohmann::json::array())) fmt::print(stderr, "warning: {}\n", w.get<std::string>());
+  const study::TestSummary& s = r->summary;
+  for (const auto& w : s.warnings) fmt::print(stderr, "warning: {}\n", w);
   if (a.json) {
-    fmt::print("{}\n", s.dump(2));
+    fmt::print("{}\n", s.document.dump(2));
   } else {
-    const auto& res = s["results"];
-    fmt::print("{} {}: N = {}, e0 = {:.4f}, rate = {:.3g} /s, max I = {:.2e}, wall time {:.0f} s\n",
-               s["test"]["name"].get<std::string>(), s["test"]["loading"].get<std::string>(),
-               s["specimen"]["n_spheres"].get<int>(), s["specimen"]["e0"].get<double>(),
-               s["test"]["strain_rate_per_s"].get<double>(), s["numerics"]["max_inertial_number"].get<double>(),
-               s.value("wall_time_s", 0.0));
+    fmt::print("{} {}: N = {}, e0 = {:.4f}, rate = {:.3g} /s, max I = {:.2e}, wall time {:.0f} s\n", s.name,
+               triaxial::to_string(s.loading), s.specimen.n_spheres, s.specimen.e0, s.strain_rate,
+               s.max_inertial_number, s.wall_time_s);
     fmt::print("checks: max |eps_v| = {:.2e}, sigma3 error max {:.2f} % mean {:.2f} %, Love-Weber p' deviation max {:.2f} %\n",
-               s["checks"]["max_abs_eps_v"].get<double>(), 100 * s["checks"]["max_sigma3_error"].get<double>(),
-               100 * s["checks"]["mean_sigma3_error"].get<double>(),
-               100 * s["checks"]["max_love_weber_p_deviation"].get<double>());
-    if (res.contains("q_s")) fmt::print("q_s: {}\n", res["q_s"].dump());
-    if (res.contains("phase_transformation")) fmt::print("phase transformation: {}\n", res["phase_transformation"].dump());
-    if (res.contains("critical_state")) fmt::print("critical state: {}\n", res["critical_state"].dump());
+               s.checks.max_abs_eps_v, 100 * s.checks.max_sigma3_error, 100 * s.checks.mean_sigma3_error,
+               100 * s.checks.max_love_weber_p_deviation);
+    // The results' own objects, as summary.json holds them (what a reader of the file sees).
+    const auto& res = s.document.at("results");
+    for (const auto& [key, label] : {std::pair{"q_s", "q_s"}, std::pair{"phase_transformation", "phase transformation"},
+                                     std::pair{"critical_state", "critical state"}})
+      if (res.contains(key)) fmt::print("{}: {}\n", label, res.at(key).dump());
     fmt::print("folder: {}\n", dir.string());
   }
   return exit_ok;

@@ -660,12 +660,11 @@ Expected<RestCheck> relax_at_constant_volume(dem::World& w, double inertial_time
   return held;
 }
 
-std::string rest_check_json(const RestCheck& r) {
-  const nlohmann::json j = {{"inertial_times", r.inertial_times},   {"steps", r.steps},
+nlohmann::json rest_check_json(const RestCheck& r) {
+  return {{"inertial_times", r.inertial_times},   {"steps", r.steps},
                             {"p_start_kPa", r.p_start / 1e3},       {"p_end_kPa", r.p_end / 1e3},
                             {"relaxation", r.relaxation},           {"sliding_fraction_start", r.sliding_start},
                             {"sliding_fraction_end", r.sliding_end}, {"wall_s", r.wall_seconds}};
-  return j.dump();
 }
 
 Expected<IndexVoidRatios> index_void_ratios(const IndexVoidRatioDef& def, const Logger& log) {
@@ -774,7 +773,7 @@ namespace {
 nlohmann::json vec_json(const Vec3& v, double scale) { return {v.x * scale, v.y * scale, v.z * scale}; }
 }  // namespace
 
-std::string facts_json(const SpecimenFacts& f, int indent) {
+nlohmann::json facts_json(const SpecimenFacts& f) {
   nlohmann::json its = nlohmann::json::array();
   for (const auto& it : f.iterations)
     its.push_back({{"parameter", it.parameter}, {"e0", it.e0}, {"steps", it.steps}, {"servo_converged", it.converged},
@@ -821,7 +820,7 @@ std::string facts_json(const SpecimenFacts& f, int indent) {
       {"time_step_s", f.time_step},
       {"mass_scaling_d_mm", f.mass_scaling_d * 1e3},
       {"threads", f.threads}};
-  return j.dump(indent);
+  return j;
 }
 
 Expected<SpecimenFacts> parse_facts_json(std::string_view text, std::string_view source) {
@@ -831,6 +830,10 @@ Expected<SpecimenFacts> parse_facts_json(std::string_view text, std::string_view
   } catch (const nlohmann::json::parse_error& e) {
     return make_error("{}: invalid JSON: {}", source, e.what());
   }
+  return facts_from_json(j, source);
+}
+
+Expected<SpecimenFacts> facts_from_json(const nlohmann::json& j, std::string_view source) {
   SpecimenFacts f;
   try {
     auto v3 = [&](const char* k, double s) {
@@ -897,7 +900,7 @@ Expected<void> save_specimen(const Specimen& s, const std::filesystem::path& dir
     if (std::filesystem::exists(p))
       return make_error("'{}' already exists: grainlab never overwrites results", p.string());
   if (auto r = s.world.save_checkpoint(ck); !r) return r;
-  return write_text_file_atomic(js, facts_json(s.facts) + "\n");
+  return write_text_file_atomic(js, facts_json(s.facts).dump(2) + "\n");
 }
 
 Expected<Specimen> load_specimen(const std::filesystem::path& dir) {

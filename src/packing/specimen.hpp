@@ -30,6 +30,8 @@
 #include <string>
 #include <vector>
 
+#include <nlohmann/json.hpp>
+
 #include "core/expected.hpp"
 #include "dem/world.hpp"
 #include "grading/grading.hpp"
@@ -316,14 +318,17 @@ Expected<RestCheck> hold_at_constant_volume(dem::World& world, double inertial_t
 /// collapse (Table 2 test 4: 5.5 % of p′ lost in 10 t_i at α = 0.1 against 2.3 % at 0.628, the
 /// same at Δt/4). The caller re-consolidates to p0′ afterwards. A specimen at rest is unchanged.
 Expected<RestCheck> relax_at_constant_volume(dem::World& world, double inertial_times, double damping);
-/// JSON text of a rest check (kPa), as specimen.json and summary.json hold it.
-std::string rest_check_json(const RestCheck& r);
+/// A rest check as specimen.json and summary.json hold it (kPa).
+nlohmann::json rest_check_json(const RestCheck& r);
 
 // ---- Saving -------------------------------------------------------------------------------
 
-/// JSON of the facts (SI units with unit suffixes in the names, compression positive).
-std::string facts_json(const SpecimenFacts& f, int indent = 2);
-/// Reads the facts back from JSON text (as written by facts_json).
+/// The facts as specimen.json holds them (SI units with unit suffixes in the names, compression
+/// positive).
+nlohmann::json facts_json(const SpecimenFacts& f);
+/// Reads the facts back from facts_json()'s object; `source` names it in the error.
+Expected<SpecimenFacts> facts_from_json(const nlohmann::json& j, std::string_view source);
+/// The same from JSON text (a specimen.json file's contents).
 Expected<SpecimenFacts> parse_facts_json(std::string_view text, std::string_view source);
 
 /// Writes DIR/specimen.ckpt (World checkpoint, contact history included) and

@@ -40,7 +40,8 @@ std::vector<TestSpec> csl_tests(const TestSpec& base, const CslSettings& s, cons
     sp.state = s.initial;
     sp.target_e0 = s.initial.kind == StateKind::VoidRatio ? s.initial.value : -1;
     sp.state_ref.reset();
-    t.extra = {{"csl", grading}, {"grading", grading}};
+    t.origin = TestOrigin{};
+    t.origin.csl = t.origin.grading = grading;
     t.request = nullptr;  // the cache folder's name is the hash of its inputs (test_inputs_json)
     out.push_back(std::move(t));
   }
@@ -129,9 +130,15 @@ Expected<std::map<std::string, CslRecord>> run_csls(const std::map<std::string, 
   const auto t0 = std::chrono::steady_clock::now();
   std::map<std::string, CslRecord> out;
   // A line whose tests had not all reached a critical state says so in the log (and csl.json).
-  auto warn_if_not_stationary = [&](const std::string& g, const json& line) {
-    if (line.contains("warning") && o.progress)
-      o.progress({g, "csl", 0, 0, 0, -1, "critical state line: " + line["warning"].get<std::string>()});
+  auto warn_if_not_stationary = [&](const std::string& g, const CriticalStateLine& line) {
+    if (!line.warning.empty() && o.progress) o.progress({g, "csl", 0, 0, 0, -1, "critical state line: " + line.warning});
+  };
+  // The line from csl.json's record, fitted now or cached: the same reader gives the same bits.
+  auto adopt = [](CslRecord& rec, const json& record) -> Expected<void> {
+    auto line = critical_state_line(record, (rec.dir / "csl.json").string());
+    if (!line) return line.error();
+    rec.line = std::move(*line);
+    return {};
   };
   struct Job {
     std::string grading;
@@ -152,22 +159,24 @@ Expected<std::map<std::string, CslRecord>> run_csls(const std::map<std::string, 
     rec.dir = dir;
     if (fs::exists(dir / "csl.json")) {
       std::ifstream in(dir / "csl.json");
+      json cached;
       try {
-        rec.csl = json::parse(in);
+        cached = json::parse(in);
       } catch (const std::exception& e) {
         return make_error("{}: unreadable ({}); remove it to refit", (dir / "csl.json").string(), e.what());
       }
       rec.from_cache = true;
       // A line fitted before its points recorded whether they were a critical state: refit it
       // from its (finished, cached) tests, which gives the same line and adds that record.
-      if (!rec.csl.contains("n_not_stationary")) {
+      if (!cached.contains("n_not_stationary")) {
         auto j = fit_line(g, *tests, dir);
         if (!j) return j.error();
-        (*j)["provenance"] = rec.csl.value("provenance", json());
+        (*j)["provenance"] = cached.value("provenance", json());
         if (auto r = write_text_file_atomic(dir / "csl.json", j->dump(1) + "\n"); !r) return r.error();
-        rec.csl = *j;
+        cached = *j;
       }
-      warn_if_not_stationary(g, rec.csl);
+      if (auto r = adopt(rec, cached); !r) return r.error();
+      warn_if_not_stationary(g, rec.line);
       out[g] = rec;
       continue;
     }
@@ -198,9 +207,9 @@ Expected<std::map<std::string, CslRecord>> run_csls(const std::map<std::string, 
     auto j = fit_line(g, tests, rec.dir);
     if (!j) return j.error();
     (*j)["provenance"] = io::provenance_json("critical state line");
-    warn_if_not_stationary(g, *j);
     if (auto r = write_text_file_atomic(rec.dir / "csl.json", j->dump(1) + "\n"); !r) return r.error();
-    rec.csl = *j;
+    if (auto r = adopt(rec, *j); !r) return r.error();
+    warn_if_not_stationary(g, rec.line);
   }
   const double wall = std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count();
   for (auto& [g, rec] : out) rec.wall_seconds = wall;

@@ -34,7 +34,7 @@ struct CslSettings {
 
 struct CslRecord {
   std::string grading;
-  nlohmann::json csl;              ///< analysis::csl_json (fit and points), plus "tests" and "form"
+  CriticalStateLine line;          ///< the fit and csl.json's record (analysis::csl_json, "grading", "tests")
   std::filesystem::path dir;       ///< <cache>/csl-<hash>
   bool from_cache = false;         ///< csl.json was there already
   double wall_seconds = 0;         ///< of this call (the tests' own times are in their summaries)

@@ -42,14 +42,6 @@ Expected<json> read_json(const fs::path& p) {
   }
 }
 
-std::string consolidation_csv(const triaxial::ConsolidationReport& r) {
-  std::string s = "step,sigma_x_kPa,sigma_y_kPa,sigma_z_kPa,unbalanced_max,e_void\n";
-  for (const auto& p : r.trace)
-    s += fmt::format("{},{},{},{},{},{}\n", p.step, p.sigma[0] / 1e3, p.sigma[1] / 1e3, p.sigma[2] / 1e3,
-                     p.unbalanced, p.void_ratio);
-  return s;
-}
-
 json consolidation_json(const triaxial::ConsolidationReport& r, const triaxial::ConsolidationDef& d) {
   // The settings under their config keys (schema/stages.hpp), then how it ended.
   json j = schema::consolidation_json(d);
@@ -99,6 +91,43 @@ Expected<packing::Specimen> prepare_to_e0(const SpecimenSpec& s, const triaxial:
   d.compaction.settle_e_change = c.settle_e_change;
   d.compaction.stop = c.stop;
   return packing::prepare_specimen(d, log);
+}
+
+void apply_recipe(const schema::SpecimenRecipe& r, SpecimenSpec& s) {
+  using Method = schema::SpecimenRecipe::Method;
+  s.spheres = r.spheres;
+  s.seed = r.seed;
+  s.method = r.method == Method::Growth ? SpecimenSpec::Method::Growth : SpecimenSpec::Method::Prepared;
+  s.prep_method = r.method == Method::Study ? packing::PrepMethod::Study : packing::PrepMethod::FrictionAdjusted;
+  s.target_e0 = r.e0 ? *r.e0 : -1.0;
+  if (r.relative_density) s.state = {StateKind::RelativeDensity, *r.relative_density};
+  else if (r.state_parameter) s.state = {StateKind::StateParameter, *r.state_parameter};
+  else s.state = {StateKind::VoidRatio, s.target_e0};
+  s.e_tolerance = r.e_tolerance;
+  s.box_length = r.box_mm * 1e-3;
+  s.prep_friction = r.prep_friction;
+  s.prep_friction_max = r.prep_friction_max;
+  s.initial_solid_fraction = r.initial_solid_fraction;
+  s.mass_scaling_d_m = r.mass_scaling_d_mm * 1e-3;
+  s.world.boundary = r.boundary;
+}
+
+json to_json(const TestOrigin& o) {
+  json j = json::object();
+  if (!o.study.empty())
+    j.update({{"study", o.study}, {"fidelity", o.fidelity}, {"specimen", o.specimen}, {"grading", o.grading},
+              {"material", o.material}});
+  if (!o.csl.empty()) j.update({{"csl", o.csl}, {"grading", o.grading}});
+  if (!o.calibration.empty()) j.update({{"calibration", o.calibration}, {"params", o.params}});
+  return j;
+}
+
+std::string consolidation_csv(const std::vector<triaxial::ConsolidationPoint>& trace) {
+  std::string s = "step,sigma_x_kPa,sigma_y_kPa,sigma_z_kPa,unbalanced_max,e_void\n";
+  for (const auto& p : trace)
+    s += fmt::format("{},{},{},{},{},{}\n", p.step, p.sigma[0] / 1e3, p.sigma[1] / 1e3, p.sigma[2] / 1e3,
+                     p.unbalanced, p.void_ratio);
+  return s;
 }
 
 std::string format_progress(const Progress& p) {
@@ -265,7 +294,7 @@ Expected<Specimen> prepare_specimen(const SpecimenSpec& s, const triaxial::Conso
         });
         if (!prepared) return prepared.error();
         world.emplace(std::move(prepared->world));
-        source = json::parse(packing::facts_json(prepared->facts));
+        source = packing::facts_json(prepared->facts);
         source["source"] = "prepared";
         if (!prepared->facts.e0_within_tolerance) {
           // A D_r or ψ target says what it asked for in the grading's own terms too.
@@ -380,7 +409,7 @@ Expected<Specimen> prepare_specimen(const SpecimenSpec& s, const triaxial::Conso
     t_phase = Clock::now();
     auto re = triaxial::consolidate(w, c, on_point);
     if (!re) return make_error("consolidation after the relaxation: {}", re.error().message);
-    relaxation = json::parse(packing::rest_check_json(*rx));
+    relaxation = packing::rest_check_json(*rx);
     relaxation["damping"] = c.relax_damping;
     relaxation["e_before"] = e_before;
     relaxation["e_after"] = w.measure().void_ratio;
@@ -392,7 +421,6 @@ Expected<Specimen> prepare_specimen(const SpecimenSpec& s, const triaxial::Conso
   facts["preparation"]["wall_time_s"] = seconds_since(t0);
   if (s.target_e0 > 0) facts["target_e0"] = s.target_e0;
   facts["consolidation"] = consolidation_json(*rep, c);
-  facts["consolidation_csv"] = consolidation_csv(*rep);
   if (!relaxation.is_null()) {
     facts["relaxation"] = relaxation;
     facts["reconsolidation"] = reconsolidation;
@@ -400,9 +428,9 @@ Expected<Specimen> prepare_specimen(const SpecimenSpec& s, const triaxial::Conso
   if (c.rest_check_inertial_times > 0) {
     auto rc = packing::check_rest_at_constant_volume(w, c.rest_check_inertial_times);
     if (!rc) return make_error("rest check: {}", rc.error().message);
-    facts["rest_check"] = json::parse(packing::rest_check_json(*rc));
+    facts["rest_check"] = packing::rest_check_json(*rc);
   }
-  return Specimen{std::move(w), std::move(facts)};
+  return Specimen{std::move(w), std::move(facts), std::move(rep->trace)};
 }
 
 namespace {
@@ -518,9 +546,8 @@ Expected<void> prepare_new(const TestSpec& spec, const fs::path& dir, const RunO
   world.emplace(std::move(sp->world));
   if (auto r = world->save_checkpoint(dir / "specimen.ckpt"); !r) return r.error();
   fault_point(o, "specimen.ckpt");
-  const std::string csv = sp->facts["consolidation_csv"].get<std::string>();
-  sp->facts.erase("consolidation_csv");
-  if (auto r = write_text_file_atomic(dir / "consolidation.csv", csv); !r) return r.error();
+  if (auto r = write_text_file_atomic(dir / "consolidation.csv", consolidation_csv(sp->consolidation_trace)); !r)
+    return r.error();
   run["specimen"] = sp->facts;
   run["provenance"] = io::provenance_json(spec.command_line);
   run["wall_time_s"] = seconds_since(t_start);
@@ -655,47 +682,39 @@ Expected<bool> shear_to_end(const TestSpec& spec, const RunOptions& o, dem::Worl
 
 // What the summary warns of: a shear that may not be quasi-static, a consolidation that did not
 // converge, a specimen not at rest or below the size rule, a constant-volume test that was not.
-json summary_warnings(const TestSpec& spec, const triaxial::ShearSummary& sh, const json& spf) {
-  json warnings = json::array();
+std::vector<std::string> summary_warnings(const TestSpec& spec, const triaxial::ShearSummary& sh,
+                                          const SpecimenRecord& sp) {
+  std::vector<std::string> warnings;
   if (sh.max_inertial > 1e-3)
     warnings.push_back(fmt::format("max inertial number {:.3g} > 1e-3: the shear may not be quasi-static", sh.max_inertial));
   // The consolidation the shear starts from: the one after the relaxation when there was one.
-  const char* last_consolidation = spf.contains("reconsolidation") ? "reconsolidation" : "consolidation";
-  if (spf.contains(last_consolidation) && !spf[last_consolidation].value("converged", true))
-    warnings.push_back(spf[last_consolidation].value("ended", "") == "settled"
+  const char* last_name = sp.reconsolidation ? "reconsolidation" : "consolidation";
+  const ConsolidationEnd& last = sp.reconsolidation ? *sp.reconsolidation : sp.consolidation;
+  if (!last.converged)
+    warnings.push_back(last.ended == "settled"
                            ? fmt::format("{} did not converge: settled (e steady over the settle window, "
                                          "unbalanced max ratio {:.2e} above its tolerance)",
-                                         last_consolidation, spf[last_consolidation].value("unbalanced_max", 0.0))
-                           : fmt::format("{} did not converge within its step limit", last_consolidation));
+                                         last_name, last.unbalanced_max)
+                           : fmt::format("{} did not converge within its step limit", last_name));
   // A specimen that loses p' at constant volume before any strain is not at rest: its undrained
   // response begins with its own relaxation (docs/specimens.md §7). 1 %: the analogue that met the
   // study's unbalanced criterion and still relaxed 0.3–1.2 % in 12.6 t_i; Table 2 test 3 0.0 % in 21.
-  if (spf.contains("rest_check") && spf["rest_check"].value("relaxation", 0.0) > 0.01)
+  if (sp.rest_check && sp.rest_check->relaxation > 0.01)
     warnings.push_back(fmt::format("specimen not at rest: p' fell {:.1f} % in {:g} inertial times at constant volume "
                                    "before the shear ({:.1f} % of the contacts sliding)",
-                                   100 * spf["rest_check"].value("relaxation", 0.0),
-                                   spf["rest_check"].value("inertial_times", 0.0),
-                                   100 * spf["rest_check"].value("sliding_fraction_end", 0.0)));
-  if (spf.contains("size") && !spf["size"].value("representative", true))
+                                   100 * sp.rest_check->relaxation, sp.rest_check->inertial_times,
+                                   100 * sp.rest_check->sliding_fraction_end));
+  if (sp.size && !sp.size->representative)
     warnings.push_back(fmt::format("specimen below the size rule ({}): box = {:.1f} d_max = {:.1f} d50; its result says "
                                    "as much about the box as about the grading",
-                                   spf["size"].value("rule", ""), spf["size"].value("box_over_d_max", 0.0),
-                                   spf["size"].value("box_over_d50", 0.0)));
+                                   sp.size->rule, sp.size->box_over_d_max, sp.size->box_over_d50));
   if (spec.shear.drainage == triaxial::Drainage::Undrained && sh.max_abs_eps_v >= 1e-6)
     warnings.push_back(fmt::format("max |eps_v| = {:.3g} >= 1e-6 in a constant-volume test", sh.max_abs_eps_v));
   return warnings;
 }
 
-// summary.json of a finished shear: the test, the specimen, the numerics, the checks, the
-// warnings, the provenance and the analysis of the history.
-json summary_json(const TestSpec& spec, const dem::World& w, const triaxial::ShearTest& st, const json& run,
-                  double wall_time_s) {
-  const triaxial::ShearSummary sh = st.summary(w);
-  const json& spf = run["specimen"];
-  json summary;
-  summary["schema"] = "grainlab.summary/1";
-  summary["test"] = test_json(spec, sh.strain_rate);
-  summary["specimen"] = spf;
+// The numerics record of summary.json: the settings that change results and what the shear took.
+json numerics_json(const TestSpec& spec, const dem::World& w, const triaxial::ShearSummary& sh) {
   const auto& ld = w.def().particle_law;
   const auto& lw = w.def().wall_law;
   json numerics = {{"boundary", dem::to_string(w.def().boundary)},
@@ -715,29 +734,54 @@ json summary_json(const TestSpec& spec, const dem::World& w, const triaxial::She
     if (const auto it = law_params.find(key); it != law_params.end()) numerics[key] = std::get<double>(it->second);
   numerics["mu_wall"] = dem::friction(lw);
   if (spec.specimen.source == SpecimenSource::Build) numerics["seed"] = spec.specimen.seed;
-  summary["numerics"] = numerics;
-  summary["checks"] = {{"max_abs_eps_v", sh.max_abs_eps_v},
-                       {"max_sigma3_error", sh.max_sigma3_error},
-                       {"mean_sigma3_error", sh.mean_sigma3_error},
-                       {"max_love_weber_p_deviation", sh.max_lw_deviation}};
-  summary["warnings"] = summary_warnings(spec, sh, spf);
-  summary["provenance"] = run.value("provenance", json::object());
-  summary["wall_time_s"] = wall_time_s;
-  if (!spec.extra.is_null()) summary["study"] = spec.extra;
-  const double e0 = spf.value("e0", analysis::nan);
-  const double cu = spf.contains("grading") ? spf["grading"].value("cu", analysis::nan) : analysis::nan;
-  auto res = analysis::results_json(curve_of(st.history(), spec, e0, cu));
-  if (res) {
-    summary["results"] = *res;
+  return numerics;
+}
+
+// The record of a finished shear: the test, the specimen (as run.json holds it: the same record
+// for a test sheared in one go and for one resumed from a checkpoint), the numerics, the checks,
+// the warnings, the provenance and the analysis of the history; summary.json is its document.
+TestSummary finished_summary(const TestSpec& spec, const dem::World& w, const triaxial::ShearTest& st,
+                             const json& run, SpecimenRecord specimen, double wall_time_s) {
+  const triaxial::ShearSummary sh = st.summary(w);
+  TestSummary s;
+  s.name = spec.name;
+  s.loading = spec.shear.drainage;
+  s.p0 = spec.shear.p0;
+  s.strain_rate = sh.strain_rate;
+  s.max_inertial_number = sh.max_inertial;
+  s.checks = {sh.max_abs_eps_v, sh.max_sigma3_error, sh.mean_sigma3_error, sh.max_lw_deviation};
+  s.warnings = summary_warnings(spec, sh, specimen);
+  s.wall_time_s = wall_time_s;
+  auto res = analysis::analyze(curve_of(st.history(), spec, specimen.e0, specimen.cu));
+  if (res) s.results = std::move(*res);
+  else s.results_error = res.error().message;
+
+  json& d = s.document;
+  d["schema"] = "grainlab.summary/1";
+  d["test"] = test_json(spec, sh.strain_rate);
+  d["specimen"] = specimen.document;
+  d["numerics"] = numerics_json(spec, w, sh);
+  d["checks"] = {{"max_abs_eps_v", sh.max_abs_eps_v},
+                 {"max_sigma3_error", sh.max_sigma3_error},
+                 {"mean_sigma3_error", sh.mean_sigma3_error},
+                 {"max_love_weber_p_deviation", sh.max_lw_deviation}};
+  d["warnings"] = s.warnings;
+  d["provenance"] = run.value("provenance", json::object());
+  d["wall_time_s"] = wall_time_s;
+  if (!spec.origin.empty()) d["study"] = to_json(spec.origin);
+  if (s.results) {
+    d["results"] = analysis::to_json(*s.results);
     std::vector<double> ea, ev, q, p, e;
     for (const auto& row : st.history()) {
       ea.push_back(row.eps_a), ev.push_back(row.eps_v), q.push_back(row.q_ms), p.push_back(row.p_ms);
       e.push_back(row.e_ms);
     }
-    summary["results"]["critical_state_interior"] = analysis::interior_critical_state_json(ea, ev, q, p, e);
+    d["results"]["critical_state_interior"] = analysis::interior_critical_state_json(ea, ev, q, p, e);
+  } else {
+    d["results"] = {{"status", "failed"}, {"error", s.results_error}};
   }
-  else summary["results"] = {{"status", "failed"}, {"error", res.error().message}};
-  return summary;
+  s.specimen = std::move(specimen);
+  return s;
 }
 
 }  // namespace
@@ -747,10 +791,10 @@ Expected<RunOutcome> run_test(const TestSpec& spec, const fs::path& dir, const R
   out.dir = dir;
   if (auto r = check_folder_request(spec, dir); !r) return r.error();
   if (is_finished(dir)) {
-    auto s = read_json(dir / "summary.json");
+    auto s = read_summary(dir / "summary.json");
     if (!s) return s.error();
     out.status = RunOutcome::Status::AlreadyDone;
-    out.summary = *s;
+    out.summary = std::move(*s);
     return out;
   }
   const auto t_start = Clock::now();
@@ -786,10 +830,13 @@ Expected<RunOutcome> run_test(const TestSpec& spec, const fs::path& dir, const R
     return out;
   }
 
-  json summary = summary_json(spec, w, st, run, wall_before + seconds_since(t_shear));
+  // The specimen as run.json records it (written by this process or an earlier one).
+  auto specimen = specimen_record_from_json(run.value("specimen", json()), (dir / "run.json").string() + ": specimen");
+  if (!specimen) return specimen.error();
+  TestSummary summary = finished_summary(spec, w, st, run, std::move(*specimen), wall_before + seconds_since(t_shear));
   if (auto r = snaps.write_pvd(); !r) return r.error();
   if (auto r = write_text_file_atomic(dir / "history.csv", triaxial::history_csv(st.history())); !r) return r.error();
-  if (auto r = write_text_file_atomic(dir / "summary.json", summary.dump(2)); !r) return r.error();
+  if (auto r = write_text_file_atomic(dir / "summary.json", summary.document.dump(2)); !r) return r.error();
   std::error_code ec;
   for (char g : {'a', 'b'}) fs::remove(pair_world(dir, g), ec), fs::remove(pair_state(dir, g), ec);
   fs::remove(dir / "shear.checkpoint", ec);

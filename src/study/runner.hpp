@@ -24,6 +24,7 @@
 #include <cstdint>
 #include <filesystem>
 #include <functional>
+#include <map>
 #include <optional>
 #include <string>
 #include <vector>
@@ -34,7 +35,9 @@
 #include "dem/world.hpp"
 #include "grading/grading.hpp"
 #include "packing/specimen.hpp"
+#include "schema/specimen.hpp"
 #include "study/specimen_state.hpp"
+#include "study/test_summary.hpp"
 #include "triaxial/protocol.hpp"
 
 namespace grainlab::study {
@@ -84,6 +87,25 @@ struct SpecimenSpec {
   dem::WorldDef world;                 ///< laws, damping, density scale, threads (Build, Packing)
 };
 
+/// Where a test comes from (summary.json's "study" record; empty fields are not written): the
+/// study file's table names, or the critical state line it is part of, or the calibration
+/// evaluation that ran it.
+struct TestOrigin {
+  std::string study, fidelity, specimen, grading, material;  ///< a study's test
+  std::string csl;                     ///< a drained test of this grading's critical state line
+  std::string calibration;             ///< a calibration's evaluation ...
+  std::map<std::string, double> params;  ///< ... at these parameter values
+  bool empty() const {
+    return study.empty() && fidelity.empty() && specimen.empty() && grading.empty() && material.empty() &&
+           csl.empty() && calibration.empty() && params.empty();
+  }
+};
+nlohmann::json to_json(const TestOrigin& o);
+
+/// A built specimen's recipe (schema/specimen.hpp) in the runner's terms: count, seed, state,
+/// method, tolerance, box, frictions, placement, mass scaling, boundary.
+void apply_recipe(const schema::SpecimenRecipe& r, SpecimenSpec& s);
+
 struct TestSpec {
   std::string name = "test";
   int index = 0;                       ///< the study's test number
@@ -95,7 +117,7 @@ struct TestSpec {
   double checkpoint_every_s = 60;      ///< wall-clock seconds between shear checkpoints
   int threads = 1;                     ///< threads for this test's World (shear)
   std::string command_line;            ///< for provenance
-  nlohmann::json extra;                ///< more facts for summary.json ("study": fidelity, ...)
+  TestOrigin origin;                   ///< summary.json "study"
   /// What decides this test's results, as asked (request.json; study::test_request): compared
   /// with the folder's record before anything runs in it. Null: not recorded (the CSL's drained
   /// tests, whose cache folders are named by a hash of their inputs).
@@ -131,7 +153,7 @@ inline constexpr int fault_exit_code = 86;
 struct RunOutcome {
   enum class Status { Finished, AlreadyDone, Interrupted } status = Status::Finished;
   std::filesystem::path dir;
-  nlohmann::json summary;              ///< summary.json (Finished / AlreadyDone)
+  TestSummary summary;                 ///< the finished test (Finished / AlreadyDone)
   std::uint64_t final_state_hash = 0;  ///< World::state_hash at the end (or at the interruption)
   /// Neighbour rebuilds and spatial re-sorts of the World during this call's shear steps (tests:
   /// that a determinism check really crosses rebuilds and re-sorts).
@@ -147,6 +169,8 @@ inline constexpr const char* state_not_reached_tag = "state not reached: ";
 struct Specimen {
   dem::World world;
   nlohmann::json facts;                ///< "specimen" object (+ "consolidation")
+  /// The first consolidation's trace (consolidation.csv; the facts hold how it ended).
+  std::vector<triaxial::ConsolidationPoint> consolidation_trace;
 };
 
 /// Prepared specimens: packing::prepare_specimen with the spec's grading, size, e0 and laws and
@@ -157,6 +181,9 @@ Expected<packing::Specimen> prepare_to_e0(const SpecimenSpec& s, const triaxial:
 /// Builds/loads and consolidates a specimen (no files written).
 Expected<Specimen> prepare_specimen(const SpecimenSpec& s, const triaxial::ConsolidationDef& c,
                                     const ProgressFn& progress = {}, const std::string& name = {});
+
+/// consolidation.csv: step, σ_x, σ_y, σ_z [kPa], unbalanced ratio, e, one row per check.
+std::string consolidation_csv(const std::vector<triaxial::ConsolidationPoint>& trace);
 
 /// Specimen facts of a world (realised grading, N, box, e, Z).
 nlohmann::json specimen_facts(const dem::World& w);

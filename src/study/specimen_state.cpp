@@ -235,15 +235,21 @@ Expected<void> resolve_target(SpecimenSpec& s, StateReference& ref) {
     }
     case StateKind::StateParameter: {
       if (!ref.csl) return make_error("state_parameter: no critical state line for this grading");
-      auto fit = analysis::parse_csl_json(*ref.csl, "critical state line");
-      if (!fit) return fit.error();
-      const double e_cs = (*fit)(ref.p0);
+      const double e_cs = ref.csl->fit(ref.p0);
       s.target_e0 = ref.e0_target = e_cs + ref.target.value;
       if (!(s.target_e0 > 0)) return make_error("state_parameter {}: e0 = e_cs {} + psi is not positive", ref.target.value, e_cs);
       return {};
     }
   }
   return {};
+}
+
+Expected<CriticalStateLine> critical_state_line(const json& record, std::string_view source) {
+  auto fit = analysis::parse_csl_json(record, source);
+  if (!fit) return fit.error();
+  CriticalStateLine line{*fit, {}, record};
+  if (record.contains("warning") && record.at("warning").is_string()) line.warning = record.at("warning").get<std::string>();
+  return line;
 }
 
 json state_json(const StateReference& ref, double e0) {
@@ -262,15 +268,9 @@ json state_json(const StateReference& ref, double e0) {
     j["D_r"] = nullptr;
   }
   if (ref.csl) {
-    auto fit = analysis::parse_csl_json(*ref.csl, "critical state line");
-    if (fit) {
-      j["e_cs_at_p0"] = (*fit)(ref.p0);
-      j["psi"] = fit->state_parameter(e0, ref.p0);
-    } else {
-      j["psi"] = nullptr;
-      j["psi_error"] = fit.error().message;
-    }
-    j["csl"] = *ref.csl;
+    j["e_cs_at_p0"] = ref.csl->fit(ref.p0);
+    j["psi"] = ref.csl->fit.state_parameter(e0, ref.p0);
+    j["csl"] = ref.csl->record;
   } else {
     j["psi"] = nullptr;
   }

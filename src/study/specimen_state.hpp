@@ -24,6 +24,7 @@
 
 #include <nlohmann/json.hpp>
 
+#include "analysis/critical_state_line.hpp"
 #include "core/expected.hpp"
 #include "packing/specimen.hpp"
 
@@ -99,13 +100,24 @@ inline constexpr double relative_density_tolerance = 0.02;
 /// e0 of a relative density: e_max − D_r (e_max − e_min).
 double void_ratio_at_relative_density(double d_r, double e_max, double e_min);
 
+/// A grading's critical state line as the study uses it: the fit, read once from the record that
+/// csl.json holds (a line fitted now and one read from the cache are the same record, so the same
+/// bits), and the record itself for the files that report it (summary.json specimen.state.csl).
+struct CriticalStateLine {
+  analysis::CslFit fit;
+  std::string warning;                ///< the points that were not a critical state ("": none)
+  nlohmann::json record;              ///< csl.json's object (analysis::csl_json + grading, tests, ...)
+};
+/// The line of a csl.json object; the error names `source` and the key.
+Expected<CriticalStateLine> critical_state_line(const nlohmann::json& record, std::string_view source);
+
 /// The state reference of a specimen: what its target was, the e0 it asks for, and the index
 /// void ratios and CSL it was measured against (specimen.json / summary.json "state").
 struct StateReference {
   StateTarget target;
   double e0_target = -1;
   std::optional<CachedIndex> index;
-  std::optional<nlohmann::json> csl;  ///< analysis::csl_json of the grading's line
+  std::optional<CriticalStateLine> csl;  ///< the grading's line
   double p0 = 0;                      ///< [Pa]
 };
 /// Sets s.target_e0 and ref.e0_target from the target and the references (an error when a

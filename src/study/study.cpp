@@ -21,6 +21,7 @@
 #include "packing/text_packing.hpp"
 #include "schema/grading.hpp"
 #include "schema/material.hpp"
+#include "schema/specimen.hpp"
 #include "schema/stages.hpp"
 
 namespace grainlab::study {
@@ -219,15 +220,15 @@ json test_request(const json& resolved, const TestSpec& t) {
   outputs.erase("checkpoint_every_s");
   json r = {{"schema", "grainlab.request/1"},
             {"test", test},
-            {"specimen", table("specimens", t.extra.value("specimen", ""))},
-            {"material", table("materials", t.extra.value("material", ""))},
+            {"specimen", table("specimens", t.origin.specimen)},
+            {"material", table("materials", t.origin.material)},
             {"consolidation", top("consolidation")},
             {"shear", top("shear")},
             {"outputs", outputs},
             {"index", top("index")},
             {"csl", top("csl")}};
   const SpecimenSpec& s = t.specimen;
-  if (s.source == SpecimenSource::Build) r["grading"] = table("gradings", t.extra.value("grading", ""));
+  if (s.source == SpecimenSource::Build) r["grading"] = table("gradings", t.origin.grading);
   if (s.curve) r["grading_curve"] = {{"d_m", s.curve->diameters()}, {"passing", s.curve->passing()}};
   if (s.source != SpecimenSource::Build) {
     // The file's bytes (FNV-1a 64), not its path: a folder reused with another file is refused.
@@ -340,45 +341,11 @@ Expected<void> read_specimen_source(config::Config& c, const std::string& sp, co
 // growth with a given friction (e0 is what it is; a given e0 is only reported).
 Expected<void> read_specimen_preparation(config::Config& c, const std::string& sp, const std::string& sname,
                                          const StudyDef& def, SpecimenSpec& s) {
-  using config::Range;
-  TRY_ASSIGN(n, c.integer(sp + "spheres", 2429, Range::closed(2, 1e8)));
-  s.spheres = static_cast<std::size_t>(n);
-  TRY_ASSIGN(seed, c.integer(sp + "seed", 1, Range::closed(0, 9e15)));
-  s.seed = static_cast<std::uint64_t>(seed);
-  TRY_ASSIGN(e0, c.optional_number(sp + "e0", Range::open(0, 3)));
-  TRY_ASSIGN(d_r, c.optional_number(sp + "relative_density", Range::closed(0, 1)));
-  TRY_ASSIGN(psi, c.optional_number(sp + "state_parameter", Range::open(-0.5, 0.5)));
-  if ((e0 ? 1 : 0) + (d_r ? 1 : 0) + (psi ? 1 : 0) > 1)
-    return make_error("{}: specimen '{}': give one of e0, relative_density and state_parameter", c.origin(sp + (e0 ? "e0" : "relative_density")), sname);
-  const bool has_target = e0 || d_r || psi;
-  TRY_ASSIGN(method, c.choice(sp + "method", has_target ? "friction" : "growth", {"friction", "study", "growth"}));
-  if (method != "growth" && !has_target)
-    return make_error("{}: specimen '{}': method '{}' needs e0, relative_density or state_parameter",
-                      c.origin(sp + "method"), sname, method);
-  if (method == "growth" && (d_r || psi))
-    return make_error("{}: specimen '{}': method 'growth' cannot aim at a {}; use method = \"friction\" or \"study\"",
-                      c.origin(sp + "method"), sname, d_r ? "relative_density" : "state_parameter");
-  s.method = method == "growth" ? SpecimenSpec::Method::Growth : SpecimenSpec::Method::Prepared;
-  s.prep_method = method == "study" ? packing::PrepMethod::Study : packing::PrepMethod::FrictionAdjusted;
-  s.target_e0 = e0 ? *e0 : -1.0;
-  if (psi && !def.csl.compute)
+  TRY_ASSIGN(recipe, schema::read_specimen_recipe(c, "specimens." + sname));
+  if (recipe.state_parameter && !def.csl.compute)
     return make_error("{}: specimen '{}': state_parameter needs the grading's critical state line: add a [csl] "
                       "table (docs/specimens.md §8)", c.origin(sp + "state_parameter"), sname);
-  if (d_r) s.state = {StateKind::RelativeDensity, *d_r};
-  else if (psi) s.state = {StateKind::StateParameter, *psi};
-  else s.state = {StateKind::VoidRatio, s.target_e0};
-  TRY_ASSIGN(etol, c.number(sp + "e_tolerance", 0.003, Range::positive()));
-  s.e_tolerance = etol;
-  TRY_ASSIGN(box, c.number(sp + "box_mm", 0.0, Range::non_negative()));
-  s.box_length = box * 1e-3;
-  TRY_ASSIGN(pf, c.number(sp + "prep_friction", -1.0));
-  s.prep_friction = pf;
-  TRY_ASSIGN(pfm, c.number(sp + "prep_friction_max", -1.0, config::Range::closed(-1, 10)));
-  s.prep_friction_max = pfm;
-  TRY_ASSIGN(isf, c.number(sp + "initial_solid_fraction", 0.30, Range::open(0, 0.6)));
-  s.initial_solid_fraction = isf;
-  TRY_ASSIGN(ms, c.number(sp + "mass_scaling_d_mm", 0.0, Range::non_negative()));
-  s.mass_scaling_d_m = ms * 1e-3;
+  apply_recipe(recipe, s);
   return {};
 }
 
@@ -431,10 +398,7 @@ Expected<void> read_specimen(config::Config& c, const std::string& sname, const 
   // A checkpoint carries its own.
   if (s.source == SpecimenSource::Checkpoint && c.has(sp + "boundary"))
     return make_error("{}: {}boundary: a checkpoint specimen keeps the boundary it was made with", c.origin(sp + "boundary"), sp);
-  TRY_ASSIGN(boundary, c.choice(sp + "boundary", "walls", {"walls", "periodic"}));
-  s.world.boundary = boundary == "periodic" ? dem::Boundary::Periodic : dem::Boundary::Walls;
-  spec.extra = {{"study", def.name}, {"fidelity", fidelity}, {"specimen", sname}, {"grading", gname},
-                {"material", mname}};
+  spec.origin = {def.name, fidelity, sname, gname, mname, {}, {}, {}};
   tabs.used_gradings.push_back(gname);
   tabs.used_materials.push_back(mname);
   tabs.used_specimens.push_back(sname);
@@ -534,10 +498,6 @@ Expected<void> check_run_folders(const StudyDef& def, const fs::path& dir) {
 
 namespace {
 
-std::string opt(const json& j, const char* fmtstr, double scale = 1.0) {
-  if (!j.is_number()) return "-";
-  return fmt::format(fmt::runtime(fmtstr), j.get<double>() * scale);
-}
 
 }  // namespace
 
@@ -546,7 +506,7 @@ std::string opt(const json& j, const char* fmtstr, double scale = 1.0) {
 // costliest first), then each test's e0 target. Tests whose folders are finished get their
 // references too (from the cache), so that the table reports them.
 Expected<std::vector<TestSpec>> resolve_specimen_states(const StudyDef& def, const fs::path& cache, int jobs,
-                                                        const StudyOptions& o, const std::map<std::string, json>& csls) {
+                                                        const StudyOptions& o, const std::map<std::string, CriticalStateLine>& csls) {
   std::vector<TestSpec> tests = def.tests;
   struct Request {
     packing::IndexVoidRatioDef def;
@@ -604,10 +564,7 @@ Expected<std::vector<TestSpec>> resolve_specimen_states(const StudyDef& def, con
       if (!requests[request_of[k]].result) continue;  // stopped before it was computed
       ref.index = *requests[request_of[k]].result;
     }
-    if (tests[k].extra.is_object()) {
-      const auto c = csls.find(tests[k].extra.value("grading", ""));
-      if (c != csls.end()) ref.csl = c->second;
-    }
+    if (const auto c = csls.find(tests[k].origin.grading); c != csls.end()) ref.csl = c->second;
     if (auto r = resolve_target(s, ref); !r) return make_error("test {}: {}", tests[k].name, r.error().message);
     s.state_ref = ref;
   }
@@ -640,13 +597,12 @@ namespace {
 
 // The critical state line of every grading a built test uses (cached in `cache`), before the
 // tests: their ψ (and state_parameter targets) need it. Each line's record with its folder.
-Expected<std::map<std::string, json>> critical_state_lines(const StudyDef& def_in, const fs::path& cache, int jobs,
+Expected<std::map<std::string, CriticalStateLine>> critical_state_lines(const StudyDef& def_in, const fs::path& cache, int jobs,
                                                            const StudyOptions& o, StudyOutcome& out) {
-  std::map<std::string, json> csls;
+  std::map<std::string, CriticalStateLine> csls;
   std::map<std::string, TestSpec> gradings;
   for (const TestSpec& t : def_in.tests)
-    if (t.specimen.source == SpecimenSource::Build && t.extra.is_object())
-      gradings.emplace(t.extra.value("grading", ""), t);
+    if (t.specimen.source == SpecimenSource::Build && !t.origin.grading.empty()) gradings.emplace(t.origin.grading, t);
   auto resolve = [&](std::vector<TestSpec> tests) {
     StudyDef d = def_in;
     d.tests = std::move(tests);
@@ -663,9 +619,9 @@ Expected<std::map<std::string, json>> critical_state_lines(const StudyDef& def_i
     return csls;
   }
   for (const auto& [g, rec] : *lines) {
-    csls[g] = rec.csl;
-    csls[g]["dir"] = rec.dir.string();
-    csls[g]["from_cache"] = rec.from_cache;
+    CriticalStateLine& line = csls[g] = rec.line;
+    line.record["dir"] = rec.dir.string();
+    line.record["from_cache"] = rec.from_cache;
   }
   out.csl = *lines;
   return csls;
@@ -725,65 +681,64 @@ struct CuSeries {
   std::vector<double> cu_u, qs_u, cu_pt, qpt_u;
 };
 
+// A number for the table, "-" where it does not exist.
+std::string opt_number(double v, const char* fmtstr, double scale = 1.0) {
+  if (!std::isfinite(v)) return "-";
+  return fmt::format(fmt::runtime(fmtstr), v * scale);
+}
+
+// What the specimen was asked for: "D_r 0.42", "psi -0.05", "e0 0.691" (a growth specimen's
+// e0 is only a reported reference: "(e0 0.691)").
+std::string asked_state(const SpecimenRecord& sp) {
+  std::string asked = "-";
+  if (sp.state) {
+    const double v = sp.state->target.value;
+    switch (sp.state->target.kind) {
+      case StateKind::RelativeDensity: asked = "D_r " + opt_number(v, "{:.2f}"); break;
+      case StateKind::StateParameter: asked = "psi " + opt_number(v, "{:+.3f}"); break;
+      case StateKind::VoidRatio:
+        if (v > 0) asked = "e0 " + opt_number(v, "{:.3f}");
+        break;
+    }
+  } else if (sp.target_e0 > 0) {
+    asked = "e0 " + opt_number(sp.target_e0, "{:.3f}");
+  }
+  if (sp.source == "built" && asked != "-") asked = "(" + asked + ")";
+  return asked;
+}
+
 // A finished test's line in the study table: Table 2 as run, the specimen's state and the SPEC §8
 // results.
-std::string test_row(const std::string& name, const json& s, CuSeries& series) {
-  std::string t;
+std::string test_row(const std::string& name, const TestSummary& s, CuSeries& series) {
   auto& [cu_u, qs_u, cu_pt, qpt_u] = series;
-  const json& sp = s["specimen"];
-  const json& res = s.value("results", json::object());
-  const auto& box = sp["box_mm"];
-  const double cu = sp["grading"].value("cu", 0.0);
-  const json qs = res.contains("q_s") ? res["q_s"].value("q_kPa", json()) : json();
-  json qpt = json();
-  if (res.contains("phase_transformation") &&
-      (res["phase_transformation"].value("status", "") == "found" ||
-       res["phase_transformation"].value("status", "") == "liquefied"))
-    qpt = res["phase_transformation"].value("q_kPa", json());
-  const json qpk = res.contains("first_local_peak") ? res["first_local_peak"].value("q_kPa", json()) : json();
-  std::string onset = "-";
-  if (res.contains("instability_onset"))
-    onset = res["instability_onset"].value("status", "") == "found"
-                ? opt(res["instability_onset"]["eps_a"], "{:.2f}", 100)
-                : res["instability_onset"].value("status", "") == "none" ? "never"
-                                                                           : res["instability_onset"].value("status", "-");
-  // φ_cs only of a critical state: "n/r" where q or the volume still change at the end.
-  const std::string phi = !res.contains("critical_state") ? "-"
-                          : res["critical_state"].value("status", "") == "not_reached"
-                              ? "n/r"
-                              : opt(res["critical_state"]["phi_cs_deg"], "{:.1f}");
-  // What the specimen was asked for: "D_r 0.42", "psi -0.05", "e0 0.691" (a growth specimen's
-  // e0 is only a reported reference: "(e0 0.691)").
-  std::string asked = "-";
-  const json st = sp.value("state", json());
-  if (st.is_object()) {
-    const std::string kind = st["target"].value("kind", "");
-    const json v = st["target"].value("value", json());
-    if (kind == "relative_density") asked = "D_r " + opt(v, "{:.2f}");
-    else if (kind == "state_parameter") asked = "psi " + opt(v, "{:+.3f}");
-    else if (v.is_number() && v.get<double>() > 0) asked = "e0 " + opt(v, "{:.3f}");
-  } else if (sp.contains("target_e0")) {
-    asked = "e0 " + opt(sp["target_e0"], "{:.3f}");
+  const SpecimenRecord& sp = s.specimen;
+  const double nan = analysis::nan;
+  double qs = nan, qpt = nan, qpk = nan;
+  std::string onset = "-", phi = "-";
+  if (const auto& r = s.results) {
+    if (r->q_s.reached) qs = r->q_s.q / 1e3;
+    if (r->pt.kind == analysis::PtKind::Found || r->pt.kind == analysis::PtKind::Liquefied) qpt = r->pt.point.q / 1e3;
+    if (r->first_peak.found) qpk = r->first_peak.point.q / 1e3;
+    onset = r->onset.found ? opt_number(r->onset.eps_a, "{:.2f}", 100) : "never";
+    // φ_cs only of a critical state: "n/r" where q or the volume still change at the end.
+    if (r->critical.valid)
+      phi = r->critical.stationary ? opt_number(r->critical.phi_cs * 180.0 / M_PI, "{:.1f}") : "n/r";
   }
-  if (sp.contains("preparation") && sp["preparation"].value("source", "") == "built" && asked != "-")
-    asked = "(" + asked + ")";
-  const json d_r = st.is_object() ? st.value("D_r", json()) : json();
-  const json psi = st.is_object() ? st.value("psi", json()) : json();
-  t += fmt::format("{:<8} {:>4} {:>5.2f} {:>16} {:>6} {:>11} {:>6.3f} {:>6} {:>7} {:>5.2f} {:>7.3g} {:>8.2e} {:>9} {:>9} {:>9} {:>11} {:>6} {:>6.0f}\n",
-                   name, s["test"].value("loading", ""), cu,
-                   fmt::format("{:.1f}x{:.1f}x{:.1f}", box[0].get<double>(), box[1].get<double>(), box[2].get<double>()),
-                   sp.value("n_spheres", 0), asked, sp.value("e0", 0.0), opt(d_r, "{:.3f}"), opt(psi, "{:+.3f}"),
-                   sp.value("z0", 0.0), s["test"].value("strain_rate_per_s", 0.0),
-                   s["numerics"].value("max_inertial_number", 0.0), opt(qs, "{:.1f}"), opt(qpt, "{:.1f}"),
-                   opt(qpk, "{:.1f}"), onset, phi, s.value("wall_time_s", 0.0));
-  if (s["test"].value("loading", "") == "CIUC") {
-    if (qs.is_number()) {
-      cu_u.push_back(cu);
-      qs_u.push_back(qs.get<double>());
+  const double d_r = sp.state ? sp.state->d_r : nan, psi = sp.state ? sp.state->psi : nan;
+  std::string t = fmt::format(
+      "{:<8} {:>4} {:>5.2f} {:>16} {:>6} {:>11} {:>6.3f} {:>6} {:>7} {:>5.2f} {:>7.3g} {:>8.2e} {:>9} {:>9} {:>9} {:>11} {:>6} {:>6.0f}\n",
+      name, triaxial::to_string(s.loading), sp.cu,
+      fmt::format("{:.1f}x{:.1f}x{:.1f}", sp.box_mm[0], sp.box_mm[1], sp.box_mm[2]), sp.n_spheres, asked_state(sp),
+      sp.e0, opt_number(d_r, "{:.3f}"), opt_number(psi, "{:+.3f}"), sp.z0, s.strain_rate, s.max_inertial_number,
+      opt_number(qs, "{:.1f}"), opt_number(qpt, "{:.1f}"), opt_number(qpk, "{:.1f}"), onset, phi, s.wall_time_s);
+  if (s.loading == triaxial::Drainage::Undrained) {
+    if (std::isfinite(qs)) {
+      cu_u.push_back(sp.cu);
+      qs_u.push_back(qs);
     }
-    if (qpt.is_number()) {
-      cu_pt.push_back(cu);
-      qpt_u.push_back(qpt.get<double>());
+    if (std::isfinite(qpt)) {
+      cu_pt.push_back(sp.cu);
+      qpt_u.push_back(qpt);
     }
   }
   return t;
@@ -793,13 +748,12 @@ std::string test_row(const std::string& name, const json& s, CuSeries& series) {
 std::string csl_section(const StudyOutcome& out, json& lines) {
   std::string t;
   for (const auto& [g, rec] : out.csl) {
-    const json& c = rec.csl;
-    auto n = [&](const char* key) { return c.contains(key) && c[key].is_number() ? c[key].get<double>() : 0.0; };
+    const analysis::CslFit& f = rec.line.fit;
     t += fmt::format("critical state line {}: e_cs = {:.4f} - {:.5f}·(p'/{:g} kPa)^{:.3g} ({} points, rmse {:.4f}{}){}\n", g,
-                     n("e_gamma"), n("lambda"), n("p_ref_kPa"), n("xi"), c.value("n_points", 0), n("rmse"),
-                     c.value("xi_fixed", false) ? ", xi fixed" : "", rec.from_cache ? ", from the cache" : "");
-    if (c.contains("warning")) t += fmt::format("  WARNING: {}\n", c["warning"].get<std::string>());
-    lines[g] = c;
+                     f.e_gamma, f.lambda, f.p_ref / 1e3, f.xi, f.n, f.rmse, f.xi_fixed ? ", xi fixed" : "",
+                     rec.from_cache ? ", from the cache" : "");
+    if (!rec.line.warning.empty()) t += fmt::format("  WARNING: {}\n", rec.line.warning);
+    lines[g] = rec.line.record;
     lines[g]["dir"] = rec.dir.string();
     lines[g]["from_cache"] = rec.from_cache;
   }
@@ -819,9 +773,9 @@ void study_table(const StudyDef& def, const std::vector<std::optional<Error>>& e
       t += failed_row(def.tests[k], *errors[k], tests);
       continue;
     }
-    const json& s = out.runs[k].summary;
+    const TestSummary& s = out.runs[k].summary;
     t += test_row(def.tests[k].name, s, series);
-    tests.push_back({{"name", def.tests[k].name}, {"dir", out.runs[k].dir.string()}, {"summary", s}});
+    tests.push_back({{"name", def.tests[k].name}, {"dir", out.runs[k].dir.string()}, {"summary", s.document}});
   }
   t += "asked = the state the specimen was prepared to (in brackets: a growth specimen, which only reports it); "
        "e0, D_r, psi = realised at p0' (D_r against the grading's own index void ratios at the specimen's size, "
@@ -863,7 +817,7 @@ Expected<StudyOutcome> run_study(const StudyDef& def_in, const fs::path& dir, co
   StudyOutcome out;
   StudyDef def = def_in;
   const fs::path cache = o.cache_dir.empty() ? dir / "cache" : o.cache_dir;
-  std::map<std::string, json> csls;
+  std::map<std::string, CriticalStateLine> csls;
   if (def_in.csl.compute) {
     auto lines = critical_state_lines(def_in, cache, jobs, o, out);
     if (!lines) return lines.error();
@@ -888,7 +842,7 @@ Expected<StudyOutcome> run_study(const StudyDef& def_in, const fs::path& dir, co
       out.failed.push_back({def.tests[k].name, errors[k]->message,
                             errors[k]->message.find(state_not_reached_tag) != std::string::npos});
   for (std::size_t k = 0; k < out.runs.size(); ++k)
-    if (!errors[k] && (out.runs[k].status == RunOutcome::Status::Interrupted || out.runs[k].summary.is_null()))
+    if (!errors[k] && (out.runs[k].status == RunOutcome::Status::Interrupted || out.runs[k].summary.document.is_null()))
       out.interrupted = true;
   out.wall_time_s = std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count();
   if (out.interrupted) return out;

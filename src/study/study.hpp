@@ -103,11 +103,11 @@ struct StudyOutcome {
 /// Each built test's state references (index void ratios, from `cache_dir` or computed with
 /// by up to `jobs` threads in all) and its resolved e0 target (study/specimen_state.hpp); run_study calls it
 /// first, grainlab triaxial for its one test.
-/// `csls` (grading name → analysis::csl_json) gives each test of that grading its ψ and resolves
+/// `csls` (grading name → its critical state line) gives each test of that grading its ψ and resolves
 /// state_parameter targets.
 Expected<std::vector<TestSpec>> resolve_specimen_states(const StudyDef& def, const std::filesystem::path& cache_dir,
                                                         int jobs, const StudyOptions& o,
-                                                        const std::map<std::string, nlohmann::json>& csls = {});
+                                                        const std::map<std::string, CriticalStateLine>& csls = {});
 
 /// Runs every test of the study under `dir` (one sub-folder per test), then writes
 /// study_table.txt, study.json, results.csv and config.resolved.toml into `dir`.

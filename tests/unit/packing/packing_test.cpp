@@ -257,7 +257,7 @@ TEST(Specimen, FrictionAdjustedReachesE0WithinTolerance) {
   EXPECT_TRUE(std::isfinite(s->facts.creep_rate));
   ASSERT_FALSE(s->facts.iterations.empty());
   EXPECT_GT(s->facts.iterations.back().creep_steps, 0u);
-  auto back = gp::parse_facts_json(gp::facts_json(s->facts), "facts");
+  auto back = gp::facts_from_json(gp::facts_json(s->facts), "facts");
   ASSERT_TRUE(back) << back.error().message;
   EXPECT_EQ(back->creep_rate, s->facts.creep_rate);
   EXPECT_EQ(back->creep_steps, s->facts.creep_steps);

@@ -26,4 +26,17 @@ printf '[specimen\n' > "$T/syntax.toml"
 "$G" prepare "$T/syntax.toml" -o "$T/out4" 2> "$T/err4"; rc=$?
 [ $rc -eq 2 ] || fail "syntax: exit $rc"
 grep -q "syntax.toml:1:" "$T/err4" || fail "syntax message: $(cat "$T/err4")"
+# A key renamed to the study's name is refused with the new name and its line (never ignored).
+printf '[specimen]\nspheres = 100\ne0 = 0.7\n[preparation]\nfriction_max = 0.3\n' > "$T/renamed.toml"
+"$G" prepare "$T/renamed.toml" -o "$T/out5" 2> "$T/err5"; rc=$?
+[ $rc -eq 2 ] || fail "renamed: exit $rc"
+grep -q "renamed.toml:5: preparation.friction_max is now specimen.prep_friction_max" "$T/err5" || fail "renamed message: $(cat "$T/err5")"
+
+# No state: prepare does not pick an e0 of its own.
+printf '[specimen]\nspheres = 100\n' > "$T/nostate.toml"
+"$G" prepare "$T/nostate.toml" -o "$T/out6" 2> "$T/err6"; rc=$?
+[ $rc -eq 2 ] || fail "no state: exit $rc"
+grep -q "nostate.toml: specimen: give e0 or relative_density" "$T/err6" || fail "no state message: $(cat "$T/err6")"
+[ ! -e "$T/out6" ] || fail "no state: an output folder was made"
+
 echo "prepare CLI: all checks passed"

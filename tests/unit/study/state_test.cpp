@@ -114,7 +114,9 @@ TEST(SpecimenState, StateParameterTargetIsOnTheCriticalStateLine) {
   StateReference ref;
   ref.target = s.state;
   ref.p0 = 400e3;
-  ref.csl = csl;
+  auto line = critical_state_line(csl, "hand-written line");
+  ASSERT_TRUE(line) << line.error().message;
+  ref.csl = *line;
   ASSERT_TRUE(resolve_target(s, ref));
   const double e_cs = 0.9 - 0.05 * std::pow(400.0 / 101.325, 0.7);
   EXPECT_NEAR(s.target_e0, e_cs - 0.04, 1e-12);
@@ -217,12 +219,13 @@ loading = "CIUC"
   EXPECT_FALSE(rec.from_cache);
   EXPECT_TRUE(fs::exists(rec.dir / "csl.json"));
   EXPECT_TRUE(fs::exists(rec.dir / "csl.svg"));
-  auto fit = analysis::parse_csl_json(rec.csl, "csl");
+  auto fit = analysis::parse_csl_json(rec.line.record, "csl");
   ASSERT_TRUE(fit) << fit.error().message;
   EXPECT_TRUE(fit->xi_fixed);
-  EXPECT_EQ(rec.csl.at("points").size(), 2u);
-  const json& st = r->runs[0].summary.at("specimen").at("state");
-  const double e0 = r->runs[0].summary.at("specimen").at("e0").get<double>();
+  EXPECT_EQ(rec.line.fit.e_gamma, fit->e_gamma);
+  EXPECT_EQ(rec.line.record.at("points").size(), 2u);
+  const json& st = r->runs[0].summary.document.at("specimen").at("state");
+  const double e0 = r->runs[0].summary.document.at("specimen").at("e0").get<double>();
   EXPECT_NEAR(st.at("psi").get<double>(), e0 - (*fit)(400e3), 1e-12);
   EXPECT_NE(r->table.find("psi"), std::string::npos);
   // A second run reads the line from the cache.

@@ -89,8 +89,8 @@ TEST(Validation, DrainedCu11HalfRateIsQuasiStatic) {
   half.shear.strain_rate = spec.shear.strain_rate / 2;
   auto rb = run_test(half, b, {});
   ASSERT_TRUE(rb) << rb.error().message;
-  const double phi = ra->summary["results"]["critical_state"]["phi_cs_deg"].get<double>();
-  const double phi_half = rb->summary["results"]["critical_state"]["phi_cs_deg"].get<double>();
+  const double phi = ra->summary.document["results"]["critical_state"]["phi_cs_deg"].get<double>();
+  const double phi_half = rb->summary.document["results"]["critical_state"]["phi_cs_deg"].get<double>();
   std::cout << "phi_cs = " << phi << " deg at " << spec.shear.strain_rate << " /s, " << phi_half << " deg at "
             << half.shear.strain_rate << " /s\n";
   // φ_cs at this size is 19–19.8° (below the 21°–25° of the test below): the box is 13 grains
@@ -160,13 +160,13 @@ loading = "CIDC"
   const fs::path dir = temp("phi-cs");
   auto r = run_test(spec, dir, {});
   ASSERT_TRUE(r) << r.error().message;
-  const auto& cs = r->summary["results"]["critical_state"];
+  const auto& cs = r->summary.document["results"]["critical_state"];
   const double phi = cs["phi_cs_deg"].get<double>();
   std::cout << "phi_cs = " << phi << " deg, e_cs = " << cs["e_cs"] << ", deps_v/deps_a = " << cs["deps_v_deps_a"]
             << ", dq/deps_a = " << cs["dq_deps_a_kPa"] << " kPa\n";
   // The interior (measurement sphere) beside it: at 1 /s on this recipe 18.3° against the walls'
   // 20.1°; the walls carry a local-damping stress that grows with the box (docs/triaxial.md §7).
-  const auto& ci = r->summary["results"]["critical_state_interior"];
+  const auto& ci = r->summary.document["results"]["critical_state_interior"];
   std::cout << "interior: phi_cs = " << ci["phi_cs_deg"] << " deg, e_cs = " << ci["e_cs"] << "\n";
   EXPECT_GE(phi, 21.0);
   EXPECT_LE(phi, 25.0);
@@ -190,16 +190,16 @@ TEST(DefaultStudy, RunsEndToEndWithEverySpecimenAtItsRelativeDensity) {
     EXPECT_TRUE(f.state_not_reached) << f.test << ": " << f.message;  // only "state not reached" is allowed
   std::size_t finished = 0;
   for (const auto& run : r->runs) {
-    if (run.summary.is_null()) continue;
+    if (run.summary.document.is_null()) continue;
     ++finished;
-    const auto& st = run.summary["specimen"]["state"];
+    const auto& st = run.summary.document["specimen"]["state"];
     const double e_min = st["index_void_ratios"]["e_min"].get<double>();
     const double e_max = st["index_void_ratios"]["e_max"].get<double>();
-    const double e0 = run.summary["specimen"]["e0"].get<double>();
+    const double e0 = run.summary.document["specimen"]["e0"].get<double>();
     const double dr = (e_max - e0) / (e_max - e_min);  // recomputed from the recorded references
     EXPECT_NEAR(dr, 0.42, 0.03) << run.dir;
     EXPECT_NEAR(st["D_r"].get<double>(), dr, 1e-9) << run.dir;
-    EXPECT_TRUE(std::isfinite(run.summary["results"]["q_s"]["q_kPa"].get<double>())) << run.dir;
+    EXPECT_TRUE(std::isfinite(run.summary.document["results"]["q_s"]["q_kPa"].get<double>())) << run.dir;
     EXPECT_TRUE(fs::exists(run.dir / "history.csv"));
   }
   EXPECT_GE(finished, 4u);  // tests 1–4 (Cu 1.1, 1.4, 2.5) are within reach

@@ -78,7 +78,7 @@ TEST(DefaultStudy, IsThePapersTable2) {
       }
       // Tests 1 and 2 ask for the same state of the same grading: one specimen definition.
       if (b == Builtin::Table2) {
-        EXPECT_EQ(d->tests[0].extra.at("specimen"), d->tests[1].extra.at("specimen"));
+        EXPECT_EQ(d->tests[0].origin.specimen, d->tests[1].origin.specimen);
       }
     }
 }

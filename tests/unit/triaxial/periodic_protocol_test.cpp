@@ -184,7 +184,7 @@ TEST(PeriodicRunner, InterruptedTestResumesBitIdentically) {
       return s.str();
     };
     EXPECT_EQ(read(a / "history.csv"), read(b / "history.csv"));
-    EXPECT_EQ(ra->summary["numerics"]["boundary"], "periodic");
+    EXPECT_EQ(ra->summary.document["numerics"]["boundary"], "periodic");
     // The cell drawn as the "walls" of a snapshot: eight corners of the cell.
     EXPECT_NE(read(b / "snapshots/eps_01.000_walls.vtp").find("NumberOfPoints=\"8\""), std::string::npos);
   }

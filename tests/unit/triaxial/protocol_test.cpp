@@ -420,8 +420,38 @@ TEST(Runner, InterruptedTestResumesBitIdentically) {
     ASSERT_TRUE(again);
     EXPECT_EQ(again->status, study::RunOutcome::Status::AlreadyDone);
     // The summary carries the analysis results and the checks.
-    EXPECT_EQ(ra->summary["results"]["schema"], "grainlab.results/1");
-    EXPECT_EQ(ra->summary["test"]["loading"], std::string(to_string(d)));
+    EXPECT_EQ(ra->summary.document["results"]["schema"], "grainlab.results/1");
+    EXPECT_EQ(ra->summary.document["test"]["loading"], std::string(to_string(d)));
+    // The typed record the run returned is the one its summary.json reads back as (stresses go
+    // through kPa in the file: equal to a few ulp).
+    const study::TestSummary& now = ra->summary;
+    const study::TestSummary& file = again->summary;
+    auto near = [](double x, double y) { return (std::isnan(x) && std::isnan(y)) || std::abs(x - y) <= 1e-14 * std::abs(x); };
+    EXPECT_EQ(file.name, now.name);
+    EXPECT_EQ(file.loading, now.loading);
+    EXPECT_TRUE(near(file.p0, now.p0));
+    EXPECT_EQ(file.strain_rate, now.strain_rate);
+    EXPECT_EQ(file.max_inertial_number, now.max_inertial_number);
+    EXPECT_EQ(file.checks.max_sigma3_error, now.checks.max_sigma3_error);
+    EXPECT_EQ(file.warnings, now.warnings);
+    EXPECT_EQ(file.specimen.n_spheres, now.specimen.n_spheres);
+    EXPECT_EQ(file.specimen.e0, now.specimen.e0);
+    EXPECT_EQ(file.specimen.box_mm, now.specimen.box_mm);
+    EXPECT_EQ(file.specimen.consolidation.ended, now.specimen.consolidation.ended);
+    ASSERT_TRUE(now.results && file.results);
+    EXPECT_EQ(file.results->q_s.reached, now.results->q_s.reached);
+    EXPECT_TRUE(near(file.results->q_s.q, now.results->q_s.q));
+    EXPECT_TRUE(near(file.results->peak.q, now.results->peak.q));
+    EXPECT_EQ(file.results->pt.kind, now.results->pt.kind);
+    EXPECT_TRUE(near(file.results->pt.point.p, now.results->pt.point.p));
+    EXPECT_EQ(file.results->first_peak.found, now.results->first_peak.found);
+    EXPECT_EQ(file.results->critical.valid, now.results->critical.valid);
+    EXPECT_EQ(file.results->critical.stationary, now.results->critical.stationary);
+    EXPECT_EQ(file.results->critical.M, now.results->critical.M);
+    EXPECT_EQ(file.results->critical.phi_cs, now.results->critical.phi_cs);
+    EXPECT_EQ(file.results->onset.found, now.results->onset.found);
+    EXPECT_EQ(file.results->onset.eps_a, now.results->onset.eps_a);
+    EXPECT_EQ(file.document, now.document);
     auto back = labdata::read_run(a);
     EXPECT_TRUE(back) << (back ? "" : back.error().message);
   }
