@@ -768,6 +768,7 @@ void study_table(const StudyDef& def, const std::vector<std::optional<Error>>& e
                    "q_pt", "q_peak1", "d2W<0 at %", "phi_cs", "wall s");
   CuSeries series;
   json tests = json::array();
+  out.results_csv = analysis::results_csv_header();
   for (std::size_t k = 0; k < out.runs.size(); ++k) {
     if (errors[k]) {
       t += failed_row(def.tests[k], *errors[k], tests);
@@ -775,6 +776,7 @@ void study_table(const StudyDef& def, const std::vector<std::optional<Error>>& e
     }
     const TestSummary& s = out.runs[k].summary;
     t += test_row(def.tests[k].name, s, series);
+    if (s.results) out.results_csv += analysis::results_csv_row(*s.results);
     tests.push_back({{"name", def.tests[k].name}, {"dir", out.runs[k].dir.string()}, {"summary", s.document}});
   }
   t += "asked = the state the specimen was prepared to (in brackets: a growth specimen, which only reports it); "
@@ -851,6 +853,7 @@ Expected<StudyOutcome> run_study(const StudyDef& def_in, const fs::path& dir, co
   // The table files are rewritten from the tests' summaries (the tests themselves never are).
   if (auto r = write_text_file_atomic(dir / "study_table.txt", out.table); !r) return r.error();
   if (auto r = write_text_file_atomic(dir / "study.json", out.json.dump(1)); !r) return r.error();
+  if (auto r = write_text_file_atomic(dir / "results.csv", out.results_csv); !r) return r.error();
   return out;
 }
 

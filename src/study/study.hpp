@@ -90,6 +90,7 @@ struct StudyOutcome {
   std::vector<RunOutcome> runs;
   std::string table;            ///< the printed study table
   nlohmann::json json;          ///< study.json
+  std::string results_csv;      ///< results.csv: the SPEC §8 results, one row per finished test
   bool interrupted = false;
   double wall_time_s = 0;
   std::map<std::string, CslRecord> csl;  ///< the critical state lines used (grading → record)

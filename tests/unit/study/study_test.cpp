@@ -1,6 +1,8 @@
 // The study file: the built-in default is the paper's Table 2, overrides apply, unknown keys and
 // missing references are errors naming file, line and key; a tiny study runs end to end and a
 // second invocation does not recompute it.
+#include <algorithm>
+#include <sstream>
 #include <cmath>
 
 #include <gtest/gtest.h>
@@ -12,6 +14,7 @@
 
 #include "config/config.hpp"
 #include "packing/specimen.hpp"
+#include "analysis/results_json.hpp"
 #include "study/study.hpp"
 
 namespace grainlab::study {
@@ -303,9 +306,27 @@ loading = "CIUC"
   EXPECT_TRUE(fs::exists(dir / "drained" / "history.csv"));
   EXPECT_NE(r->table.find("undrained"), std::string::npos);
   EXPECT_NE(r->table.find("fit q_s: not possible"), std::string::npos);  // one undrained test only
+  // results.csv: the header and one row per test, from each test's own results.
+  auto read = [](const fs::path& p) {
+    std::ifstream i(p);
+    std::stringstream ss;
+    ss << i.rdbuf();
+    return ss.str();
+  };
+  const std::string csv = read(dir / "results.csv");
+  std::string expected = analysis::results_csv_header();
+  for (const auto& run : r->runs) {
+    ASSERT_TRUE(run.summary.results);
+    expected += analysis::results_csv_row(*run.summary.results);
+  }
+  EXPECT_EQ(csv, expected);
+  EXPECT_EQ(std::count(csv.begin(), csv.end(), '\n'), 3);
   auto again = run_study(*d, dir, {});
   ASSERT_TRUE(again);
   for (const auto& run : again->runs) EXPECT_EQ(run.status, RunOutcome::Status::AlreadyDone);
+  // The finished tests read back from their summary.json give the same table and results.csv.
+  EXPECT_EQ(read(dir / "results.csv"), csv);
+  EXPECT_EQ(again->table.substr(0, again->table.find("study wall time")), r->table.substr(0, r->table.find("study wall time")));
   fs::remove_all(dir);
 }
 
