@@ -12,6 +12,7 @@
 #include <nlohmann/json.hpp>
 
 #include "cli/command.hpp"
+#include "core/output_dir.hpp"
 #include "io/provenance.hpp"
 #include "dem/boundary_control.hpp"
 #include "schema/material.hpp"
@@ -83,6 +84,7 @@ struct BenchOptions {
   std::string boundary = "walls";  ///< walls | periodic: the assembly's boundary
   std::string law = "linear";      ///< a registry law at its defaults (linear: the study's glass)
   double rolling_friction = 0;     ///< μ_r of rolling resistance in the timed loop (0: none)
+  std::string out;                 ///< -o DIR: also write DIR/bench.json (never over an earlier one)
 };
 
 // The peer-comparison protocol (bench/peers): a text packing, zero velocities, no history, no
@@ -164,7 +166,6 @@ int run_bench(const BenchOptions& o) {
   }
   const BenchCase& base = bc->tile > 0 ? bench_cases[0] : *bc;  // what is built and cached
   namespace fs = std::filesystem;
-  fs::create_directories(o.cache_dir);
   const dem::Boundary boundary = o.boundary == "periodic" ? dem::Boundary::Periodic : dem::Boundary::Walls;
   dem::ContactLaw law = schema::MaterialDef{}.particle_law;  // the study's glass balls
   if (o.law != "linear") {
@@ -175,6 +176,13 @@ int run_bench(const BenchOptions& o) {
     }
     law = *l;
   }
+  // A folder that holds a result is refused before anything runs.
+  if (!o.out.empty())
+    if (auto d = prepare_output_dir(o.out, {"bench.json"}); !d) {
+      fmt::print(stderr, "grainlab bench: {}\n", d.error().message);
+      return exit_bad_input;
+    }
+  fs::create_directories(o.cache_dir);
   const fs::path cache = fs::path(o.cache_dir) / fmt::format("{}-seed{}{}{}-v{}.ckpt", base.name, o.seed,
                                                              o.boundary == "periodic" ? "-periodic" : "",
                                                              o.law == "linear" ? "" : "-" + o.law,
@@ -280,6 +288,11 @@ int run_bench(const BenchOptions& o) {
   for (int s = 0; s < static_cast<int>(dem::Stage::Count); ++s)
     stages[dem::stage_name(static_cast<dem::Stage>(s))] = w.profile().seconds[s];
   j["stage_seconds"] = stages;
+  if (!o.out.empty())
+    if (auto r = write_text_file_atomic(std::filesystem::path(o.out) / "bench.json", j.dump(2) + "\n"); !r) {
+      fmt::print(stderr, "grainlab bench: {}\n", r.error().message);
+      return exit_failure;
+    }
   if (o.json) {
     fmt::print("{}\n", j.dump(2));
   } else {
@@ -310,6 +323,7 @@ void add_bench_command(CLI::App& app) {
       ->capture_default_str();
   sub->add_option("--seed", opts->seed, "seed of the assembly")->capture_default_str();
   sub->add_flag("--json", opts->json, "print the results as one JSON document");
+  sub->add_option("-o,--output", opts->out, "also write the results to DIR/bench.json (refused if it exists)");
   sub->add_flag("--nondeterministic", opts->nondeterministic,
                 "block-scatter force accumulation: reproducible only at a fixed thread count");
   sub->add_option("--boundary", opts->boundary, "walls | periodic: the assembly in a wall box or a periodic cell")

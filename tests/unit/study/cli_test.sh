@@ -50,7 +50,7 @@ refused "--rate -1" "--rate: expected a finite number > 0, got -1" triaxial --ra
 refused "--inertial-number 0" "--inertial-number: expected a finite number > 0" triaxial --inertial-number 0
 refused "study --jobs -1" "--jobs: expected an integer in \[0, " study --jobs -1
 refused "bench --threads 100000" "--threads: expected an integer in \[1, " bench --threads 100000
-# bench has no -o (its files are its --cache): the two checks of its case are written out.
+# bench's refusals, with the cache folder (and no -o folder) left unmade.
 bench_refused() {  # what, message, args...
   local what="$1" msg="$2"; shift 2
   "$G" bench --cache "$T/bench-cache" "$@" > "$T/out_bad" 2> "$T/err_bad"; rc=$?
@@ -61,6 +61,19 @@ bench_refused() {  # what, message, args...
 bench_refused "bench tiled case in a wall box" "is a tiled periodic cell: give --boundary periodic" --case cu1.1-19k-tiled
 bench_refused "bench unknown case" "unknown case 'cu9' (known: cu1.1-2429 | cu1.1-18k" --case cu9
 bench_refused "bench negative warm-up" "--warmup-steps: Value -5 not in range" --warmup-steps -5
+bench_refused "bench tiled case with -o" "is a tiled periodic cell" --case cu1.1-19k-tiled -o "$T/bench-out"
+[ ! -e "$T/bench-out" ] || fail "bench refused: an -o folder was made"
+# bench -o never writes over an earlier bench.json (exit 2 before anything is built) ...
+mkdir -p "$T/bo_old" && echo '{}' > "$T/bo_old/bench.json"
+"$G" bench --cache "$T/bc" --steps 20 -o "$T/bo_old" > /dev/null 2> "$T/err_bo2"; rc=$?
+[ $rc -eq 2 ] || fail "bench -o into a result: exit $rc"
+grep -q "bench.json' already exists" "$T/err_bo2" || fail "bench -o into a result: message: $(cat "$T/err_bo2")"
+[ "$(cat "$T/bo_old/bench.json")" = "{}" ] || fail "bench -o into a result: bench.json changed"
+[ ! -e "$T/bc" ] || fail "bench -o into a result: the assembly was built"
+# ... and writes the --json document into DIR/bench.json.
+"$G" bench --cache "$T/bc" --steps 20 --warmup-steps 0 -o "$T/bo" > /dev/null 2> "$T/err_bo"; rc=$?
+[ $rc -eq 0 ] || fail "bench -o: exit $rc: $(cat "$T/err_bo")"
+grep -q '"particle_steps_per_s"' "$T/bo/bench.json" || fail "bench -o: no bench.json"
 refused "output interval above the final strain" "shear.output_interval = 0.5 is above the final strain 0.1" \
   triaxial --output-interval 0.5 --final-strain 0.1
 refused "zero rate in the file" "the test has no loading rate" triaxial --set shear.strain_rate_per_s=0
