@@ -540,137 +540,150 @@ void cu_figures(ReportContext& c) {
   }
 }
 
-// State maps: D_r and ψ against Cu, one marker per undrained test, coloured by its kind of
-// response, labelled with q_s (and q_pt where found). With a D_r sweep over several gradings
-// they show where the response turns from contractive to dilative.
-void state_map_figures(ReportContext& c) {
-  const auto& runs = c.runs;
-  auto& out = c.out;
-  for (auto [file, what, member, skip] :
-       {std::tuple{"state_cu.svg", "relative density D_r [-]", &StateInfo::d_r,
-                   "no undrained test has a relative density (no index void ratios in its state record)"},
-        std::tuple{"psi_cu.svg", "state parameter ψ [-]", &StateInfo::psi,
-                   "no test has a state parameter (no critical state line)"}}) {
-    plot::Figure f;
-    f.title = fmt::format("{} versus Cu: kind of undrained response", what);
-    f.x.label = "coefficient of uniformity Cu [-]";
-    f.y.label = what;
-    f.width_px = 880;  // room for a group's label to the right of its markers
-    f.height_px = 520;
-    double cu_lo = analysis::nan, cu_hi = analysis::nan, y_lo = analysis::nan, y_hi = analysis::nan;
-    // A point of the map, widening the ranges it is drawn over.
-    auto add_point = [&](plot::Series& pts, double cu, double y) {
-      pts.x.push_back(cu);
-      pts.y.push_back(y);
-      cu_lo = std::isfinite(cu_lo) ? std::min(cu_lo, cu) : cu;
-      cu_hi = std::isfinite(cu_hi) ? std::max(cu_hi, cu) : cu;
-      y_lo = std::isfinite(y_lo) ? std::min(y_lo, y) : y;
-      y_hi = std::isfinite(y_hi) ? std::max(y_hi, y) : y;
-    };
-    // Tests at one grading and state (seeds of one level of a sweep) form a group: their
-    // markers stand side by side, ordered by kind, and one label lists their q_pt and q_s, so
-    // that three seeds read as three markers and one line of text rather than a pile.
-    struct Point {
-      double cu, y;
-      Response kind;
-      const analysis::TestResults* r;
-    };
-    std::vector<Point> points;
-    for (std::size_t k = 0; k < runs.size(); ++k) {
-      const auto& r = runs[k].res;
-      const double y = c.states[k].*member;
-      const Response kind = response_of(r);
-      if (kind == Response::NotUndrained || !std::isfinite(r.cu) || !std::isfinite(y)) continue;
-      points.push_back({r.cu, y, kind, &r});
-    }
-    // One level: the same Cu and a state within 0.01 in D_r (0.002 in ψ) — the spread of the
-    // realised states of seeds asked for one value.
-    const double same_y = member == &StateInfo::psi ? 0.002 : 0.01;
-    // By Cu rounded to 1 % (the grouping tolerance), then by state.
-    std::stable_sort(points.begin(), points.end(), [](const Point& a, const Point& b) {
-      const double ka = std::round(100 * std::log(a.cu)), kb = std::round(100 * std::log(b.cu));
-      return ka != kb ? ka < kb : a.y < b.y;
-    });
-    std::vector<std::vector<Point>> groups;
-    for (const Point& pt : points) {
-      // Cu within 2 %: the realised Cu of a sampled grading differs a little from seed to seed.
-      if (!groups.empty() && std::abs(pt.cu - groups.back().front().cu) <= 0.02 * groups.back().front().cu &&
-          std::abs(pt.y - groups.back().front().y) <= same_y)
-        groups.back().push_back(pt);
-      else
-        groups.push_back({pt});
-    }
-    double all_lo = analysis::nan, all_hi = analysis::nan;
-    for (const Point& pt : points) {
-      all_lo = std::isfinite(all_lo) ? std::min(all_lo, pt.cu) : pt.cu;
-      all_hi = std::isfinite(all_hi) ? std::max(all_hi, pt.cu) : pt.cu;
-    }
-    const double step = 0.012 * (all_hi > all_lo ? all_hi - all_lo : 0.2 * all_lo);  // between markers of a group
-    std::map<Response, plot::Series> by_kind;
-    for (auto& g : groups) {
-      std::stable_sort(g.begin(), g.end(), [](const Point& a, const Point& b) { return a.kind < b.kind; });
-      std::vector<double> q_pt, q_s;
-      double y_sum = 0;
-      for (std::size_t k = 0; k < g.size(); ++k) {
-        const Point& pt = g[k];
-        auto [it, fresh] = by_kind.try_emplace(pt.kind, line_of(response_name(pt.kind), {}, {}, plot::SeriesStyle::Markers));
-        if (fresh) it->second.color = response_color(pt.kind);
-        add_point(it->second, g.front().cu + (static_cast<double>(k) - 0.5 * static_cast<double>(g.size() - 1)) * step, pt.y);
-        y_sum += pt.y;
-        const auto& r = *pt.r;
-        q_s.push_back(r.q_s.reached ? r.q_s.q : analysis::nan);
-        q_pt.push_back(r.pt.kind == analysis::PtKind::Found ? r.pt.point.q : analysis::nan);
-      }
-      const double x_end = g.front().cu + 0.5 * static_cast<double>(g.size() - 1) * step;
-      if (g.size() == 1) {  // one test: its own values, in its kind's colour
-        const auto& r = *g.front().r;
-        std::string text = r.q_s.reached ? "q_s " + stress_text(r.q_s.q) : "q_s not reached";
-        if (r.pt.kind == analysis::PtKind::Found) text += ", q_pt " + stress_text(r.pt.point.q);
-        f.labels.push_back({x_end, g.front().y, text, response_color(g.front().kind)});
-      } else {
-        f.labels.push_back({x_end, y_sum / static_cast<double>(g.size()),
-                            fmt::format("{} tests: q_pt {}; q_s {}", g.size(), stress_list(q_pt), stress_list(q_s)),
-                            "#333333"});
-      }
-    }
-    for (Response kind : kResponses)
-      if (auto it = by_kind.find(kind); it != by_kind.end()) f.series.push_back(std::move(it->second));
-    {  // states asked for but out of the preparation's reach (no test ran): where they were asked
-      plot::Series pts = line_of("state not reached (asked)", {}, {}, plot::SeriesStyle::Markers);
-      pts.color = "#7f7f7f";
-      for (const NotReached& n : c.not_reached) {
-        const double y = member == &StateInfo::d_r ? n.d_r : n.psi;
-        if (!std::isfinite(y)) continue;
-        add_point(pts, n.cu, y);
-      }
-      if (!pts.x.empty()) {
-        f.labels.push_back({pts.x.front(), pts.y.front(), "not reached", pts.color});
-        f.series.push_back(std::move(pts));
-      }
-    }
-    if (f.series.empty()) {
-      out.skipped.push_back(fmt::format("{}: {}", file, skip));
-      continue;
-    }
-    // Ranges with room around the points (none sits on the frame) and, to the right and above,
-    // for their labels. D_r spans at least [0, 1]; ψ includes 0.
-    const double sx = cu_hi > cu_lo ? cu_hi - cu_lo : 0.2 * cu_lo;
-    f.x.min = std::max(0.0, cu_lo - 0.08 * sx);
-    f.x.max = cu_hi + 0.3 * sx;
-    const bool psi = member == &StateInfo::psi;
-    const double lo = std::min(0.0, y_lo), hi = std::max(psi ? 0.0 : 1.0, y_hi);
-    const double sy = hi > lo ? hi - lo : 0.1;
-    f.y.min = lo - 0.06 * sy;
-    f.y.max = hi + 0.12 * sy;
-    if (psi) {  // ψ = 0: the critical state line itself
-      plot::Series zero = line_of("ψ = 0 (on the critical state line)", {*f.x.min, *f.x.max}, {0, 0});
-      zero.color = "#888888";
-      zero.dashed = true;
-      zero.width = 1;
-      f.series.push_back(zero);
-    }
-    c.add(file, f);
+// A point of a state map: a test's Cu and state, its kind of response and its results.
+struct MapPoint {
+  double cu, y;
+  Response kind;
+  const analysis::TestResults* r;
+};
+
+// The extent of a map's points, widened point by point (NaN until the first).
+struct MapExtent {
+  double cu_lo = analysis::nan, cu_hi = analysis::nan, y_lo = analysis::nan, y_hi = analysis::nan;
+  void add(double cu, double y) {
+    cu_lo = std::isfinite(cu_lo) ? std::min(cu_lo, cu) : cu;
+    cu_hi = std::isfinite(cu_hi) ? std::max(cu_hi, cu) : cu;
+    y_lo = std::isfinite(y_lo) ? std::min(y_lo, y) : y;
+    y_hi = std::isfinite(y_hi) ? std::max(y_hi, y) : y;
   }
+};
+
+// Tests at one grading and state (seeds of one level of a sweep) form a group: their markers
+// stand side by side, ordered by kind, and one label lists their q_pt and q_s, so that three
+// seeds read as three markers and one line of text rather than a pile. One level: Cu within 2 %
+// (the realised Cu of a sampled grading differs a little from seed to seed) and a state within
+// `same_y` (the spread of the realised states of seeds asked for one value).
+std::vector<std::vector<MapPoint>> group_map_points(std::vector<MapPoint> points, double same_y) {
+  // By Cu rounded to 1 % (the grouping tolerance), then by state.
+  std::stable_sort(points.begin(), points.end(), [](const MapPoint& a, const MapPoint& b) {
+    const double ka = std::round(100 * std::log(a.cu)), kb = std::round(100 * std::log(b.cu));
+    return ka != kb ? ka < kb : a.y < b.y;
+  });
+  std::vector<std::vector<MapPoint>> groups;
+  for (const MapPoint& pt : points) {
+    if (!groups.empty() && std::abs(pt.cu - groups.back().front().cu) <= 0.02 * groups.back().front().cu &&
+        std::abs(pt.y - groups.back().front().y) <= same_y)
+      groups.back().push_back(pt);
+    else
+      groups.push_back({pt});
+  }
+  for (auto& g : groups)
+    std::stable_sort(g.begin(), g.end(), [](const MapPoint& a, const MapPoint& b) { return a.kind < b.kind; });
+  return groups;
+}
+
+// The groups' markers (one series per kind of response, `step` apart within a group) and labels.
+void draw_map_groups(plot::Figure& f, const std::vector<std::vector<MapPoint>>& groups, double step, MapExtent& ext) {
+  std::map<Response, plot::Series> by_kind;
+  for (const auto& g : groups) {
+    std::vector<double> q_pt, q_s;
+    double y_sum = 0;
+    for (std::size_t k = 0; k < g.size(); ++k) {
+      const MapPoint& pt = g[k];
+      auto [it, fresh] = by_kind.try_emplace(pt.kind, line_of(response_name(pt.kind), {}, {}, plot::SeriesStyle::Markers));
+      if (fresh) it->second.color = response_color(pt.kind);
+      const double x = g.front().cu + (static_cast<double>(k) - 0.5 * static_cast<double>(g.size() - 1)) * step;
+      it->second.x.push_back(x);
+      it->second.y.push_back(pt.y);
+      ext.add(x, pt.y);
+      y_sum += pt.y;
+      const auto& r = *pt.r;
+      q_s.push_back(r.q_s.reached ? r.q_s.q : analysis::nan);
+      q_pt.push_back(r.pt.kind == analysis::PtKind::Found ? r.pt.point.q : analysis::nan);
+    }
+    const double x_end = g.front().cu + 0.5 * static_cast<double>(g.size() - 1) * step;
+    if (g.size() == 1) {  // one test: its own values, in its kind's colour
+      const auto& r = *g.front().r;
+      std::string text = r.q_s.reached ? "q_s " + stress_text(r.q_s.q) : "q_s not reached";
+      if (r.pt.kind == analysis::PtKind::Found) text += ", q_pt " + stress_text(r.pt.point.q);
+      f.labels.push_back({x_end, g.front().y, text, response_color(g.front().kind)});
+    } else {
+      f.labels.push_back({x_end, y_sum / static_cast<double>(g.size()),
+                          fmt::format("{} tests: q_pt {}; q_s {}", g.size(), stress_list(q_pt), stress_list(q_s)),
+                          "#333333"});
+    }
+  }
+  for (Response kind : kResponses)
+    if (auto it = by_kind.find(kind); it != by_kind.end()) f.series.push_back(std::move(it->second));
+}
+
+// One state map (D_r or ψ, `member` of StateInfo, against Cu): one marker per undrained test,
+// coloured by its kind of response, labelled with q_s (and q_pt where found), and the states
+// asked for but out of the preparation's reach where they were asked.
+void state_map_figure(ReportContext& c, const char* file, const char* what, double StateInfo::*member,
+                      const char* skip) {
+  const bool psi = member == &StateInfo::psi;
+  plot::Figure f;
+  f.title = fmt::format("{} versus Cu: kind of undrained response", what);
+  f.x.label = "coefficient of uniformity Cu [-]";
+  f.y.label = what;
+  f.width_px = 880;  // room for a group's label to the right of its markers
+  f.height_px = 520;
+  std::vector<MapPoint> points;
+  for (std::size_t k = 0; k < c.runs.size(); ++k) {
+    const auto& r = c.runs[k].res;
+    const double y = c.states[k].*member;
+    const Response kind = response_of(r);
+    if (kind == Response::NotUndrained || !std::isfinite(r.cu) || !std::isfinite(y)) continue;
+    points.push_back({r.cu, y, kind, &r});
+  }
+  MapExtent all, ext;
+  for (const MapPoint& pt : points) all.add(pt.cu, pt.y);
+  const double step = 0.012 * (all.cu_hi > all.cu_lo ? all.cu_hi - all.cu_lo : 0.2 * all.cu_lo);  // within a group
+  draw_map_groups(f, group_map_points(points, psi ? 0.002 : 0.01), step, ext);
+  plot::Series asked = line_of("state not reached (asked)", {}, {}, plot::SeriesStyle::Markers);
+  asked.color = "#7f7f7f";
+  for (const NotReached& n : c.not_reached) {
+    const double y = psi ? n.psi : n.d_r;
+    if (!std::isfinite(y)) continue;
+    asked.x.push_back(n.cu);
+    asked.y.push_back(y);
+    ext.add(n.cu, y);
+  }
+  if (!asked.x.empty()) {
+    f.labels.push_back({asked.x.front(), asked.y.front(), "not reached", asked.color});
+    f.series.push_back(std::move(asked));
+  }
+  if (f.series.empty()) {
+    c.out.skipped.push_back(fmt::format("{}: {}", file, skip));
+    return;
+  }
+  // Ranges with room around the points (none sits on the frame) and, to the right and above,
+  // for their labels. D_r spans at least [0, 1]; ψ includes 0.
+  const double sx = ext.cu_hi > ext.cu_lo ? ext.cu_hi - ext.cu_lo : 0.2 * ext.cu_lo;
+  f.x.min = std::max(0.0, ext.cu_lo - 0.08 * sx);
+  f.x.max = ext.cu_hi + 0.3 * sx;
+  const double lo = std::min(0.0, ext.y_lo), hi = std::max(psi ? 0.0 : 1.0, ext.y_hi);
+  const double sy = hi > lo ? hi - lo : 0.1;
+  f.y.min = lo - 0.06 * sy;
+  f.y.max = hi + 0.12 * sy;
+  if (psi) {  // ψ = 0: the critical state line itself
+    plot::Series zero = line_of("ψ = 0 (on the critical state line)", {*f.x.min, *f.x.max}, {0, 0});
+    zero.color = "#888888";
+    zero.dashed = true;
+    zero.width = 1;
+    f.series.push_back(zero);
+  }
+  c.add(file, f);
+}
+
+// State maps: D_r and ψ against Cu. With a D_r sweep over several gradings they show where the
+// response turns from contractive to dilative.
+void state_map_figures(ReportContext& c) {
+  state_map_figure(c, "state_cu.svg", "relative density D_r [-]", &StateInfo::d_r,
+                   "no undrained test has a relative density (no index void ratios in its state record)");
+  state_map_figure(c, "psi_cu.svg", "state parameter ψ [-]", &StateInfo::psi,
+                   "no test has a state parameter (no critical state line)");
 }
 
 // The critical state line of each grading whose tests' state records carry one, with the
