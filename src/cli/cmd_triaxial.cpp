@@ -40,40 +40,48 @@ struct TriaxialArgs {
   bool resume = false, force = false, json = false;
 };
 
-std::string toml_string(const std::string& s) {
-  std::string r = "\"";
-  for (char c : s) {
-    if (c == '"' || c == '\\') r += '\\';
-    r += c;
-  }
-  return r + "\"";
-}
-
-std::string as_study(const TriaxialArgs& a) {
-  std::string s = "[study]\nname = \"triaxial\"\njobs = 1\n\n[materials.m]\n";
-  s += fmt::format("density_kg_per_m3 = {}\nkn_N_per_m = {}\nks_N_per_m = {}\nmu = {}\nmu_wall = {}\ndamping = {}\n"
-                   "density_scale = {}\n\n",
-                   a.density, a.kn, a.ks, a.mu, a.mu_wall, a.damping, a.density_scale);
-  s += fmt::format("[gradings.g]\ncu = {}\nd50_mm = {}\n\n[specimens.s]\ngrading = \"g\"\nmaterial = \"m\"\n", a.cu,
-                   a.d50_mm);
-  s += fmt::format("spheres = {}\nseed = {}\nprep_friction = {}\nmass_scaling_d_mm = {}\n", a.spheres, a.seed,
-                   a.prep_friction, a.mass_scaling_d_mm);
-  if (a.e0 >= 0) s += fmt::format("e0 = {}\n", a.e0);
-  if (a.relative_density >= 0) s += fmt::format("relative_density = {}\n", a.relative_density);
-  if (!a.method.empty()) s += fmt::format("method = \"{}\"\n", a.method);
-  if (a.boundary != "walls") s += "boundary = " + toml_string(a.boundary) + "\n";  // (walls: the default, unwritten)
-  if (!a.specimen.empty()) s += "checkpoint = " + toml_string(a.specimen) + "\n";
-  if (!a.packing.empty()) s += "packing = " + toml_string(a.packing) + "\n";
-  s += fmt::format("\n[consolidation]\nunbalanced_tolerance = {}\n\n[shear]\np0_kPa = {}\nfinal_strain = {}\n"
-                   "output_interval = {}\n",
-                   a.unbalanced_tolerance, a.p0_kpa, a.final_strain, a.output_interval);
-  if (a.inertial > 0) s += fmt::format("inertial_number = {}\n", a.inertial);
-  else s += fmt::format("strain_rate_per_s = {}\n", a.rate > 0 ? a.rate : 1.0);
-  s += "\n[outputs]\nsnapshots = [";
-  for (std::size_t k = 0; k < a.snapshots.size(); ++k) s += fmt::format("{}{}", k ? ", " : "", a.snapshots[k]);
-  s += fmt::format("]\ncontact_network = {}\n\n[tests.triaxial]\nindex = 1\nspecimen = \"s\"\nloading = \"{}\"\n",
-                   a.contacts ? "true" : "false", a.type);
-  return s;
+// The test the options describe, as the study of one test that grainlab study would read (the
+// same reader checks it, so an option and a study key can never disagree): each key is set
+// directly, and a message about it names its option.
+config::Config as_study(const TriaxialArgs& a) {
+  config::Config c = config::Config::empty("grainlab triaxial options");
+  auto from = [](const char* flag) { return std::string(flag); };
+  c.set("study.name", std::string("triaxial"), from("(the study of one test)"));
+  c.set("study.jobs", std::int64_t{1}, from("(the study of one test)"));
+  c.set("materials.m.density_kg_per_m3", a.density, from("--density"));
+  c.set("materials.m.kn_N_per_m", a.kn, from("--kn"));
+  c.set("materials.m.ks_N_per_m", a.ks, from("--ks"));
+  c.set("materials.m.mu", a.mu, from("--mu"));
+  c.set("materials.m.mu_wall", a.mu_wall, from("--mu-wall"));
+  c.set("materials.m.damping", a.damping, from("--damping"));
+  c.set("materials.m.density_scale", a.density_scale, from("--density-scale"));
+  c.set("gradings.g.cu", a.cu, from("--cu"));
+  c.set("gradings.g.d50_mm", a.d50_mm, from("--d50-mm"));
+  const std::string sp = "specimens.s.";
+  c.set(sp + "grading", std::string("g"), from("(the grading of --cu, --d50-mm)"));
+  c.set(sp + "material", std::string("m"), from("(the material of --kn, --ks, --mu, ...)"));
+  c.set(sp + "spheres", static_cast<std::int64_t>(a.spheres), from("--spheres"));
+  c.set(sp + "seed", static_cast<std::int64_t>(a.seed), from("--seed"));
+  c.set(sp + "prep_friction", a.prep_friction, from("--prep-friction"));
+  c.set(sp + "mass_scaling_d_mm", a.mass_scaling_d_mm, from("--mass-scaling-d-mm"));
+  if (a.e0 >= 0) c.set(sp + "e0", a.e0, from("--e0"));
+  if (a.relative_density >= 0) c.set(sp + "relative_density", a.relative_density, from("--relative-density"));
+  if (!a.method.empty()) c.set(sp + "method", a.method, from("--method"));
+  if (a.boundary != "walls") c.set(sp + "boundary", a.boundary, from("--boundary"));  // walls: the default, unset
+  if (!a.specimen.empty()) c.set(sp + "checkpoint", a.specimen, from("--specimen"));
+  if (!a.packing.empty()) c.set(sp + "packing", a.packing, from("--packing"));
+  c.set("consolidation.unbalanced_tolerance", a.unbalanced_tolerance, from("--unbalanced-tolerance"));
+  c.set("shear.p0_kPa", a.p0_kpa, from("--p0-kPa"));
+  c.set("shear.final_strain", a.final_strain, from("--final-strain"));
+  c.set("shear.output_interval", a.output_interval, from("--output-interval"));
+  if (a.inertial > 0) c.set("shear.inertial_number", a.inertial, from("--inertial-number"));
+  else c.set("shear.strain_rate_per_s", a.rate > 0 ? a.rate : 1.0, from("--rate"));
+  c.set("outputs.snapshots", a.snapshots, from("--snapshots"));
+  c.set("outputs.contact_network", a.contacts, from("--contacts"));
+  c.set("tests.triaxial.index", std::int64_t{1}, from("(the study of one test)"));
+  c.set("tests.triaxial.specimen", std::string("s"), from("(the study of one test)"));
+  c.set("tests.triaxial.loading", a.type, from("--type"));
+  return c;
 }
 
 std::filesystem::path default_run_dir(const nlohmann::json& request) {
@@ -96,16 +104,12 @@ int run_triaxial(const TriaxialArgs& a) {
     fmt::print(stderr, "grainlab triaxial: give --rate or --inertial-number, not both\n");
     return exit_bad_input;
   }
-  auto cfg = config::Config::parse(as_study(a), "<grainlab triaxial options>");
-  if (!cfg) {
-    fmt::print(stderr, "grainlab triaxial: {}\n", cfg.error().message);
-    return exit_bad_input;
-  }
-  if (auto r = cfg->apply_overrides(a.sets); !r) {
+  config::Config cfg = as_study(a);
+  if (auto r = cfg.apply_overrides(a.sets); !r) {
     fmt::print(stderr, "grainlab triaxial: {}\n", r.error().message);
     return exit_bad_input;
   }
-  auto def = study::parse_study(*cfg);
+  auto def = study::parse_study(cfg);
   if (!def) {
     fmt::print(stderr, "grainlab triaxial: {}\n", def.error().message);
     return exit_bad_input;

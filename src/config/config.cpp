@@ -241,6 +241,41 @@ Expected<void> Config::apply_override(std::string_view assignment) {
   return {};
 }
 
+namespace {
+template <class T>
+void set_value(toml::table& parent, const std::string& leaf, T&& value) {
+  parent.insert_or_assign(leaf, std::forward<T>(value));
+}
+}  // namespace
+
+Config Config::empty(std::string source_name) {
+  Config c;
+  c.impl_->source = std::move(source_name);
+  return c;
+}
+
+#define GRAINLAB_CONFIG_SET(TYPE, EXPR)                                            \
+  void Config::set(std::string_view key, TYPE value, std::string origin) {         \
+    const std::string k(key);                                                      \
+    set_value(impl_->parent_of(k), split_key(k).back(), EXPR);                     \
+    impl_->override_origin[k] = std::move(origin);                                 \
+    impl_->defaulted.erase(k);                                                     \
+  }
+GRAINLAB_CONFIG_SET(double, value)
+GRAINLAB_CONFIG_SET(std::int64_t, value)
+GRAINLAB_CONFIG_SET(bool, value)
+GRAINLAB_CONFIG_SET(std::string, std::move(value))
+#undef GRAINLAB_CONFIG_SET
+
+void Config::set(std::string_view key, const std::vector<double>& values, std::string origin) {
+  toml::array a;
+  for (double v : values) a.push_back(v);
+  const std::string k(key);
+  set_value(impl_->parent_of(k), split_key(k).back(), std::move(a));
+  impl_->override_origin[k] = std::move(origin);
+  impl_->defaulted.erase(k);
+}
+
 Expected<void> Config::apply_overrides(const std::vector<std::string>& assignments) {
   for (const auto& a : assignments)
     if (auto r = apply_override(a); !r) return r;
@@ -401,7 +436,7 @@ std::vector<std::string> Config::child_names(std::string_view table, bool tables
 Expected<void> Config::check_unknown() const {
   std::string msg;
   for (const auto& k : unknown_keys())
-    msg += (msg.empty() ? "" : "\n") + fmt::format("{}: unknown key '{}'", impl_->where(k), printable(k));
+    msg += fmt::format("{}{}: unknown key '{}'", msg.empty() ? "" : "\n", impl_->where(k), printable(k));
   if (!msg.empty()) return Error{msg};
   return {};
 }

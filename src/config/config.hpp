@@ -71,6 +71,17 @@ class Config {
   Expected<void> apply_override(std::string_view assignment);
   Expected<void> apply_overrides(const std::vector<std::string>& assignments);
 
+  /// Sets one value from a program's own options (grainlab triaxial's flags): no text is
+  /// parsed; `origin` names where it came from in messages ("--kn 3e7"), as "--set …" does for
+  /// an override. Creates tables on the way when needed.
+  void set(std::string_view key, double value, std::string origin);
+  void set(std::string_view key, std::int64_t value, std::string origin);
+  void set(std::string_view key, bool value, std::string origin);
+  void set(std::string_view key, std::string value, std::string origin);
+  void set(std::string_view key, const std::vector<double>& values, std::string origin);
+  /// An empty configuration named `source_name` in messages, to be filled by set().
+  static Config empty(std::string source_name);
+
   /// True if the key is present (file or override). Does not mark it used.
   bool has(std::string_view key) const;
 

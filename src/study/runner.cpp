@@ -167,11 +167,11 @@ void fault_point(const RunOptions& o, const char* point) {
   if (++seen >= o.fault_occurrence) std::_Exit(fault_exit_code);
 }
 
-void flatten(const json& j, const std::string& prefix, std::map<std::string, std::string>& out) {
+void flatten(const json& j, const std::string& prefix, std::map<std::string, json>& out) {
   if (j.is_object() && !j.empty()) {
     for (const auto& [k, v] : j.items()) flatten(v, prefix.empty() ? k : prefix + "." + k, out);
   } else {
-    out[prefix] = j.dump();
+    out[prefix] = j;
   }
 }
 
@@ -186,7 +186,9 @@ bool is_interrupted(const fs::path& dir) {
 }
 
 std::vector<std::string> request_differences(const json& had, const json& asked, std::size_t max_lines) {
-  std::map<std::string, std::string> a, b;
+  // Values compare as JSON values: a number equals the same number written as an integer or a
+  // real (400 and 400.0), as a config file may give either.
+  std::map<std::string, json> a, b;
   flatten(had, "", a);
   flatten(asked, "", b);
   std::vector<std::string> lines;
@@ -196,11 +198,11 @@ std::vector<std::string> request_differences(const json& had, const json& asked,
   };
   for (const auto& [k, v] : a) {
     const auto it = b.find(k);
-    if (it == b.end()) add(k, v, "(not set)");
-    else if (it->second != v) add(k, v, it->second);
+    if (it == b.end()) add(k, v.dump(), "(not set)");
+    else if (it->second != v) add(k, v.dump(), it->second.dump());
   }
   for (const auto& [k, v] : b)
-    if (!a.count(k)) add(k, "(not set)", v);
+    if (!a.count(k)) add(k, "(not set)", v.dump());
   if (n > max_lines) lines.push_back(fmt::format("… and {} more", n - max_lines));
   return lines;
 }

@@ -124,6 +124,31 @@ TEST(Config, OverridesParseTomlValuesAndFallBackToStrings) {
   EXPECT_NE(bad.error().message.find("expected KEY=VALUE"), std::string::npos);
 }
 
+TEST(Config, ValuesSetByAProgramKeepTheirTypesAndNameTheirOrigin) {
+  Config c = Config::empty("grainlab triaxial options");
+  c.set("materials.m.kn_N_per_m", 3e7, "--kn");
+  c.set("specimens.s.spheres", std::int64_t{300}, "--spheres");
+  c.set("outputs.contact_network", true, "--contacts");
+  c.set("tests.t.loading", std::string("CIUC"), "--type");
+  c.set("outputs.snapshots", std::vector<double>{0, 0.05}, "--snapshots");
+  EXPECT_TRUE(c.has("materials.m.kn_N_per_m"));
+  EXPECT_DOUBLE_EQ(V(c.number("materials.m.kn_N_per_m", 0)), 3e7);
+  EXPECT_EQ(V(c.integer("specimens.s.spheres", 0)), 300);
+  EXPECT_TRUE(V(c.boolean("outputs.contact_network", false)));
+  EXPECT_EQ(V(c.string("tests.t.loading", "")), "CIUC");
+  EXPECT_EQ(V(c.numbers("outputs.snapshots", {})), (std::vector<double>{0, 0.05}));
+  EXPECT_EQ(c.origin("materials.m.kn_N_per_m"), "--kn");
+  // An error names the option the value came from, and an override replaces it (and its origin).
+  c.set("materials.m.ks_N_per_m", -1.0, "--ks");
+  auto bad = c.number("materials.m.ks_N_per_m", 1e7, Range::positive());
+  ASSERT_FALSE(bad);
+  EXPECT_EQ(bad.error().message, "--ks: materials.m.ks_N_per_m: expected a number > 0, got -1");
+  ASSERT_TRUE(c.apply_override("materials.m.ks_N_per_m=2e6"));
+  EXPECT_DOUBLE_EQ(V(c.number("materials.m.ks_N_per_m", 1e7, Range::positive())), 2e6);
+  EXPECT_EQ(c.origin("materials.m.ks_N_per_m"), "--set materials.m.ks_N_per_m=2e6");
+  EXPECT_TRUE(c.check_unknown());
+}
+
 TEST(Config, OverrideErrorsNameTheOverride) {
   Config c = parsed();
   ASSERT_TRUE(c.apply_override("specimen.e0=abc"));
