@@ -12,11 +12,19 @@
 #include "config/config.hpp"
 #include "core/hash.hpp"
 #include "core/output_dir.hpp"
+#include "schema/material.hpp"
 #include "study/interrupt.hpp"
 #include "study/study.hpp"
 
 namespace grainlab::cli {
 namespace {
+
+// The material's defaults are the schema's (a study's [materials.NAME] without keys): the study's
+// glass balls, never restated here.
+const schema::MaterialDef kDefaultMaterial{};
+double default_law_value(const char* key) {
+  return std::get<double>(dem::contact_law_params(kDefaultMaterial.particle_law).at(key));
+}
 
 struct TriaxialArgs {
   std::string specimen, packing;
@@ -30,7 +38,9 @@ struct TriaxialArgs {
   std::string cache;
   std::string type = "CIUC";
   double p0_kpa = 400, rate = 0, inertial = 0, final_strain = 0.20, output_interval = 0.002;
-  double kn = 3.0e7, ks = 1.0e7, mu = 0.453, mu_wall = 0.0, damping = 0.628, density = 2500, density_scale = 1;
+  double kn = default_law_value("kn_N_per_m"), ks = default_law_value("ks_N_per_m"), mu = default_law_value("mu");
+  double mu_wall = kDefaultMaterial.mu_wall, damping = kDefaultMaterial.damping;
+  double density = kDefaultMaterial.density_kg_per_m3, density_scale = kDefaultMaterial.density_scale;
   double unbalanced_tolerance = 1e-3;
   std::vector<double> snapshots{0.0, 0.05, 0.10, 0.20};
   bool contacts = false;
