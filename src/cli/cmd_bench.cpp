@@ -13,7 +13,7 @@
 
 #include "cli/command.hpp"
 #include "io/provenance.hpp"
-#include "dem/boundary_control.hpp"
+#include "control/stress_servo.hpp"
 #include "schema/material.hpp"
 #include "packing/servo_compaction.hpp"
 #include "packing/text_packing.hpp"
@@ -234,8 +234,8 @@ int run_bench(const BenchOptions& o) {
       return exit_bad_input;
     }
   }
-  // The servo hold at 400 kPa of the loaded benchmark state (walls or cell: dem::StressServo).
-  auto servo = std::make_shared<dem::StressServo>(dem::StressServo::isotropic(400e3, {0.5, 0.5, 0.0}));
+  // The servo hold at 400 kPa of the loaded benchmark state (walls or cell: control::StressServo).
+  auto servo = std::make_shared<control::StressServo>(control::StressServo::isotropic(400e3, {0.5, 0.5, 0.0}));
   w.clear_hooks();
   w.add_end_of_step_hook([servo](dem::World& wd) { servo->apply(wd); });
   // Warm-up (first rebuild after the thread change, caches), then the timed loop.

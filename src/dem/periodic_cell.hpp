@@ -30,7 +30,7 @@ struct PeriodicCell {
   Mat3 contact_stress;     ///< (1/V)·Σ f ⊗ d over the touching pairs [Pa], compression positive
   /// K_ab = (1/V)·Σ k_c·|d|²·n_a²·n_b² over the touching pairs [Pa], k_c each contact's tangent
   /// normal stiffness: how σ_aa changes with an affine strain ε_bb if every contact were a normal
-  /// spring (no rearrangement), the servo's estimate (dem/cell_servo.hpp). 0 without contacts.
+  /// spring (no rearrangement), the servo's estimate (control/cell_servo.hpp). 0 without contacts.
   Mat3 stiffness;
   int contacts = 0;        ///< touching pairs at t
 

@@ -35,6 +35,7 @@
 #include <filesystem>
 #include <functional>
 #include <span>
+#include <string_view>
 #include <utility>
 #include <vector>
 
@@ -50,6 +51,8 @@ namespace grainlab::dem {
 
 /// What bounds the spheres: six rigid walls, or a periodic cell (no walls; dem/periodic_cell.hpp).
 enum class Boundary : std::int32_t { Walls = 0, Periodic = 1 };
+std::string_view to_string(Boundary b);         ///< "walls" / "periodic"
+Expected<Boundary> parse_boundary(std::string_view s);
 
 struct WorldDef {
   ContactLaw particle_law = LinearSpringCoulomb{};  ///< sphere–sphere contacts
@@ -148,47 +151,6 @@ MeanSizeAndDensity mean_size_and_density(const class World& w);
 /// Inertial time t_i = d̄·sqrt(ρ/σ) at the stress σ [s] (d̄ the number-mean diameter): the time a
 /// grain takes to rearrange under σ, the natural unit for how long a packing must be watched.
 double inertial_time(const class World& w, double stress);
-/// `inertial_times` inertial times at `stress` in whole steps of the world's Δt (rounded up).
-std::uint64_t inertial_window_steps(const class World& w, double stress, double inertial_times);
-
-/// The "settled" end of a servo phase that never meets the unbalanced criterion (SPEC §5 max
-/// ratio): a packing held on target whose void ratio has changed by less than `e_change` over
-/// the last `window` steps. Used by the consolidations as a documented alternative to running
-/// to the step cap; a settled end is always reported as not converged.
-class SettleWatch {
- public:
-  /// window = 0: never settles.
-  SettleWatch(std::uint64_t window, double e_change, double e_start)
-      : window_(window), e_change_(e_change), e_window_(e_start) {}
-  /// Called at every check with the steps done so far, the current e and whether every axis is
-  /// within its stress tolerance; true when the packing has settled.
-  bool settled(std::uint64_t steps, double void_ratio, bool on_target) {
-    if (window_ == 0 || steps - start_ < window_) return false;
-    if (on_target && std::abs(void_ratio - e_window_) < e_change_) return true;
-    start_ = steps;
-    e_window_ = void_ratio;
-    return false;
-  }
-
- private:
-  std::uint64_t window_ = 0;
-  double e_change_ = 0;
-  double e_window_ = 0;
-  std::uint64_t start_ = 0;
-};
-
-/// Volumetric creep rate of a servo phase [1/s], compression positive: −Δe/((1 + e)·Δt) between
-/// the last point of `trace` (steps, e) and the point at least `window` steps before it (or the
-/// first point: then `steps` < window and the rate includes how the phase began), with
-/// Δt = steps·time_step. 0 with fewer than two points. It says whether a packing held at its
-/// stress is at rest, whatever the unbalanced ratio reads. The servo phases measure it over their
-/// settle window, or over creep_window_inertial_times when their settle rule is off.
-inline constexpr double creep_window_inertial_times = 100;
-struct CreepRate {
-  double per_s = 0;
-  std::uint64_t steps = 0;  ///< the span it was measured over
-};
-CreepRate creep_rate(std::span<const std::pair<std::uint64_t, double>> trace, std::uint64_t window, double time_step);
 
 /// One touching contact as seen from outside (for stress/fabric analysis and snapshots).
 struct ContactView {

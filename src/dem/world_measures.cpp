@@ -9,6 +9,14 @@
 
 namespace grainlab::dem {
 
+std::string_view to_string(Boundary b) { return b == Boundary::Periodic ? "periodic" : "walls"; }
+
+Expected<Boundary> parse_boundary(std::string_view s) {
+  if (s == "walls") return Boundary::Walls;
+  if (s == "periodic") return Boundary::Periodic;
+  return make_error("unknown boundary '{}' (expected \"walls\" or \"periodic\")", s);
+}
+
 void World::for_each_contact(const std::function<void(const ContactView&)>& fn) const {
   const std::size_t n = p_.size();
   if (pair_start_.size() != n + 1) return;
@@ -62,20 +70,6 @@ MeanSizeAndDensity mean_size_and_density(const World& w) {
 double inertial_time(const World& w, double stress) {
   const auto [r_mean, rho] = mean_size_and_density(w);
   return stress > 0 ? 2 * r_mean * std::sqrt(rho / stress) : 0;
-}
-
-std::uint64_t inertial_window_steps(const World& w, double stress, double inertial_times) {
-  return static_cast<std::uint64_t>(std::ceil(inertial_times * inertial_time(w, stress) / w.time_step()));
-}
-
-CreepRate creep_rate(std::span<const std::pair<std::uint64_t, double>> trace, std::uint64_t window, double time_step) {
-  if (trace.size() < 2 || !(time_step > 0)) return {};
-  const auto& [s1, e1] = trace.back();
-  std::size_t k = trace.size() - 1;
-  while (k > 0 && s1 - trace[k].first < window) --k;
-  const auto& [s0, e0] = trace[k];
-  if (s1 == s0) return {};
-  return {-(e1 - e0) / ((1 + e0) * static_cast<double>(s1 - s0) * time_step), s1 - s0};
 }
 
 RegionPorosity porosity_in_sphere(const World& w, const Vec3& centre, double radius) {

@@ -4,6 +4,7 @@
 #include <cmath>
 #include <numbers>
 
+#include "control/stop_rules.hpp"
 #include "grading/sampler.hpp"
 #include "packing/random_placement.hpp"
 
@@ -15,13 +16,13 @@ Expected<CompactionReport> compact_isotropically(
   if (!(def.target_stress > 0)) return make_error("target stress must be > 0 Pa, got {}", def.target_stress);
   const auto t0 = std::chrono::steady_clock::now();
   // Proportional servo of the walls or the cell (no integral part), applied after every step.
-  dem::StressServo servo = dem::StressServo::isotropic(def.target_stress, {def.relaxation, def.max_wall_speed, 0.0});
+  control::StressServo servo = control::StressServo::isotropic(def.target_stress, {def.relaxation, def.max_wall_speed, 0.0});
   CompactionReport rep;
   std::uint64_t window = def.settle_window;
   if (window == 0 && def.settle_inertial_times > 0)
-    window = dem::inertial_window_steps(world, def.target_stress, def.settle_inertial_times);
+    window = control::inertial_window_steps(world, def.target_stress, def.settle_inertial_times);
   const double e_start = world.measure().void_ratio;
-  dem::SettleWatch settle(window, def.settle_e_change, e_start);
+  control::SettleWatch settle(window, def.settle_e_change, e_start);
   rep.settle_window = window;
   std::vector<std::pair<std::uint64_t, double>> e_trace{{0, e_start}};
   while (rep.steps < def.max_steps) {
@@ -48,10 +49,10 @@ Expected<CompactionReport> compact_isotropically(
       break;
     }
   }
-  dem::hold_boundary(world);
+  control::hold_boundary(world);
   const std::uint64_t creep_window =
-      window > 0 ? window : dem::inertial_window_steps(world, def.target_stress, dem::creep_window_inertial_times);
-  const auto creep = dem::creep_rate(e_trace, creep_window, world.time_step());
+      window > 0 ? window : control::inertial_window_steps(world, def.target_stress, control::creep_window_inertial_times);
+  const auto creep = control::creep_rate(e_trace, creep_window, world.time_step());
   rep.creep_rate = creep.per_s;
   rep.creep_steps = creep.steps;
   rep.final = world.measure();
@@ -101,7 +102,7 @@ Expected<std::uint64_t> grow_to_stress(dem::World& world, const GrowthDef& def) 
   double cap = def.max_rate;
   std::uint64_t steps = 0;
   for (; steps < def.max_steps; ++steps) {
-    const Vec3 bs = dem::boundary_stress(world);
+    const Vec3 bs = control::boundary_stress(world);
     const double sigma = (bs.x + bs.y + bs.z) / 3.0;
     const double err = (def.target_stress - sigma) / def.target_stress;
     if (steps % def.check_every == 0) {

@@ -1,6 +1,6 @@
 #pragma once
 // Compress a sphere cloud to an isotropic target stress with its boundary under the stress servo
-// (dem::StressServo: the six walls or the periodic cell), and build a dense confined assembly from a grading for the demo and
+// (control::StressServo: the six walls or the periodic cell), and build a dense confined assembly from a grading for the demo and
 // the benchmark. The study's full preparation (radius expansion to a target void ratio, then
 // consolidation) builds on the same pieces.
 #include <atomic>
@@ -9,7 +9,7 @@
 #include <string>
 
 #include "core/expected.hpp"
-#include "dem/boundary_control.hpp"
+#include "control/stress_servo.hpp"
 #include "dem/world.hpp"
 #include "grading/grading.hpp"
 
@@ -46,7 +46,7 @@ struct CompactionReport {
   bool settled = false;                ///< ended by CompactionDef::settle_window
   std::uint64_t settle_window = 0;     ///< the window used [steps] (0: no settle rule)
   /// Volumetric creep rate at the end [1/s], compression positive, over the settle window or,
-  /// with the rule off, 100 inertial times (dem::creep_rate): ≈ 0 for a packing at rest.
+  /// with the rule off, 100 inertial times (control::creep_rate): ≈ 0 for a packing at rest.
   double creep_rate = 0;
   std::uint64_t creep_steps = 0;  ///< the span it was measured over (< the window: a short phase)
   std::uint64_t steps = 0;

@@ -14,6 +14,7 @@
 #include <nlohmann/json.hpp>
 
 #include "core/eta.hpp"
+#include "control/stop_rules.hpp"
 #include "core/output_dir.hpp"
 #include "dem/region_measures.hpp"
 #include "grading/sampler.hpp"
@@ -169,7 +170,7 @@ void fill_facts(SpecimenFacts& f, const dem::World& w, const SpecimenDef& def, c
   f.max_passing_error = c.sample.max_passing_error;
   f.size_scale = c.size_scale;
   f.boundary = std::string(dem::to_string(w.def().boundary));
-  f.box_lengths = {dem::boundary_length(w, 0), dem::boundary_length(w, 1), dem::boundary_length(w, 2)};
+  f.box_lengths = {control::boundary_length(w, 0), control::boundary_length(w, 1), control::boundary_length(w, 2)};
   f.wall_stress = m.boundary_stress;
   f.love_weber_diagonal = {m.love_weber_stress(0, 0), m.love_weber_stress(1, 1), m.love_weber_stress(2, 2)};
   f.p = (m.boundary_stress.x + m.boundary_stress.y + m.boundary_stress.z) / 3.0;
@@ -252,7 +253,7 @@ Expected<std::uint64_t> expand_to_void_ratio(dem::World& world, double e_target,
 Expected<RelaxReport> relax_fixed_walls(dem::World& world, double tolerance, std::uint64_t max_steps,
                                         std::uint64_t check_every) {
   RelaxReport rep;
-  dem::hold_boundary(world);
+  control::hold_boundary(world);
   while (rep.steps < max_steps) {
     if (auto r = world.step(check_every); !r) return r.error();
     rep.steps += check_every;
@@ -629,7 +630,7 @@ Expected<RestCheck> hold_at_constant_volume(dem::World& w, double inertial_times
     return make_error("rest check: inertial_times must be > 0, got {}", inertial_times);
   const auto t0 = std::chrono::steady_clock::now();
   w.clear_hooks();  // the caller's servos: the walls stay where they are
-  dem::hold_boundary(w);
+  control::hold_boundary(w);
   auto mean_wall_stress = [](const dem::Measures& m) { return (m.boundary_stress.x + m.boundary_stress.y + m.boundary_stress.z) / 3.0; };
   const dem::Measures m0 = w.measure();
   RestCheck r;
@@ -637,7 +638,7 @@ Expected<RestCheck> hold_at_constant_volume(dem::World& w, double inertial_times
   r.p_start = mean_wall_stress(m0);
   if (!(r.p_start > 0)) return make_error("rest check: the specimen carries no stress (p = {} Pa)", r.p_start);
   r.sliding_start = m0.sliding_fraction;
-  r.steps = std::max<std::uint64_t>(1, dem::inertial_window_steps(w, r.p_start, inertial_times));
+  r.steps = std::max<std::uint64_t>(1, control::inertial_window_steps(w, r.p_start, inertial_times));
   if (auto s = w.step(r.steps); !s) return s.error();
   const dem::Measures m1 = w.measure();
   r.p_end = mean_wall_stress(m1);
@@ -743,7 +744,7 @@ Expected<IndexVoidRatios> index_void_ratios(const IndexVoidRatioDef& def, const 
     (pass == 0 ? out.e_min_unbalanced : out.e_max_unbalanced) = c->final.unbalanced_max_ratio;
     (pass == 0 ? out.e_min_coordination : out.e_max_coordination) = c->final.coordination_no_rattlers;
     if (pass == 0) {
-      out.box_length = dem::boundary_length(w, 0);
+      out.box_length = control::boundary_length(w, 0);
       double dmax = 0;
       std::vector<double> dd(w.particles().size());
       for (std::size_t k = 0; k < dd.size(); ++k) dmax = std::max(dmax, dd[k] = 2 * w.particles().r[k]);

@@ -12,7 +12,7 @@
 
 #include "analysis/results_json.hpp"
 #include "core/eta.hpp"
-#include "dem/boundary_control.hpp"
+#include "control/stress_servo.hpp"
 #include "core/output_dir.hpp"
 #include "core/text.hpp"
 #include "io/provenance.hpp"
@@ -208,14 +208,14 @@ json specimen_facts(const dem::World& w) {
   const dem::Measures m = w.measure();
   const auto ms = packing::measurement_sphere(w);
   // The size rule (packing::SizeRule, docs/specimens.md §8): is this a sample or a handful of grains?
-  const double side = std::min({dem::boundary_length(w, 0), dem::boundary_length(w, 1), dem::boundary_length(w, 2)});
+  const double side = std::min({control::boundary_length(w, 0), control::boundary_length(w, 1), control::boundary_length(w, 2)});
   // A periodic cell has no wall layer: only the d_max part of the rule applies to it.
   packing::SizeRule rule;
   if (w.periodic()) rule.min_box_over_d50 = 0;
   const auto size = packing::check_size(side, ch.d_max, ch.d50, rule);
   return {{"n_spheres", p.size()},
           {"boundary", dem::to_string(w.def().boundary)},
-          {"box_mm", {dem::boundary_length(w, 0) * 1e3, dem::boundary_length(w, 1) * 1e3, dem::boundary_length(w, 2) * 1e3}},
+          {"box_mm", {control::boundary_length(w, 0) * 1e3, control::boundary_length(w, 1) * 1e3, control::boundary_length(w, 2) * 1e3}},
           {"size",
            {{"box_over_d_max", size.box_over_d_max},
             {"box_over_d50", size.box_over_d50},
@@ -346,7 +346,7 @@ Expected<Specimen> prepare_specimen(const SpecimenSpec& s, const triaxial::Conso
   }
   dem::World& w = *world;
   w.clear_hooks();
-  dem::hold_boundary(w);
+  control::hold_boundary(w);
   std::uint64_t n_checks = 0;
   // The ETA of each consolidation (core/eta.hpp): its clock is restarted before each call.
   PhaseEta eta(c.max_steps);

@@ -12,7 +12,8 @@
 #include <fmt/core.h>
 
 #include "dem/region_measures.hpp"
-#include "dem/boundary_control.hpp"
+#include "control/stress_servo.hpp"
+#include "control/stop_rules.hpp"
 #include "grading/grading.hpp"
 #include "labdata/history.hpp"
 
@@ -63,7 +64,7 @@ Expected<void> ShearDef::validate() const {
 // ---- Consolidation -------------------------------------------------------------------------
 
 namespace {
-dem::ServoGains gains(const ServoSettings& sv) { return {sv.relaxation, sv.max_wall_speed, sv.integral_steps}; }
+control::ServoGains gains(const ServoSettings& sv) { return {sv.relaxation, sv.max_wall_speed, sv.integral_steps}; }
 }  // namespace
 
 Expected<ConsolidationReport> consolidate(dem::World& world, const ConsolidationDef& def,
@@ -73,14 +74,14 @@ Expected<ConsolidationReport> consolidate(dem::World& world, const Consolidation
   // The stress servo of the walls or the cell, with its integral part, at the end of every step
   // (and once before the first, so that the boundary moves from the start).
   world.clear_hooks();
-  auto servo_state = std::make_shared<dem::StressServo>(dem::StressServo::isotropic(def.p0, gains(def.servo)));
-  dem::StressServo& servo = *servo_state;
+  auto servo_state = std::make_shared<control::StressServo>(control::StressServo::isotropic(def.p0, gains(def.servo)));
+  control::StressServo& servo = *servo_state;
   world.add_end_of_step_hook([servo_state](dem::World& w) { servo_state->apply(w); });
   servo.apply(world);
   ConsolidationReport rep;
-  rep.settle_window = dem::inertial_window_steps(world, def.p0, def.settle_inertial_times);
+  rep.settle_window = control::inertial_window_steps(world, def.p0, def.settle_inertial_times);
   const double e_start = world.measure().void_ratio;
-  dem::SettleWatch settle(rep.settle_window, def.settle_e_change, e_start);
+  control::SettleWatch settle(rep.settle_window, def.settle_e_change, e_start);
   while (rep.steps < def.max_steps) {
     if (def.stop && def.stop->load()) {
       world.clear_hooks();
@@ -107,14 +108,14 @@ Expected<ConsolidationReport> consolidate(dem::World& world, const Consolidation
     }
   }
   world.clear_hooks();
-  dem::hold_boundary(world);
+  control::hold_boundary(world);
   {
     std::vector<std::pair<std::uint64_t, double>> e_trace{{0, e_start}};
     for (const auto& pt : rep.trace) e_trace.emplace_back(pt.step, pt.void_ratio);
     const std::uint64_t window = rep.settle_window > 0
                                      ? rep.settle_window
-                                     : dem::inertial_window_steps(world, def.p0, dem::creep_window_inertial_times);
-    const auto creep = dem::creep_rate(e_trace, window, world.time_step());
+                                     : control::inertial_window_steps(world, def.p0, control::creep_window_inertial_times);
+    const auto creep = control::creep_rate(e_trace, window, world.time_step());
     rep.creep_rate = creep.per_s;
     rep.creep_steps = creep.steps;
   }
@@ -190,7 +191,7 @@ HistoryRow ShearTest::measure_row(const dem::World& w, const ShearState& s) {
   const dem::Measures m = w.measure();
   HistoryRow r;
   r.t = w.time() - s.t0;
-  r.eps_a = (s.lz0 - dem::boundary_length(w, 2)) / s.lz0;
+  r.eps_a = (s.lz0 - control::boundary_length(w, 2)) / s.lz0;
   r.eps_v = (s.v0 - w.volume()) / s.v0;
   r.eps_d = r.eps_a - r.eps_v / 3.0;
   r.sigma1 = m.boundary_stress.z;
@@ -265,7 +266,7 @@ double cell_axial_rate(const dem::PeriodicCell& c, const ShearState& s) { return
 // cell) so that a resumed test continues bit-identically.
 void lateral_servo(dem::World& w, ShearState& s) {
   const double axial = w.periodic() ? cell_axial_rate(w.cell(), s) : 0.0;
-  dem::StressServo servo({{{true, s.p0}, {true, s.p0}, {false, 0.0, axial}}},
+  control::StressServo servo({{{true, s.p0}, {true, s.p0}, {false, 0.0, axial}}},
                          {s.relaxation, s.max_wall_speed, s.integral_steps});
   std::copy(std::begin(s.v_integral), std::end(s.v_integral), servo.integral().begin());
   servo.apply(w);
@@ -306,7 +307,7 @@ void ShearTest::install(dem::World& world) {
     } else {
       lateral_servo(w, *st);
     }
-    const double eps = (st->lz0 - dem::boundary_length(w, 2)) / st->lz0;
+    const double eps = (st->lz0 - control::boundary_length(w, 2)) / st->lz0;
     const bool final_done = !rows->empty() && rows->back().eps_a >= st->final_strain;
     if (!final_done && eps >= row_target(*st, st->next_row)) {
       record(*st, *rows, measure_row(w, *st));
@@ -329,9 +330,9 @@ Expected<ShearTest> ShearTest::start(dem::World& world, const ShearDef& def) {
   s.max_wall_speed = def.servo.max_wall_speed;
   s.integral_steps = def.servo.integral_steps;
   s.wall_kn = dem::normal_stiffness(world.def().wall_law, 0.0, 0.0);  // recorded only (linear: k_n; Hertz: 0)
-  s.lx0 = dem::boundary_length(world, 0);
-  s.ly0 = dem::boundary_length(world, 1);
-  s.lz0 = dem::boundary_length(world, 2);
+  s.lx0 = control::boundary_length(world, 0);
+  s.ly0 = control::boundary_length(world, 1);
+  s.lz0 = control::boundary_length(world, 2);
   s.v0 = world.volume();
   const dem::WallBox& b = world.walls();  // (a periodic world's is empty: cx, cy unused there)
   s.cx = 0.5 * (b.lo.x + b.hi.x);
@@ -367,7 +368,7 @@ Expected<ShearTest> ShearTest::start(dem::World& world, const ShearDef& def) {
 }
 
 double ShearTest::eps_a(const dem::World& w) const {
-  return (state_->lz0 - dem::boundary_length(w, 2)) / state_->lz0;
+  return (state_->lz0 - control::boundary_length(w, 2)) / state_->lz0;
 }
 
 std::uint64_t ShearTest::remaining_steps(const dem::World& w) const {

@@ -2,9 +2,9 @@
 #include <atomic>
 // The triaxial protocol (SPEC §7; axis z axial, x and y lateral; compression positive), in the
 // wall box or the periodic cell (dem::World::periodic; the boundary is driven through
-// dem/boundary_control.hpp, so every step below reads the same for both).
+// control/stress_servo.hpp, so every step below reads the same for both).
 //
-//   1. Isotropic consolidation: every axis under the stress servo (dem::StressServo: per step a
+//   1. Isotropic consolidation: every axis under the stress servo (control::StressServo: per step a
 //      wall takes `relaxation` of the displacement A·Δσ/(N_c·k_n) that would remove its stress
 //      error, capped at `max_wall_speed`; a cell axis the strain its affine stiffness estimate
 //      gives, capped at 2·max_wall_speed/L) until every axis is within `stress_tolerance` of p0'
@@ -61,7 +61,7 @@ struct ConsolidationDef {
   ServoSettings servo;
   std::uint64_t max_steps = 50'000'000;
   std::uint64_t check_every = 500;    ///< steps between convergence checks (and trace points)
-  /// The settled end (dem::SettleWatch), for packings that never meet the unbalanced criterion
+  /// The settled end (control::SettleWatch), for packings that never meet the unbalanced criterion
   /// (wide gradings creep at 1e-2–1e-1, docs/specimens.md): done, reported as *not* converged,
   /// when every axis is within stress_tolerance and e has changed by less than settle_e_change
   /// over the last settle_inertial_times inertial times d̄·sqrt(ρ/p0'). Without it such a
@@ -97,7 +97,7 @@ struct ConsolidationReport {
   bool settled = false;          ///< ended by the settle rule instead (not converged)
   std::uint64_t settle_window = 0;  ///< [steps] (0: rule off)
   /// Volumetric creep rate at the end [1/s], compression positive, over the settle window (100
-  /// inertial times when the rule is off): dem::creep_rate of the trace.
+  /// inertial times when the rule is off): control::creep_rate of the trace.
   double creep_rate = 0;
   std::uint64_t creep_steps = 0;  ///< the span it was measured over (< the window: a short phase)
   std::uint64_t steps = 0;

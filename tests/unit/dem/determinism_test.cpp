@@ -4,11 +4,12 @@
 
 #include <filesystem>
 
-#include "dem/cell_servo.hpp"
+#include "control/cell_servo.hpp"
 #include "support/scenes.hpp"
 
 using namespace grainlab;
 using namespace grainlab::dem;
+using namespace grainlab::control;  // the cell servo drives the cells these tests load
 
 namespace {
 

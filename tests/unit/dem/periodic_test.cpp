@@ -7,12 +7,13 @@
 #include <cmath>
 
 #include "core/rng.hpp"
-#include "dem/cell_servo.hpp"
+#include "control/cell_servo.hpp"
 #include "dem/neighbor/pair_search.hpp"
 #include "dem/world.hpp"
 
 using namespace grainlab;
 using namespace grainlab::dem;
+using namespace grainlab::control;  // the cell servo drives the cells these tests load
 
 namespace {
 

@@ -13,7 +13,7 @@
 #include <unistd.h>
 
 #include "support/scratch.hpp"
-#include "dem/boundary_control.hpp"
+#include "control/stress_servo.hpp"
 #include "packing/servo_compaction.hpp"
 #include "study/runner.hpp"
 #include "triaxial/protocol.hpp"
@@ -85,7 +85,7 @@ TEST(PeriodicConsolidation, ReachesP0OnEveryAxis) {
   auto w = dem::World::load_checkpoint(c.path);
   ASSERT_TRUE(w);
   ASSERT_TRUE(w->periodic());
-  const Vec3 s = dem::boundary_stress(*w);
+  const Vec3 s = control::boundary_stress(*w);
   for (int a = 0; a < 3; ++a) EXPECT_NEAR(s[a], p0, 0.005 * p0) << "axis " << a;
   // The cell stays orthorhombic and the void ratio is the cell's.
   EXPECT_EQ(w->cell().h(0, 1), 0.0);

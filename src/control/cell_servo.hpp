@@ -1,5 +1,5 @@
 #pragma once
-// The stress servo of a periodic cell, the analogue of the wall servo (dem/wall_servo.hpp). Per
+// The stress servo of a periodic cell, the analogue of the wall servo (control/wall_servo.hpp). Per
 // step, the stress-controlled axes take `relaxation` of the strain that would remove their
 // stress errors if the contacts were normal springs deforming affinely:
 //     Σ_b K_ab·Δε_b = relaxation·(σ_target,a − σ_aa)     for every controlled axis a,
@@ -16,7 +16,7 @@
 
 #include "dem/periodic_cell.hpp"
 
-namespace grainlab::dem {
+namespace grainlab::control {
 
 /// Per-axis command of a periodic cell for the next step.
 struct CellAxisCommand {
@@ -26,7 +26,7 @@ struct CellAxisCommand {
 };
 
 /// Compressive strain rates for the next step [1/s] (set L_aa = −rate_a).
-inline Vec3 cell_servo_rates(const PeriodicCell& c, const std::array<CellAxisCommand, 3>& cmd, double relaxation,
+inline Vec3 cell_servo_rates(const dem::PeriodicCell& c, const std::array<CellAxisCommand, 3>& cmd, double relaxation,
                              const Vec3& max_rate, double dt) {
   Vec3 rate;
   int idx[3], m = 0;
@@ -77,15 +77,15 @@ inline Vec3 cell_servo_rates(const PeriodicCell& c, const std::array<CellAxisCom
 }
 
 /// Sets the cell's diagonal velocity gradient from compressive rates (off-diagonals zero).
-inline void set_axial_rates(PeriodicCell& c, const Vec3& rate) {
+inline void set_axial_rates(dem::PeriodicCell& c, const Vec3& rate) {
   c.velocity_gradient = Mat3{};
   for (int a = 0; a < 3; ++a) c.velocity_gradient(a, a) = -rate[a];
 }
 
 /// The cap on a cell axis's strain rate that matches a wall servo's cap on each wall's speed:
 /// two walls at max_wall_speed shorten a box of length l at 2·max_wall_speed/l.
-inline Vec3 cell_max_strain_rates(const PeriodicCell& c, double max_wall_speed) {
+inline Vec3 cell_max_strain_rates(const dem::PeriodicCell& c, double max_wall_speed) {
   return {2.0 * max_wall_speed / c.width(0), 2.0 * max_wall_speed / c.width(1), 2.0 * max_wall_speed / c.width(2)};
 }
 
-}  // namespace grainlab::dem
+}  // namespace grainlab::control

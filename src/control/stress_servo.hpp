@@ -1,7 +1,7 @@
 #pragma once
 // Boundary control: what the protocols above the engine (preparation, consolidation, shear) do
 // to a specimen's boundary, written once for both kinds a World can have: the six walls of a
-// WallBox (dem/wall_servo.hpp's face servo) and a periodic cell (dem/cell_servo.hpp's coupled
+// WallBox (control/wall_servo.hpp's face servo) and a periodic cell (control/cell_servo.hpp's coupled
 // strain-rate servo). The protocols ask for a stress per axis, a length, a hold; they never need
 // to know which boundary they drive.
 #include <array>
@@ -10,19 +10,16 @@
 #include "core/expected.hpp"
 #include "dem/world.hpp"
 
-namespace grainlab::dem {
-
-std::string_view to_string(Boundary b);         ///< "walls" / "periodic"
-Expected<Boundary> parse_boundary(std::string_view s);
+namespace grainlab::control {
 
 /// The normal stress each axis carries at the last step [Pa], compression positive: the wall
 /// box's face-pair mean (WallBox::normal_stress), or the cell's contact stress σ_aa. Cheap (no
 /// pass over the contacts): what a servo reads every step.
-Vec3 boundary_stress(const World& w);
+Vec3 boundary_stress(const dem::World& w);
 /// The specimen's length along an axis [m]: the wall box's edge or the cell's width.
-double boundary_length(const World& w, int axis);
+double boundary_length(const dem::World& w, int axis);
 /// Stops the boundary: the walls at rest, the cell's velocity gradient zero.
-void hold_boundary(World& w);
+void hold_boundary(dem::World& w);
 
 /// Gains of the stress servo (SPEC §7): per step the boundary takes `relaxation` of the
 /// correction its stiffness estimate says would remove the stress error, capped at
@@ -55,9 +52,9 @@ class StressServo {
     return StressServo({{{true, target}, {true, target}, {true, target}}}, gains);
   }
 
-  void apply(World& w);
+  void apply(dem::World& w);
   /// Largest |σ_aa − target|/target over the stress-controlled axes, from boundary_stress.
-  double max_relative_error(const World& w) const;
+  double max_relative_error(const dem::World& w) const;
 
   std::array<AxisControl, 3>& axes() { return axes_; }
   const std::array<AxisControl, 3>& axes() const { return axes_; }
@@ -70,4 +67,4 @@ class StressServo {
   std::array<double, 6> integral_{};
 };
 
-}  // namespace grainlab::dem
+}  // namespace grainlab::control

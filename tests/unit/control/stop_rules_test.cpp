@@ -6,12 +6,12 @@
 #include <utility>
 #include <vector>
 
-#include "dem/world.hpp"
+#include "control/stop_rules.hpp"
 
 using namespace grainlab;
-using namespace grainlab::dem;
+using namespace grainlab::control;
 
-TEST(ServoScales, CreepRateIsMinusDeOverOnePlusETimesTime) {
+TEST(StopRules, CreepRateIsMinusDeOverOnePlusETimesTime) {
   const double dt = 1e-8;
   // e falls linearly by 1e-6 per 1000 steps from 0.6: over a 20 000-step window the rate is
   // −Δe/((1 + e_start)·Δt) with e_start the void ratio at the window's start.
@@ -32,7 +32,7 @@ TEST(ServoScales, CreepRateIsMinusDeOverOnePlusETimesTime) {
   EXPECT_EQ(creep_rate(std::span(trace).first(1), 20000, dt).per_s, 0);
 }
 
-TEST(ServoScales, SettleWatchComparesWholeWindows) {
+TEST(StopRules, SettleWatchComparesWholeWindows) {
   SettleWatch off(0, 1e-5, 0.6);
   EXPECT_FALSE(off.settled(1'000'000, 0.6, true));
   SettleWatch w(1000, 1e-5, 0.6);

@@ -1,20 +1,14 @@
-#include "dem/boundary_control.hpp"
+#include "control/stress_servo.hpp"
 
 #include <algorithm>
 #include <cmath>
 
-#include "dem/cell_servo.hpp"
-#include "dem/wall_servo.hpp"
+#include "control/cell_servo.hpp"
+#include "control/wall_servo.hpp"
 
-namespace grainlab::dem {
+namespace grainlab::control {
 
-std::string_view to_string(Boundary b) { return b == Boundary::Periodic ? "periodic" : "walls"; }
-
-Expected<Boundary> parse_boundary(std::string_view s) {
-  if (s == "walls") return Boundary::Walls;
-  if (s == "periodic") return Boundary::Periodic;
-  return make_error("unknown boundary '{}' (expected \"walls\" or \"periodic\")", s);
-}
+using namespace grainlab::dem;  // the engine types this module drives
 
 Vec3 boundary_stress(const World& w) {
   Vec3 s;
@@ -78,4 +72,4 @@ double StressServo::max_relative_error(const World& w) const {
   return e;
 }
 
-}  // namespace grainlab::dem
+}  // namespace grainlab::control
