@@ -146,8 +146,8 @@ Expected<Loaded> read_config(config::Config& c, const fs::path& config_path) {
   GET(d.friction_max, c.number("preparation.friction_max", -1.0, Range::closed(-1, 10)));
   GET(d.compaction.stress_tolerance, c.number("servo.stress_tolerance", 0.005, Range::open(0, 1)));
   GET(d.compaction.unbalanced_tolerance, c.number("servo.unbalanced_tolerance", 1e-3, Range::positive()));
-  GET(d.compaction.relaxation, c.number("servo.relaxation", 0.5, Range::open_closed(0, 1)));
-  GET(d.compaction.max_wall_speed, c.number("servo.max_wall_speed_m_s", 0.5, Range::positive()));
+  GET(d.compaction.servo.relaxation, c.number("servo.relaxation", 0.5, Range::open_closed(0, 1)));
+  GET(d.compaction.servo.max_wall_speed, c.number("servo.max_wall_speed_m_s", 0.5, Range::positive()));
   GET(servo_max, c.integer("servo.max_steps", 5000000, Range::closed(1, 1e11)));
   d.compaction.max_steps = static_cast<std::uint64_t>(servo_max);
   GET(d.compaction.settle_inertial_times, c.number("servo.settle_inertial_times", 100, Range::non_negative()));

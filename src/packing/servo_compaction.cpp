@@ -1,6 +1,5 @@
 #include "packing/servo_compaction.hpp"
 
-#include <chrono>
 #include <cmath>
 #include <numbers>
 
@@ -9,56 +8,6 @@
 #include "packing/random_placement.hpp"
 
 namespace grainlab::packing {
-
-Expected<CompactionReport> compact_isotropically(
-    dem::World& world, const CompactionDef& def,
-    const std::function<void(std::uint64_t, const dem::Measures&)>& progress) {
-  if (!(def.target_stress > 0)) return make_error("target stress must be > 0 Pa, got {}", def.target_stress);
-  const auto t0 = std::chrono::steady_clock::now();
-  // Proportional servo of the walls or the cell (no integral part), applied after every step.
-  control::StressServo servo = control::StressServo::isotropic(def.target_stress, {def.relaxation, def.max_wall_speed, 0.0});
-  CompactionReport rep;
-  std::uint64_t window = def.settle_window;
-  if (window == 0 && def.settle_inertial_times > 0)
-    window = control::inertial_window_steps(world, def.target_stress, def.settle_inertial_times);
-  const double e_start = world.measure().void_ratio;
-  control::SettleWatch settle(window, def.settle_e_change, e_start);
-  rep.settle_window = window;
-  std::vector<std::pair<std::uint64_t, double>> e_trace{{0, e_start}};
-  while (rep.steps < def.max_steps) {
-    for (std::uint64_t k = 0; k < def.check_every; ++k) {
-      if (auto r = world.step(); !r) return r.error();
-      servo.apply(world);
-    }
-    rep.steps += def.check_every;
-    if (def.stop && def.stop->load()) return make_error("interrupted");
-    const dem::Measures m = world.measure();
-    e_trace.emplace_back(rep.steps, m.void_ratio);
-    if (progress) progress(rep.steps, m);
-    if (servo.max_relative_error(world) < def.stress_tolerance &&
-        m.unbalanced_max_ratio < def.unbalanced_tolerance && m.contacts > 0) {
-      rep.converged = true;
-      break;
-    }
-    if (def.stop_void_ratio > 0 && m.void_ratio <= def.stop_void_ratio) {
-      rep.stopped_at_void_ratio = true;
-      break;
-    }
-    if (settle.settled(rep.steps, m.void_ratio, servo.max_relative_error(world) < def.stress_tolerance)) {
-      rep.settled = true;
-      break;
-    }
-  }
-  control::hold_boundary(world);
-  const std::uint64_t creep_window =
-      window > 0 ? window : control::inertial_window_steps(world, def.target_stress, control::creep_window_inertial_times);
-  const auto creep = control::creep_rate(e_trace, creep_window, world.time_step());
-  rep.creep_rate = creep.per_s;
-  rep.creep_steps = creep.steps;
-  rep.final = world.measure();
-  rep.wall_seconds = std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count();
-  return rep;
-}
 
 Expected<RandomCloud> random_cloud(const grading::FamilyDef& grading, std::size_t spheres,
                                    std::uint64_t seed, double solid_fraction) {
@@ -160,7 +109,7 @@ Expected<DenseAssembly> build_dense_assembly(
   if (def.restore_drawn_sizes)
     if (auto r = world->scale_scene(r_before / radius_sum(*world)); !r) return r.error();
   if (auto r = world->set_particle_law(test_law); !r) return r.error();
-  auto rep = compact_isotropically(*world, def.compaction, progress);
+  auto rep = control::consolidate(*world, def.compaction, progress);
   if (!rep) return rep.error();
   return DenseAssembly{std::move(world.value()), *rep};
 }

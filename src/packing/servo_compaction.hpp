@@ -9,55 +9,29 @@
 #include <string>
 
 #include "core/expected.hpp"
-#include "control/stress_servo.hpp"
+#include "control/consolidation.hpp"
 #include "dem/world.hpp"
 #include "grading/grading.hpp"
 
 namespace grainlab::packing {
 
-struct CompactionDef {
-  double target_stress = 400e3;      ///< isotropic target [Pa]
-  double stress_tolerance = 0.005;   ///< done when every axis is within this relative error
-  double unbalanced_tolerance = 1e-3;  ///< ... and the max/mean unbalanced ratio is below this
-  double relaxation = 0.5;           ///< servo relaxation factor [-] in (0, 1]
-  double max_wall_speed = 0.5;       ///< servo speed cap [m/s]
-  std::uint64_t max_steps = 5'000'000;
-  std::uint64_t check_every = 200;   ///< steps between convergence checks
-  /// > 0: also stop (not converged) as soon as the void ratio is at or below this, at a check:
-  /// compaction arrested at a target void ratio (for packings that creep, e.g. frictionless).
-  double stop_void_ratio = 0;
-  /// > 0: also done, "settled" (not converged), when at a check every axis is within
-  /// stress_tolerance and e has changed by less than settle_e_change over the last
-  /// settle_window steps: a packing that creeps on without meeting the unbalanced criterion
-  /// (used for index void ratios, where the quantity sought is the e at which compaction stops).
-  std::uint64_t settle_window = 0;
-  /// > 0 and settle_window = 0: the window is this many inertial times d̄·sqrt(ρ/σ_target) of
-  /// the packing as it is when the compaction starts (dem::inertial_time).
-  double settle_inertial_times = 0;
-  double settle_e_change = 1e-4;
-  /// Set (e.g. by SIGINT/SIGTERM): the compaction ends at its next check with an error
-  /// "interrupted" (the caller keeps nothing of it).
-  const std::atomic<bool>* stop = nullptr;
+/// The preparation's servo phases: the one consolidation loop (control::consolidate) with the
+/// preparation's own numbers, set here once: a check every 200 steps, a cap of 5 M steps, no
+/// settle rule unless asked for (settle_e_change 1e-4 when it is), a proportional servo, and the
+/// first step run with the boundary as the phase finds it. They are what every specimen has been
+/// made with, so they stay (the triaxial consolidation's are control::ConsolidationDef's).
+struct CompactionDef : control::ConsolidationDef {
+  CompactionDef() {
+    check_every = 200;
+    max_steps = 5'000'000;
+    settle_inertial_times = 0;
+    settle_e_change = 1e-4;
+    servo_before_first_step = false;
+    servo.integral_steps = 0;
+  }
 };
 
-struct CompactionReport {
-  bool converged = false;
-  bool stopped_at_void_ratio = false;  ///< ended by CompactionDef::stop_void_ratio
-  bool settled = false;                ///< ended by CompactionDef::settle_window
-  std::uint64_t settle_window = 0;     ///< the window used [steps] (0: no settle rule)
-  /// Volumetric creep rate at the end [1/s], compression positive, over the settle window or,
-  /// with the rule off, 100 inertial times (control::creep_rate): ≈ 0 for a packing at rest.
-  double creep_rate = 0;
-  std::uint64_t creep_steps = 0;  ///< the span it was measured over (< the window: a short phase)
-  std::uint64_t steps = 0;
-  double wall_seconds = 0;
-  dem::Measures final;
-};
-
-/// Runs the servo until converged or max_steps; progress(steps, measures) is called at checks.
-Expected<CompactionReport> compact_isotropically(
-    dem::World& world, const CompactionDef& def,
-    const std::function<void(std::uint64_t, const dem::Measures&)>& progress = {});
+using CompactionReport = control::ConsolidationReport;
 
 /// N spheres drawn from a grading (by number, seeded), placed at random without overlap in a
 /// cube [0, L]³ whose size gives the requested solid fraction.

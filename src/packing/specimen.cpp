@@ -299,14 +299,14 @@ Expected<CompactionReport> compact_with_friction(dem::World& world, double mu_pr
   } else {
     CompactionDef c1 = prep_phase;
     c1.target_stress = stress;
-    auto c = compact_isotropically(world, c1, report("servo"));
+    auto c = control::consolidate(world, c1, report("servo"));
     if (!c) return c.error();
     first = *c;
   }
   if (auto r = world.set_particle_law(test_law); !r) return r.error();
   CompactionDef c2 = compaction;
   c2.target_stress = stress;
-  auto second = compact_isotropically(world, c2, report("servo-restored"));
+  auto second = control::consolidate(world, c2, report("servo-restored"));
   if (!second) return second.error();
   second->steps += first.steps + *grown;
   second->wall_seconds += first.wall_seconds;
@@ -424,7 +424,7 @@ class Preparation {
                          "wall stress {:.0f} kPa", x, *ex, rel->steps, rel->unbalanced,
                          w->measure().boundary_stress.x / 1e3));
     ServoProgress sp;
-    auto c = compact_isotropically(*w, comp, [&](std::uint64_t s, const dem::Measures& m) {
+    auto c = control::consolidate(*w, comp, [&](std::uint64_t s, const dem::Measures& m) {
       const std::string tail = sp.tick("servo", s, m, comp.target_stress, comp, s % 20000 == 0);
       if (!tail.empty())
         say(log, fmt::format("    servo step {}: sigma {:.1f} {:.1f} {:.1f} kPa, e = {:.5f}, unbalanced {:.2e} {}", s,
@@ -723,7 +723,7 @@ Expected<IndexVoidRatios> index_void_ratios(const IndexVoidRatioDef& def, const 
     if (sigma_c > def.stress) {  // unload to the index stress
       CompactionDef unload = comp;
       unload.target_stress = def.stress;
-      auto u = compact_isotropically(w, unload, [&](std::uint64_t s, const dem::Measures& m) { tell("unload", s, m); });
+      auto u = control::consolidate(w, unload, [&](std::uint64_t s, const dem::Measures& m) { tell("unload", s, m); });
       if (!u) return u.error();
       const std::uint64_t before = c->steps;
       *c = *u;

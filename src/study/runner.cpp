@@ -58,7 +58,7 @@ json consolidation_json(const triaxial::ConsolidationReport& r, const triaxial::
                 {"ended", r.converged ? "equilibrium" : r.settled ? "settled" : "step cap"},
                 {"steps", r.steps},
                 {"max_stress_error", r.max_stress_error},
-                {"unbalanced_max", r.unbalanced},
+                {"unbalanced_max", r.final.unbalanced_max_ratio},
                 {"settle_window_steps", r.settle_window},
                 {"creep_rate_per_s", r.creep_rate},
                 {"creep_steps", r.creep_steps},
@@ -93,8 +93,8 @@ Expected<packing::Specimen> prepare_to_e0(const SpecimenSpec& s, const triaxial:
   d.placement_solid_fraction = s.initial_solid_fraction;
   d.compaction.stress_tolerance = c.stress_tolerance;
   d.compaction.unbalanced_tolerance = c.unbalanced_tolerance;
-  d.compaction.relaxation = c.servo.relaxation;
-  d.compaction.max_wall_speed = c.servo.max_wall_speed;
+  d.compaction.servo.relaxation = c.servo.relaxation;
+  d.compaction.servo.max_wall_speed = c.servo.max_wall_speed;
   d.compaction.settle_inertial_times = c.settle_inertial_times;
   d.compaction.settle_e_change = c.settle_e_change;
   d.compaction.stop = c.stop;

@@ -67,64 +67,28 @@ namespace {
 control::ServoGains gains(const ServoSettings& sv) { return {sv.relaxation, sv.max_wall_speed, sv.integral_steps}; }
 }  // namespace
 
+control::ConsolidationDef ConsolidationDef::servo_phase() const {
+  control::ConsolidationDef d;
+  d.target_stress = p0;
+  d.stress_tolerance = stress_tolerance;
+  d.unbalanced_tolerance = unbalanced_tolerance;
+  d.servo = gains(servo);
+  d.max_steps = max_steps;
+  d.check_every = check_every;
+  d.settle_inertial_times = settle_inertial_times;
+  d.settle_e_change = settle_e_change;
+  d.servo_before_first_step = true;  // the boundary moves from the first step
+  d.stop = stop;
+  return d;
+}
+
 Expected<ConsolidationReport> consolidate(dem::World& world, const ConsolidationDef& def,
                                           const ConsolidationProgress& progress) {
   if (auto v = def.validate(); !v) return v.error();
-  const auto t0 = std::chrono::steady_clock::now();
-  // The stress servo of the walls or the cell, with its integral part, at the end of every step
-  // (and once before the first, so that the boundary moves from the start).
-  world.clear_hooks();
-  auto servo_state = std::make_shared<control::StressServo>(control::StressServo::isotropic(def.p0, gains(def.servo)));
-  control::StressServo& servo = *servo_state;
-  world.add_end_of_step_hook([servo_state](dem::World& w) { servo_state->apply(w); });
-  servo.apply(world);
-  ConsolidationReport rep;
-  rep.settle_window = control::inertial_window_steps(world, def.p0, def.settle_inertial_times);
-  const double e_start = world.measure().void_ratio;
-  control::SettleWatch settle(rep.settle_window, def.settle_e_change, e_start);
-  while (rep.steps < def.max_steps) {
-    if (def.stop && def.stop->load()) {
-      world.clear_hooks();
-      return make_error("interrupted");
-    }
-    if (auto r = world.step(def.check_every); !r) {
-      world.clear_hooks();
-      return r.error();
-    }
-    rep.steps += def.check_every;
-    const dem::Measures m = world.measure();
-    ConsolidationPoint pt{rep.steps, {m.boundary_stress.x, m.boundary_stress.y, m.boundary_stress.z}, m.unbalanced_max_ratio,
-                          m.void_ratio};
-    rep.trace.push_back(pt);
-    if (progress) progress(pt);
-    if (servo.max_relative_error(world) < def.stress_tolerance &&
-        m.unbalanced_max_ratio < def.unbalanced_tolerance && m.contacts > 0) {
-      rep.converged = true;
-      break;
-    }
-    if (settle.settled(rep.steps, m.void_ratio, servo.max_relative_error(world) < def.stress_tolerance)) {
-      rep.settled = true;
-      break;
-    }
-  }
-  world.clear_hooks();
-  control::hold_boundary(world);
-  {
-    std::vector<std::pair<std::uint64_t, double>> e_trace{{0, e_start}};
-    for (const auto& pt : rep.trace) e_trace.emplace_back(pt.step, pt.void_ratio);
-    const std::uint64_t window = rep.settle_window > 0
-                                     ? rep.settle_window
-                                     : control::inertial_window_steps(world, def.p0, control::creep_window_inertial_times);
-    const auto creep = control::creep_rate(e_trace, window, world.time_step());
-    rep.creep_rate = creep.per_s;
-    rep.creep_steps = creep.steps;
-  }
-  const dem::Measures m = world.measure();
-  rep.max_stress_error = servo.max_relative_error(world);
-  rep.unbalanced = m.unbalanced_max_ratio;
-  rep.void_ratio = m.void_ratio;
-  rep.wall_seconds = std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count();
-  return rep;
+  control::ConsolidationProgress each_check;
+  if (progress)
+    each_check = [&progress](std::uint64_t s, const dem::Measures& m) { progress(control::consolidation_point(s, m)); };
+  return control::consolidate(world, def.servo_phase(), each_check);
 }
 
 // ---- History -------------------------------------------------------------------------------

@@ -33,6 +33,7 @@
 #include <vector>
 
 #include "core/expected.hpp"
+#include "control/consolidation.hpp"
 #include "dem/world.hpp"
 
 namespace grainlab::triaxial {
@@ -43,8 +44,8 @@ Expected<Drainage> parse_drainage(std::string_view s);  ///< CIDC|drained, CIUC|
 
 /// Wall servo settings (SPEC §7). Gain = relaxation · A / (N_c · k_n · Δt) [m/s per Pa].
 struct ServoSettings {
-  double relaxation = 0.5;       ///< fraction of the estimated correction taken per step [-] in (0, 1]
-  double max_wall_speed = 0.5;   ///< cap on each wall's speed [m/s]
+  double relaxation = control::ServoGains{}.relaxation;         ///< fraction of the estimated correction taken per step [-] in (0, 1]
+  double max_wall_speed = control::ServoGains{}.max_wall_speed; ///< cap on each wall's speed [m/s]
   /// Shear (CIDC lateral walls) only: integral time of the servo in steps; the wall velocity is
   /// v = v_P + v_I with v_I ← v_I + v_P / integral_steps, which removes the steady lag of a
   /// proportional servo behind a dilating specimen (lag ∝ strain rate). 0 = proportional only.
@@ -54,25 +55,24 @@ struct ServoSettings {
 
 // ---- Consolidation -------------------------------------------------------------------------
 
+/// The study's consolidation settings (schema/stages.hpp reads them): the servo phase of
+/// control::consolidate, whose defaults these are, plus the rest check and relaxation the
+/// study runner does after it. servo_phase() is what consolidate() runs.
 struct ConsolidationDef {
-  double p0 = 400e3;                  ///< isotropic target p0' [Pa]
-  double stress_tolerance = 0.005;    ///< every axis within this relative error of p0' [-]
-  double unbalanced_tolerance = 1e-3; ///< max-over-mean unbalanced ratio below this [-]
-  ServoSettings servo;
-  std::uint64_t max_steps = 50'000'000;
-  std::uint64_t check_every = 500;    ///< steps between convergence checks (and trace points)
-  /// The settled end (control::SettleWatch), for packings that never meet the unbalanced criterion
-  /// (wide gradings creep at 1e-2–1e-1, docs/specimens.md): done, reported as *not* converged,
-  /// when every axis is within stress_tolerance and e has changed by less than settle_e_change
-  /// over the last settle_inertial_times inertial times d̄·sqrt(ρ/p0'). Without it such a
-  /// specimen servos to max_steps (hours at Table 2 sizes) with its stresses on target. 0 = off.
-  double settle_inertial_times = 100;
-  double settle_e_change = 1e-5;
+  double p0 = control::ConsolidationDef{}.target_stress;                        ///< isotropic target p0' [Pa]
+  double stress_tolerance = control::ConsolidationDef{}.stress_tolerance;       ///< every axis within this relative error of p0' [-]
+  double unbalanced_tolerance = control::ConsolidationDef{}.unbalanced_tolerance; ///< max-over-mean unbalanced ratio below this [-]
+  ServoSettings servo;  ///< with its integral part (integral_steps = 200) in the consolidation too
+  std::uint64_t max_steps = control::ConsolidationDef{}.max_steps;
+  std::uint64_t check_every = control::ConsolidationDef{}.check_every;  ///< steps between convergence checks (and trace points)
+  /// The settled end (control::SettleWatch; control::ConsolidationDef says when). 0 = off.
+  double settle_inertial_times = control::ConsolidationDef{}.settle_inertial_times;
+  double settle_e_change = control::ConsolidationDef{}.settle_e_change;
   /// After the consolidation the study runner checks that the specimen is at rest: a copy held
-  /// at constant volume for this many inertial times (packing::check_rest_at_constant_volume,
+  /// at constant volume for this many inertial times (control::check_rest_at_constant_volume,
   /// docs/specimens.md §5). 0 = off.
   double rest_check_inertial_times = 10;
-  /// Optional relaxation before the rest check (packing::relax_at_constant_volume): the
+  /// Optional relaxation before the rest check (control::relax_at_constant_volume): the
   /// consolidated specimen is held at constant volume for this many inertial times with the
   /// local damping lowered to relax_damping, then consolidated to p0' again. Off (0) by default:
   /// not part of the study's protocol; for specimens that are not at rest (wide gradings,
@@ -83,35 +83,16 @@ struct ConsolidationDef {
   /// their next check with the error "interrupted" (not an input: never recorded).
   const std::atomic<bool>* stop = nullptr;
   Expected<void> validate() const;
+  /// The servo phase these settings ask for (the boundary set moving before the first step).
+  control::ConsolidationDef servo_phase() const;
 };
 
-struct ConsolidationPoint {
-  std::uint64_t step = 0;
-  double sigma[3] = {0, 0, 0};  ///< wall stresses [Pa]
-  double unbalanced = 0;        ///< max ratio
-  double void_ratio = 0;
-};
-
-struct ConsolidationReport {
-  bool converged = false;        ///< both SPEC §7 criteria met
-  bool settled = false;          ///< ended by the settle rule instead (not converged)
-  std::uint64_t settle_window = 0;  ///< [steps] (0: rule off)
-  /// Volumetric creep rate at the end [1/s], compression positive, over the settle window (100
-  /// inertial times when the rule is off): control::creep_rate of the trace.
-  double creep_rate = 0;
-  std::uint64_t creep_steps = 0;  ///< the span it was measured over (< the window: a short phase)
-  std::uint64_t steps = 0;
-  double max_stress_error = 0;   ///< at the end, relative [-]
-  double unbalanced = 0;         ///< at the end
-  double void_ratio = 0;         ///< at the end (the specimen's e0)
-  double wall_seconds = 0;
-  std::vector<ConsolidationPoint> trace;  ///< one point per check
-};
-
+using ConsolidationPoint = control::ConsolidationPoint;
+using ConsolidationReport = control::ConsolidationReport;
 using ConsolidationProgress = std::function<void(const ConsolidationPoint&)>;
 
-/// Runs the six-wall servo to p0'. Leaves the walls at rest. Not converged within max_steps is
-/// reported (converged = false), not an error.
+/// Runs control::consolidate with def.servo_phase() after validating def. Leaves the boundary
+/// held. Not converged within max_steps is reported (converged = false), not an error.
 Expected<ConsolidationReport> consolidate(dem::World& world, const ConsolidationDef& def,
                                           const ConsolidationProgress& progress = {});
 

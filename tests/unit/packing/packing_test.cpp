@@ -107,7 +107,7 @@ TEST(Compaction, StopsAtTheRequestedVoidRatio) {
   gp::CompactionDef c;
   c.target_stress = 400e3;
   c.stop_void_ratio = 1.5;  // the cloud starts at e = 3 (jams near 1.0): the walls close in
-  auto r = gp::compact_isotropically(w, c);
+  auto r = grainlab::control::consolidate(w, c);
   ASSERT_TRUE(r) << r.error().message;
   EXPECT_TRUE(r->stopped_at_void_ratio);
   EXPECT_FALSE(r->converged);
@@ -132,7 +132,7 @@ TEST(Compaction, SettlesWhenTheVoidRatioStopsChanging) {
     c.settle_window = window;
     c.settle_e_change = 1e-4;
     std::vector<std::pair<std::uint64_t, double>> e_at;
-    auto r = gp::compact_isotropically(w, c, [&](std::uint64_t s, const gd::Measures& m) { e_at.emplace_back(s, m.void_ratio); });
+    auto r = grainlab::control::consolidate(w, c, [&](std::uint64_t s, const gd::Measures& m) { e_at.emplace_back(s, m.void_ratio); });
     EXPECT_TRUE(r) << r.error().message;
     return std::pair{*r, e_at};
   };

@@ -97,7 +97,7 @@ TEST(Consolidation, ReachesP0MonotonicallyWithinTolerances) {
   const ConsolidationReport& r = c.report;
   ASSERT_TRUE(r.converged) << "steps " << r.steps;
   EXPECT_LT(r.max_stress_error, 0.005);
-  EXPECT_LT(r.unbalanced, 1e-2);
+  EXPECT_LT(r.final.unbalanced_max_ratio, 1e-2);
   ASSERT_GE(r.trace.size(), 3u);
   // Monotone: the specimen only compacts (e never rises by more than 1e-4 between checks) and
   // no axis stress overshoots p0' by more than 6 % (an axis of this loose 300-sphere specimen
@@ -164,18 +164,18 @@ TEST(Consolidation, SettlesWhenTheUnbalancedCriterionCannotBeMet) {
   // point per 500-step check). This loose 300-sphere specimen, converged at a ratio of 1e-2,
   // first creeps on: measured e 0.86966 -> 0.85999 before it settles.
   std::cout << "settled after " << settled.steps << " steps (window " << settled.settle_window << "), e "
-            << e_start << " -> " << settled.void_ratio << "\n";
+            << e_start << " -> " << settled.final.void_ratio << "\n";
   const std::uint64_t window_checks = (settled.settle_window + 499) / 500;  // the watch compares whole checks
   ASSERT_GT(settled.trace.size(), window_checks);
   const auto& last = settled.trace.back();
   const auto& before = settled.trace[settled.trace.size() - 1 - window_checks];
   EXPECT_LT(std::abs(last.void_ratio - before.void_ratio), 1e-5 + 1e-12);
-  EXPECT_LE(settled.void_ratio, e_start);
+  EXPECT_LE(settled.final.void_ratio, e_start);
   // The creep rate it reports over that window is bounded by the rule: |Δe| < 1e-5 over it.
   {
     auto w = dem::World::load_checkpoint(consolidated().path);
     ASSERT_TRUE(w);
-    const double bound = 1e-5 / ((1 + settled.void_ratio) * static_cast<double>(settled.settle_window) * w->time_step());
+    const double bound = 1e-5 / ((1 + settled.final.void_ratio) * static_cast<double>(settled.settle_window) * w->time_step());
     EXPECT_LT(std::abs(settled.creep_rate), 1.05 * bound);
   }
   // From the settled state: with the rule on it settles again at the first check that completes
