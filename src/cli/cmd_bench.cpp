@@ -235,7 +235,7 @@ int run_bench(const BenchOptions& o) {
     }
   }
   // The servo hold at 400 kPa of the loaded benchmark state (walls or cell: control::StressServo).
-  auto servo = std::make_shared<control::StressServo>(control::StressServo::isotropic(400e3, {0.5, 0.5, 0.0}));
+  auto servo = std::make_shared<control::StressServo>(control::StressServo::isotropic(400e3, control::ServoGains{}));
   w.clear_hooks();
   w.add_end_of_step_hook([servo](dem::World& wd) { servo->apply(wd); });
   // Warm-up (first rebuild after the thread change, caches), then the timed loop.

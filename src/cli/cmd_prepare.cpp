@@ -212,7 +212,7 @@ int run_prepare(const PrepareOptions& o, const std::string& command_line) {
   j["state"] = study::state_json(ref, f.e0);
   if (loaded->rest_check_inertial_times > 0) {
     // On a copy, before anything is saved: the specimen itself is not moved.
-    auto rc = packing::check_rest_at_constant_volume(spec->world, loaded->rest_check_inertial_times);
+    auto rc = control::check_rest_at_constant_volume(spec->world, loaded->rest_check_inertial_times);
     if (!rc) return fail(rc.error().message, exit_failure);
     j["rest_check"] = nlohmann::json::parse(packing::rest_check_json(*rc));
   }

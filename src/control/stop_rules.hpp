@@ -28,8 +28,11 @@ struct StopRule {
   bool require_contacts = true;
   /// stress_error: a relative error ≥ 0 (the caller picks worst axis or mean).
   bool met(double stress_error, const dem::Measures& m) const {
-    return stress_error < stress_tolerance &&
-           (unbalanced_tolerance <= 0 || m.unbalanced_max_ratio < unbalanced_tolerance) &&
+    return stress_error < stress_tolerance && balanced(m);
+  }
+  /// The unbalanced and contact parts alone (a phase with no stress target).
+  bool balanced(const dem::Measures& m) const {
+    return (unbalanced_tolerance <= 0 || m.unbalanced_max_ratio < unbalanced_tolerance) &&
            (!require_contacts || m.contacts > 0);
   }
 };

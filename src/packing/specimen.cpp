@@ -250,40 +250,20 @@ Expected<std::uint64_t> expand_to_void_ratio(dem::World& world, double e_target,
 }
 
 
-Expected<RelaxReport> relax_fixed_walls(dem::World& world, double tolerance, std::uint64_t max_steps,
-                                        std::uint64_t check_every) {
-  RelaxReport rep;
-  control::hold_boundary(world);
-  while (rep.steps < max_steps) {
-    if (auto r = world.step(check_every); !r) return r.error();
-    rep.steps += check_every;
-    const auto m = world.measure();
-    rep.unbalanced = m.unbalanced_max_ratio;
-    if (m.contacts > 0 && m.unbalanced_max_ratio < tolerance) {
-      rep.converged = true;
-      break;
-    }
-    // No load-bearing network (e_pre looser than jamming): nothing to equilibrate with the
-    // walls fixed; the servo will close the box.
-    if (rep.steps >= 2000 && m.coordination_no_rattlers < 1.0) break;
-  }
-  return rep;
-}
-
 Expected<CompactionReport> compact_with_friction(dem::World& world, double mu_prep, double stress,
-                                                 const GrowthDef& growth, const CompactionDef& prep_phase,
+                                                 const control::GrowthDef& growth, const CompactionDef& prep_phase,
                                                  const CompactionDef& compaction,
                                                  const CompactionProgress& progress) {
   const dem::ContactLaw test_law = world.def().particle_law;
   if (auto r = world.set_particle_law(dem::with_friction(test_law, mu_prep)); !r) return r.error();
-  GrowthDef g = growth;
+  control::GrowthDef g = growth;
   g.target_stress = stress;
   if (!g.stop) g.stop = compaction.stop;  // an interruption ends the growth as it ends the compaction
   // The growth is arrested too where it passes the target: a wide grading compacted with a
   // small μ_prep passes e0 before the stress reaches p0' (Table 2 test 4: e = 0.5305 < 0.539
   // at the end of a μ_prep = 0.05 growth), and growing on would only take the trial denser.
   g.stop_void_ratio = prep_phase.stop_void_ratio;
-  auto grown = grow_to_stress(world, g);
+  auto grown = control::grow_to_stress(world, g);
   if (!grown) return grown.error();
   const dem::Measures after_growth = world.measure();
   if (progress) progress("growth", *grown, after_growth);
@@ -416,7 +396,7 @@ class Preparation {
     auto ex = expand_to_void_ratio(*w, x, def.expansion_rate,
                                    have_ckpt ? std::optional<double>{} : std::optional<double>{snap_e}, on_snap);
     if (!ex) return ex.error();
-    auto rel = relax_fixed_walls(*w, def.relax_unbalanced, def.relax_max_steps, def.check_every);
+    auto rel = control::relax_fixed_walls(*w, def.relax_unbalanced, def.relax_max_steps, def.check_every);
     if (!rel) return rel.error();
     it.relax_steps = rel->steps;
     it.relax_unbalanced = rel->unbalanced;
@@ -456,7 +436,7 @@ class Preparation {
         // velocities are zeroed and the cloud cycled with the walls fixed (as the study method).
         for (auto& v : w->particles_mutable().v) v = Vec3{};
         for (auto& om : w->particles_mutable().w) om = Vec3{};
-        auto rel = relax_fixed_walls(*w, def.relax_unbalanced, def.relax_max_steps, def.check_every);
+        auto rel = control::relax_fixed_walls(*w, def.relax_unbalanced, def.relax_max_steps, def.check_every);
         if (!rel) return rel.error();
         const auto m = w->measure();
         say(log, fmt::format("    loose start: e = {:.4f} after {} expansion steps; fixed-wall cycling {} steps, "
@@ -625,43 +605,7 @@ Expected<Specimen> prepare_specimen(const SpecimenDef& def, const Logger& log) {
   return prep.run(t0);
 }
 
-Expected<RestCheck> hold_at_constant_volume(dem::World& w, double inertial_times) {
-  if (!(inertial_times > 0) || !std::isfinite(inertial_times))
-    return make_error("rest check: inertial_times must be > 0, got {}", inertial_times);
-  const auto t0 = std::chrono::steady_clock::now();
-  w.clear_hooks();  // the caller's servos: the walls stay where they are
-  control::hold_boundary(w);
-  auto mean_wall_stress = [](const dem::Measures& m) { return (m.boundary_stress.x + m.boundary_stress.y + m.boundary_stress.z) / 3.0; };
-  const dem::Measures m0 = w.measure();
-  RestCheck r;
-  r.inertial_times = inertial_times;
-  r.p_start = mean_wall_stress(m0);
-  if (!(r.p_start > 0)) return make_error("rest check: the specimen carries no stress (p = {} Pa)", r.p_start);
-  r.sliding_start = m0.sliding_fraction;
-  r.steps = std::max<std::uint64_t>(1, control::inertial_window_steps(w, r.p_start, inertial_times));
-  if (auto s = w.step(r.steps); !s) return s.error();
-  const dem::Measures m1 = w.measure();
-  r.p_end = mean_wall_stress(m1);
-  r.relaxation = (r.p_start - r.p_end) / r.p_start;
-  r.sliding_end = m1.sliding_fraction;
-  r.wall_seconds = std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count();
-  return r;
-}
-
-Expected<RestCheck> check_rest_at_constant_volume(const dem::World& specimen, double inertial_times) {
-  dem::World w = specimen;  // a copy: the specimen itself is not touched
-  return hold_at_constant_volume(w, inertial_times);
-}
-
-Expected<RestCheck> relax_at_constant_volume(dem::World& w, double inertial_times, double damping) {
-  const double alpha = w.def().local_damping;
-  if (auto r = w.set_local_damping(damping); !r) return make_error("relaxation: {}", r.error().message);
-  auto held = hold_at_constant_volume(w, inertial_times);
-  if (auto r = w.set_local_damping(alpha); !r) return r.error();
-  return held;
-}
-
-std::string rest_check_json(const RestCheck& r) {
+std::string rest_check_json(const control::RestCheck& r) {
   const nlohmann::json j = {{"inertial_times", r.inertial_times},   {"steps", r.steps},
                             {"p_start_kPa", r.p_start / 1e3},       {"p_end_kPa", r.p_end / 1e3},
                             {"relaxation", r.relaxation},           {"sliding_fraction_start", r.sliding_start},
@@ -698,7 +642,7 @@ Expected<IndexVoidRatios> index_void_ratios(const IndexVoidRatioDef& def, const 
         std::max(10000.0, std::ceil(def.settle_inertial_times * t_inertial / w0.time_step())));
     comp.settle_e_change = def.settle_e_change;
   }
-  GrowthDef growth;
+  control::GrowthDef growth;
   growth.inertial_number = def.growth_inertial_number;
   growth.stop = def.stop;
   for (int pass = 0; pass < (def.with_e_max ? 2 : 1); ++pass) {

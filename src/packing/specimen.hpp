@@ -33,6 +33,8 @@
 #include "core/expected.hpp"
 #include "dem/world.hpp"
 #include "grading/grading.hpp"
+#include "control/growth.hpp"
+#include "control/rest.hpp"
 #include "packing/servo_compaction.hpp"
 
 namespace grainlab::packing {
@@ -73,7 +75,7 @@ struct SpecimenDef {
   /// FrictionAdjusted: the void ratio of the loose state the growth starts from (relative to
   /// e0: e0 + this).
   double friction_loose_offset = 0.35;
-  GrowthDef growth;                    ///< FrictionAdjusted: stress-driven growth (target set from p0)
+  control::GrowthDef growth;                    ///< FrictionAdjusted: stress-driven growth (target set from p0)
   /// FrictionAdjusted: the servo phase with μ_prep ends when the stress is within tolerance and
   /// the unbalanced ratio is below this (or after prep_max_steps); the equilibrium that counts
   /// is the one with μ_test restored (CompactionDef tolerances). Frictionless and nearly
@@ -181,16 +183,6 @@ Expected<std::uint64_t> expand_to_void_ratio(dem::World& world, double e_target,
                                              std::optional<double> snapshot_at = {},
                                              const std::function<Expected<void>(dem::World&)>& on_snapshot = {});
 
-/// Cycles with fixed walls until unbalanced_max_ratio < tolerance (with contacts present) or
-/// max_steps. Returns the steps taken and the last ratio.
-struct RelaxReport {
-  std::uint64_t steps = 0;
-  double unbalanced = 0;
-  bool converged = false;
-};
-Expected<RelaxReport> relax_fixed_walls(dem::World& world, double tolerance, std::uint64_t max_steps,
-                                        std::uint64_t check_every);
-
 /// Numerical index void ratios of a grading (SPEC §9, docs/specimens.md §index): e_min by
 /// frictionless isotropic compression, e_max by compression with a high friction from a loose
 /// state, both to a low stress.
@@ -264,7 +256,7 @@ Expected<IndexVoidRatios> index_void_ratios(const IndexVoidRatioDef& def, const 
 /// μ_prep, "servo-restored" with the law's μ).
 using CompactionProgress = std::function<void(const char*, std::uint64_t, const dem::Measures&)>;
 Expected<CompactionReport> compact_with_friction(dem::World& world, double mu_prep, double stress,
-                                                 const GrowthDef& growth, const CompactionDef& prep_phase,
+                                                 const control::GrowthDef& growth, const CompactionDef& prep_phase,
                                                  const CompactionDef& compaction,
                                                  const CompactionProgress& progress = {});
 
@@ -292,32 +284,8 @@ SizeCheck check_size(double shortest_side, double d_max, double d50, const SizeR
 /// whose cubic box meets the rule.
 std::size_t spheres_for_size_rule(double d_max, double d50, double mean_volume, double e, const SizeRule& rule = {});
 
-/// Is a specimen at rest? A copy of it is run for `inertial_times` inertial times d̄·sqrt(ρ/p′)
-/// with its walls held still — the constant volume an undrained test starts from — and the mean
-/// wall stress is compared (docs/specimens.md §7). A packing in equilibrium keeps its stress; one
-/// whose contacts keep sliding at the Coulomb limit loses part of it (Table 2 test 4's specimen:
-/// 13 % in 12.6 t_i). The specimen itself is not touched.
-struct RestCheck {
-  double inertial_times = 0;
-  std::uint64_t steps = 0;
-  double p_start = 0, p_end = 0;            ///< mean wall stress at the start and end [Pa]
-  double relaxation = 0;                    ///< (p_start − p_end)/p_start [-]
-  double sliding_start = 0, sliding_end = 0;  ///< Measures::sliding_fraction [-]
-  double wall_seconds = 0;
-};
-Expected<RestCheck> check_rest_at_constant_volume(const dem::World& specimen, double inertial_times);
-/// The same hold, on the world itself: its hooks are cleared and its walls stopped, and it is
-/// left in the held state.
-Expected<RestCheck> hold_at_constant_volume(dem::World& world, double inertial_times);
-/// Relaxation at constant volume (docs/specimens.md §7): the hold of hold_at_constant_volume with
-/// the local damping lowered to `damping` for its duration (then restored). A specimen that is
-/// not at rest — contacts still sliding, p′ falling at constant volume — reaches the state it is
-/// collapsing towards in fewer steps than under the study's α = 0.628, which only slows the
-/// collapse (Table 2 test 4: 5.5 % of p′ lost in 10 t_i at α = 0.1 against 2.3 % at 0.628, the
-/// same at Δt/4). The caller re-consolidates to p0′ afterwards. A specimen at rest is unchanged.
-Expected<RestCheck> relax_at_constant_volume(dem::World& world, double inertial_times, double damping);
 /// JSON text of a rest check (kPa), as specimen.json and summary.json hold it.
-std::string rest_check_json(const RestCheck& r);
+std::string rest_check_json(const control::RestCheck& r);
 
 // ---- Saving -------------------------------------------------------------------------------
 

@@ -304,10 +304,10 @@ Expected<Specimen> prepare_specimen(const SpecimenSpec& s, const triaxial::Conso
       auto wr = dem::World::create(wdef, spheres, box);
       if (!wr) return wr.error();
       world.emplace(std::move(wr.value()));
-      packing::GrowthDef g;
+      control::GrowthDef g;
       g.target_stress = c.p0;
       g.stop = c.stop;
-      auto grown = packing::grow_to_stress(*world, g);
+      auto grown = control::grow_to_stress(*world, g);
       if (!grown) return make_error("radius growth: {}", grown.error().message);
       if (auto r = world->set_particle_law(s.world.particle_law); !r) return r.error();
       source = {{"source", "built"},
@@ -375,7 +375,7 @@ Expected<Specimen> prepare_specimen(const SpecimenSpec& s, const triaxial::Conso
   json relaxation, reconsolidation;
   if (c.relax_inertial_times > 0) {
     const double e_before = w.measure().void_ratio;
-    auto rx = packing::relax_at_constant_volume(w, c.relax_inertial_times, c.relax_damping);
+    auto rx = control::relax_at_constant_volume(w, c.relax_inertial_times, c.relax_damping);
     if (!rx) return make_error("relaxation: {}", rx.error().message);
     t_phase = Clock::now();
     auto re = triaxial::consolidate(w, c, on_point);
@@ -398,7 +398,7 @@ Expected<Specimen> prepare_specimen(const SpecimenSpec& s, const triaxial::Conso
     facts["reconsolidation"] = reconsolidation;
   }
   if (c.rest_check_inertial_times > 0) {
-    auto rc = packing::check_rest_at_constant_volume(w, c.rest_check_inertial_times);
+    auto rc = control::check_rest_at_constant_volume(w, c.rest_check_inertial_times);
     if (!rc) return make_error("rest check: {}", rc.error().message);
     facts["rest_check"] = json::parse(packing::rest_check_json(*rc));
   }
