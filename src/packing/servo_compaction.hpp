@@ -1,8 +1,9 @@
 #pragma once
-// Compress a sphere cloud to an isotropic target stress with its boundary under the stress servo
-// (control::StressServo: the six walls or the periodic cell), and build a dense confined assembly from a grading for the demo and
-// the benchmark. The study's full preparation (radius expansion to a target void ratio, then
-// consolidation) builds on the same pieces.
+// The preparation's servo numbers (CompactionDef, for control::consolidate), random clouds drawn
+// from a grading, and a dense confined assembly for the demo and the benchmark: a cloud grown to
+// near the target stress (control::grow_to_stress), then consolidated by the stress servo (the
+// six walls or the periodic cell). The study's full preparation (packing/specimen.hpp) builds on
+// the same pieces.
 #include <atomic>
 #include <cstdint>
 #include <functional>
