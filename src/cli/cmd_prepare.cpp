@@ -141,8 +141,8 @@ Expected<Loaded> read_config(config::Config& c, const fs::path& config_path) {
   GET(d.friction_prior_slope, c.number("preparation.friction_prior_slope", 0.22, Range::positive()));
   GET(d.compaction.stress_tolerance, c.number("servo.stress_tolerance", 0.005, Range::open(0, 1)));
   GET(d.compaction.unbalanced_tolerance, c.number("servo.unbalanced_tolerance", 1e-3, Range::positive()));
-  GET(d.compaction.relaxation, c.number("servo.relaxation", 0.5, Range::open_closed(0, 1)));
-  GET(d.compaction.max_wall_speed, c.number("servo.max_wall_speed_m_s", 0.5, Range::positive()));
+  GET(d.compaction.servo.relaxation, c.number("servo.relaxation", 0.5, Range::open_closed(0, 1)));
+  GET(d.compaction.servo.max_wall_speed, c.number("servo.max_wall_speed_m_s", 0.5, Range::positive()));
   GET(servo_max, c.integer("servo.max_steps", 5000000, Range::closed(1, 1e11)));
   d.compaction.max_steps = static_cast<std::uint64_t>(servo_max);
   GET(d.compaction.settle_inertial_times, c.number("servo.settle_inertial_times", 100, Range::non_negative()));
@@ -214,7 +214,7 @@ int run_prepare(const PrepareOptions& o, const std::string& command_line) {
   j["state"] = study::state_json(ref, f.e0);
   if (loaded->rest_check_inertial_times > 0) {
     // On a copy, before anything is saved: the specimen itself is not moved.
-    auto rc = packing::check_rest_at_constant_volume(spec->world, loaded->rest_check_inertial_times);
+    auto rc = control::check_rest_at_constant_volume(spec->world, loaded->rest_check_inertial_times);
     if (!rc) return fail(rc.error().message, exit_failure);
     j["rest_check"] = packing::rest_check_json(*rc);
   }

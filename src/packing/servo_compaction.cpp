@@ -1,63 +1,14 @@
 #include "packing/servo_compaction.hpp"
 
-#include <chrono>
 #include <cmath>
 #include <numbers>
 
+#include "control/growth.hpp"
+#include "control/stop_rules.hpp"
 #include "grading/sampler.hpp"
 #include "packing/random_placement.hpp"
 
 namespace grainlab::packing {
-
-Expected<CompactionReport> compact_isotropically(
-    dem::World& world, const CompactionDef& def,
-    const std::function<void(std::uint64_t, const dem::Measures&)>& progress) {
-  if (!(def.target_stress > 0)) return make_error("target stress must be > 0 Pa, got {}", def.target_stress);
-  const auto t0 = std::chrono::steady_clock::now();
-  // Proportional servo of the walls or the cell (no integral part), applied after every step.
-  dem::StressServo servo = dem::StressServo::isotropic(def.target_stress, {def.relaxation, def.max_wall_speed, 0.0});
-  CompactionReport rep;
-  std::uint64_t window = def.settle_window;
-  if (window == 0 && def.settle_inertial_times > 0)
-    window = dem::inertial_window_steps(world, def.target_stress, def.settle_inertial_times);
-  const double e_start = world.measure().void_ratio;
-  dem::SettleWatch settle(window, def.settle_e_change, e_start);
-  rep.settle_window = window;
-  std::vector<std::pair<std::uint64_t, double>> e_trace{{0, e_start}};
-  while (rep.steps < def.max_steps) {
-    for (std::uint64_t k = 0; k < def.check_every; ++k) {
-      if (auto r = world.step(); !r) return r.error();
-      servo.apply(world);
-    }
-    rep.steps += def.check_every;
-    if (def.stop && def.stop->load()) return make_error("interrupted");
-    const dem::Measures m = world.measure();
-    e_trace.emplace_back(rep.steps, m.void_ratio);
-    if (progress) progress(rep.steps, m);
-    if (servo.max_relative_error(world) < def.stress_tolerance &&
-        m.unbalanced_max_ratio < def.unbalanced_tolerance && m.contacts > 0) {
-      rep.converged = true;
-      break;
-    }
-    if (def.stop_void_ratio > 0 && m.void_ratio <= def.stop_void_ratio) {
-      rep.stopped_at_void_ratio = true;
-      break;
-    }
-    if (settle.settled(rep.steps, m.void_ratio, servo.max_relative_error(world) < def.stress_tolerance)) {
-      rep.settled = true;
-      break;
-    }
-  }
-  dem::hold_boundary(world);
-  const std::uint64_t creep_window =
-      window > 0 ? window : dem::inertial_window_steps(world, def.target_stress, dem::creep_window_inertial_times);
-  const auto creep = dem::creep_rate(e_trace, creep_window, world.time_step());
-  rep.creep_rate = creep.per_s;
-  rep.creep_steps = creep.steps;
-  rep.final = world.measure();
-  rep.wall_seconds = std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count();
-  return rep;
-}
 
 Expected<RandomCloud> random_cloud(const grading::FamilyDef& grading, std::size_t spheres,
                                    std::uint64_t seed, double solid_fraction) {
@@ -86,50 +37,6 @@ Expected<RandomCloud> random_cloud(const grading::GradingCurve& curve, std::size
   return c;
 }
 
-Expected<std::uint64_t> grow_to_stress(dem::World& world, const GrowthDef& def) {
-  if (!(def.target_stress > 0)) return make_error("growth target stress must be > 0 Pa, got {}", def.target_stress);
-  if (!(def.inertial_number >= 0)) return make_error("growth inertial number must be ≥ 0, got {}", def.inertial_number);
-  const dem::ContactLaw& law = world.def().particle_law;
-  // Effective density (density scaling included): growth keeps it, as masses follow the radii.
-  const auto [r_mean0, rho] = dem::mean_size_and_density(world);
-  double r_mean = r_mean0;
-  // Relative radius change per step at the inertial-number cap: g = I·Δt·sqrt(σ/ρ)/d̄.
-  auto quasi_static_rate = [&] {
-    return def.inertial_number * world.time_step() * std::sqrt(def.target_stress / rho) / (2.0 * r_mean);
-  };
-  double gain = 0;  // relative growth per unit relative stress error; 0 = no estimate yet
-  double cap = def.max_rate;
-  std::uint64_t steps = 0;
-  for (; steps < def.max_steps; ++steps) {
-    const Vec3 bs = dem::boundary_stress(world);
-    const double sigma = (bs.x + bs.y + bs.z) / 3.0;
-    const double err = (def.target_stress - sigma) / def.target_stress;
-    if (steps % def.check_every == 0) {
-      if (def.stop && def.stop->load()) return make_error("interrupted");
-      const dem::Measures m = world.measure();
-      if (steps > 0 && std::abs(err) < def.tolerance &&
-          (def.unbalanced_tolerance <= 0 || m.unbalanced_max_ratio < def.unbalanced_tolerance))
-        break;
-      if (def.stop_void_ratio > 0 && m.void_ratio <= def.stop_void_ratio) break;
-      if (sigma > 0.1 * def.target_stress && m.mean_contact_force > 0) {
-        // The mean overlap at the target stress: the mean contact force scaled to it, through the
-        // law (linear: F/k_n; Hertz: its δ(F) for a pair of mean-radius spheres, R* = r̄/2).
-        const double overlap_at_target =
-            dem::overlap_at_force(law, m.mean_contact_force * def.target_stress / sigma, 0.5 * r_mean);
-        gain = def.relaxation * overlap_at_target / (2.0 * r_mean);
-      } else {
-        gain = 0;
-      }
-      cap = def.inertial_number > 0 ? std::min(def.max_rate, quasi_static_rate()) : def.max_rate;
-    }
-    const double rate = gain > 0 ? std::clamp(gain * err, -cap, cap) : std::clamp(cap * err, -cap, cap);
-    if (auto r = world.scale_radii(1.0 + rate); !r) return r.error();
-    r_mean *= 1.0 + rate;
-    if (auto r = world.step(); !r) return r.error();
-  }
-  return steps;
-}
-
 Expected<DenseAssembly> build_dense_assembly(
     const DenseAssemblyDef& def, const std::function<void(std::uint64_t, const dem::Measures&)>& progress) {
   auto cloud = random_cloud(def.grading, def.spheres, def.seed, def.initial_solid_fraction);
@@ -144,7 +51,7 @@ Expected<DenseAssembly> build_dense_assembly(
     wdef.particle_law = dem::with_friction(wdef.particle_law, def.prep_friction);
   auto world = dem::World::create(wdef, spheres, box);
   if (!world) return world.error();
-  GrowthDef g;
+  control::GrowthDef g;
   g.target_stress = def.compaction.target_stress;
   auto radius_sum = [](const dem::World& w) {
     double s = 0;
@@ -152,14 +59,14 @@ Expected<DenseAssembly> build_dense_assembly(
     return s;
   };
   const double r_before = radius_sum(*world);
-  auto grown = grow_to_stress(*world, g);
+  auto grown = control::grow_to_stress(*world, g);
   if (!grown) return grown.error();
   // Growth changed the sphere sizes; scale the jammed scene back so that the assembly has the
   // drawn grading (d50), then let the servo restore the stress.
   if (def.restore_drawn_sizes)
     if (auto r = world->scale_scene(r_before / radius_sum(*world)); !r) return r.error();
   if (auto r = world->set_particle_law(test_law); !r) return r.error();
-  auto rep = compact_isotropically(*world, def.compaction, progress);
+  auto rep = control::consolidate(*world, def.compaction, progress);
   if (!rep) return rep.error();
   return DenseAssembly{std::move(world.value()), *rep};
 }

@@ -1,63 +1,38 @@
 #pragma once
-// Compress a sphere cloud to an isotropic target stress with its boundary under the stress servo
-// (dem::StressServo: the six walls or the periodic cell), and build a dense confined assembly from a grading for the demo and
-// the benchmark. The study's full preparation (radius expansion to a target void ratio, then
-// consolidation) builds on the same pieces.
+// The preparation's servo numbers (CompactionDef, for control::consolidate), random clouds drawn
+// from a grading, and a dense confined assembly for the demo and the benchmark: a cloud grown to
+// near the target stress (control::grow_to_stress), then consolidated by the stress servo (the
+// six walls or the periodic cell). The study's full preparation (packing/specimen.hpp) builds on
+// the same pieces.
 #include <atomic>
 #include <cstdint>
 #include <functional>
 #include <string>
 
 #include "core/expected.hpp"
-#include "dem/boundary_control.hpp"
+#include "control/consolidation.hpp"
 #include "dem/world.hpp"
 #include "grading/grading.hpp"
 
 namespace grainlab::packing {
 
-struct CompactionDef {
-  double target_stress = 400e3;      ///< isotropic target [Pa]
-  double stress_tolerance = 0.005;   ///< done when every axis is within this relative error
-  double unbalanced_tolerance = 1e-3;  ///< ... and the max/mean unbalanced ratio is below this
-  double relaxation = 0.5;           ///< servo relaxation factor [-] in (0, 1]
-  double max_wall_speed = 0.5;       ///< servo speed cap [m/s]
-  std::uint64_t max_steps = 5'000'000;
-  std::uint64_t check_every = 200;   ///< steps between convergence checks
-  /// > 0: also stop (not converged) as soon as the void ratio is at or below this, at a check:
-  /// compaction arrested at a target void ratio (for packings that creep, e.g. frictionless).
-  double stop_void_ratio = 0;
-  /// > 0: also done, "settled" (not converged), when at a check every axis is within
-  /// stress_tolerance and e has changed by less than settle_e_change over the last
-  /// settle_window steps: a packing that creeps on without meeting the unbalanced criterion
-  /// (used for index void ratios, where the quantity sought is the e at which compaction stops).
-  std::uint64_t settle_window = 0;
-  /// > 0 and settle_window = 0: the window is this many inertial times d̄·sqrt(ρ/σ_target) of
-  /// the packing as it is when the compaction starts (dem::inertial_time).
-  double settle_inertial_times = 0;
-  double settle_e_change = 1e-4;
-  /// Set (e.g. by SIGINT/SIGTERM): the compaction ends at its next check with an error
-  /// "interrupted" (the caller keeps nothing of it).
-  const std::atomic<bool>* stop = nullptr;
+/// The preparation's servo phases: the one consolidation loop (control::consolidate) with the
+/// preparation's own numbers, set here once: a check every 200 steps, a cap of 5 M steps, no
+/// settle rule unless asked for (settle_e_change 1e-4 when it is), a proportional servo, and the
+/// first step run with the boundary as the phase finds it. They are what every specimen has been
+/// made with, so they stay (the triaxial consolidation's are control::ConsolidationDef's).
+struct CompactionDef : control::ConsolidationDef {
+  CompactionDef() {
+    check_every = 200;
+    max_steps = 5'000'000;
+    settle_inertial_times = 0;
+    settle_e_change = 1e-4;
+    servo_before_first_step = false;
+    servo.integral_steps = 0;
+  }
 };
 
-struct CompactionReport {
-  bool converged = false;
-  bool stopped_at_void_ratio = false;  ///< ended by CompactionDef::stop_void_ratio
-  bool settled = false;                ///< ended by CompactionDef::settle_window
-  std::uint64_t settle_window = 0;     ///< the window used [steps] (0: no settle rule)
-  /// Volumetric creep rate at the end [1/s], compression positive, over the settle window or,
-  /// with the rule off, 100 inertial times (dem::creep_rate): ≈ 0 for a packing at rest.
-  double creep_rate = 0;
-  std::uint64_t creep_steps = 0;  ///< the span it was measured over (< the window: a short phase)
-  std::uint64_t steps = 0;
-  double wall_seconds = 0;
-  dem::Measures final;
-};
-
-/// Runs the servo until converged or max_steps; progress(steps, measures) is called at checks.
-Expected<CompactionReport> compact_isotropically(
-    dem::World& world, const CompactionDef& def,
-    const std::function<void(std::uint64_t, const dem::Measures&)>& progress = {});
+using CompactionReport = control::ConsolidationReport;
 
 /// N spheres drawn from a grading (by number, seeded), placed at random without overlap in a
 /// cube [0, L]³ whose size gives the requested solid fraction.
@@ -71,43 +46,6 @@ Expected<RandomCloud> random_cloud(const grading::FamilyDef& grading, std::size_
                                    std::uint64_t seed, double solid_fraction);
 Expected<RandomCloud> random_cloud(const grading::GradingCurve& curve, std::size_t spheres,
                                    std::uint64_t seed, double solid_fraction);
-
-/// Grows all radii by one common factor per step, with fixed walls, driven by the stress error
-/// (YADE's "internal compaction"; radii shrink when the stress is above the target). The growth
-/// per step is a stiffness-based estimate, like the wall servo's: with linear springs the mean
-/// wall stress is proportional to the mean overlap δ̄ = F̄/k_n, and a relative radius change g
-/// changes overlaps by about 2·g·r̄, so g = relaxation · err · δ̄_target / (2 r̄), err the relative
-/// stress error and δ̄_target the overlap at the target stress (from the measured mean contact
-/// force scaled to the target); used once the stress exceeds 10 % of the target.
-///
-/// Optionally (inertial_number > 0) the growth is slowed to a quasi-static rate: the rate is
-/// capped so that the inertial number of the growth,
-/// I = ε̇·d̄·sqrt(ρ/σ_target) (ε̇ = g/Δt the strain rate of the radii, d̄ the mean diameter), stays
-/// below `inertial_number`. It matters at low stress, where the stiffness ratio k_n/(σ d) is large:
-/// at max_rate a frictionless 1000-sphere cloud reaches 10 kPa by impacts at φ = 0.46 (and 200
-/// spheres at φ = 0.40), far from jamming; capped at I = 1e-3 (from φ = 0.45 on) it reaches it at
-/// φ = 0.57. At
-/// 400 kPa it makes no difference that matters (docs/specimens.md §3) and costs steps, so it is off
-/// by default. Either way the stress at the end of the growth is partly dynamic: with the walls
-/// and radii then held it relaxes, and the wall servo that follows does the last compaction.
-/// Uniform growth moves every sphere at once, so it compacts a loose cloud much faster than walls
-/// moving across it. Stops when the mean wall stress is within `tolerance` of the target and, if
-/// unbalanced_tolerance > 0, the unbalanced ratio (max/mean) is below it; or, if
-/// stop_void_ratio > 0, as soon as the void ratio is at or below it (a growth arrested where it
-/// passes a target void ratio, below the target stress).
-struct GrowthDef {
-  double target_stress = 400e3;  ///< [Pa]
-  double max_rate = 2e-5;        ///< largest relative radius change per step [-]
-  double inertial_number = 0;    ///< > 0: largest inertial number of the growth [-]; 0: no cap
-  double relaxation = 0.1;       ///< fraction of the estimated correction taken per step [-]
-  double tolerance = 0.05;       ///< stop when |σ_mean − σ_target| < tolerance·σ_target
-  double unbalanced_tolerance = 0;  ///< ... and the max/mean unbalanced ratio below this (0: not checked)
-  std::uint64_t check_every = 100;  ///< steps between estimates of δ̄ and convergence checks
-  std::uint64_t max_steps = 2'000'000;
-  double stop_void_ratio = 0;       ///< > 0: stop at the first check where e ≤ this [-]
-  const std::atomic<bool>* stop = nullptr;  ///< set: the growth ends at its next check, "interrupted"
-};
-Expected<std::uint64_t> grow_to_stress(dem::World& world, const GrowthDef& def);
 
 
 /// A dense, confined assembly: N spheres drawn from a grading, placed at random at a low solid

@@ -14,6 +14,7 @@
 #include <nlohmann/json.hpp>
 
 #include "core/eta.hpp"
+#include "control/stop_rules.hpp"
 #include "core/output_dir.hpp"
 #include "dem/region_measures.hpp"
 #include "grading/sampler.hpp"
@@ -169,7 +170,7 @@ void fill_facts(SpecimenFacts& f, const dem::World& w, const SpecimenDef& def, c
   f.max_passing_error = c.sample.max_passing_error;
   f.size_scale = c.size_scale;
   f.boundary = std::string(dem::to_string(w.def().boundary));
-  f.box_lengths = {dem::boundary_length(w, 0), dem::boundary_length(w, 1), dem::boundary_length(w, 2)};
+  f.box_lengths = {control::boundary_length(w, 0), control::boundary_length(w, 1), control::boundary_length(w, 2)};
   f.wall_stress = m.boundary_stress;
   f.love_weber_diagonal = {m.love_weber_stress(0, 0), m.love_weber_stress(1, 1), m.love_weber_stress(2, 2)};
   f.p = (m.boundary_stress.x + m.boundary_stress.y + m.boundary_stress.z) / 3.0;
@@ -249,40 +250,20 @@ Expected<std::uint64_t> expand_to_void_ratio(dem::World& world, double e_target,
 }
 
 
-Expected<RelaxReport> relax_fixed_walls(dem::World& world, double tolerance, std::uint64_t max_steps,
-                                        std::uint64_t check_every) {
-  RelaxReport rep;
-  dem::hold_boundary(world);
-  while (rep.steps < max_steps) {
-    if (auto r = world.step(check_every); !r) return r.error();
-    rep.steps += check_every;
-    const auto m = world.measure();
-    rep.unbalanced = m.unbalanced_max_ratio;
-    if (m.contacts > 0 && m.unbalanced_max_ratio < tolerance) {
-      rep.converged = true;
-      break;
-    }
-    // No load-bearing network (e_pre looser than jamming): nothing to equilibrate with the
-    // walls fixed; the servo will close the box.
-    if (rep.steps >= 2000 && m.coordination_no_rattlers < 1.0) break;
-  }
-  return rep;
-}
-
 Expected<CompactionReport> compact_with_friction(dem::World& world, double mu_prep, double stress,
-                                                 const GrowthDef& growth, const CompactionDef& prep_phase,
+                                                 const control::GrowthDef& growth, const CompactionDef& prep_phase,
                                                  const CompactionDef& compaction,
                                                  const CompactionProgress& progress) {
   const dem::ContactLaw test_law = world.def().particle_law;
   if (auto r = world.set_particle_law(dem::with_friction(test_law, mu_prep)); !r) return r.error();
-  GrowthDef g = growth;
+  control::GrowthDef g = growth;
   g.target_stress = stress;
   if (!g.stop) g.stop = compaction.stop;  // an interruption ends the growth as it ends the compaction
   // The growth is arrested too where it passes the target: a wide grading compacted with a
   // small μ_prep passes e0 before the stress reaches p0' (Table 2 test 4: e = 0.5305 < 0.539
   // at the end of a μ_prep = 0.05 growth), and growing on would only take the trial denser.
   g.stop_void_ratio = prep_phase.stop_void_ratio;
-  auto grown = grow_to_stress(world, g);
+  auto grown = control::grow_to_stress(world, g);
   if (!grown) return grown.error();
   const dem::Measures after_growth = world.measure();
   if (progress) progress("growth", *grown, after_growth);
@@ -298,14 +279,14 @@ Expected<CompactionReport> compact_with_friction(dem::World& world, double mu_pr
   } else {
     CompactionDef c1 = prep_phase;
     c1.target_stress = stress;
-    auto c = compact_isotropically(world, c1, report("servo"));
+    auto c = control::consolidate(world, c1, report("servo"));
     if (!c) return c.error();
     first = *c;
   }
   if (auto r = world.set_particle_law(test_law); !r) return r.error();
   CompactionDef c2 = compaction;
   c2.target_stress = stress;
-  auto second = compact_isotropically(world, c2, report("servo-restored"));
+  auto second = control::consolidate(world, c2, report("servo-restored"));
   if (!second) return second.error();
   second->steps += first.steps + *grown;
   second->wall_seconds += first.wall_seconds;
@@ -415,7 +396,7 @@ class Preparation {
     auto ex = expand_to_void_ratio(*w, x, def.expansion_rate,
                                    have_ckpt ? std::optional<double>{} : std::optional<double>{snap_e}, on_snap);
     if (!ex) return ex.error();
-    auto rel = relax_fixed_walls(*w, def.relax_unbalanced, def.relax_max_steps, def.check_every);
+    auto rel = control::relax_fixed_walls(*w, def.relax_unbalanced, def.relax_max_steps, def.check_every);
     if (!rel) return rel.error();
     it.relax_steps = rel->steps;
     it.relax_unbalanced = rel->unbalanced;
@@ -423,7 +404,7 @@ class Preparation {
                          "wall stress {:.0f} kPa", x, *ex, rel->steps, rel->unbalanced,
                          w->measure().boundary_stress.x / 1e3));
     ServoProgress sp;
-    auto c = compact_isotropically(*w, comp, [&](std::uint64_t s, const dem::Measures& m) {
+    auto c = control::consolidate(*w, comp, [&](std::uint64_t s, const dem::Measures& m) {
       const std::string tail = sp.tick("servo", s, m, comp.target_stress, comp, s % 20000 == 0);
       if (!tail.empty())
         say(log, fmt::format("    servo step {}: sigma {:.1f} {:.1f} {:.1f} kPa, e = {:.5f}, unbalanced {:.2e} {}", s,
@@ -455,7 +436,7 @@ class Preparation {
         // velocities are zeroed and the cloud cycled with the walls fixed (as the study method).
         for (auto& v : w->particles_mutable().v) v = Vec3{};
         for (auto& om : w->particles_mutable().w) om = Vec3{};
-        auto rel = relax_fixed_walls(*w, def.relax_unbalanced, def.relax_max_steps, def.check_every);
+        auto rel = control::relax_fixed_walls(*w, def.relax_unbalanced, def.relax_max_steps, def.check_every);
         if (!rel) return rel.error();
         const auto m = w->measure();
         say(log, fmt::format("    loose start: e = {:.4f} after {} expansion steps; fixed-wall cycling {} steps, "
@@ -624,43 +605,7 @@ Expected<Specimen> prepare_specimen(const SpecimenDef& def, const Logger& log) {
   return prep.run(t0);
 }
 
-Expected<RestCheck> hold_at_constant_volume(dem::World& w, double inertial_times) {
-  if (!(inertial_times > 0) || !std::isfinite(inertial_times))
-    return make_error("rest check: inertial_times must be > 0, got {}", inertial_times);
-  const auto t0 = std::chrono::steady_clock::now();
-  w.clear_hooks();  // the caller's servos: the walls stay where they are
-  dem::hold_boundary(w);
-  auto mean_wall_stress = [](const dem::Measures& m) { return (m.boundary_stress.x + m.boundary_stress.y + m.boundary_stress.z) / 3.0; };
-  const dem::Measures m0 = w.measure();
-  RestCheck r;
-  r.inertial_times = inertial_times;
-  r.p_start = mean_wall_stress(m0);
-  if (!(r.p_start > 0)) return make_error("rest check: the specimen carries no stress (p = {} Pa)", r.p_start);
-  r.sliding_start = m0.sliding_fraction;
-  r.steps = std::max<std::uint64_t>(1, dem::inertial_window_steps(w, r.p_start, inertial_times));
-  if (auto s = w.step(r.steps); !s) return s.error();
-  const dem::Measures m1 = w.measure();
-  r.p_end = mean_wall_stress(m1);
-  r.relaxation = (r.p_start - r.p_end) / r.p_start;
-  r.sliding_end = m1.sliding_fraction;
-  r.wall_seconds = std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count();
-  return r;
-}
-
-Expected<RestCheck> check_rest_at_constant_volume(const dem::World& specimen, double inertial_times) {
-  dem::World w = specimen;  // a copy: the specimen itself is not touched
-  return hold_at_constant_volume(w, inertial_times);
-}
-
-Expected<RestCheck> relax_at_constant_volume(dem::World& w, double inertial_times, double damping) {
-  const double alpha = w.def().local_damping;
-  if (auto r = w.set_local_damping(damping); !r) return make_error("relaxation: {}", r.error().message);
-  auto held = hold_at_constant_volume(w, inertial_times);
-  if (auto r = w.set_local_damping(alpha); !r) return r.error();
-  return held;
-}
-
-nlohmann::json rest_check_json(const RestCheck& r) {
+nlohmann::json rest_check_json(const control::RestCheck& r) {
   return {{"inertial_times", r.inertial_times},   {"steps", r.steps},
                             {"p_start_kPa", r.p_start / 1e3},       {"p_end_kPa", r.p_end / 1e3},
                             {"relaxation", r.relaxation},           {"sliding_fraction_start", r.sliding_start},
@@ -696,7 +641,7 @@ Expected<IndexVoidRatios> index_void_ratios(const IndexVoidRatioDef& def, const 
         std::max(10000.0, std::ceil(def.settle_inertial_times * t_inertial / w0.time_step())));
     comp.settle_e_change = def.settle_e_change;
   }
-  GrowthDef growth;
+  control::GrowthDef growth;
   growth.inertial_number = def.growth_inertial_number;
   growth.stop = def.stop;
   for (int pass = 0; pass < (def.with_e_max ? 2 : 1); ++pass) {
@@ -721,7 +666,7 @@ Expected<IndexVoidRatios> index_void_ratios(const IndexVoidRatioDef& def, const 
     if (sigma_c > def.stress) {  // unload to the index stress
       CompactionDef unload = comp;
       unload.target_stress = def.stress;
-      auto u = compact_isotropically(w, unload, [&](std::uint64_t s, const dem::Measures& m) { tell("unload", s, m); });
+      auto u = control::consolidate(w, unload, [&](std::uint64_t s, const dem::Measures& m) { tell("unload", s, m); });
       if (!u) return u.error();
       const std::uint64_t before = c->steps;
       *c = *u;
@@ -742,7 +687,7 @@ Expected<IndexVoidRatios> index_void_ratios(const IndexVoidRatioDef& def, const 
     (pass == 0 ? out.e_min_unbalanced : out.e_max_unbalanced) = c->final.unbalanced_max_ratio;
     (pass == 0 ? out.e_min_coordination : out.e_max_coordination) = c->final.coordination_no_rattlers;
     if (pass == 0) {
-      out.box_length = dem::boundary_length(w, 0);
+      out.box_length = control::boundary_length(w, 0);
       double dmax = 0;
       std::vector<double> dd(w.particles().size());
       for (std::size_t k = 0; k < dd.size(); ++k) dmax = std::max(dmax, dd[k] = 2 * w.particles().r[k]);

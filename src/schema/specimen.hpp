@@ -33,7 +33,6 @@
 
 #include "config/config.hpp"
 #include "core/expected.hpp"
-#include "dem/boundary_control.hpp"
 #include "dem/world.hpp"
 
 namespace grainlab::schema {

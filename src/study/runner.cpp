@@ -12,7 +12,7 @@
 
 #include "analysis/results_json.hpp"
 #include "core/eta.hpp"
-#include "dem/boundary_control.hpp"
+#include "control/stress_servo.hpp"
 #include "core/output_dir.hpp"
 #include "core/text.hpp"
 #include "io/provenance.hpp"
@@ -50,7 +50,7 @@ json consolidation_json(const triaxial::ConsolidationReport& r, const triaxial::
                 {"ended", r.converged ? "equilibrium" : r.settled ? "settled" : "step cap"},
                 {"steps", r.steps},
                 {"max_stress_error", r.max_stress_error},
-                {"unbalanced_max", r.unbalanced},
+                {"unbalanced_max", r.final.unbalanced_max_ratio},
                 {"settle_window_steps", r.settle_window},
                 {"creep_rate_per_s", r.creep_rate},
                 {"creep_steps", r.creep_steps},
@@ -85,8 +85,8 @@ Expected<packing::Specimen> prepare_to_e0(const SpecimenSpec& s, const triaxial:
   d.placement_solid_fraction = s.initial_solid_fraction;
   d.compaction.stress_tolerance = c.stress_tolerance;
   d.compaction.unbalanced_tolerance = c.unbalanced_tolerance;
-  d.compaction.relaxation = c.servo.relaxation;
-  d.compaction.max_wall_speed = c.servo.max_wall_speed;
+  d.compaction.servo.relaxation = c.servo.relaxation;
+  d.compaction.servo.max_wall_speed = c.servo.max_wall_speed;
   d.compaction.settle_inertial_times = c.settle_inertial_times;
   d.compaction.settle_e_change = c.settle_e_change;
   d.compaction.stop = c.stop;
@@ -239,14 +239,14 @@ json specimen_facts(const dem::World& w) {
   const dem::Measures m = w.measure();
   const auto ms = packing::measurement_sphere(w);
   // The size rule (packing::SizeRule, docs/specimens.md §8): is this a sample or a handful of grains?
-  const double side = std::min({dem::boundary_length(w, 0), dem::boundary_length(w, 1), dem::boundary_length(w, 2)});
+  const double side = std::min({control::boundary_length(w, 0), control::boundary_length(w, 1), control::boundary_length(w, 2)});
   // A periodic cell has no wall layer: only the d_max part of the rule applies to it.
   packing::SizeRule rule;
   if (w.periodic()) rule.min_box_over_d50 = 0;
   const auto size = packing::check_size(side, ch.d_max, ch.d50, rule);
   return {{"n_spheres", p.size()},
           {"boundary", dem::to_string(w.def().boundary)},
-          {"box_mm", {dem::boundary_length(w, 0) * 1e3, dem::boundary_length(w, 1) * 1e3, dem::boundary_length(w, 2) * 1e3}},
+          {"box_mm", {control::boundary_length(w, 0) * 1e3, control::boundary_length(w, 1) * 1e3, control::boundary_length(w, 2) * 1e3}},
           {"size",
            {{"box_over_d_max", size.box_over_d_max},
             {"box_over_d50", size.box_over_d50},
@@ -335,10 +335,10 @@ Expected<Specimen> prepare_specimen(const SpecimenSpec& s, const triaxial::Conso
       auto wr = dem::World::create(wdef, spheres, box);
       if (!wr) return wr.error();
       world.emplace(std::move(wr.value()));
-      packing::GrowthDef g;
+      control::GrowthDef g;
       g.target_stress = c.p0;
       g.stop = c.stop;
-      auto grown = packing::grow_to_stress(*world, g);
+      auto grown = control::grow_to_stress(*world, g);
       if (!grown) return make_error("radius growth: {}", grown.error().message);
       if (auto r = world->set_particle_law(s.world.particle_law); !r) return r.error();
       source = {{"source", "built"},
@@ -377,7 +377,7 @@ Expected<Specimen> prepare_specimen(const SpecimenSpec& s, const triaxial::Conso
   }
   dem::World& w = *world;
   w.clear_hooks();
-  dem::hold_boundary(w);
+  control::hold_boundary(w);
   std::uint64_t n_checks = 0;
   // The ETA of each consolidation (core/eta.hpp): its clock is restarted before each call.
   PhaseEta eta(c.max_steps);
@@ -406,7 +406,7 @@ Expected<Specimen> prepare_specimen(const SpecimenSpec& s, const triaxial::Conso
   json relaxation, reconsolidation;
   if (c.relax_inertial_times > 0) {
     const double e_before = w.measure().void_ratio;
-    auto rx = packing::relax_at_constant_volume(w, c.relax_inertial_times, c.relax_damping);
+    auto rx = control::relax_at_constant_volume(w, c.relax_inertial_times, c.relax_damping);
     if (!rx) return make_error("relaxation: {}", rx.error().message);
     t_phase = Clock::now();
     auto re = triaxial::consolidate(w, c, on_point);
@@ -428,7 +428,7 @@ Expected<Specimen> prepare_specimen(const SpecimenSpec& s, const triaxial::Conso
     facts["reconsolidation"] = reconsolidation;
   }
   if (c.rest_check_inertial_times > 0) {
-    auto rc = packing::check_rest_at_constant_volume(w, c.rest_check_inertial_times);
+    auto rc = control::check_rest_at_constant_volume(w, c.rest_check_inertial_times);
     if (!rc) return make_error("rest check: {}", rc.error().message);
     facts["rest_check"] = packing::rest_check_json(*rc);
   }
