@@ -18,6 +18,7 @@
 #include "schema/grading.hpp"
 #include "schema/material.hpp"
 #include "schema/specimen.hpp"
+#include "schema/stages.hpp"
 #include "study/specimen_state.hpp"
 #include "study/study.hpp"
 
@@ -45,16 +46,15 @@ struct Loaded {
   schema::SpecimenRecipe recipe;   ///< [specimen] (the study's reader)
 };
 
-// Reads every key (docs/specimens.md); errors name the file, line and key.
-Expected<Loaded> read_config(config::Config& c, const fs::path& config_path) {
-  Loaded L;
-  auto& d = L.def;
 #define GET(var, expr)             \
   {                                \
     auto v_ = (expr);              \
     if (!v_) return v_.error();    \
     var = *v_;                     \
   }
+
+// Keys of earlier prepare configs that a study names otherwise: refused with the new name.
+Expected<void> check_renamed_keys(const config::Config& c) {
   // Keys of earlier prepare configs that a study's material table names otherwise.
   if (auto r = schema::check_renamed(c, {{"specimen.density_kg_m3", "material.density_kg_per_m3"},
                                          {"contact.k_n_N_per_m", "material.kn_N_per_m"},
@@ -65,15 +65,29 @@ Expected<Loaded> read_config(config::Config& c, const fs::path& config_path) {
                                          {"numerics.time_step_safety", "material.time_step_safety"},
                                          {"numerics.density_scale", "material.density_scale"}});
       !r)
-    return r.error();
+    return r;
   // Keys a study's [specimens.NAME] table names otherwise (schema/specimen.hpp).
   if (auto r = schema::check_renamed(c, {{"preparation.e_tolerance", "specimen.e_tolerance"},
                                          {"preparation.friction_max", "specimen.prep_friction_max"},
                                          {"preparation.placement_solid_fraction", "specimen.initial_solid_fraction"},
                                          {"numerics.mass_scaling_d_mm", "specimen.mass_scaling_d_mm"},
-                                         {"specimen.sizing", "specimen.box_mm (> 0: sized by the box; left out: by the grading)"}});
+                                         {"specimen.sizing", "specimen.box_mm (> 0: sized by the box; left out: by the grading)"},
+                                         {"servo.stress_tolerance", "consolidation.stress_tolerance"},
+                                         {"servo.unbalanced_tolerance", "consolidation.unbalanced_tolerance"},
+                                         {"servo.relaxation", "consolidation.servo_relaxation"},
+                                         {"servo.max_wall_speed_m_s", "consolidation.servo_max_wall_speed_m_per_s"},
+                                         {"servo.max_steps", "consolidation.max_steps"},
+                                         {"servo.settle_inertial_times", "consolidation.settle_inertial_times"},
+                                         {"servo.settle_e_change", "consolidation.settle_e_change"},
+                                         {"preparation.rest_check_inertial_times", "consolidation.rest_check_inertial_times"}});
       !r)
-    return r.error();
+    return r;
+  return {};
+}
+
+// [specimen]: a study's specimen recipe (schema/specimen.hpp), and prepare's name and p0′.
+Expected<void> read_specimen_table(config::Config& c, const fs::path& config_path, Loaded& L) {
+  auto& d = L.def;
   GET(L.name, c.string("specimen.name", config_path.stem().string()));
   if (c.has("specimen.state_parameter"))
     return make_error("{}: specimen.state_parameter: a state parameter needs the grading's critical state line, which "
@@ -98,24 +112,12 @@ Expected<Loaded> read_config(config::Config& c, const fs::path& config_path) {
   double p0_kPa = 0;
   GET(p0_kPa, c.number("specimen.p0_kPa", 400, Range::positive()));
   d.p0 = p0_kPa * 1e3;
+  return {};
+}
 
-  // Grading: a sieve CSV (relative to the config file), points or a family (schema/grading.hpp).
-  schema::GradingDef grading;
-  GET(grading, schema::read_grading(c, "grading", config_path.parent_path()));
-  auto curve = grading.make_curve();
-  if (!curve) return make_error("{}: grading: {}", c.origin("grading.cu"), curve.error().message);
-  d.grading = *curve;
-
-  // The material: the same table and keys as a study's [materials.NAME] (schema/material.hpp).
-  schema::MaterialDef material;
-  GET(material, schema::read_material(c, "material"));
-  d.density = material.density_kg_per_m3;
-  schema::apply_material(material, d.world);
-  std::int64_t threads;
-  GET(threads, c.integer("numerics.threads", default_threads, Range::closed(1, max_threads())));
-  d.world.threads = static_cast<int>(threads);
-
-  std::int64_t iters, relax_max, check, servo_max;
+// [preparation]: the knobs of the friction search and of the study's method (prepare's own).
+Expected<void> read_preparation_table(config::Config& c, packing::SpecimenDef& d) {
+  std::int64_t iters, relax_max, check;
   GET(iters, c.integer("preparation.max_iterations", 12, Range::closed(1, 100)));
   d.max_iterations = static_cast<int>(iters);
   GET(d.expansion_rate, c.number("preparation.expansion_rate", 5e-5, Range::open(0, 0.1)));
@@ -139,17 +141,66 @@ Expected<Loaded> read_config(config::Config& c, const fs::path& config_path) {
   GET(d.growth.inertial_number, c.number("preparation.growth_inertial_number", 0.0, Range::closed_open(0, 1)));
   GET(d.friction_first_guess, c.number("preparation.friction_first_guess", 0.05, Range::closed(0, 10)));
   GET(d.friction_prior_slope, c.number("preparation.friction_prior_slope", 0.22, Range::positive()));
-  GET(d.compaction.stress_tolerance, c.number("servo.stress_tolerance", 0.005, Range::open(0, 1)));
-  GET(d.compaction.unbalanced_tolerance, c.number("servo.unbalanced_tolerance", 1e-3, Range::positive()));
-  GET(d.compaction.servo.relaxation, c.number("servo.relaxation", 0.5, Range::open_closed(0, 1)));
-  GET(d.compaction.servo.max_wall_speed, c.number("servo.max_wall_speed_m_s", 0.5, Range::positive()));
-  GET(servo_max, c.integer("servo.max_steps", 5000000, Range::closed(1, 1e11)));
-  d.compaction.max_steps = static_cast<std::uint64_t>(servo_max);
-  GET(d.compaction.settle_inertial_times, c.number("servo.settle_inertial_times", 100, Range::non_negative()));
-  GET(d.compaction.settle_e_change, c.number("servo.settle_e_change", 1e-5, Range::positive()));
-  d.compaction.check_every = d.check_every;
+  return {};
+}
 
-  GET(L.rest_check_inertial_times, c.number("preparation.rest_check_inertial_times", 10, Range::non_negative()));
+// [consolidation]: the preparation's servo and the rest check.
+Expected<void> read_servo_table(config::Config& c, Loaded& L) {
+  auto& d = L.def;
+  // The preparation's servo: the keys of a study's [consolidation] table (schema/stages.hpp), with
+  // the preparation's own defaults (those of every specimen grainlab prepare made so far).
+  triaxial::ConsolidationDef servo;
+  servo.stress_tolerance = 0.005;
+  servo.unbalanced_tolerance = 1e-3;
+  servo.servo.relaxation = d.compaction.servo.relaxation;
+  servo.servo.max_wall_speed = d.compaction.servo.max_wall_speed;
+  servo.servo.integral_steps = d.compaction.servo.integral_steps;  // proportional (packing::CompactionDef)
+  servo.max_steps = 5'000'000;
+  servo.settle_inertial_times = 100;
+  servo.settle_e_change = 1e-5;
+  servo.rest_check_inertial_times = 10;
+  GET(servo, schema::read_consolidation(c, "consolidation", servo));
+  if (servo.relax_inertial_times > 0)
+    return make_error("{}: consolidation.relax_inertial_times: the relaxation before a shear is a study's "
+                      "(docs/specimens.md §7); grainlab prepare saves the specimen as consolidated",
+                      c.origin("consolidation.relax_inertial_times"));
+  d.compaction.stress_tolerance = servo.stress_tolerance;
+  d.compaction.unbalanced_tolerance = servo.unbalanced_tolerance;
+  d.compaction.servo.relaxation = servo.servo.relaxation;
+  d.compaction.servo.max_wall_speed = servo.servo.max_wall_speed;
+  d.compaction.servo.integral_steps = servo.servo.integral_steps;
+  d.compaction.max_steps = servo.max_steps;
+  d.compaction.settle_inertial_times = servo.settle_inertial_times;
+  d.compaction.settle_e_change = servo.settle_e_change;
+  d.compaction.check_every = d.check_every;
+  L.rest_check_inertial_times = servo.rest_check_inertial_times;
+  return {};
+}
+
+// Reads every key (docs/specimens.md); errors name the file, line and key.
+Expected<Loaded> read_config(config::Config& c, const fs::path& config_path) {
+  Loaded L;
+  auto& d = L.def;
+  if (auto r = check_renamed_keys(c); !r) return r.error();
+  if (auto r = read_specimen_table(c, config_path, L); !r) return r.error();
+
+  // Grading: a sieve CSV (relative to the config file), points or a family (schema/grading.hpp).
+  schema::GradingDef grading;
+  GET(grading, schema::read_grading(c, "grading", config_path.parent_path()));
+  auto curve = grading.make_curve();
+  if (!curve) return make_error("{}: grading: {}", c.origin("grading.cu"), curve.error().message);
+  d.grading = *curve;
+
+  // The material: the same table and keys as a study's [materials.NAME] (schema/material.hpp).
+  schema::MaterialDef material;
+  GET(material, schema::read_material(c, "material"));
+  d.density = material.density_kg_per_m3;
+  schema::apply_material(material, d.world);
+  std::int64_t threads;
+  GET(threads, c.integer("numerics.threads", default_threads, Range::closed(1, max_threads())));
+  d.world.threads = static_cast<int>(threads);
+  if (auto r = read_preparation_table(c, d); !r) return r.error();
+  if (auto r = read_servo_table(c, L); !r) return r.error();
   GET(L.lab_e_max, c.optional_number("index.lab_e_max", Range::positive()));
   GET(L.lab_e_min, c.optional_number("index.lab_e_min", Range::positive()));
   GET(L.index, study::read_index_keys(c));
@@ -160,6 +211,7 @@ Expected<Loaded> read_config(config::Config& c, const fs::path& config_path) {
     return make_error("{}: index.lab_e_max: expected a number > index.lab_e_min", c.origin("index.lab_e_max"));
   if (auto r = c.check_unknown(); !r) return r.error();
   // grainlab prepare makes a specimen at a state; a growth specimen (e0 is what it is) is a study's.
+  const schema::SpecimenRecipe& recipe = L.recipe;
   if (!recipe.e0 && !recipe.relative_density)
     return make_error("{}: specimen: give e0 or relative_density (the state grainlab prepare makes the specimen at)",
                       c.source_name());

@@ -32,6 +32,11 @@ printf '[specimen]\nspheres = 100\ne0 = 0.7\n[preparation]\nfriction_max = 0.3\n
 [ $rc -eq 2 ] || fail "renamed: exit $rc"
 grep -q "renamed.toml:5: preparation.friction_max is now specimen.prep_friction_max" "$T/err5" || fail "renamed message: $(cat "$T/err5")"
 
+printf '[specimen]\nspheres = 100\ne0 = 0.7\n[servo]\nmax_wall_speed_m_s = 0.3\n' > "$T/servo.toml"
+"$G" prepare "$T/servo.toml" -o "$T/out7" 2> "$T/err7"; rc=$?
+[ $rc -eq 2 ] || fail "renamed servo key: exit $rc"
+grep -q "servo.toml:5: servo.max_wall_speed_m_s is now consolidation.servo_max_wall_speed_m_per_s" "$T/err7" || fail "renamed servo key message: $(cat "$T/err7")"
+
 # No state: prepare does not pick an e0 of its own.
 printf '[specimen]\nspheres = 100\n' > "$T/nostate.toml"
 "$G" prepare "$T/nostate.toml" -o "$T/out6" 2> "$T/err6"; rc=$?
