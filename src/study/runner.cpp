@@ -268,136 +268,155 @@ json specimen_facts(const dem::World& w) {
             {"d_max_mm", ch.d_max * 1e3}, {"curve", {{"d_mm", dm}, {"passing", pass}}}}}};
 }
 
-Expected<Specimen> prepare_specimen(const SpecimenSpec& s, const triaxial::ConsolidationDef& c,
-                                    const ProgressFn& progress, const std::string& name) {
-  std::optional<dem::World> world;
+namespace {
+
+// A specimen's World before its consolidation, and what made it (summary.json
+// specimen.preparation).
+struct SourcedWorld {
+  dem::World world;
   json source;
-  const auto t0 = Clock::now();
-  auto tell = [&](const std::string& phase, const dem::Measures* m) {
-    if (!progress) return;
-    Progress pr{name, phase, 0, 0, 0, -1, {}};
-    if (m) {
-      const double s3 = 0.5 * (m->wall_stress.x + m->wall_stress.y);
-      pr.q = m->wall_stress.z - s3;
-      pr.p = (m->wall_stress.z + 2 * s3) / 3;
+};
+
+// A note of the preparation as a progress line.
+void note(const ProgressFn& progress, const std::string& name, const std::string& line) {
+  if (!progress) return;
+  Progress pr{name, "specimen", 0, 0, 0, -1, {}};
+  pr.note = line;
+  progress(pr);
+}
+
+// Prepared to its e0 target by packing::prepare_specimen; a target out of reach is a finding
+// (state_not_reached_tag), said in the grading's own terms for a D_r or ψ target.
+Expected<SourcedWorld> prepared_world(const SpecimenSpec& s, const triaxial::ConsolidationDef& c,
+                                      const ProgressFn& progress, const std::string& name) {
+  auto prepared = prepare_to_e0(s, c, [&](const std::string& line) { note(progress, name, line); });
+  if (!prepared) return prepared.error();
+  if (!prepared->facts.e0_within_tolerance) {
+    std::string asked;
+    if (s.state_ref && s.state.kind != StateKind::VoidRatio)
+      asked = fmt::format(" ({} = {} asks for e0 = {:.4f}{})", state_key(s.state.kind), s.state.value, s.target_e0,
+                          s.state_ref->index ? fmt::format(" from e_min {:.4f}, e_max {:.4f}",
+                                                           s.state_ref->index->values.e_min,
+                                                           s.state_ref->index->values.e_max)
+                                             : std::string());
+    return make_error("{}specimen preparation{}: {}", state_not_reached_tag, asked, prepared->facts.limit_note);
+  }
+  json source = packing::facts_json(prepared->facts);
+  source["source"] = "prepared";
+  return SourcedWorld{std::move(prepared->world), std::move(source)};
+}
+
+// One radius growth to p0' with the preparation friction, as packing::build_dense_assembly
+// (sample by number, random placement at a low solid fraction, growth), with per-sphere density
+// for the optional mass scaling of the fines; e0 is what it is.
+Expected<SourcedWorld> grown_world(const SpecimenSpec& s, const triaxial::ConsolidationDef& c) {
+  auto cloud = s.curve ? packing::random_cloud(*s.curve, s.spheres, s.seed, s.initial_solid_fraction)
+                       : packing::random_cloud(s.grading, s.spheres, s.seed, s.initial_solid_fraction);
+  if (!cloud) return cloud.error();
+  const auto& radii = cloud->radii;
+  std::vector<dem::SphereInit> spheres(radii.size());
+  std::size_t scaled = 0;
+  for (std::size_t k = 0; k < radii.size(); ++k) {
+    double rho = s.density;
+    if (s.mass_scaling_d_m > 0 && 2 * radii[k] < s.mass_scaling_d_m) {
+      rho *= std::pow(s.mass_scaling_d_m / (2 * radii[k]), 3);
+      ++scaled;
     }
-    progress(pr);
-  };
+    spheres[k] = {cloud->centres[k], radii[k], rho};
+  }
+  dem::WorldDef wdef = s.world;
+  if (s.prep_friction >= 0) wdef.particle_law = dem::with_friction(wdef.particle_law, s.prep_friction);
+  auto wr = dem::World::create(wdef, spheres, cloud->box);
+  if (!wr) return wr.error();
+  dem::World world = std::move(wr.value());
+  control::GrowthDef g;
+  g.target_stress = c.p0;
+  g.stop = c.stop;
+  auto grown = control::grow_to_stress(world, g);
+  if (!grown) return make_error("radius growth: {}", grown.error().message);
+  if (auto r = world.set_particle_law(s.world.particle_law); !r) return r.error();
+  json source = {{"source", "built"},
+                 {"family", s.curve ? std::string("tabulated") : std::string(grading::family_name(s.grading.family))},
+                 {"target_cu", s.grading.cu},
+                 {"target_d50_mm", s.grading.d50_m * 1e3},
+                 {"seed", s.seed},
+                 {"prep_friction", s.prep_friction},
+                 {"initial_solid_fraction", s.initial_solid_fraction},
+                 {"growth_steps", *grown},
+                 {"mass_scaling_d_mm", s.mass_scaling_d_m * 1e3},
+                 {"mass_scaled_spheres", scaled},
+                 {"sampling_max_passing_error", cloud->max_passing_error}};
+  return SourcedWorld{std::move(world), std::move(source)};
+}
+
+// An imported "x y z r" packing (re-consolidated by the caller).
+Expected<SourcedWorld> packing_world(const SpecimenSpec& s) {
+  packing::PackingChecks checks;
+  checks.max_overlap = s.packing_max_overlap;
+  auto tp = packing::read_text_packing(s.path, checks);
+  if (!tp) return tp.error();
+  std::vector<dem::SphereInit> sp(tp->centres.size());
+  for (std::size_t k = 0; k < sp.size(); ++k) sp[k] = {tp->centres[k], tp->radii[k], s.density};
+  auto w = dem::World::create(s.world, sp, tp->box);
+  if (!w) return make_error("{}: {}", s.path.string(), w.error().message);
+  return SourcedWorld{std::move(w.value()), {{"source", "packing"}, {"file", s.path.string()}}};
+}
+
+Expected<SourcedWorld> source_world(const SpecimenSpec& s, const triaxial::ConsolidationDef& c,
+                                    const ProgressFn& progress, const std::string& name) {
   switch (s.source) {
-    case SpecimenSource::Build: {
-      if (s.method == SpecimenSpec::Method::Prepared) {
-        tell("specimen", nullptr);
-        auto prepared = prepare_to_e0(s, c, [&](const std::string& line) {
-          if (progress) {
-            Progress pr{name, "specimen", 0, 0, 0, -1, {}};
-            pr.note = line;
-            progress(pr);
-          }
-        });
-        if (!prepared) return prepared.error();
-        world.emplace(std::move(prepared->world));
-        source = packing::facts_json(prepared->facts);
-        source["source"] = "prepared";
-        if (!prepared->facts.e0_within_tolerance) {
-          // A D_r or ψ target says what it asked for in the grading's own terms too.
-          std::string asked;
-          if (s.state_ref && s.state.kind != StateKind::VoidRatio)
-            asked = fmt::format(" ({} = {} asks for e0 = {:.4f}{})", state_key(s.state.kind), s.state.value, s.target_e0,
-                                s.state_ref->index ? fmt::format(" from e_min {:.4f}, e_max {:.4f}",
-                                                                 s.state_ref->index->values.e_min,
-                                                                 s.state_ref->index->values.e_max)
-                                                   : std::string());
-          return make_error("{}specimen preparation{}: {}", state_not_reached_tag, asked, prepared->facts.limit_note);
-        }
-        break;
-      }
-      // As packing::build_dense_assembly (sample by number, random placement at a low solid
-      // fraction, radius growth to near p0', compaction by the wall servo), with per-sphere
-      // density for the optional mass scaling of the fines.
-      tell("specimen", nullptr);
-      auto cloud = s.curve ? packing::random_cloud(*s.curve, s.spheres, s.seed, s.initial_solid_fraction)
-                           : packing::random_cloud(s.grading, s.spheres, s.seed, s.initial_solid_fraction);
-      if (!cloud) return cloud.error();
-      const auto& radii = cloud->radii;
-      const dem::WallBox& box = cloud->box;
-      std::vector<dem::SphereInit> spheres(radii.size());
-      std::size_t scaled = 0;
-      for (std::size_t k = 0; k < radii.size(); ++k) {
-        double rho = s.density;
-        if (s.mass_scaling_d_m > 0 && 2 * radii[k] < s.mass_scaling_d_m) {
-          rho *= std::pow(s.mass_scaling_d_m / (2 * radii[k]), 3);
-          ++scaled;
-        }
-        spheres[k] = {cloud->centres[k], radii[k], rho};
-      }
-      dem::WorldDef wdef = s.world;
-      if (s.prep_friction >= 0) wdef.particle_law = dem::with_friction(wdef.particle_law, s.prep_friction);
-      auto wr = dem::World::create(wdef, spheres, box);
-      if (!wr) return wr.error();
-      world.emplace(std::move(wr.value()));
-      control::GrowthDef g;
-      g.target_stress = c.p0;
-      g.stop = c.stop;
-      auto grown = control::grow_to_stress(*world, g);
-      if (!grown) return make_error("radius growth: {}", grown.error().message);
-      if (auto r = world->set_particle_law(s.world.particle_law); !r) return r.error();
-      source = {{"source", "built"},
-                {"family", s.curve ? std::string("tabulated") : std::string(grading::family_name(s.grading.family))},
-                {"target_cu", s.grading.cu},
-                {"target_d50_mm", s.grading.d50_m * 1e3},
-                {"seed", s.seed},
-                {"prep_friction", s.prep_friction},
-                {"initial_solid_fraction", s.initial_solid_fraction},
-                {"growth_steps", *grown},
-                {"mass_scaling_d_mm", s.mass_scaling_d_m * 1e3},
-                {"mass_scaled_spheres", scaled},
-                {"sampling_max_passing_error", cloud->max_passing_error}};
-      break;
-    }
+    case SpecimenSource::Build:
+      if (progress) progress({name, "specimen", 0, 0, 0, -1, {}});
+      return s.method == SpecimenSpec::Method::Prepared ? prepared_world(s, c, progress, name) : grown_world(s, c);
     case SpecimenSource::Checkpoint: {
       auto w = dem::World::load_checkpoint(s.path);
       if (!w) return w.error();
-      world.emplace(std::move(w.value()));
-      source = {{"source", "checkpoint"}, {"file", s.path.string()}};
-      break;
+      return SourcedWorld{std::move(w.value()), {{"source", "checkpoint"}, {"file", s.path.string()}}};
     }
-    case SpecimenSource::Packing: {
-      packing::PackingChecks checks;
-      checks.max_overlap = s.packing_max_overlap;
-      auto tp = packing::read_text_packing(s.path, checks);
-      if (!tp) return tp.error();
-      std::vector<dem::SphereInit> sp(tp->centres.size());
-      for (std::size_t k = 0; k < sp.size(); ++k) sp[k] = {tp->centres[k], tp->radii[k], s.density};
-      auto w = dem::World::create(s.world, sp, tp->box);
-      if (!w) return make_error("{}: {}", s.path.string(), w.error().message);
-      world.emplace(std::move(w.value()));
-      source = {{"source", "packing"}, {"file", s.path.string()}};
-      break;
-    }
+    case SpecimenSource::Packing: return packing_world(s);
   }
-  dem::World& w = *world;
+  return make_error("unknown specimen source");
+}
+
+// Progress lines of a consolidation: what is converging against its goal (SPEC §7: every axis
+// within the stress tolerance of p0', the unbalanced ratio below its tolerance) and the step cap,
+// every 40 checks, with an ETA whose clock restart() sets at the start of each consolidation.
+struct ConsolidationProgress {
+  const triaxial::ConsolidationDef& c;
+  const ProgressFn& progress;
+  const std::string& name;
+  PhaseEta eta{c.max_steps};
+  Clock::time_point t_phase = Clock::now();
+  std::uint64_t n_checks = 0;
+
+  void restart() { t_phase = Clock::now(); }
+  void operator()(const triaxial::ConsolidationPoint& pt) {
+    if (++n_checks % 40 != 0 || !progress) return;
+    double worst = 0;
+    for (double sg : pt.sigma) worst = std::max(worst, std::abs(sg - c.p0) / c.p0);
+    eta.update(pt.step, seconds_since(t_phase), {worst / c.stress_tolerance, pt.unbalanced / c.unbalanced_tolerance});
+    Progress pr{name, "consolidation", 0, 0, 0, -1,
+                fmt::format("consolidation step {}: p' = {:.1f} kPa (goal {:.0f} kPa; worst axis {:.2f} %, goal "
+                            "{:.2f} %), unbalanced {:.2e} (goal {:.0e}), e = {:.4f}; cap {} steps; {}",
+                            pt.step, (pt.sigma[0] + pt.sigma[1] + pt.sigma[2]) / 3e3, c.p0 / 1e3, 100 * worst,
+                            100 * c.stress_tolerance, pt.unbalanced, c.unbalanced_tolerance, pt.void_ratio,
+                            c.max_steps, eta.text())};
+    progress(pr);
+  }
+};
+
+}  // namespace
+
+Expected<Specimen> prepare_specimen(const SpecimenSpec& s, const triaxial::ConsolidationDef& c,
+                                    const ProgressFn& progress, const std::string& name) {
+  const auto t0 = Clock::now();
+  auto sourced = source_world(s, c, progress, name);
+  if (!sourced) return sourced.error();
+  dem::World& w = sourced->world;
   w.clear_hooks();
   control::hold_boundary(w);
-  std::uint64_t n_checks = 0;
-  // The ETA of each consolidation (core/eta.hpp): its clock is restarted before each call.
-  PhaseEta eta(c.max_steps);
-  auto t_phase = Clock::now();
-  auto on_point = [&](const triaxial::ConsolidationPoint& pt) {
-    if (++n_checks % 40 == 0 && progress) {
-      // What is converging, against its goal (SPEC §7: every axis within the stress tolerance
-      // of p0', and the unbalanced ratio below its tolerance), and the step cap.
-      double worst = 0;
-      for (double sg : pt.sigma) worst = std::max(worst, std::abs(sg - c.p0) / c.p0);
-      eta.update(pt.step, seconds_since(t_phase), {worst / c.stress_tolerance, pt.unbalanced / c.unbalanced_tolerance});
-      Progress pr{name, "consolidation", 0, 0, 0, -1,
-                  fmt::format("consolidation step {}: p' = {:.1f} kPa (goal {:.0f} kPa; worst axis {:.2f} %, goal "
-                              "{:.2f} %), unbalanced {:.2e} (goal {:.0e}), e = {:.4f}; cap {} steps; {}",
-                              pt.step, (pt.sigma[0] + pt.sigma[1] + pt.sigma[2]) / 3e3, c.p0 / 1e3, 100 * worst,
-                              100 * c.stress_tolerance, pt.unbalanced, c.unbalanced_tolerance, pt.void_ratio,
-                              c.max_steps, eta.text())};
-      progress(pr);
-    }
-  };
+  ConsolidationProgress tell{c, progress, name};
+  auto on_point = [&](const triaxial::ConsolidationPoint& pt) { tell(pt); };
   auto rep = triaxial::consolidate(w, c, on_point);
   if (!rep) return make_error("consolidation: {}", rep.error().message);
   // Optional relaxation (off by default): held at constant volume with a low damping, then
@@ -408,7 +427,7 @@ Expected<Specimen> prepare_specimen(const SpecimenSpec& s, const triaxial::Conso
     const double e_before = w.measure().void_ratio;
     auto rx = control::relax_at_constant_volume(w, c.relax_inertial_times, c.relax_damping);
     if (!rx) return make_error("relaxation: {}", rx.error().message);
-    t_phase = Clock::now();
+    tell.restart();
     auto re = triaxial::consolidate(w, c, on_point);
     if (!re) return make_error("consolidation after the relaxation: {}", re.error().message);
     relaxation = packing::rest_check_json(*rx);
@@ -418,15 +437,15 @@ Expected<Specimen> prepare_specimen(const SpecimenSpec& s, const triaxial::Conso
     reconsolidation = consolidation_json(*re, c);
   }
   json facts = specimen_facts(w);
-  if (s.state_ref) facts["state"] = state_json(*s.state_ref, facts["e0"].get<double>());
-  facts["preparation"] = source;
-  facts["preparation"]["wall_time_s"] = seconds_since(t0);
-  if (s.target_e0 > 0) facts["target_e0"] = s.target_e0;
-  facts["consolidation"] = consolidation_json(*rep, c);
   if (!relaxation.is_null()) {
     facts["relaxation"] = relaxation;
     facts["reconsolidation"] = reconsolidation;
   }
+  if (s.state_ref) facts["state"] = state_json(*s.state_ref, facts["e0"].get<double>());
+  facts["preparation"] = sourced->source;
+  facts["preparation"]["wall_time_s"] = seconds_since(t0);
+  if (s.target_e0 > 0) facts["target_e0"] = s.target_e0;
+  facts["consolidation"] = consolidation_json(*rep, c);
   if (c.rest_check_inertial_times > 0) {
     auto rc = control::check_rest_at_constant_volume(w, c.rest_check_inertial_times);
     if (!rc) return make_error("rest check: {}", rc.error().message);
