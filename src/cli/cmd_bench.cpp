@@ -151,116 +151,95 @@ packing::DenseAssemblyDef assembly_def(const BenchCase& c, std::uint64_t seed, i
   return def;
 }
 
-int run_bench(const BenchOptions& o) {
-  if (!o.from_packing.empty()) return run_peer_protocol(o);
+// The options checked before anything is built or written: the case, the law, the -o folder.
+struct BenchPlan {
   const BenchCase* bc = nullptr;
+  dem::ContactLaw law;
+};
+std::optional<Failure> plan_bench(const BenchOptions& o, BenchPlan& p) {
   for (const auto& c : bench_cases)
-    if (o.case_name == c.name) bc = &c;
-  if (!bc) {
-    fmt::print(stderr, "grainlab bench: unknown case '{}' (known: {})\n", o.case_name, bench_case_names);
-    return exit_bad_input;
-  }
-  if (bc->tile > 0 && o.boundary != "periodic") {
-    fmt::print(stderr, "grainlab bench: case {} is a tiled periodic cell: give --boundary periodic\n", bc->name);
-    return exit_bad_input;
-  }
-  const BenchCase& base = bc->tile > 0 ? bench_cases[0] : *bc;  // what is built and cached
-  namespace fs = std::filesystem;
-  const dem::Boundary boundary = o.boundary == "periodic" ? dem::Boundary::Periodic : dem::Boundary::Walls;
-  dem::ContactLaw law = schema::MaterialDef{}.particle_law;  // the study's glass balls
+    if (o.case_name == c.name) p.bc = &c;
+  if (!p.bc) return Failure{exit_bad_input, fmt::format("unknown case '{}' (known: {})", o.case_name, bench_case_names)};
+  if (p.bc->tile > 0 && o.boundary != "periodic")
+    return Failure{exit_bad_input, fmt::format("case {} is a tiled periodic cell: give --boundary periodic", p.bc->name)};
+  p.law = schema::MaterialDef{}.particle_law;  // the study's glass balls
   if (o.law != "linear") {
     auto l = dem::make_contact_law(o.law, {});
-    if (!l) {
-      fmt::print(stderr, "grainlab bench: --law: {}\n", l.error().message);
-      return exit_bad_input;
-    }
-    law = *l;
+    if (!l) return Failure{exit_bad_input, "--law: " + l.error().message};
+    p.law = *l;
   }
   // A folder that holds a result is refused before anything runs.
   if (!o.out.empty())
-    if (auto d = prepare_output_dir(o.out, {"bench.json"}); !d) {
-      fmt::print(stderr, "grainlab bench: {}\n", d.error().message);
-      return exit_bad_input;
-    }
+    if (auto d = prepare_output_dir(o.out, {"bench.json"}); !d) return Failure{exit_bad_input, d.error().message};
+  return std::nullopt;
+}
+
+// The loaded assembly of the case: the cached one (built and cached on first use), tiled for a
+// scale case; `prep_seconds` is what building and tiling took in this call.
+std::optional<Failure> bench_world(const BenchOptions& o, const BenchPlan& p, std::optional<dem::World>& world,
+                                   double& prep_seconds) {
+  namespace fs = std::filesystem;
+  const BenchCase& base = p.bc->tile > 0 ? bench_cases[0] : *p.bc;  // what is built and cached
+  const dem::Boundary boundary = o.boundary == "periodic" ? dem::Boundary::Periodic : dem::Boundary::Walls;
   fs::create_directories(o.cache_dir);
   const fs::path cache = fs::path(o.cache_dir) / fmt::format("{}-seed{}{}{}-v{}.ckpt", base.name, o.seed,
                                                              o.boundary == "periodic" ? "-periodic" : "",
                                                              o.law == "linear" ? "" : "-" + o.law,
                                                              dem::checkpoint_format_version());
-  double prep_seconds = 0;
-  std::optional<dem::World> world;
   if (fs::exists(cache)) {
     auto w = dem::World::load_checkpoint(cache);
-    if (!w) {
-      fmt::print(stderr, "grainlab bench: {}\n", w.error().message);
-      return exit_failure;
-    }
+    if (!w) return Failure{exit_failure, w.error().message};
     world.emplace(std::move(w.value()));
   } else {
     fmt::print(stderr, "bench: building the {} assembly (cached in {})...\n", base.name, cache.string());
     const auto t0 = std::chrono::steady_clock::now();
-    auto a = packing::build_dense_assembly(assembly_def(base, o.seed, o.threads, boundary, law), [](std::uint64_t s, const dem::Measures& m) {
+    auto a = packing::build_dense_assembly(assembly_def(base, o.seed, o.threads, boundary, p.law), [](std::uint64_t s, const dem::Measures& m) {
       if (s % 20000 == 0)
         fmt::print(stderr, "  step {:>8}  sigma = {:.0f} {:.0f} {:.0f} kPa  e = {:.3f}  unbalanced = {:.2e}\n", s,
                    m.boundary_stress.x / 1e3, m.boundary_stress.y / 1e3, m.boundary_stress.z / 1e3, m.void_ratio,
                    m.unbalanced_max_ratio);
     });
-    if (!a) {
-      fmt::print(stderr, "grainlab bench: {}\n", a.error().message);
-      return exit_failure;
-    }
+    if (!a) return Failure{exit_failure, a.error().message};
     prep_seconds = std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count();
     if (auto r = a->world.save_checkpoint(cache); !r) fmt::print(stderr, "bench: warning: {}\n", r.error().message);
     world.emplace(std::move(a->world));
   }
-  if (bc->tile > 0) {
+  if (p.bc->tile > 0) {
     const auto t0 = std::chrono::steady_clock::now();
-    auto t = tiled(*world, bc->tile);
-    if (!t) {
-      fmt::print(stderr, "grainlab bench: tiling {}: {}\n", bc->name, t.error().message);
-      return exit_failure;
-    }
+    auto t = tiled(*world, p.bc->tile);
+    if (!t) return Failure{exit_failure, fmt::format("tiling {}: {}", p.bc->name, t.error().message)};
     world.emplace(std::move(t.value()));
     prep_seconds += std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count();
   }
-  dem::World& w = *world;
-  if (!o.export_packing.empty()) {
-    if (auto r = packing::write_text_packing(w, o.export_packing); !r) {
-      fmt::print(stderr, "grainlab bench: {}\n", r.error().message);
-      return exit_failure;
-    }
-  }
+  return std::nullopt;
+}
+
+// The timed loop's settings on the assembly: threads, determinism, optional rolling resistance
+// (switched on for the timed loop only, through the registry's key: the same state, the springs
+// starting at zero, every contact paying for it) and the servo hold at 400 kPa of the loaded
+// benchmark state (walls or cell: control::StressServo).
+std::optional<Failure> set_up_timed_loop(const BenchOptions& o, dem::World& w) {
   w.set_threads(o.threads);
   w.set_deterministic(!o.nondeterministic);
   if (o.rolling_friction > 0) {
-    // Rolling resistance is switched on for the timed loop on the cached assembly (built
-    // without it): the same state, the springs starting at zero, every contact paying for it.
-    dem::RollingResistance rr;
-    rr.mu_r = o.rolling_friction;
-    if (auto r = w.set_particle_law(dem::with_rolling(w.def().particle_law, rr)); !r) {
-      fmt::print(stderr, "grainlab bench: --rolling-friction: {}\n", r.error().message);
-      return exit_bad_input;
-    }
+    dem::LawParams params = dem::contact_law_params(w.def().particle_law);
+    params["rolling_friction"] = o.rolling_friction;
+    auto law = dem::make_contact_law(dem::contact_law_name(w.def().particle_law), params);
+    if (!law) return Failure{exit_bad_input, "--rolling-friction: " + law.error().message};
+    if (auto r = w.set_particle_law(*law); !r) return Failure{exit_bad_input, "--rolling-friction: " + r.error().message};
   }
-  // The servo hold at 400 kPa of the loaded benchmark state (walls or cell: control::StressServo).
   auto servo = std::make_shared<control::StressServo>(control::StressServo::isotropic(400e3, control::ServoGains{}));
   w.clear_hooks();
   w.add_end_of_step_hook([servo](dem::World& wd) { servo->apply(wd); });
-  // Warm-up (first rebuild after the thread change, caches), then the timed loop.
-  if (auto r = w.step(o.warmup_steps); !r) {
-    fmt::print(stderr, "grainlab bench: {}\n", r.error().message);
-    return exit_failure;
-  }
-  w.reset_profile();
-  const auto t0 = std::chrono::steady_clock::now();
-  if (auto r = w.step(o.steps); !r) {
-    fmt::print(stderr, "grainlab bench: {}\n", r.error().message);
-    return exit_failure;
-  }
-  const double secs = std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count();
+  return std::nullopt;
+}
+
+// The bench record (bench.json, --json) of the timed loop.
+nlohmann::json bench_json(const BenchOptions& o, const BenchCase& bc, const dem::World& w, double secs,
+                          double prep_seconds) {
   const dem::Measures m = w.measure();
   const double n = static_cast<double>(w.particles().size());
-  nlohmann::json j = {{"case", bc->name},
+  nlohmann::json j = {{"case", bc.name},
                       {"particles", w.particles().size()},
                       {"boundary", dem::to_string(w.def().boundary)},
                       {"law", dem::contact_law_name(w.def().particle_law)},
@@ -288,24 +267,49 @@ int run_bench(const BenchOptions& o) {
   for (int s = 0; s < static_cast<int>(dem::Stage::Count); ++s)
     stages[dem::stage_name(static_cast<dem::Stage>(s))] = w.profile().seconds[s];
   j["stage_seconds"] = stages;
+  return j;
+}
+
+void print_bench(const BenchOptions& o, const BenchCase& bc, const dem::World& w, double secs) {
+  const dem::Measures m = w.measure();
+  const double n = static_cast<double>(w.particles().size());
+  fmt::print("case {}{}{}{}: {} spheres, {} contacts + {} wall contacts, dt = {:.3g} s, {} threads{}\n", bc.name,
+             w.periodic() ? " (periodic cell)" : "", o.law == "linear" ? "" : ", " + o.law,
+             o.rolling_friction > 0 ? fmt::format(", rolling mu_r = {}", o.rolling_friction) : "",
+             w.particles().size(), m.contacts, m.wall_contacts, w.time_step(), o.threads,
+             w.def().deterministic ? " (deterministic)" : "");
+  fmt::print("{} steps in {:.3f} s: {:.3g} particle-steps/s\n", o.steps, secs, n * static_cast<double>(o.steps) / secs);
+  for (int s = 0; s < static_cast<int>(dem::Stage::Count); ++s)
+    fmt::print("  {:<18} {:6.1f} %\n", dem::stage_name(static_cast<dem::Stage>(s)), 100.0 * w.profile().seconds[s] / secs);
+}
+
+int run_bench(const BenchOptions& o) {
+  if (!o.from_packing.empty()) return run_peer_protocol(o);
+  auto fail = [](const Failure& f) {
+    fmt::print(stderr, "grainlab bench: {}\n", f.message);
+    return f.code;
+  };
+  BenchPlan plan;
+  if (auto f = plan_bench(o, plan)) return fail(*f);
+  double prep_seconds = 0;
+  std::optional<dem::World> world;
+  if (auto f = bench_world(o, plan, world, prep_seconds)) return fail(*f);
+  dem::World& w = *world;
+  if (!o.export_packing.empty())
+    if (auto r = packing::write_text_packing(w, o.export_packing); !r) return fail({exit_failure, r.error().message});
+  if (auto f = set_up_timed_loop(o, w)) return fail(*f);
+  // Warm-up (first rebuild after the thread change, caches), then the timed loop.
+  if (auto r = w.step(o.warmup_steps); !r) return fail({exit_failure, r.error().message});
+  w.reset_profile();
+  const auto t0 = std::chrono::steady_clock::now();
+  if (auto r = w.step(o.steps); !r) return fail({exit_failure, r.error().message});
+  const double secs = std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count();
+  const nlohmann::json j = bench_json(o, *plan.bc, w, secs, prep_seconds);
   if (!o.out.empty())
-    if (auto r = write_text_file_atomic(std::filesystem::path(o.out) / "bench.json", j.dump(2) + "\n"); !r) {
-      fmt::print(stderr, "grainlab bench: {}\n", r.error().message);
-      return exit_failure;
-    }
-  if (o.json) {
-    fmt::print("{}\n", j.dump(2));
-  } else {
-    fmt::print("case {}{}{}{}: {} spheres, {} contacts + {} wall contacts, dt = {:.3g} s, {} threads{}\n", bc->name,
-               w.periodic() ? " (periodic cell)" : "", o.law == "linear" ? "" : ", " + o.law,
-               o.rolling_friction > 0 ? fmt::format(", rolling mu_r = {}", o.rolling_friction) : "",
-               w.particles().size(), m.contacts, m.wall_contacts, w.time_step(), o.threads,
-               w.def().deterministic ? " (deterministic)" : "");
-    fmt::print("{} steps in {:.3f} s: {:.3g} particle-steps/s\n", o.steps, secs, n * static_cast<double>(o.steps) / secs);
-    for (int s = 0; s < static_cast<int>(dem::Stage::Count); ++s)
-      fmt::print("  {:<18} {:6.1f} %\n", dem::stage_name(static_cast<dem::Stage>(s)),
-                 100.0 * w.profile().seconds[s] / secs);
-  }
+    if (auto r = write_text_file_atomic(std::filesystem::path(o.out) / "bench.json", j.dump(2) + "\n"); !r)
+      return fail({exit_failure, r.error().message});
+  if (o.json) fmt::print("{}\n", j.dump(2));
+  else print_bench(o, *plan.bc, w, secs);
   return exit_ok;
 }
 
