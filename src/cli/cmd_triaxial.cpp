@@ -13,6 +13,7 @@
 #include "core/hash.hpp"
 #include "core/output_dir.hpp"
 #include "schema/material.hpp"
+#include "schema/outputs.hpp"
 #include "study/interrupt.hpp"
 #include "study/study.hpp"
 
@@ -42,7 +43,7 @@ struct TriaxialArgs {
   double mu_wall = kDefaultMaterial.mu_wall, damping = kDefaultMaterial.damping;
   double density = kDefaultMaterial.density_kg_per_m3, density_scale = kDefaultMaterial.density_scale;
   double unbalanced_tolerance = 1e-3;
-  std::vector<double> snapshots{0.0, 0.05, 0.10, 0.20};
+  std::vector<double> snapshots = schema::OutputsDef{}.snapshot_strains;
   bool contacts = false;
   int threads = default_threads;
   std::vector<std::string> sets;

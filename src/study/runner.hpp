@@ -35,6 +35,7 @@
 #include "dem/world.hpp"
 #include "grading/grading.hpp"
 #include "packing/specimen.hpp"
+#include "schema/outputs.hpp"
 #include "schema/specimen.hpp"
 #include "study/specimen_state.hpp"
 #include "study/test_summary.hpp"
@@ -112,9 +113,11 @@ struct TestSpec {
   SpecimenSpec specimen;
   triaxial::ConsolidationDef consolidation;
   triaxial::ShearDef shear;
-  std::vector<double> snapshot_strains{0.0, 0.05, 0.10, 0.20};  ///< ε_a of the VTP snapshots
-  bool contact_network = false;        ///< also write the contact force network
-  double checkpoint_every_s = 60;      ///< wall-clock seconds between shear checkpoints
+  /// ε_a of the VTP snapshots, the contact network, seconds between shear checkpoints
+  /// (schema/outputs.hpp, the [outputs] table).
+  std::vector<double> snapshot_strains = schema::OutputsDef{}.snapshot_strains;
+  bool contact_network = schema::OutputsDef{}.contact_network;
+  double checkpoint_every_s = schema::OutputsDef{}.checkpoint_every_s;
   int threads = 1;                     ///< threads for this test's World (shear)
   std::string command_line;            ///< for provenance
   TestOrigin origin;                   ///< summary.json "study"

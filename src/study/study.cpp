@@ -21,6 +21,7 @@
 #include "packing/text_packing.hpp"
 #include "schema/grading.hpp"
 #include "schema/material.hpp"
+#include "schema/outputs.hpp"
 #include "schema/specimen.hpp"
 #include "schema/stages.hpp"
 
@@ -427,9 +428,7 @@ Expected<StudyDef> parse_study(config::Config& c) {
   triaxial::ShearDef shear_default;
   shear_default.strain_rate = 1.0;
   TRY_ASSIGN(shear, schema::read_shear(c, "shear", shear_default));
-  TRY_ASSIGN(snaps, c.numbers("outputs.snapshots", {0.0, 0.05, 0.10, 0.20}, Range::closed(0, 0.9)));
-  TRY_ASSIGN(contacts, c.boolean("outputs.contact_network", false));
-  TRY_ASSIGN(ckpt, c.number("outputs.checkpoint_every_s", 60.0, Range::positive()));
+  TRY_ASSIGN(outputs, schema::read_outputs(c, "outputs"));
   TRY_ASSIGN(index, read_index_keys(c));
   def.index = index;
   TRY_ASSIGN(csl, read_csl_keys(c));
@@ -456,9 +455,9 @@ Expected<StudyDef> parse_study(config::Config& c) {
     spec.shear.drainage = loading == "CIDC" ? triaxial::Drainage::Drained : triaxial::Drainage::Undrained;
     spec.consolidation = cons;
     spec.consolidation.p0 = spec.shear.p0;
-    spec.snapshot_strains = snaps;
-    spec.contact_network = contacts;
-    spec.checkpoint_every_s = ckpt;
+    spec.snapshot_strains = outputs.snapshot_strains;
+    spec.contact_network = outputs.contact_network;
+    spec.checkpoint_every_s = outputs.checkpoint_every_s;
 
     if (auto r = read_specimen(c, sname, fidelity, def, tabs, spec); !r) return r.error();
     def.tests.push_back(std::move(spec));

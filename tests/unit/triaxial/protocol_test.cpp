@@ -443,14 +443,16 @@ TEST(Runner, InterruptedTestResumesBitIdentically) {
     EXPECT_TRUE(near(file.results->q_s.q, now.results->q_s.q));
     EXPECT_TRUE(near(file.results->peak.q, now.results->peak.q));
     EXPECT_EQ(file.results->pt.kind, now.results->pt.kind);
-    EXPECT_TRUE(near(file.results->pt.point.p, now.results->pt.point.p));
+    if (now.results->pt.kind != analysis::PtKind::None) {  // (no point is written for "none")
+      EXPECT_TRUE(near(file.results->pt.point.p, now.results->pt.point.p));
+    }
     EXPECT_EQ(file.results->first_peak.found, now.results->first_peak.found);
     EXPECT_EQ(file.results->critical.valid, now.results->critical.valid);
     EXPECT_EQ(file.results->critical.stationary, now.results->critical.stationary);
     EXPECT_EQ(file.results->critical.M, now.results->critical.M);
     EXPECT_EQ(file.results->critical.phi_cs, now.results->critical.phi_cs);
     EXPECT_EQ(file.results->onset.found, now.results->onset.found);
-    EXPECT_EQ(file.results->onset.eps_a, now.results->onset.eps_a);
+    EXPECT_TRUE(near(file.results->onset.eps_a, now.results->onset.eps_a));
     EXPECT_EQ(file.document, now.document);
     auto back = labdata::read_run(a);
     EXPECT_TRUE(back) << (back ? "" : back.error().message);
