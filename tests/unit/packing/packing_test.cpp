@@ -12,6 +12,7 @@
 #include <gtest/gtest.h>
 
 #include "packing/random_placement.hpp"
+#include "support/loose_cloud.hpp"
 #include "packing/specimen.hpp"
 #include "packing/text_packing.hpp"
 
@@ -28,26 +29,7 @@ fs::path fresh_dir(const std::string& name) {
   return d;
 }
 
-// A small loose cloud in a cube, as a World (study parameters, damping 0.628).
-gd::World small_world(std::size_t n, std::uint64_t seed) {
-  std::vector<double> radii(n);
-  for (std::size_t k = 0; k < n; ++k) radii[k] = 0.45e-3 * (0.9 + 0.2 * static_cast<double>(k % 7) / 6.0);
-  double vs = 0;
-  for (double r : radii) vs += 4.0 / 3.0 * std::numbers::pi * r * r * r;
-  const double L = std::cbrt(vs / 0.25);
-  gd::WallBox box;
-  box.lo = {0, 0, 0};
-  box.hi = {L, L, L};
-  auto c = gp::place_randomly(radii, box, {.seed = seed});
-  EXPECT_TRUE(c);
-  std::vector<gd::SphereInit> s(n);
-  for (std::size_t k = 0; k < n; ++k) s[k] = {(*c)[k], radii[k], 2500.0};
-  gd::WorldDef def;
-  def.local_damping = 0.628;
-  auto w = gd::World::create(def, s, box);
-  EXPECT_TRUE(w) << (w ? "" : w.error().message);
-  return std::move(w).value();
-}
+gd::World small_world(std::size_t n, std::uint64_t seed) { return grainlab::test::loose_cloud_world(n, seed); }
 
 }  // namespace
 
