@@ -285,11 +285,13 @@ Expected<TestResults> results_from_json(const json& j, std::string_view source) 
     const std::string css = cs.at("status").get<std::string>();
     r.critical.valid = css != "too_few_points";
     r.critical.stationary = css == "found";
-    r.critical.M = number_at(cs, "M_window");
+    // M_window and q_change_over_window came with the stationarity rule: an earlier record has
+    // only M (its window was then always reported as the critical state).
+    r.critical.M = cs.contains("M_window") ? number_at(cs, "M_window") : number_at(cs, "M");
     // φ_cs from M by the rule that made it (exact), not back from degrees.
     if (r.critical.valid) r.critical.phi_cs = friction_angle_from_M(r.critical.M);
     r.critical.e_cs = number_at(cs, "e_cs");  // written only for a critical state
-    r.critical.q_change = number_at(cs, "q_change_over_window");
+    r.critical.q_change = cs.contains("q_change_over_window") ? number_at(cs, "q_change_over_window") : nan;
     r.critical.eps_from = number_at(cs, "eps_a_from");
     r.critical.eps_to = number_at(cs, "eps_a_to");
     r.critical.n = cs.at("n_points").get<std::size_t>();

@@ -369,5 +369,36 @@ TEST(Validate, RejectsBadCurves) {
   EXPECT_NE(v.error().message.find("q"), std::string::npos);
 }
 
+// A finished test's results are read back from summary.json: every value to_json writes comes
+// back (stresses through kPa: to an ulp), and a record written before the stationarity rule
+// (no M_window, no q_change_over_window) still reads, its M from "M".
+TEST(ResultsJson, ReadBackIsTheInverseOfToJsonAndReadsOlderRecords) {
+  auto r = analyze(loose_undrained());
+  ASSERT_TRUE(r) << r.error().message;
+  const auto j = to_json(*r);
+  auto back = results_from_json(j, "summary.json: results");
+  ASSERT_TRUE(back) << back.error().message;
+  // Everything but the second-order-work summary, whose series the record does not hold.
+  auto again = to_json(*back), expected = j;
+  again.erase("second_order_work");
+  expected.erase("second_order_work");
+  EXPECT_EQ(again.dump(), expected.dump());
+  EXPECT_EQ(back->pt.kind, r->pt.kind);
+  EXPECT_NEAR(back->pt.point.q, r->pt.point.q, 1e-12 * std::abs(r->pt.point.q));
+  EXPECT_EQ(back->critical.M, r->critical.M);
+  auto old = j;
+  old["critical_state"].erase("M_window");
+  old["critical_state"].erase("q_change_over_window");
+  old["critical_state"]["M"] = r->critical.M;
+  auto back_old = results_from_json(old, "old summary.json: results");
+  ASSERT_TRUE(back_old) << back_old.error().message;
+  EXPECT_EQ(back_old->critical.M, r->critical.M);
+  EXPECT_TRUE(std::isnan(back_old->critical.q_change));
+  // A record that is not one is named, with the key.
+  auto bad = results_from_json(nlohmann::json{{"schema", "grainlab.results/1"}}, "x.json: results");
+  ASSERT_FALSE(bad);
+  EXPECT_NE(bad.error().message.find("x.json: results: not a results object"), std::string::npos);
+}
+
 }  // namespace
 }  // namespace grainlab::analysis
