@@ -21,7 +21,7 @@ nlohmann::json numerics_json(const dem::World& w) {
           {"time_step_s", w.time_step()},
           {"critical_time_step_s", w.critical_time_step()},
           {"time_step_safety", d.time_step_safety},
-          {"local_damping", d.local_damping},
+          {"damping", d.local_damping},  // the material key's name
           {"density_scale", d.density_scale},
           {"skin_m", w.skin()},
           {"threads", d.threads},

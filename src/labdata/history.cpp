@@ -90,10 +90,15 @@ Expected<double> number_at(const nlohmann::json& s, const std::string& ptr, cons
 }
 }  // namespace
 
+bool summary_schema_accepted(const nlohmann::json& schema) {
+  return schema == summary_schema || schema == "grainlab.summary/1";
+}
+
 Expected<void> apply_summary(const nlohmann::json& s, const std::string& file, analysis::TestCurve& c) {
   if (!s.is_object()) return make_error("{}: expected a JSON object", file);
-  if (s.contains("schema") && s["schema"] != summary_schema)
-    return make_error("{}: key '/schema': expected \"{}\", got {}", file, summary_schema, s["schema"].dump());
+  if (s.contains("schema") && !summary_schema_accepted(s["schema"]))
+    return make_error("{}: key '/schema': expected \"{}\" (or the older \"grainlab.summary/1\"), got {}", file,
+                      summary_schema, s["schema"].dump());
   if (s.contains("/test/name"_json_pointer)) {
     if (!s["test"]["name"].is_string()) return make_error("{}: key '/test/name': expected a string", file);
     c.name = s["test"]["name"].get<std::string>();

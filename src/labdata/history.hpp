@@ -14,7 +14,13 @@
 
 namespace grainlab::labdata {
 
-inline constexpr const char* summary_schema = "grainlab.summary/1";
+/// summary.json's schema. /2 (2026-12-21): one numerics record, each setting under the name of
+/// its config key (time_step_s, damping, density_scale, particle_law.kn_N_per_m, …) where /1 had
+/// some twice (dt_s and world.time_step_s, density_scaling and world.density_scale, …). Records
+/// of /1 are still read (summary_schema_accepted).
+inline constexpr const char* summary_schema = "grainlab.summary/2";
+/// True for the schemas a reader accepts: grainlab.summary/1 and /2.
+bool summary_schema_accepted(const nlohmann::json& schema);
 
 /// The history.csv columns, in the order the runner writes them (docs/analysis.md).
 const std::vector<std::string>& history_columns();

@@ -101,6 +101,20 @@ double num_at(const json& j, const char* ptr) {
   const json* v = at(j, ptr);
   return v && v->is_number() ? v->get<double>() : analysis::nan;
 }
+// A setting of summary.json's numerics record by its name in schema /2; a record of schema /1
+// had some under other names (dt_s, density_scaling, the law's keys at the top).
+double numerics_at(const json& s, const std::string& key) {
+  if (s.value("schema", "") == "grainlab.summary/1") {
+    static const std::map<std::string, std::string> old = {{"time_step_s", "dt_s"},
+                                                           {"density_scale", "density_scaling"},
+                                                           {"particle_law/kn_N_per_m", "kn_N_per_m"},
+                                                           {"particle_law/ks_N_per_m", "ks_N_per_m"},
+                                                           {"particle_law/mu", "mu"}};
+    const auto it = old.find(key);
+    return num_at(s, ("/numerics/" + (it == old.end() ? key : it->second)).c_str());
+  }
+  return num_at(s, ("/numerics/" + key).c_str());
+}
 std::string str_at(const json& j, const char* ptr) {
   const json* v = at(j, ptr);
   if (!v) return {};
@@ -868,10 +882,10 @@ std::string html_provenance(const ReportContext& c) {
         "<tr><td class=\"l\">{}</td><td class=\"l\">{}</td><td class=\"l\">{}</td><td class=\"l\">{}</td><td class=\"l\">{}</td>"
         "<td>{}</td><td>{}</td><td>{}</td><td>{}</td><td>{}</td><td>{}</td><td>{}</td></tr>\n",
         esc(r.res.name), esc(r.dir.string()), esc(str_at(s, "/provenance/version")), esc(str_at(s, "/provenance/git_revision")),
-        esc(str_at(s, "/provenance/started_utc")), esc(str_at(s, "/numerics/seed")), fnum(num_at(s, "/numerics/dt_s"), "{:.3e}"),
-        fnum(num_at(s, "/numerics/damping"), "{:g}"), fnum(num_at(s, "/numerics/kn_N_per_m"), "{:.3g}"),
-        fnum(num_at(s, "/numerics/ks_N_per_m"), "{:.3g}"), fnum(num_at(s, "/numerics/mu"), "{:g}"),
-        fnum(num_at(s, "/numerics/density_scaling"), "{:g}"));
+        esc(str_at(s, "/provenance/started_utc")), esc(str_at(s, "/numerics/seed")),
+        fnum(numerics_at(s, "time_step_s"), "{:.3e}"), fnum(numerics_at(s, "damping"), "{:g}"),
+        fnum(numerics_at(s, "particle_law/kn_N_per_m"), "{:.3g}"), fnum(numerics_at(s, "particle_law/ks_N_per_m"), "{:.3g}"),
+        fnum(numerics_at(s, "particle_law/mu"), "{:g}"), fnum(numerics_at(s, "density_scale"), "{:g}"));
   }
   html += "</table>\n";
   if (!c.out.warnings.empty()) {

@@ -21,6 +21,7 @@
 #include "packing/random_placement.hpp"
 #include "packing/servo_compaction.hpp"
 #include "packing/text_packing.hpp"
+#include "labdata/history.hpp"
 #include "schema/stages.hpp"
 
 namespace grainlab::study {
@@ -734,27 +735,17 @@ std::vector<std::string> summary_warnings(const TestSpec& spec, const triaxial::
   return warnings;
 }
 
-// The numerics record of summary.json: the settings that change results and what the shear took.
+// The numerics record of summary.json: the settings that change results, each once under its
+// config key's name (the World's: time step, damping, density scale, laws, threads, ...; the
+// specimen's mass scaling and seed; the shear's servo), and what the shear took.
 json numerics_json(const TestSpec& spec, const dem::World& w, const triaxial::ShearSummary& sh) {
-  const auto& ld = w.def().particle_law;
-  const auto& lw = w.def().wall_law;
-  json numerics = {{"boundary", dem::to_string(w.def().boundary)},
-                   {"dt_s", w.time_step()},
-                   {"damping", w.def().local_damping},
-                   {"density_scaling", w.def().density_scale},
-                   {"mass_scaling", spec.specimen.mass_scaling_d_m > 0},
-                   {"mass_scaling_d_mm", spec.specimen.mass_scaling_d_m * 1e3},
-                   {"max_inertial_number", sh.max_inertial},
-                   {"world", io::numerics_json(w)},
-                   {"servo_relaxation", spec.shear.servo.relaxation},
-                   {"servo_max_wall_speed_m_per_s", spec.shear.servo.max_wall_speed},
-                   {"shear_steps", sh.steps}};
-  // The material's keys at the top of the record (the report's table reads them from here).
-  const dem::LawParams law_params = dem::contact_law_params(ld);
-  for (const char* key : {"kn_N_per_m", "ks_N_per_m", "mu"})
-    if (const auto it = law_params.find(key); it != law_params.end()) numerics[key] = std::get<double>(it->second);
-  numerics["mu_wall"] = dem::friction(lw);
+  json numerics = io::numerics_json(w);
+  numerics["mass_scaling_d_mm"] = spec.specimen.mass_scaling_d_m * 1e3;
+  numerics["servo_relaxation"] = spec.shear.servo.relaxation;
+  numerics["servo_max_wall_speed_m_per_s"] = spec.shear.servo.max_wall_speed;
   if (spec.specimen.source == SpecimenSource::Build) numerics["seed"] = spec.specimen.seed;
+  numerics["max_inertial_number"] = sh.max_inertial;
+  numerics["shear_steps"] = sh.steps;
   return numerics;
 }
 
@@ -778,7 +769,7 @@ TestSummary finished_summary(const TestSpec& spec, const dem::World& w, const tr
   else s.results_error = res.error().message;
 
   json& d = s.document;
-  d["schema"] = "grainlab.summary/1";
+  d["schema"] = labdata::summary_schema;
   d["test"] = test_json(spec, sh.strain_rate);
   d["specimen"] = specimen.document;
   d["numerics"] = numerics_json(spec, w, sh);

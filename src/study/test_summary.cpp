@@ -6,6 +6,7 @@
 #include <fmt/core.h>
 
 #include "analysis/results_json.hpp"
+#include "labdata/history.hpp"
 
 namespace grainlab::study {
 namespace {
@@ -72,8 +73,9 @@ Expected<SpecimenRecord> specimen_record_from_json(const json& j, std::string_vi
 Expected<TestSummary> summary_from_json(const json& j, std::string_view source) {
   TestSummary s;
   try {
-    if (j.at("schema").get<std::string>() != "grainlab.summary/1")
-      return make_error("{}: schema '{}', expected 'grainlab.summary/1'", source, j.at("schema").get<std::string>());
+    if (!labdata::summary_schema_accepted(j.at("schema")))
+      return make_error("{}: schema '{}', expected '{}' (or the older 'grainlab.summary/1')", source,
+                        j.at("schema").get<std::string>(), labdata::summary_schema);
     const json& t = j.at("test");
     s.name = t.at("name").get<std::string>();
     auto loading = triaxial::parse_drainage(t.at("loading").get<std::string>());

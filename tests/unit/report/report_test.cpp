@@ -165,6 +165,40 @@ TEST(Report, SingleRunFolder) {
   EXPECT_EQ(r->dir, o.input / "report");
 }
 
+// The provenance table reads summary.json's numerics record of schema /2 and the older /1 (the
+// same settings under dt_s, density_scaling and the law's keys at the top) to the same row.
+TEST(Report, ProvenanceTableReadsBothSummarySchemas) {
+  study_report();
+  const fs::path dir = temp_root() / "schema1", dir2 = temp_root() / "schema2";
+  for (const auto& d : {dir, dir2}) {
+    fs::create_directories(d);
+    fs::copy(temp_root() / "study" / "test4", d / "test4", fs::copy_options::recursive);
+  }
+  nlohmann::json j = nlohmann::json::parse(slurp(dir / "test4" / "summary.json"));
+  j["schema"] = "grainlab.summary/1";
+  j["numerics"] = {{"dt_s", 8e-8}, {"damping", 0.628}, {"kn_N_per_m", 3e7}, {"ks_N_per_m", 1e7}, {"mu", 0.453},
+                   {"density_scaling", 1.0}, {"mass_scaling", false}, {"seed", j["numerics"]["seed"]},
+                   {"max_inertial_number", 4e-4}};
+  std::ofstream(dir / "test4" / "summary.json") << j.dump(2);
+  auto row = [](const fs::path& run) {
+    ReportOptions o;
+    o.input = run;
+    auto r = write_report(o);
+    EXPECT_TRUE(r) << r.error().message;
+    const std::string html = slurp(run / "report" / "report.html");
+    const auto table = html.find("<table id=\"provenance\">");
+    const auto start = html.find("<tr><td", table);
+    return html.substr(start, html.find("</tr>", start) - start);
+  };
+  const std::string old_row = row(dir / "test4"), new_row = row(dir2 / "test4");
+  EXPECT_NE(old_row.find("<td>8.000e-08</td><td>0.628</td><td>3e+07</td><td>1e+07</td><td>0.453</td><td>1</td>"),
+            std::string::npos)
+      << old_row;
+  // The rows differ in the folder only.
+  EXPECT_EQ(old_row.substr(old_row.find("</td><td class=\"l\">", old_row.find(dir.string()))),
+            new_row.substr(new_row.find("</td><td class=\"l\">", new_row.find(dir2.string()))));
+}
+
 TEST(Report, PngFiguresWhenAsked) {
   if (std::system("command -v rsvg-convert >/dev/null 2>&1") != 0)
     GTEST_SKIP() << "rsvg-convert is not installed (Debian package 'librsvg2-bin'): PNG check skipped";

@@ -78,15 +78,16 @@ inline void write_synthetic_run(const std::filesystem::path& dir, const Syntheti
     curve["passing"].push_back(P);
   }
   nlohmann::json j = {
-      {"schema", "grainlab.summary/1"},
+      {"schema", labdata::summary_schema},
       {"test", {{"name", fmt::format("test{}", t.index)}, {"index", t.index}, {"loading", t.drained ? "CIDC" : "CIUC"},
                 {"p0_kPa", p0}, {"final_strain", 0.2}, {"strain_rate_per_s", 0.5}}},
       {"specimen", {{"n_spheres", t.n_spheres}, {"box_mm", {t.box_mm, t.box_mm, t.box_mm}}, {"e0", t.e0}, {"z0", 4.6},
                     {"e_max", 0.55 + 0.45 * std::exp(-0.35 * t.cu)}, {"e_min", 0.30 + 0.30 * std::exp(-0.35 * t.cu)},
                     {"grading", {{"cu", t.cu}, {"d10_mm", 0.9 * std::exp(s * -0.4)}, {"d50_mm", 0.9},
                                  {"d60_mm", 0.9 * std::exp(s * 0.1)}, {"curve", curve}}}}},
-      {"numerics", {{"dt_s", 8e-8}, {"damping", 0.628}, {"kn_N_per_m", 3e7}, {"ks_N_per_m", 1e7}, {"mu", 0.453},
-                    {"density_scaling", 1.0}, {"mass_scaling", false}, {"seed", seed}, {"max_inertial_number", 4e-4}}},
+      {"numerics", {{"time_step_s", 8e-8}, {"damping", 0.628}, {"density_scale", 1.0},
+                    {"particle_law", {{"law", "linear"}, {"kn_N_per_m", 3e7}, {"ks_N_per_m", 1e7}, {"mu", 0.453}}},
+                    {"mass_scaling_d_mm", 0.0}, {"seed", seed}, {"max_inertial_number", 4e-4}}},
       {"provenance", {{"version", "synthetic"}, {"git_revision", "test"}, {"started_utc", "2026-01-01T00:00:00Z"}}},
       {"wall_time_s", 100.0 * t.index}};
   if (!t.state.is_null()) j["specimen"]["state"] = t.state;
