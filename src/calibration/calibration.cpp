@@ -381,7 +381,8 @@ Expected<ResultFiles> write_results(const CalibrationDef& def, const DemObjectiv
   rf.files = *figs;
   rf.files.push_back("misfit_history.svg");
   rf.files.push_back("best.json");
-  rf.best = b;
+  rf.best = *best;
+  rf.document = std::move(b);
   return rf;
 }
 

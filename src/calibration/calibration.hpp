@@ -36,6 +36,8 @@
 #include "config/config.hpp"
 #include "core/expected.hpp"
 #include "dem/contact_law.hpp"
+#include "schema/grading.hpp"
+#include "schema/specimen.hpp"
 #include "study/runner.hpp"
 
 namespace grainlab::calibration {
@@ -63,6 +65,7 @@ struct LabInput {
 struct TestSetup {
   std::string name;                      ///< "drained" | "undrained"
   study::TestSpec spec;                  ///< specimen, consolidation, shear (laws: the material's)
+  schema::SpecimenRecipe recipe;         ///< how a built specimen is made (the definition's record)
   LabInput lab;
 };
 
@@ -71,6 +74,7 @@ struct CalibrationDef {
   SpecimenMode mode = SpecimenMode::FixedFabric;
   bool parallel = true;                  ///< drained and undrained tests on two threads
   dem::ContactLaw law;                   ///< the material's sphere law (values not fitted)
+  schema::GradingDef grading;            ///< [grading]: of the built specimens
   double mu_wall = 0;                    ///< wall friction (wall k_n, k_s follow the sphere law's)
   ParameterSpace space;
   OptimiserDef optimiser;
@@ -149,7 +153,8 @@ std::string evaluation_key(const std::string& dem_fingerprint, const std::map<st
 /// fit_drained_eps_v.svg, fit_undrained_q.svg, fit_undrained_path.svg) into `out`.
 struct ResultFiles {
   std::vector<std::string> files;
-  nlohmann::json best;                   ///< best.json
+  Evaluation best;                       ///< the evaluation of least misfit
+  nlohmann::json document;               ///< best.json, as written
 };
 Expected<ResultFiles> write_results(const CalibrationDef& def, const DemObjective& obj, const OptimiseResult& r,
                                     const EvaluationLog& log, const std::filesystem::path& out,

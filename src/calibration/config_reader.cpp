@@ -62,7 +62,19 @@ fs::path resolve(const fs::path& base, const std::string& p) {
   return f.is_relative() ? base / f : f;
 }
 
-Expected<study::SpecimenSpec> read_specimen(config::Config& c, const std::string& test, const fs::path& base) {
+// Keys of the calibration's [specimen] table before it was read by the specimen schema.
+Expected<void> check_renamed_specimen_keys(const config::Config& c) {
+  std::vector<schema::RenamedKey> renamed;
+  for (const std::string t : {"specimen", "drained.specimen", "undrained.specimen"})
+    for (const char* k : {"family", "d50_mm", "cu"}) renamed.push_back({t + "." + k, std::string("grading.") + k});
+  return schema::check_renamed(c, renamed);
+}
+
+// A test's specimen: a packing or checkpoint file, or built from the [grading] table and the
+// specimen recipe (schema/specimen.hpp) of [specimen], overridden key by key by
+// [drained.specimen] / [undrained.specimen].
+Expected<study::SpecimenSpec> read_specimen(config::Config& c, const std::string& test, const fs::path& base,
+                                            const schema::GradingDef& grading, schema::SpecimenRecipe& recipe_out) {
   study::SpecimenSpec s;
   auto k = [&](const char* key) { return pick(c, test, "specimen", key); };
   TRY_ASSIGN(pack, c.optional_string(k("packing")));
@@ -76,22 +88,22 @@ Expected<study::SpecimenSpec> read_specimen(config::Config& c, const std::string
       return make_error("{}: {}: cannot read '{}' (expected a {} file)", c.origin(key), key, s.path.string(),
                         pack ? "text packing" : "World checkpoint");
   }
-  TRY_ASSIGN(family, c.choice(k("family"), "log-linear", {"log-linear", "lognormal"}));
-  auto fam = grading::parse_family(family);
-  if (!fam) return fam.error();
-  s.grading.family = *fam;
-  TRY_ASSIGN(d50, c.number(k("d50_mm"), 0.9, Range::positive()));
-  s.grading.d50_m = d50 * 1e-3;
-  TRY_ASSIGN(cu, c.number(k("cu"), 1.1, Range::closed(1, 100)));
-  s.grading.cu = cu;
-  TRY_ASSIGN(n, c.integer(k("spheres"), 300, Range::closed(2, 1e8)));
-  s.spheres = static_cast<std::size_t>(n);
-  TRY_ASSIGN(seed, c.integer(k("seed"), 1, Range::closed(0, 9e15)));
-  s.seed = static_cast<std::uint64_t>(seed);
-  TRY_ASSIGN(pf, c.number(k("prep_friction"), -1.0));
-  s.prep_friction = pf;
-  TRY_ASSIGN(isf, c.number(k("initial_solid_fraction"), 0.30, Range::open(0, 0.6)));
-  s.initial_solid_fraction = isf;
+  TRY_ASSIGN(shared, schema::read_specimen_recipe(c, "specimen"));
+  TRY_ASSIGN(recipe, schema::read_specimen_recipe(c, test + ".specimen", shared));
+  // A D_r or ψ needs the grading's index void ratios or critical state line, which a study
+  // computes and caches ([index], [csl]); a calibration does not.
+  for (const char* key : {"relative_density", "state_parameter"})
+    if (c.has(k(key)))
+      return make_error("{}: {}: a calibration builds its specimens at an e0 (or by one growth); for a {} make the "
+                        "specimen with grainlab prepare and give its packing.txt as specimen.packing",
+                        c.origin(k(key)), k(key), key);
+  if (recipe.boundary != dem::Boundary::Walls)
+    return make_error("{}: {}: a calibration's specimens are in the wall box (its fixed fabric is a text packing)",
+                      c.origin(k("boundary")), k("boundary"));
+  study::apply_recipe(recipe, s);
+  recipe_out = recipe;
+  s.curve = grading.curve;
+  s.grading = grading.summary();
   return s;
 }
 
@@ -135,7 +147,9 @@ Expected<LabInput> read_lab(config::Config& c, const std::string& test, const fs
   return L;
 }
 
-json spec_json(const study::SpecimenSpec& s) {
+// The record of what defines a test's specimen (part of the DEM fingerprint): the file's content,
+// or the recipe's and the grading's keys with the law the base specimen is consolidated with.
+json spec_json(const study::SpecimenSpec& s, const schema::SpecimenRecipe& recipe, const schema::GradingDef& grading) {
   json j = {{"source", s.source == study::SpecimenSource::Build ? "build"
                        : s.source == study::SpecimenSource::Packing ? "packing" : "checkpoint"}};
   if (s.source != study::SpecimenSource::Build) {
@@ -148,13 +162,8 @@ json spec_json(const study::SpecimenSpec& s) {
     }
     return j;
   }
-  j["family"] = std::string(grading::family_name(s.grading.family));
-  j["d50_mm"] = s.grading.d50_m * 1e3;
-  j["cu"] = s.grading.cu;
-  j["spheres"] = s.spheres;
-  j["seed"] = s.seed;
-  j["prep_friction"] = s.prep_friction;
-  j["initial_solid_fraction"] = s.initial_solid_fraction;
+  j.update(schema::specimen_recipe_json(recipe));
+  j["grading"] = schema::grading_json(grading);
   j["fabric_law"] = io::law_json(s.world.particle_law);  // the law the base specimen is consolidated with
   return j;
 }
@@ -174,7 +183,7 @@ json CalibrationDef::dem_json() const {
   for (const auto* t : {&drained, &undrained}) {
     if (!*t) continue;
     const auto& s = (*t)->spec;
-    j[(*t)->name] = {{"specimen", spec_json(s.specimen)},
+    j[(*t)->name] = {{"specimen", spec_json(s.specimen, (*t)->recipe, grading)},
                      {"density", s.specimen.density},
                      {"damping", s.specimen.world.local_damping},
                      {"density_scale", s.specimen.world.density_scale},
@@ -320,13 +329,13 @@ Expected<void> read_optimiser(config::Config& c, OptimiserDef& opt) {
 // optionally another friction for its fabric), the shear (its p0' by default the lab's) and the
 // shared consolidation.
 Expected<TestSetup> read_test(config::Config& c, const std::string& test, const fs::path& base,
-                              const schema::MaterialDef& material, const triaxial::ConsolidationDef& cons,
-                              const StrainGrid& grid) {
+                              const schema::MaterialDef& material, const schema::GradingDef& grading,
+                              const triaxial::ConsolidationDef& cons, const StrainGrid& grid) {
   TestSetup t;
   t.name = test;
   TRY_ASSIGN(lab, read_lab(c, test, base, grid));
   t.lab = std::move(lab);
-  TRY_ASSIGN(spec, read_specimen(c, test, base));
+  TRY_ASSIGN(spec, read_specimen(c, test, base, grading, t.recipe));
   t.spec.specimen = spec;
   t.spec.specimen.density = material.density_kg_per_m3;
   schema::apply_material(material, t.spec.specimen.world);
@@ -396,6 +405,11 @@ Expected<CalibrationDef> parse_calibration(config::Config& c, const fs::path& ba
 
   if (auto r = read_optimiser(c, def.optimiser); !r) return r.error();
 
+  // Grading (of both tests' built specimens).
+  if (auto r = check_renamed_specimen_keys(c); !r) return r.error();
+  TRY_ASSIGN(grading, schema::read_grading(c, "grading", base));
+  def.grading = grading;
+
   // Consolidation (shared).
   triaxial::ConsolidationDef cons_defaults;
   cons_defaults.max_steps = 5'000'000;
@@ -405,7 +419,7 @@ Expected<CalibrationDef> parse_calibration(config::Config& c, const fs::path& ba
   for (const std::string test : {"drained", "undrained"}) {
     const bool present = c.has(test + ".lab") || !c.child_names(test, false).empty();
     if (!present) continue;
-    TRY_ASSIGN(t, read_test(c, test, base, material, cons, def.grid));
+    TRY_ASSIGN(t, read_test(c, test, base, material, grading, cons, def.grid));
     (test == "drained" ? def.drained : def.undrained) = std::move(t);
   }
   if (!def.drained && !def.undrained)

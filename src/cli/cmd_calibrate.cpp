@@ -166,9 +166,8 @@ std::optional<Failure> calibrate(const CalibrateArgs& a, const calibration::Cali
   log_line(fmt::format("best: {}  J = {:.6g}  after {} evaluations ({} computed, {} replayed; {}); results in {}",
                        describe(names, r->best_x), r->best_total, r->evaluations, r->computed, r->replayed,
                        r->stop_reason, result_dir.string()));
-  if (a.json) fmt::print("{}\n", res->best.dump(2));
-  else fmt::print("best {}: J = {:.6g} ({})\n", describe(names, r->best_x), r->best_total,
-                  terms_text(res->best["best"]["terms"].get<std::map<std::string, double>>()));
+  if (a.json) fmt::print("{}\n", res->document.dump(2));
+  else fmt::print("best {}: J = {:.6g} ({})\n", describe(names, r->best_x), r->best_total, terms_text(res->best.terms));
   return std::nullopt;
 }
 

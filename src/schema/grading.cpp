@@ -23,6 +23,21 @@ grading::FamilyDef GradingDef::summary() const {
   return f;
 }
 
+nlohmann::json grading_json(const GradingDef& g) {
+  if (g.curve) {
+    std::vector<double> d, p;
+    for (double v : g.curve->diameters()) d.push_back(v * 1e3);
+    for (double v : g.curve->passing()) p.push_back(v * 100);
+    return {{"d_mm", d}, {"passing_percent", p}};
+  }
+  nlohmann::json j = {{"family", std::string(grading::family_name(g.family.family))},
+                      {"d50_mm", g.family.d50_m * 1e3},
+                      {"cu", g.family.cu}};
+  if (g.family.d_min_m) j["dmin_mm"] = *g.family.d_min_m * 1e3;
+  if (g.family.d_max_m) j["dmax_mm"] = *g.family.d_max_m * 1e3;
+  return j;
+}
+
 Expected<GradingDef> read_grading(config::Config& c, const std::string& table, const std::filesystem::path& base_dir) {
   const std::string t = table + ".";
   GradingDef g;

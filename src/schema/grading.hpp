@@ -11,6 +11,8 @@
 #include <optional>
 #include <string>
 
+#include <nlohmann/json.hpp>
+
 #include "config/config.hpp"
 #include "core/expected.hpp"
 #include "grading/grading.hpp"
@@ -26,6 +28,10 @@ struct GradingDef {
   /// d50 [m] and Cu of the grading (the curve's own when tabulated).
   grading::FamilyDef summary() const;
 };
+
+/// The table's keys (family, d50_mm, cu, dmin_mm, dmax_mm; or the curve's points as d_mm and
+/// passing_percent, a sieve file's too), every value written: a record of what defines it.
+nlohmann::json grading_json(const GradingDef& g);
 
 /// Reads the grading of table `table`; a relative file is taken from `base_dir`. Errors name
 /// FILE:LINE, the key and what is expected.

@@ -60,6 +60,11 @@ std::string_view to_string(SpecimenRecipe::Method m);  ///< "friction", "study",
 /// and the combinations (one state; a growth aims at no D_r or ψ; friction and study need a
 /// state). Errors name FILE:LINE and the key.
 Expected<SpecimenRecipe> read_specimen_recipe(config::Config& c, const std::string& table);
+/// The same with each key's default taken from `defaults` (a calibration's [drained.specimen]
+/// over its [specimen], key by key). A state given in the table replaces the inherited one; the
+/// method left out is the inherited one where both have a state, else as above.
+Expected<SpecimenRecipe> read_specimen_recipe(config::Config& c, const std::string& table,
+                                              const SpecimenRecipe& defaults);
 
 /// The table's keys, every value written (a state that is not given is left out).
 nlohmann::json specimen_recipe_json(const SpecimenRecipe& r);

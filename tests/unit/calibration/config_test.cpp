@@ -130,6 +130,62 @@ TEST(CalibrationConfig, LabCurveShorterThanTheGrid) {
                 "0.02"});
 }
 
+// The specimens are read by the study's readers: [grading] as a study's [gradings.NAME], [specimen]
+// as its [specimens.NAME] recipe, with [drained.specimen] overriding it key by key (a state given
+// there replaces the shared one). The keys of before are refused with their new names.
+TEST(CalibrationConfig, SpecimensThroughTheSchemaReaders) {
+  Fixture f;
+  const std::string mu = "[parameters.mu]\nlo = 0.2\nhi = 0.8\n";
+  auto d = f.parse(Fixture::base() + mu + "[grading]\ncu = 1.5\nd50_mm = 0.8\n[specimen]\ne0 = 0.70\nseed = 4\n"
+                   "[undrained.specimen]\ne0 = 0.75\nspheres = 500\n");
+  ASSERT_TRUE(d) << d.error().message;
+  const auto& ds = d->drained->spec.specimen;
+  const auto& us = d->undrained->spec.specimen;
+  EXPECT_DOUBLE_EQ(ds.grading.cu, 1.5);
+  EXPECT_DOUBLE_EQ(ds.grading.d50_m, 0.8e-3);
+  EXPECT_EQ(ds.spheres, 2429u);  // the recipe's default
+  EXPECT_EQ(us.spheres, 500u);
+  EXPECT_EQ(ds.seed, 4u);
+  EXPECT_EQ(us.seed, 4u);        // inherited
+  EXPECT_DOUBLE_EQ(ds.target_e0, 0.70);
+  EXPECT_DOUBLE_EQ(us.target_e0, 0.75);
+  EXPECT_EQ(ds.method, study::SpecimenSpec::Method::Prepared);  // friction-adjusted with a state
+  EXPECT_EQ(ds.prep_method, packing::PrepMethod::FrictionAdjusted);
+  // The two definitions differ, so the tests do not share a packing; the record names the keys.
+  const auto dem = d->dem_json();
+  EXPECT_EQ(dem["drained"]["specimen"]["e0"], 0.70);
+  EXPECT_EQ(dem["undrained"]["specimen"]["spheres"], 500);
+  EXPECT_EQ(dem["drained"]["specimen"]["grading"]["cu"], 1.5);
+  EXPECT_NE(dem["drained"]["specimen"], dem["undrained"]["specimen"]);
+
+  // The method follows the shared table where both have a state; a growth stays a growth.
+  auto m = f.parse(Fixture::base() + mu + "[specimen]\ne0 = 0.70\nmethod = \"study\"\n[undrained.specimen]\ne0 = 0.72\n");
+  ASSERT_TRUE(m) << m.error().message;
+  EXPECT_EQ(m->undrained->spec.specimen.prep_method, packing::PrepMethod::Study);
+  auto g = f.parse(Fixture::base() + mu + "[specimen]\nprep_friction = 0.1\n");
+  ASSERT_TRUE(g) << g.error().message;
+  EXPECT_EQ(g->undrained->spec.specimen.method, study::SpecimenSpec::Method::Growth);
+  EXPECT_DOUBLE_EQ(g->undrained->spec.specimen.prep_friction, 0.1);
+
+  // A tabulated grading (points) as in a study.
+  auto t = f.parse(Fixture::base() + mu + "[grading]\nd_mm = [0.5, 1.0, 2.0]\npassing_percent = [0, 50, 100]\n");
+  ASSERT_TRUE(t) << t.error().message;
+  EXPECT_TRUE(t->drained->spec.specimen.curve.has_value());
+  EXPECT_NEAR(t->drained->spec.specimen.grading.d50_m, 1.0e-3, 1e-12);
+
+  expect_error(f.parse(Fixture::base() + mu + "[specimen]\ncu = 1.3\n"),
+               {"calib.toml:16", "specimen.cu is now grading.cu"});
+  expect_error(f.parse(Fixture::base() + mu + "[drained.specimen]\nd50_mm = 0.9\n"),
+               {"drained.specimen.d50_mm is now grading.d50_mm"});
+  expect_error(f.parse(Fixture::base() + mu + "[specimen]\nrelative_density = 0.42\n"),
+               {"calib.toml:16", "specimen.relative_density", "grainlab prepare", "specimen.packing"});
+  expect_error(f.parse(Fixture::base() + mu + "[specimen]\nboundary = \"periodic\"\n"),
+               {"calib.toml:16", "specimen.boundary", "wall box"});
+  expect_error(f.parse(Fixture::base() + mu + "[specimen]\nspheres = -5\n"), {"calib.toml:16", "specimen.spheres"});
+  expect_error(f.parse(Fixture::base() + mu + "[specimen]\ne0 = 0.7\nrelative_density = 0.4\n"),
+               {"give one of e0, relative_density and state_parameter"});
+}
+
 TEST(CalibrationConfig, MissingFiles) {
   Fixture f;
   expect_error(f.parse(Fixture::base() + "[parameters.mu]\nlo = 0.2\nhi = 0.8\n", {"drained.lab=\"nope.csv\""}),
@@ -182,7 +238,7 @@ TEST(CalibrationConfig, LabCurvesInAnyFormatTheAnalysisReads) {
 }
 
 TEST(CalibrationConfig, EvaluateAssignments) {
-  const dem::ContactLaw law = dem::LinearSpringCoulomb{};
+  const dem::ContactLaw law = dem::default_contact_law();
   auto v = parse_assignments("mu=0.45, kn_N_per_m=3e7,ks_N_per_m=1e7", law);
   ASSERT_TRUE(v) << v.error().message;
   EXPECT_EQ(v->at("mu"), 0.45);

@@ -28,9 +28,10 @@ kn_N_per_m = 3.0e7
 ks_N_per_m = 1.0e7
 mu = 0.453
 damping = 0.628
-[specimen]
+[grading]
 cu = 1.3
 d50_mm = 0.9
+[specimen]
 spheres = 200
 seed = 3
 prep_friction = 0.0
@@ -112,6 +113,10 @@ inline TwinOutcome run_twin(const std::string& name, const std::map<std::string,
     EXPECT_TRUE(files) << files.error().message;
     if (files) {
       for (const auto& f : files->files) EXPECT_TRUE(std::filesystem::exists(run / "result" / f)) << f;
+      // The typed best is the optimiser's, and best.json says the same.
+      EXPECT_EQ(files->best.total, r->best_total);
+      EXPECT_EQ(files->best.x, r->best_x);
+      EXPECT_EQ(files->document["best"]["total"].get<double>(), files->best.total);
     }
   }
   out.wall_s = std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count();
