@@ -17,6 +17,7 @@
 #include "packing/text_packing.hpp"
 #include "schema/grading.hpp"
 #include "schema/material.hpp"
+#include "schema/preparation.hpp"
 #include "schema/specimen.hpp"
 #include "schema/stages.hpp"
 #include "study/specimen_state.hpp"
@@ -115,35 +116,6 @@ Expected<void> read_specimen_table(config::Config& c, const fs::path& config_pat
   return {};
 }
 
-// [preparation]: the knobs of the friction search and of the study's method (prepare's own).
-Expected<void> read_preparation_table(config::Config& c, packing::SpecimenDef& d) {
-  std::int64_t iters, relax_max, check;
-  GET(iters, c.integer("preparation.max_iterations", 12, Range::closed(1, 100)));
-  d.max_iterations = static_cast<int>(iters);
-  GET(d.expansion_rate, c.number("preparation.expansion_rate", 5e-5, Range::open(0, 0.1)));
-  GET(d.relax_unbalanced, c.number("preparation.relax_unbalanced", 1e-3, Range::positive()));
-  GET(relax_max, c.integer("preparation.relax_max_steps", 200000, Range::closed(1, 1e10)));
-  d.relax_max_steps = static_cast<std::uint64_t>(relax_max);
-  GET(check, c.integer("preparation.check_every", 100, Range::closed(1, 1e6)));
-  d.check_every = static_cast<std::uint64_t>(check);
-  GET(d.first_pre_offset, c.number("preparation.first_pre_offset", 0.0, Range::open(-0.5, 0.5)));
-  GET(d.friction_loose_offset, c.number("preparation.friction_loose_offset", 0.35, Range::open(0, 3)));
-  GET(d.growth.max_rate, c.number("preparation.growth_max_rate", 2e-5, Range::open(0, 0.1)));
-  GET(d.growth.relaxation, c.number("preparation.growth_relaxation", 0.1, Range::open_closed(0, 1)));
-  GET(d.prep_unbalanced, c.number("preparation.prep_unbalanced", 1e-2, Range::positive()));
-  double prep_max = 0;
-  GET(prep_max, c.number("preparation.prep_max_steps", 4e5, Range::closed(1, 1e12)));
-  d.prep_max_steps = static_cast<std::uint64_t>(prep_max);
-  double creep_max = 0;
-  GET(creep_max, c.number("preparation.creep_max_steps", 2e6, Range::closed(1, 1e12)));
-  d.creep_max_steps = static_cast<std::uint64_t>(creep_max);
-  GET(d.arrest_offset, c.number("preparation.arrest_offset", 0.00075, Range::closed(0, 0.1)));
-  GET(d.growth.inertial_number, c.number("preparation.growth_inertial_number", 0.0, Range::closed_open(0, 1)));
-  GET(d.friction_first_guess, c.number("preparation.friction_first_guess", 0.05, Range::closed(0, 10)));
-  GET(d.friction_prior_slope, c.number("preparation.friction_prior_slope", 0.22, Range::positive()));
-  return {};
-}
-
 // [consolidation]: the preparation's servo and the rest check.
 Expected<void> read_servo_table(config::Config& c, Loaded& L) {
   auto& d = L.def;
@@ -199,7 +171,7 @@ Expected<Loaded> read_config(config::Config& c, const fs::path& config_path) {
   std::int64_t threads;
   GET(threads, c.integer("numerics.threads", default_threads, Range::closed(1, max_threads())));
   d.world.threads = static_cast<int>(threads);
-  if (auto r = read_preparation_table(c, d); !r) return r.error();
+  if (auto r = schema::read_preparation(c, "preparation", d); !r) return r.error();
   if (auto r = read_servo_table(c, L); !r) return r.error();
   GET(L.lab_e_max, c.optional_number("index.lab_e_max", Range::positive()));
   GET(L.lab_e_min, c.optional_number("index.lab_e_min", Range::positive()));

@@ -4,6 +4,8 @@
 
 #include <string>
 
+#include "support/laws.hpp"
+
 namespace grainlab::schema {
 namespace {
 
@@ -22,11 +24,12 @@ TEST(Material, DefaultsAreTheStudysGlassBalls) {
   auto m = read_material(c, "materials.glass");
   ASSERT_TRUE(m) << m.error().message;
   EXPECT_EQ(m->density_kg_per_m3, 2500.0);
-  const auto& l = std::get<dem::LinearSpringCoulomb>(m->particle_law);
-  EXPECT_EQ(l.k_n, 3.0e7);
-  EXPECT_EQ(l.k_s, 1.0e7);
-  EXPECT_EQ(l.mu, 0.453);
-  EXPECT_EQ(l.damping_normal, 0.0);
+  const auto& l = m->particle_law;
+  EXPECT_EQ(dem::contact_law_name(l), "linear");
+  EXPECT_EQ(test::law_number(l, "kn_N_per_m"), 3.0e7);
+  EXPECT_EQ(test::law_number(l, "ks_N_per_m"), 1.0e7);
+  EXPECT_EQ(test::law_number(l, "mu"), 0.453);
+  EXPECT_EQ(test::law_number(l, "damping_normal"), 0.0);
   EXPECT_EQ(m->mu_wall, 0.0);
   EXPECT_EQ(m->damping, 0.628);
   EXPECT_EQ(m->overlap_at_force(3.0e7, 1e-3), 1.0);  // linear: δ = F/k_n
@@ -54,15 +57,15 @@ time_step_safety = 0.4
   auto m = read_material(c, "material");
   ASSERT_TRUE(m) << m.error().message;
   ASSERT_TRUE(c.check_unknown()) << c.check_unknown().error().message;
-  const auto& l = std::get<dem::LinearSpringCoulomb>(m->particle_law);
-  EXPECT_EQ(l.k_n, 5e7);
-  EXPECT_EQ(l.k_s, 2e7);
-  EXPECT_EQ(l.mu, 0.5);
-  EXPECT_EQ(l.damping_normal, 0.1);
-  EXPECT_EQ(l.dashpot_mode, dem::DashpotMode::NoTension);
-  const auto& w = std::get<dem::LinearSpringCoulomb>(m->wall_law());
-  EXPECT_EQ(w.k_n, 5e7);
-  EXPECT_EQ(w.mu, 0.2);
+  const auto& l = m->particle_law;
+  EXPECT_EQ(test::law_number(l, "kn_N_per_m"), 5e7);
+  EXPECT_EQ(test::law_number(l, "ks_N_per_m"), 2e7);
+  EXPECT_EQ(test::law_number(l, "mu"), 0.5);
+  EXPECT_EQ(test::law_number(l, "damping_normal"), 0.1);
+  EXPECT_EQ(test::law_text(l, "dashpot_mode"), "no_tension");
+  const auto w = m->wall_law();
+  EXPECT_EQ(test::law_number(w, "kn_N_per_m"), 5e7);
+  EXPECT_EQ(test::law_number(w, "mu"), 0.2);
   dem::WorldDef wd;
   apply_material(*m, wd);
   EXPECT_EQ(wd.local_damping, 0.7);
