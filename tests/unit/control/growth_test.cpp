@@ -24,7 +24,7 @@ gd::World small_world(std::size_t n, std::uint64_t seed) { return grainlab::test
 TEST(Growth, CappedGrowthIsNotStoppedByImpactsAtLowStress) {
   auto grown_solid_fraction = [](double inertial_number) {
     gd::World w = small_world(200, 5);
-    EXPECT_TRUE(w.set_particle_law(gd::LinearSpringCoulomb{.mu = 0.0}));
+    EXPECT_TRUE(w.set_particle_law(gd::with_friction(gd::default_contact_law(), 0.0)));
     grainlab::control::GrowthDef g;
     g.target_stress = 50e3;
     g.inertial_number = inertial_number;

@@ -17,7 +17,7 @@ namespace {
 // between fixed walls and settle at one overlap δ_eq = (2δ_w + (n − 1)δ)/(n + 1) everywhere.
 gd::World pressed_lattice(int n, double r, double delta, double delta_wall, double mu) {
   gd::WorldDef def;
-  def.particle_law = gd::LinearSpringCoulomb{.mu = mu};
+  def.particle_law = gd::with_friction(gd::default_contact_law(), mu);
   def.local_damping = 0.628;
   const double pitch = 2 * r - delta;
   gd::WallBox box;

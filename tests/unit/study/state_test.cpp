@@ -13,6 +13,7 @@
 #include "config/config.hpp"
 #include "study/specimen_state.hpp"
 #include "study/study.hpp"
+#include "support/laws.hpp"
 
 namespace grainlab::study {
 namespace {
@@ -32,8 +33,8 @@ SpecimenSpec small_spec(std::size_t n) {
   s.grading.d50_m = 0.9e-3;
   s.spheres = n;
   s.seed = 2;
-  s.world.particle_law = dem::LinearSpringCoulomb{.k_n = 3e7, .k_s = 1e7, .mu = 0.453};
-  s.world.wall_law = dem::LinearSpringCoulomb{.k_n = 3e7, .k_s = 1e7, .mu = 0.0};
+  s.world.particle_law = test::linear_law(3e7, 1e7, 0.453);
+  s.world.wall_law = test::linear_law(3e7, 1e7, 0.0);
   s.world.local_damping = 0.628;
   return s;
 }

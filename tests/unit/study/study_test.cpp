@@ -16,6 +16,7 @@
 #include "packing/specimen.hpp"
 #include "analysis/results_json.hpp"
 #include "study/study.hpp"
+#include "support/laws.hpp"
 
 namespace grainlab::study {
 namespace {
@@ -60,10 +61,11 @@ TEST(DefaultStudy, IsThePapersTable2) {
         EXPECT_DOUBLE_EQ(t.shear.final_strain, 0.20);
         EXPECT_NEAR(t.specimen.grading.d50_m, 0.9e-3, 1e-12);
         EXPECT_EQ(t.specimen.curve.has_value(), k == 4);
-        const auto& law = std::get<dem::LinearSpringCoulomb>(t.specimen.world.particle_law);
-        EXPECT_DOUBLE_EQ(law.k_n, 3.0e7);
-        EXPECT_DOUBLE_EQ(law.k_s, 1.0e7);
-        EXPECT_DOUBLE_EQ(law.mu, 0.453);
+        const auto& law = t.specimen.world.particle_law;
+        EXPECT_EQ(dem::contact_law_name(law), "linear");
+        EXPECT_DOUBLE_EQ(test::law_number(law, "kn_N_per_m"), 3.0e7);
+        EXPECT_DOUBLE_EQ(test::law_number(law, "ks_N_per_m"), 1.0e7);
+        EXPECT_DOUBLE_EQ(test::law_number(law, "mu"), 0.453);
         EXPECT_DOUBLE_EQ(t.specimen.world.local_damping, 0.628);
         if (f == Fidelity::Paper) {
           EXPECT_EQ(t.specimen.spheres, n_paper[k]);
@@ -220,8 +222,8 @@ TEST(Study, PreparedSpecimenCarriesItsPreparationFactsAndUnreachableTargetsStop)
   s.seed = 3;
   s.target_e0 = 0.9;
   s.e_tolerance = 0.5;  // plumbing, not accuracy (the packing tests hold ±0.003)
-  s.world.particle_law = dem::LinearSpringCoulomb{.k_n = 3e7, .k_s = 1e7, .mu = 0.453};
-  s.world.wall_law = dem::LinearSpringCoulomb{.k_n = 3e7, .k_s = 1e7, .mu = 0.0};
+  s.world.particle_law = test::linear_law(3e7, 1e7, 0.453);
+  s.world.wall_law = test::linear_law(3e7, 1e7, 0.0);
   s.world.local_damping = 0.628;
   triaxial::ConsolidationDef c;
   auto sp = prepare_specimen(s, c);

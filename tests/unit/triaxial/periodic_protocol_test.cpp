@@ -17,6 +17,7 @@
 #include "packing/servo_compaction.hpp"
 #include "study/runner.hpp"
 #include "triaxial/protocol.hpp"
+#include "support/laws.hpp"
 
 namespace grainlab::triaxial {
 namespace {
@@ -40,7 +41,7 @@ const Consolidated& consolidated() {
     d.grading.cu = 1.5;
     d.spheres = 300;
     d.seed = 7;
-    d.world.particle_law = dem::LinearSpringCoulomb{.k_n = 3.0e7, .k_s = 1.0e7, .mu = 0.453};
+    d.world.particle_law = test::linear_law(3.0e7, 1.0e7, 0.453);
     d.world.local_damping = 0.628;
     d.world.boundary = dem::Boundary::Periodic;
     d.compaction.target_stress = 100e3;

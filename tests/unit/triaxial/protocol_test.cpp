@@ -26,6 +26,7 @@
 #include "packing/servo_compaction.hpp"
 #include "study/runner.hpp"
 #include "triaxial/protocol.hpp"
+#include "support/laws.hpp"
 
 namespace grainlab::triaxial {
 namespace {
@@ -35,8 +36,8 @@ constexpr double p0 = 400e3;
 
 dem::WorldDef study_world() {
   dem::WorldDef w;
-  w.particle_law = dem::LinearSpringCoulomb{.k_n = 3.0e7, .k_s = 1.0e7, .mu = 0.453};
-  w.wall_law = dem::LinearSpringCoulomb{.k_n = 3.0e7, .k_s = 1.0e7, .mu = 0.0};
+  w.particle_law = test::linear_law(3.0e7, 1.0e7, 0.453);
+  w.wall_law = test::linear_law(3.0e7, 1.0e7, 0.0);
   w.local_damping = 0.628;
   return w;
 }
