@@ -282,6 +282,63 @@ Expected<void> Config::apply_overrides(const std::vector<std::string>& assignmen
   return {};
 }
 
+Expected<std::vector<std::string>> Config::element_texts(std::string_view key) const {
+  const toml::node* n = impl_->find(key);
+  const toml::array* a = n ? n->as_array() : nullptr;
+  if (!a || a->empty())
+    return make_error("{}: {}: expected a non-empty array of values (e.g. [1.1, 1.4]), got {}", impl_->where(key), key,
+                      n ? type_phrase(*n) : "nothing");
+  std::vector<std::string> out;
+  for (const toml::node& e : *a) {
+    if (auto v = e.value_exact<std::string>()) out.push_back(*v);
+    else if (auto i = e.value_exact<std::int64_t>()) out.push_back(fmt::format("{}", *i));
+    else if (auto f = e.value_exact<double>()) out.push_back(fmt_num(*f));
+    else if (auto b = e.value_exact<bool>()) out.push_back(*b ? "true" : "false");
+    else return make_error("{}: {}: expected strings, numbers or booleans, got an element {}", impl_->where(key), key,
+                           type_phrase(e));
+  }
+  return out;
+}
+
+void Config::set_element(std::string_view key, std::string_view array_key, std::size_t i, std::string origin) {
+  const toml::node* n = impl_->find(array_key);
+  const toml::array* a = n ? n->as_array() : nullptr;
+  if (!a || i >= a->size()) return;
+  const toml::node& e = *a->get(i);  // copied before parent_of() may change the tree
+  toml::table copy;
+  assign_node(copy, "v", e);
+  const std::string k(key);
+  assign_node(impl_->parent_of(k), split_key(k).back(), *copy.get("v"));
+  impl_->override_origin[k] = std::move(origin);
+  impl_->defaulted.erase(k);
+}
+
+Expected<void> Config::copy_table(std::string_view from, std::string_view to) {
+  const toml::node* n = impl_->find(from);
+  if (!n || !n->is_table()) return make_error("{}: no table [{}] to copy", impl_->source, from);
+  if (impl_->find(to)) return make_error("{}: [{}] exists already", impl_->where(to), to);
+  // toml++ does not copy where a node was read, so each copied key's origin is recorded.
+  std::vector<std::pair<std::string, const toml::node*>> leaves;
+  collect_leaves(*n->as_table(), "", leaves);
+  std::vector<std::pair<std::string, std::string>> origins;
+  for (const auto& [k, v] : leaves) origins.emplace_back(k, impl_->where(std::string(from) + "." + k));
+  const toml::table copy = *n->as_table();
+  const std::string t(to);
+  impl_->parent_of(t).insert_or_assign(split_key(t).back(), copy);
+  for (const auto& [k, o] : origins) impl_->override_origin[t + "." + k] = o;
+  return {};
+}
+
+void Config::remove(std::string_view key) {
+  const auto parts = split_key(key);
+  toml::node* n = &impl_->root;
+  for (std::size_t i = 0; i + 1 < parts.size(); ++i) {
+    auto* t = n->as_table();
+    if (!t || !(n = t->get(parts[i]))) return;
+  }
+  if (auto* t = n->as_table()) t->erase(parts.back());
+}
+
 bool Config::has(std::string_view key) const {
   return impl_->find(key) != nullptr && !impl_->defaulted.count(std::string(key));
 }

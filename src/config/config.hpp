@@ -82,6 +82,21 @@ class Config {
   /// An empty configuration named `source_name` in messages, to be filled by set().
   static Config empty(std::string source_name);
 
+  // For expanding a study's [sweep] (study/sweep.hpp): copies of tables and values, each key
+  // keeping where it came from in messages.
+  /// The elements of the array at `key` as text (a string's value, a number or boolean as
+  /// written); an error naming the key unless it is a non-empty array of strings, numbers or
+  /// booleans.
+  Expected<std::vector<std::string>> element_texts(std::string_view key) const;
+  /// Sets `key` to element `i` of the array at `array_key`, its type kept; messages about `key`
+  /// name `origin`.
+  void set_element(std::string_view key, std::string_view array_key, std::size_t i, std::string origin);
+  /// Copies the table at `from` (every key, messages naming the lines they were copied from)
+  /// to `to`, which must not exist.
+  Expected<void> copy_table(std::string_view from, std::string_view to);
+  /// Removes a key or table; nothing when absent.
+  void remove(std::string_view key);
+
   /// True if the key is present (file or override). Does not mark it used.
   bool has(std::string_view key) const;
 

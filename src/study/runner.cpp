@@ -120,6 +120,11 @@ json to_json(const TestOrigin& o) {
               {"material", o.material}});
   if (!o.csl.empty()) j.update({{"csl", o.csl}, {"grading", o.grading}});
   if (!o.calibration.empty()) j.update({{"calibration", o.calibration}, {"params", o.params}});
+  if (!o.sweep.empty()) {
+    json sw = json::object();
+    for (const SweepValue& v : o.sweep) sw[v.key] = v.is_number ? json(v.number) : json(v.text);
+    j["sweep"] = sw;
+  }
   return j;
 }
 

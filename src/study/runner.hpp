@@ -38,6 +38,7 @@
 #include "schema/outputs.hpp"
 #include "schema/specimen.hpp"
 #include "study/specimen_state.hpp"
+#include "study/sweep.hpp"
 #include "study/test_summary.hpp"
 #include "triaxial/protocol.hpp"
 
@@ -96,9 +97,10 @@ struct TestOrigin {
   std::string csl;                     ///< a drained test of this grading's critical state line
   std::string calibration;             ///< a calibration's evaluation ...
   std::map<std::string, double> params;  ///< ... at these parameter values
+  std::vector<SweepValue> sweep;       ///< a [sweep] test's values (study/sweep.hpp)
   bool empty() const {
     return study.empty() && fidelity.empty() && specimen.empty() && grading.empty() && material.empty() &&
-           csl.empty() && calibration.empty() && params.empty();
+           csl.empty() && calibration.empty() && params.empty() && sweep.empty();
   }
 };
 nlohmann::json to_json(const TestOrigin& o);

@@ -411,6 +411,10 @@ Expected<void> read_specimen(config::Config& c, const std::string& sname, const 
 Expected<StudyDef> parse_study(config::Config& c) {
   using config::Range;
   StudyDef def;
+  // A [sweep] becomes tests and tables first; the readers below then check every value.
+  TRY_ASSIGN(swept, expand_sweep(c));
+  if (!swept.empty())
+    for (const SweepValue& v : swept.front().values) def.sweep_keys.push_back(v.key);
   StudyTables tabs;
   tabs.materials = c.child_names("materials", true);
   tabs.gradings = c.child_names("gradings", true);
@@ -460,6 +464,8 @@ Expected<StudyDef> parse_study(config::Config& c) {
     spec.checkpoint_every_s = outputs.checkpoint_every_s;
 
     if (auto r = read_specimen(c, sname, fidelity, def, tabs, spec); !r) return r.error();
+    for (const SweptTest& st : swept)
+      if (st.name == t) spec.origin.sweep = st.values;
     def.tests.push_back(std::move(spec));
   }
   // A table that no test refers to is skipped with a note rather than reported key by key as
@@ -767,7 +773,13 @@ void study_table(const StudyDef& def, const std::vector<std::optional<Error>>& e
                    "q_pt", "q_peak1", "d2W<0 at %", "phi_cs", "wall s");
   CuSeries series;
   json tests = json::array();
+  // A sweep's values are the last columns ("sweep.cu", ...), so results group by them.
   out.results_csv = analysis::results_csv_header();
+  if (!def.sweep_keys.empty()) {
+    out.results_csv.pop_back();  // the newline
+    for (const std::string& k : def.sweep_keys) out.results_csv += ",sweep." + k;
+    out.results_csv += "\n";
+  }
   for (std::size_t k = 0; k < out.runs.size(); ++k) {
     if (errors[k]) {
       t += failed_row(def.tests[k], *errors[k], tests);
@@ -775,7 +787,15 @@ void study_table(const StudyDef& def, const std::vector<std::optional<Error>>& e
     }
     const TestSummary& s = out.runs[k].summary;
     t += test_row(def.tests[k].name, s, series);
-    if (s.results) out.results_csv += analysis::results_csv_row(*s.results);
+    if (s.results) {
+      std::string row = analysis::results_csv_row(*s.results);
+      if (!def.sweep_keys.empty()) {
+        row.pop_back();
+        for (const SweepValue& v : def.tests[k].origin.sweep) row += "," + v.text;
+        row += "\n";
+      }
+      out.results_csv += row;
+    }
     tests.push_back({{"name", def.tests[k].name}, {"dir", out.runs[k].dir.string()}, {"summary", s.document}});
   }
   t += "asked = the state the specimen was prepared to (in brackets: a growth specimen, which only reports it); "

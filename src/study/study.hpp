@@ -59,6 +59,7 @@ struct StudyDef {
   IndexSettings index;          ///< [index]: how index void ratios are measured
   CslSettings csl;              ///< [csl]: the critical state line of every grading (for ψ)
   std::vector<TestSpec> tests;  ///< in index order
+  std::vector<std::string> sweep_keys;  ///< the [sweep] keys, in order (none: no sweep)
   std::string resolved_toml;    ///< the configuration as used
   /// "FILE:LINE: [gradings.x] is used by no test; skipped": tables no test refers to. They are
   /// not errors (a study cut to some of its tests keeps its library of gradings and

@@ -1,4 +1,4 @@
-grainlab_add_test(NAME study_tests SOURCES study_test.cpp state_test.cpp LIBS grainlab::study grainlab::config grainlab::labdata grainlab::analysis)
+grainlab_add_test(NAME study_tests SOURCES study_test.cpp state_test.cpp sweep_test.cpp LIBS grainlab::study grainlab::config grainlab::labdata grainlab::analysis)
 grainlab_add_test(NAME study_long_tests SOURCES study_long_test.cpp LIBS grainlab::study grainlab::config LABELS long)
 if(TARGET grainlab)
   add_test(NAME StudyCli.BadInputIsRefusedBeforeAnythingRuns COMMAND sh ${CMAKE_CURRENT_SOURCE_DIR}/cli_test.sh $<TARGET_FILE:grainlab>)
