@@ -480,30 +480,55 @@ void curve_figures(ReportContext& c) {
 }
 
 // Results against Cu (q_s, q_pt, the index void ratios) with their fits, and the grading curves.
+}  // namespace
+
+std::string sweep_group(const json& sweep) {
+  if (!sweep.is_object()) return "";
+  std::string label;
+  for (const auto& [k, v] : sweep.items()) {
+    const std::string leaf = k.substr(k.rfind('.') + 1);
+    if (leaf == "cu" || leaf == "loading") continue;  // the x axis; the figure's are undrained
+    label += (label.empty() ? "" : ", ") + k + " = " +
+             (v.is_string() ? v.get<std::string>() : v.is_number() ? fmt::format("{:g}", v.get<double>()) : v.dump());
+  }
+  return label;
+}
+
+namespace {
+
 void cu_figures(ReportContext& c) {
   const auto& runs = c.runs;
   auto& out = c.out;
   json& fits = c.fits;
-  {  // q_s and q_pt versus Cu (Figs. 7, 8, 13a-b)
-    std::vector<double> xs, ys, xp, yp;
+  {  // q_s and q_pt versus Cu (Figs. 7, 8, 13a-b); a sweep's tests one series and fit per group
+    struct Points {
+      std::vector<double> xs, ys, xp, yp;
+    };
+    std::map<std::string, Points> groups;
     for (const auto& r : runs) {
       if (!std::isfinite(r.res.cu) || r.res.loading == analysis::Loading::Drained) continue;
-      if (r.res.q_s.reached) xs.push_back(r.res.cu), ys.push_back(r.res.q_s.q / 1e3);
+      const json* sw = at(r.data.summary, "/study/sweep");
+      Points& g = groups[sw ? sweep_group(*sw) : std::string()];
+      if (r.res.q_s.reached) g.xs.push_back(r.res.cu), g.ys.push_back(r.res.q_s.q / 1e3);
       if (r.res.pt.kind == analysis::PtKind::Found || r.res.pt.kind == analysis::PtKind::Liquefied)
-        xp.push_back(r.res.cu), yp.push_back(r.res.pt.point.q / 1e3);
+        g.xp.push_back(r.res.cu), g.yp.push_back(r.res.pt.point.q / 1e3);
     }
+    const bool one = groups.size() <= 1 && (groups.empty() || groups.begin()->first.empty());
     for (auto [file, what, x, y, key] :
-         {std::tuple{"qs_cu.svg", "undrained shear strength q_s [kPa]", &xs, &ys, "q_s_kPa"},
-          std::tuple{"qpt_cu.svg", "phase-transformation deviator q_pt [kPa]", &xp, &yp, "q_pt_kPa"}}) {
-      if (x->empty()) {
-        out.skipped.push_back(fmt::format("{}: no undrained test with Cu and this result", file));
-        continue;
-      }
+         {std::tuple{"qs_cu.svg", "undrained shear strength q_s [kPa]", &Points::xs, &Points::ys, "q_s_kPa"},
+          std::tuple{"qpt_cu.svg", "phase-transformation deviator q_pt [kPa]", &Points::xp, &Points::yp, "q_pt_kPa"}}) {
       plot::Figure f;
       f.title = fmt::format("{} versus Cu", what);
       f.x.label = "coefficient of uniformity Cu [-]";
       f.y.label = what;
-      add_cu_series(f, *x, *y, "DEM tests", fits[key]);
+      for (auto& [label, g] : groups) {
+        if ((g.*x).empty()) continue;
+        add_cu_series(f, g.*x, g.*y, one ? "DEM tests" : label, one ? fits[key] : fits[key][label]);
+      }
+      if (f.series.empty()) {
+        out.skipped.push_back(fmt::format("{}: no undrained test with Cu and this result", file));
+        continue;
+      }
       c.add(file, f);
     }
   }
@@ -847,12 +872,17 @@ std::string html_fits_and_figures(const ReportContext& c) {
   std::string html;
   html += "<h2>Fits across gradings: y = a + b·exp(−c·Cu)</h2>\n<table id=\"fits\">\n"
           "<tr><th class=\"l\">quantity</th><th>a</th><th>b</th><th>c</th><th>R²</th><th>n</th><th class=\"l\">status</th></tr>\n";
-  for (const auto& [k, f] : c.fits.items()) {
+  auto row = [&](const std::string& k, const json& f) {
     const bool ok = f.value("status", "") == "ok";
     html += fmt::format("<tr><td class=\"l\">{}</td><td>{}</td><td>{}</td><td>{}</td><td>{}</td><td>{}</td><td class=\"l\">{}</td></tr>\n",
                         esc(k), ok ? fnum(f["a"].get<double>(), "{:.4g}") : "–", ok ? fnum(f["b"].get<double>(), "{:.4g}") : "–",
                         ok ? fnum(f["c"].get<double>(), "{:.4g}") : "–", ok ? fnum(f["r2"].get<double>(), "{:.4f}") : "–",
                         ok ? std::to_string(f["n"].get<std::size_t>()) : "–", esc(f.value("status", "")));
+  };
+  for (const auto& [k, f] : c.fits.items()) {
+    if (f.contains("status")) row(k, f);
+    else  // a sweep's fits, one per group
+      for (const auto& [group, g] : f.items()) row(fmt::format("{} [{}]", k, group), g);
   }
   html += "</table>\n<h2>Figures</h2>\n";
   for (const auto& f : c.figs) {

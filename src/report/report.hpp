@@ -5,6 +5,8 @@
 // grading that has one) and one self-contained report.html (figures inlined, tables with the
 // specimens' state, provenance of every test).
 #include <filesystem>
+
+#include <nlohmann/json.hpp>
 #include <string>
 #include <vector>
 
@@ -34,6 +36,11 @@ struct ReportSummary {
   std::vector<std::string> skipped;   ///< figures not drawn and why
   std::vector<std::string> warnings;
 };
+
+/// The group of a swept test in the figures and fits against Cu: its [sweep] values other than
+/// Cu and the loading ("relative_density = 0.42, test.p0_kPa = 400"), from summary.json's
+/// study.sweep record (an object); "" when there is none (one group, as before sweeps).
+std::string sweep_group(const nlohmann::json& sweep);
 
 /// Finds the runs under `input`: itself if it holds history.csv, else every folder below it
 /// (up to 3 levels) that does, sorted by (summary test index, folder name).

@@ -1,5 +1,6 @@
 #include "study/study.hpp"
 
+#include "report/report.hpp"
 #include "study/work_pool.hpp"
 
 #include <algorithm>
@@ -771,7 +772,8 @@ void study_table(const StudyDef& def, const std::vector<std::optional<Error>>& e
   t += fmt::format("{:<8} {:>4} {:>5} {:>16} {:>6} {:>11} {:>6} {:>6} {:>7} {:>5} {:>7} {:>8} {:>9} {:>9} {:>9} {:>11} {:>6} {:>6}\n",
                    "test", "type", "Cu", "box (mm)", "N", "asked", "e0", "D_r", "psi", "Z0", "rate/s", "max I", "q_s",
                    "q_pt", "q_peak1", "d2W<0 at %", "phi_cs", "wall s");
-  CuSeries series;
+  // The fits against Cu: one per group of a sweep's tests (report::sweep_group), else one.
+  std::map<std::string, CuSeries> groups;
   json tests = json::array();
   // A sweep's values are the last columns ("sweep.cu", ...), so results group by them.
   out.results_csv = analysis::results_csv_header();
@@ -786,7 +788,8 @@ void study_table(const StudyDef& def, const std::vector<std::optional<Error>>& e
       continue;
     }
     const TestSummary& s = out.runs[k].summary;
-    t += test_row(def.tests[k].name, s, series);
+    const TestOrigin& origin = def.tests[k].origin;
+    t += test_row(def.tests[k].name, s, groups[origin.sweep.empty() ? "" : report::sweep_group(to_json(origin)["sweep"])]);
     if (s.results) {
       std::string row = analysis::results_csv_row(*s.results);
       if (!def.sweep_keys.empty()) {
@@ -804,21 +807,27 @@ void study_table(const StudyDef& def, const std::vector<std::optional<Error>>& e
   json lines = json::object();
   t += csl_section(out, lines);
   json fits = json::object();
-  auto fit = [&](const char* name, const std::vector<double>& x, const std::vector<double>& y) {
+  const bool one_group = groups.size() <= 1 && (groups.empty() || groups.begin()->first.empty());
+  auto fit = [&](const char* name, const std::string& group, const std::vector<double>& x, const std::vector<double>& y) {
+    json& record = one_group ? fits[name] : fits[name][group];
+    const std::string which = one_group ? std::string(name) : fmt::format("{} [{}]", name, group);
     auto f = analysis::fit_exponential(x, y);
     if (f) {
       const std::string verdict = analysis::fit_verdict(*f, x);
       t += fmt::format("fit {} (undrained) = a + b·exp(−c·Cu): a = {:.4g} kPa, b = {:.4g} kPa, c = {:.4g}, R² = {:.4f} (n = {}): {}\n",
-                       name, f->a, f->b, f->c, f->r2, f->n, verdict);
-      fits[name] = analysis::to_json(*f);
-      fits[name]["status"] = verdict;
+                       which, f->a, f->b, f->c, f->r2, f->n, verdict);
+      record = analysis::to_json(*f);
+      record["status"] = verdict;
     } else {
-      t += fmt::format("fit {}: not possible ({})\n", name, f.error().message);
-      fits[name] = {{"status", f.error().message}};
+      t += fmt::format("fit {}: not possible ({})\n", which, f.error().message);
+      record = {{"status", f.error().message}};
     }
   };
-  fit("q_s", series.cu_u, series.qs_u);
-  fit("q_pt", series.cu_pt, series.qpt_u);
+  if (groups.empty()) groups[""];  // the fits say why they are not possible
+  for (const auto& [group, series] : groups) {
+    fit("q_s", group, series.cu_u, series.qs_u);
+    fit("q_pt", group, series.cu_pt, series.qpt_u);
+  }
   t += fmt::format("study wall time {:.0f} s (this invocation)\n", out.wall_time_s);
   out.table = t;
   out.json = {{"schema", "grainlab.study/1"}, {"name", def.name}, {"tests", tests}, {"fits", fits}, {"critical_state_lines", lines},

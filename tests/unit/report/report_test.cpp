@@ -199,6 +199,38 @@ TEST(Report, ProvenanceTableReadsBothSummarySchemas) {
             new_row.substr(new_row.find("</td><td class=\"l\">", new_row.find(dir2.string()))));
 }
 
+// A sweep's tests (summary.json study.sweep) are drawn and fitted against Cu one group per value
+// of the swept keys other than Cu and the loading: here one curve per D_r.
+TEST(Report, SweptTestsGroupedByTheirValuesOtherThanCu) {
+  const fs::path dir = temp_root() / "sweep";
+  int index = 0;
+  for (double dr : {0.3, 0.6})
+    for (double cu : {1.1, 2.5, 5.0}) {
+      ++index;
+      const fs::path run = dir / fmt::format("t{}", index);
+      testing::write_synthetic_run(run, {index, cu, 0.7 - 0.2 * dr, false, 1000, 10}, 7 + index);
+      nlohmann::json j = nlohmann::json::parse(slurp(run / "summary.json"));
+      j["study"] = {{"study", "sw"}, {"sweep", {{"cu", cu}, {"relative_density", dr}, {"loading", "CIUC"}}}};
+      std::ofstream(run / "summary.json") << j.dump(2);
+    }
+  ReportOptions o;
+  o.input = dir;
+  auto r = write_report(o);
+  ASSERT_TRUE(r) << r.error().message;
+  const auto j = nlohmann::json::parse(slurp(r->dir / "results.json"));
+  ASSERT_TRUE(j["fits"]["q_s_kPa"].contains("relative_density = 0.3")) << j["fits"].dump();
+  ASSERT_TRUE(j["fits"]["q_s_kPa"].contains("relative_density = 0.6")) << j["fits"].dump();
+  EXPECT_EQ(j["fits"]["q_s_kPa"]["relative_density = 0.3"]["n"], 3);
+  const std::string svg = slurp(r->dir / "qs_cu.svg");
+  EXPECT_NE(svg.find("relative_density = 0.3"), std::string::npos);
+  EXPECT_NE(svg.find("relative_density = 0.6"), std::string::npos);
+  const std::string html = slurp(r->dir / "report.html");
+  EXPECT_NE(html.find("q_s_kPa [relative_density = 0.6]"), std::string::npos);
+  EXPECT_EQ(sweep_group({{"cu", 1.4}, {"loading", "CIUC"}}), "");
+  EXPECT_EQ(sweep_group({{"grading.cu", 1.4}, {"test.p0_kPa", 100}, {"relative_density", 0.42}}),
+            "relative_density = 0.42, test.p0_kPa = 100");
+}
+
 TEST(Report, PngFiguresWhenAsked) {
   if (std::system("command -v rsvg-convert >/dev/null 2>&1") != 0)
     GTEST_SKIP() << "rsvg-convert is not installed (Debian package 'librsvg2-bin'): PNG check skipped";
