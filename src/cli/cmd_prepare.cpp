@@ -1,6 +1,7 @@
 // grainlab prepare CONFIG [--set key=value]... [--json] [-o DIR]: builds a specimen (SPEC §6) from
 // a TOML configuration, saves it (specimen.ckpt, specimen.json, config.resolved.toml,
-// packing.txt) and prints its facts. Keys: docs/specimens.md.
+// packing.txt) and prints its facts. Keys: docs/specimens.md. The reading and the preparation are
+// study/prepare.hpp's (shared with the Python module); this file chooses the folder and prints.
 #include <cmath>
 #include <filesystem>
 
@@ -8,26 +9,14 @@
 #include <nlohmann/json.hpp>
 
 #include "cli/command.hpp"
-#include "core/version.hpp"
-#include "io/provenance.hpp"
 #include "config/config.hpp"
 #include "core/output_dir.hpp"
-#include "grading/grading.hpp"
-#include "packing/specimen.hpp"
-#include "packing/text_packing.hpp"
-#include "schema/grading.hpp"
-#include "schema/material.hpp"
-#include "schema/preparation.hpp"
-#include "schema/specimen.hpp"
-#include "schema/stages.hpp"
-#include "study/specimen_state.hpp"
-#include "study/study.hpp"
+#include "study/prepare.hpp"
 
 namespace grainlab::cli {
 namespace {
 
 namespace fs = std::filesystem;
-using config::Range;
 
 struct PrepareOptions {
   std::string config;
@@ -37,162 +26,6 @@ struct PrepareOptions {
   std::string cache;
 };
 
-struct Loaded {
-  packing::SpecimenDef def;
-  study::StateTarget state;        ///< e0 or relative_density (specimen.*)
-  study::IndexSettings index;      ///< [index] (the study's reader)
-  std::optional<double> lab_e_max, lab_e_min;
-  double rest_check_inertial_times = 10;  ///< 0: no rest check
-  std::string name;
-  schema::SpecimenRecipe recipe;   ///< [specimen] (the study's reader)
-};
-
-#define GET(var, expr)             \
-  {                                \
-    auto v_ = (expr);              \
-    if (!v_) return v_.error();    \
-    var = *v_;                     \
-  }
-
-// Keys of earlier prepare configs that a study names otherwise: refused with the new name.
-Expected<void> check_renamed_keys(const config::Config& c) {
-  // Keys of earlier prepare configs that a study's material table names otherwise.
-  if (auto r = schema::check_renamed(c, {{"specimen.density_kg_m3", "material.density_kg_per_m3"},
-                                         {"contact.k_n_N_per_m", "material.kn_N_per_m"},
-                                         {"contact.k_s_N_per_m", "material.ks_N_per_m"},
-                                         {"contact.mu", "material.mu"},
-                                         {"contact.wall_mu", "material.mu_wall"},
-                                         {"numerics.local_damping", "material.damping"},
-                                         {"numerics.time_step_safety", "material.time_step_safety"},
-                                         {"numerics.density_scale", "material.density_scale"}});
-      !r)
-    return r;
-  // Keys a study's [specimens.NAME] table names otherwise (schema/specimen.hpp).
-  if (auto r = schema::check_renamed(c, {{"preparation.e_tolerance", "specimen.e_tolerance"},
-                                         {"preparation.friction_max", "specimen.prep_friction_max"},
-                                         {"preparation.placement_solid_fraction", "specimen.initial_solid_fraction"},
-                                         {"numerics.mass_scaling_d_mm", "specimen.mass_scaling_d_mm"},
-                                         {"specimen.sizing", "specimen.box_mm (> 0: sized by the box; left out: by the grading)"},
-                                         {"servo.stress_tolerance", "consolidation.stress_tolerance"},
-                                         {"servo.unbalanced_tolerance", "consolidation.unbalanced_tolerance"},
-                                         {"servo.relaxation", "consolidation.servo_relaxation"},
-                                         {"servo.max_wall_speed_m_s", "consolidation.servo_max_wall_speed_m_per_s"},
-                                         {"servo.max_steps", "consolidation.max_steps"},
-                                         {"servo.settle_inertial_times", "consolidation.settle_inertial_times"},
-                                         {"servo.settle_e_change", "consolidation.settle_e_change"},
-                                         {"preparation.rest_check_inertial_times", "consolidation.rest_check_inertial_times"}});
-      !r)
-    return r;
-  return {};
-}
-
-// [specimen]: a study's specimen recipe (schema/specimen.hpp), and prepare's name and p0′.
-Expected<void> read_specimen_table(config::Config& c, const fs::path& config_path, Loaded& L) {
-  auto& d = L.def;
-  GET(L.name, c.string("specimen.name", config_path.stem().string()));
-  if (c.has("specimen.state_parameter"))
-    return make_error("{}: specimen.state_parameter: a state parameter needs the grading's critical state line, which "
-                      "grainlab prepare does not measure; use a study with [csl] or specimen.e0 / relative_density",
-                      c.origin("specimen.state_parameter"));
-  GET(L.recipe, schema::read_specimen_recipe(c, "specimen"));
-  const schema::SpecimenRecipe& recipe = L.recipe;
-  d.method = recipe.method == schema::SpecimenRecipe::Method::Study ? packing::PrepMethod::Study
-                                                                    : packing::PrepMethod::FrictionAdjusted;
-  d.spheres = recipe.spheres;
-  d.seed = recipe.seed;
-  d.e0 = recipe.e0.value_or(0);  // a relative_density target sets it once the index void ratios are known
-  L.state = recipe.relative_density ? study::StateTarget{study::StateKind::RelativeDensity, *recipe.relative_density}
-                                    : study::StateTarget{study::StateKind::VoidRatio, d.e0};
-  d.sizing = recipe.box_mm > 0 ? packing::Sizing::Box : packing::Sizing::Grading;
-  d.box_length = recipe.box_mm * 1e-3;
-  d.e_tolerance = recipe.e_tolerance;
-  d.friction_max = recipe.prep_friction_max;
-  d.placement_solid_fraction = recipe.initial_solid_fraction;
-  d.mass_scaling_d_m = recipe.mass_scaling_d_mm * 1e-3;  // recorded in specimen.json; the saved specimen keeps these masses
-  d.world.boundary = recipe.boundary;
-  double p0_kPa = 0;
-  GET(p0_kPa, c.number("specimen.p0_kPa", 400, Range::positive()));
-  d.p0 = p0_kPa * 1e3;
-  return {};
-}
-
-// [consolidation]: the preparation's servo and the rest check.
-Expected<void> read_servo_table(config::Config& c, Loaded& L) {
-  auto& d = L.def;
-  // The preparation's servo: the keys of a study's [consolidation] table (schema/stages.hpp), with
-  // the preparation's own defaults (those of every specimen grainlab prepare made so far).
-  triaxial::ConsolidationDef servo;
-  servo.stress_tolerance = 0.005;
-  servo.unbalanced_tolerance = 1e-3;
-  servo.servo.relaxation = d.compaction.servo.relaxation;
-  servo.servo.max_wall_speed = d.compaction.servo.max_wall_speed;
-  servo.servo.integral_steps = d.compaction.servo.integral_steps;  // proportional (packing::CompactionDef)
-  servo.max_steps = 5'000'000;
-  servo.settle_inertial_times = 100;
-  servo.settle_e_change = 1e-5;
-  servo.rest_check_inertial_times = 10;
-  GET(servo, schema::read_consolidation(c, "consolidation", servo));
-  if (servo.relax_inertial_times > 0)
-    return make_error("{}: consolidation.relax_inertial_times: the relaxation before a shear is a study's "
-                      "(docs/specimens.md §7); grainlab prepare saves the specimen as consolidated",
-                      c.origin("consolidation.relax_inertial_times"));
-  d.compaction.stress_tolerance = servo.stress_tolerance;
-  d.compaction.unbalanced_tolerance = servo.unbalanced_tolerance;
-  d.compaction.servo.relaxation = servo.servo.relaxation;
-  d.compaction.servo.max_wall_speed = servo.servo.max_wall_speed;
-  d.compaction.servo.integral_steps = servo.servo.integral_steps;
-  d.compaction.max_steps = servo.max_steps;
-  d.compaction.settle_inertial_times = servo.settle_inertial_times;
-  d.compaction.settle_e_change = servo.settle_e_change;
-  d.compaction.check_every = d.check_every;
-  L.rest_check_inertial_times = servo.rest_check_inertial_times;
-  return {};
-}
-
-// Reads every key (docs/specimens.md); errors name the file, line and key.
-Expected<Loaded> read_config(config::Config& c, const fs::path& config_path) {
-  Loaded L;
-  auto& d = L.def;
-  if (auto r = check_renamed_keys(c); !r) return r.error();
-  if (auto r = read_specimen_table(c, config_path, L); !r) return r.error();
-
-  // Grading: a sieve CSV (relative to the config file), points or a family (schema/grading.hpp).
-  schema::GradingDef grading;
-  GET(grading, schema::read_grading(c, "grading", config_path.parent_path()));
-  auto curve = grading.make_curve();
-  if (!curve) return make_error("{}: grading: {}", c.origin("grading.cu"), curve.error().message);
-  d.grading = *curve;
-
-  // The material: the same table and keys as a study's [materials.NAME] (schema/material.hpp).
-  schema::MaterialDef material;
-  GET(material, schema::read_material(c, "material"));
-  d.density = material.density_kg_per_m3;
-  schema::apply_material(material, d.world);
-  std::int64_t threads;
-  GET(threads, c.integer("numerics.threads", default_threads, Range::closed(1, max_threads())));
-  d.world.threads = static_cast<int>(threads);
-  if (auto r = schema::read_preparation(c, "preparation", d); !r) return r.error();
-  if (auto r = read_servo_table(c, L); !r) return r.error();
-  GET(L.lab_e_max, c.optional_number("index.lab_e_max", Range::positive()));
-  GET(L.lab_e_min, c.optional_number("index.lab_e_min", Range::positive()));
-  GET(L.index, study::read_index_keys(c));
-#undef GET
-  if (L.lab_e_max.has_value() != L.lab_e_min.has_value())
-    return make_error("{}: index.lab_e_max and index.lab_e_min go together", c.source_name());
-  if (L.lab_e_max && !(*L.lab_e_max > *L.lab_e_min))
-    return make_error("{}: index.lab_e_max: expected a number > index.lab_e_min", c.origin("index.lab_e_max"));
-  if (auto r = c.check_unknown(); !r) return r.error();
-  // grainlab prepare makes a specimen at a state; a growth specimen (e0 is what it is) is a study's.
-  const schema::SpecimenRecipe& recipe = L.recipe;
-  if (!recipe.e0 && !recipe.relative_density)
-    return make_error("{}: specimen: give e0 or relative_density (the state grainlab prepare makes the specimen at)",
-                      c.source_name());
-  if (recipe.method == schema::SpecimenRecipe::Method::Growth)
-    return make_error("{}: specimen.method: \"growth\" is a study's specimen method; grainlab prepare makes a specimen "
-                      "at its e0 or relative_density with \"friction\" or \"study\"", c.origin("specimen.method"));
-  return L;
-}
-
 int run_prepare(const PrepareOptions& o, const std::string& command_line) {
   auto fail = [](const std::string& m, int code) {
     fmt::print(stderr, "grainlab prepare: {}\n", m);
@@ -201,69 +34,18 @@ int run_prepare(const PrepareOptions& o, const std::string& command_line) {
   auto cfg = config::Config::load(o.config);
   if (!cfg) return fail(cfg.error().message, exit_bad_input);
   if (auto r = cfg->apply_overrides(o.sets); !r) return fail(r.error().message, exit_bad_input);
-  auto loaded = read_config(*cfg, o.config);
+  auto loaded = study::read_prepare_config(*cfg, o.config, default_threads, max_threads());
   if (!loaded) return fail(loaded.error().message, exit_bad_input);
   const fs::path dir = o.out.empty() ? unused_path(fs::path("runs") / ("specimen-" + loaded->name)) : fs::path(o.out);
-  const std::vector<std::string> files = {"specimen.ckpt", "specimen.json", "config.resolved.toml", "packing.txt"};
-  auto made = prepare_output_dir(dir, files);
+  auto made = prepare_output_dir(dir, study::prepare_files());
   if (!made) return fail(made.error().message, exit_bad_input);
 
   auto log = [](const std::string& s) { fmt::print(stderr, "{}\n", s); };
-  // The state asked for: a D_r target (or index.compute) needs the grading's own index void
-  // ratios at this sphere count, from the cache or computed (study/specimen_state.hpp).
-  packing::SpecimenDef def = loaded->def;
-  study::StateReference ref;
-  ref.target = loaded->state;
-  ref.p0 = def.p0;
-  ref.e0_target = def.e0;
-  if (loaded->state.kind == study::StateKind::RelativeDensity || loaded->index.compute) {
-    const auto req = study::index_request(def.grading, def.spheres, def.density, def.mass_scaling_d_m, def.world,
-                                          loaded->index);
-    const fs::path cache = o.cache.empty() ? dir / "cache" : fs::path(o.cache);
-    auto iv = study::cached_index_void_ratios(req, cache, log);
-    if (!iv) return fail(iv.error().message, exit_failure);
-    ref.index = *iv;
-    if (loaded->state.kind == study::StateKind::RelativeDensity) {
-      def.e0 = ref.e0_target = study::void_ratio_at_relative_density(loaded->state.value, iv->values.e_max, iv->values.e_min);
-      def.e_tolerance = std::min(def.e_tolerance, study::relative_density_tolerance * (iv->values.e_max - iv->values.e_min));
-      log(fmt::format("relative_density {} against e_min {:.4f}, e_max {:.4f}: target e0 = {:.4f}", loaded->state.value,
-                      iv->values.e_min, iv->values.e_max, def.e0));
-    }
-  }
-  auto spec = packing::prepare_specimen(def, log);
-  if (!spec) return fail(spec.error().message, exit_failure);
-  const auto& f = spec->facts;
-  nlohmann::json j = packing::facts_json(f);
-  j["name"] = loaded->name;
-  j["state"] = study::state_json(ref, f.e0);
-  if (loaded->rest_check_inertial_times > 0) {
-    // On a copy, before anything is saved: the specimen itself is not moved.
-    auto rc = control::check_rest_at_constant_volume(spec->world, loaded->rest_check_inertial_times);
-    if (!rc) return fail(rc.error().message, exit_failure);
-    j["rest_check"] = packing::rest_check_json(*rc);
-  }
-  if (!f.e0_within_tolerance && loaded->state.kind == study::StateKind::RelativeDensity)
-    j["limit_note"] = fmt::format("relative_density {} asks for e0 = {:.4f}: {}", loaded->state.value, def.e0, f.limit_note);
-  if (loaded->lab_e_max)
-    j["lab_index"] = {{"e_max", *loaded->lab_e_max}, {"e_min", *loaded->lab_e_min},
-                      {"D_r", packing::relative_density(f.e0, *loaded->lab_e_max, *loaded->lab_e_min)}};
-  j["numerics"] = io::numerics_json(spec->world);
-  j["provenance"] = io::provenance_json(command_line);
-  j["files"] = files;
-  j["output_dir"] = dir.string();
-
-  if (auto r = packing::save_specimen(*spec, dir); !r) return fail(r.error().message, exit_failure);
-  // specimen.json gets the full record (facts + index + provenance): replace the facts-only file.
-  std::error_code ec;
-  fs::remove(dir / "specimen.json", ec);
-  if (auto r = write_text_file_atomic(dir / "specimen.json", j.dump(2) + "\n"); !r)
-    return fail(r.error().message, exit_failure);
-  const std::string resolved = fmt::format("# grainlab prepare: resolved configuration ({})\n# command: {}\n{}",
-                                           version_string, command_line, cfg->resolved_toml());
-  if (auto r = write_text_file_atomic(dir / "config.resolved.toml", resolved); !r)
-    return fail(r.error().message, exit_failure);
-  if (auto r = packing::write_text_packing(spec->world, dir / "packing.txt"); !r)
-    return fail(r.error().message, exit_failure);
+  const fs::path cache = o.cache.empty() ? dir / "cache" : fs::path(o.cache);
+  auto prepared = study::prepare_and_save(*loaded, *cfg, dir, cache, command_line, log);
+  if (!prepared) return fail(prepared.error().message, exit_failure);
+  const auto& f = prepared->specimen.facts;
+  const nlohmann::json& j = prepared->record;
 
   if (o.json) {
     fmt::print("{}\n", j.dump(2));
