@@ -11,6 +11,7 @@
 #include "analysis/results_json.hpp"
 #include "cli/command.hpp"
 #include "core/output_dir.hpp"
+#include "labdata/analyze_run.hpp"
 #include "labdata/history.hpp"
 #include "labdata/index_table.hpp"
 #include "report/report.hpp"
@@ -126,22 +127,10 @@ std::optional<Failure> analyze_files(const AnalyzeArgs& a, const labdata::InputO
     if (!a.cu.empty()) c.cu = a.cu[i];
     if (std::isfinite(in.map.cu) && !std::isfinite(c.cu)) c.cu = in.map.cu;
     if (std::isfinite(in.map.e0) && !std::isfinite(c.e0)) c.e0 = in.map.e0;
-    auto r = analysis::analyze(c, a.opt);
-    if (!r) return Failure{exit_failure, fmt::format("{}: {}", files[i], r.error().message)};
-    json tj = analysis::to_json(*r);
-    // A grainlab run also has the interior's stresses (measurement sphere, docs/triaxial.md §3).
-    const auto& col = run->columns;
-    if (col.count("q_ms_kPa") && col.count("p_ms_kPa") && col.count("e_ms")) {
-      std::vector<double> q = col.at("q_ms_kPa"), p = col.at("p_ms_kPa");
-      for (double& v : q) v *= 1e3;
-      for (double& v : p) v *= 1e3;
-      tj["critical_state_interior"] =
-          analysis::interior_critical_state_json(col.at("eps_a"), col.at("eps_v"), q, p, col.at("e_ms"), a.opt);
-    }
-    tj["file"] = files[i];
-    tj["format"] = run->read.format;
-    out["tests"].push_back(tj);
-    results.push_back(std::move(*r));
+    auto r = labdata::analyze_run(*run, files[i], a.opt);
+    if (!r) return Failure{exit_failure, r.error().message};
+    out["tests"].push_back(std::move(r->json));
+    results.push_back(std::move(r->results));
   }
   return std::nullopt;
 }
