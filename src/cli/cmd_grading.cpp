@@ -52,12 +52,6 @@ bool finite(const gg::Characteristics& c) {
          std::isfinite(c.cu) && std::isfinite(c.cc) && std::isfinite(c.d_min) && std::isfinite(c.d_max);
 }
 
-json to_json(const gg::Characteristics& c) {
-  return {{"d10_mm", c.d10 * 1e3}, {"d30_mm", c.d30 * 1e3}, {"d50_mm", c.d50 * 1e3},
-          {"d60_mm", c.d60 * 1e3}, {"cu", c.cu},           {"cc", c.cc},
-          {"d_min_mm", c.d_min * 1e3}, {"d_max_mm", c.d_max * 1e3}};
-}
-
 std::string number_name(double v) {
   std::string s = fmt::format("{:g}", v);
   return s;

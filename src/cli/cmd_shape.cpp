@@ -42,26 +42,6 @@ std::string safe_stem(const std::string& file) {
   return s.empty() ? "image" : s;
 }
 
-json grain_json(const shape::GrainShape& g, std::optional<double> px_mm) {
-  json j = {{"grain", g.id},
-            {"x_px", g.centroid_x},
-            {"y_px", g.centroid_y},
-            {"area_px", g.area_px},
-            {"d_eq_px", g.d_eq_px},
-            {"L_M_px", g.length_major_px},
-            {"L_m_px", g.length_minor_px},
-            {"beta", g.beta},
-            {"orientation_deg", g.orientation_deg},
-            {"convexity", g.convexity},
-            {"hull_area_px", g.hull_area_px}};
-  if (px_mm) {
-    j["area_mm2"] = g.area_px * *px_mm * *px_mm;
-    j["d_eq_mm"] = g.d_eq_px * *px_mm;
-    j["L_M_mm"] = g.length_major_px * *px_mm;
-    j["L_m_mm"] = g.length_minor_px * *px_mm;
-  }
-  return j;
-}
 
 
 // The output names (one overlay per image, numbered where stems repeat), so that an existing
@@ -148,7 +128,7 @@ std::optional<Failure> write_results(const ShapeArgs& a, const shape::ShapeOptio
     for (const auto& g : r.grains) {
       betas.push_back(g.beta);
       minors.push_back(g.length_minor_px);
-      json gj = grain_json(g, opt.pixel_size_mm);
+      json gj = shape::grain_json(g, opt.pixel_size_mm);
       gj["image"] = r.source;
       grains.push_back(std::move(gj));
     }
@@ -160,16 +140,8 @@ std::optional<Failure> write_results(const ShapeArgs& a, const shape::ShapeOptio
   }
   const auto s = shape::summarise(betas, minors);
   const auto h = shape::beta_histogram(betas);
-  json summary = {{"count", s.count},
-                  {"beta_mean", s.beta_mean},
-                  {"beta_median", s.beta_median},
-                  {"beta_std", s.beta_std},
-                  {"beta_min", s.beta_min},
-                  {"beta_max", s.beta_max},
-                  {"fraction_beta_1_to_1_4", s.fraction_beta_1_to_1_4},
-                  {"count_minor_below_30px", s.count_minor_below_30px}};
-  json hist = {{"edges", h.edges}, {"counts", h.counts}, {"frequency_pct", h.frequency_percent},
-               {"cumulative_pct", h.cumulative_percent}};
+  json summary = shape::summary_json(s);
+  json hist = shape::histogram_json(h);
   json options = {{"min_area_px", opt.min_area_px},
                   {"threshold", opt.threshold ? json(*opt.threshold) : json("otsu")},
                   {"invert", opt.invert},

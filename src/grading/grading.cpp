@@ -533,4 +533,10 @@ double max_passing_difference(const GradingCurve& target, std::span<const double
   return worst;
 }
 
+nlohmann::json to_json(const Characteristics& c) {
+  return {{"d10_mm", c.d10 * 1e3}, {"d30_mm", c.d30 * 1e3}, {"d50_mm", c.d50 * 1e3},
+          {"d60_mm", c.d60 * 1e3}, {"cu", c.cu},           {"cc", c.cc},
+          {"d_min_mm", c.d_min * 1e3}, {"d_max_mm", c.d_max * 1e3}};
+}
+
 }  // namespace grainlab::grading

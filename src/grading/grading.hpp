@@ -14,6 +14,8 @@
 #include <string_view>
 #include <vector>
 
+#include <nlohmann/json.hpp>
+
 #include "core/expected.hpp"
 
 namespace grainlab::grading {
@@ -25,6 +27,10 @@ struct Characteristics {
   double cc = 0;                               ///< d30² / (d10 · d60)
   double d_min = 0, d_max = 0;                 ///< smallest / largest size of the curve or set [m]
 };
+
+/// The characteristic sizes as `grainlab grading --json` writes them (sizes in mm: d10_mm, d30_mm,
+/// d50_mm, d60_mm, cu, cc, d_min_mm, d_max_mm).
+nlohmann::json to_json(const Characteristics& c);
 
 class GradingCurve {
  public:

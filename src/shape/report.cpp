@@ -176,4 +176,41 @@ RgbImage overlay_image(const GreyImage& image, const ImageShapes& shapes) {
   return out;
 }
 
+nlohmann::json grain_json(const GrainShape& g, std::optional<double> px_mm) {
+  nlohmann::json j = {{"grain", g.id},
+                      {"x_px", g.centroid_x},
+                      {"y_px", g.centroid_y},
+                      {"area_px", g.area_px},
+                      {"d_eq_px", g.d_eq_px},
+                      {"L_M_px", g.length_major_px},
+                      {"L_m_px", g.length_minor_px},
+                      {"beta", g.beta},
+                      {"orientation_deg", g.orientation_deg},
+                      {"convexity", g.convexity},
+                      {"hull_area_px", g.hull_area_px}};
+  if (px_mm) {
+    j["area_mm2"] = g.area_px * *px_mm * *px_mm;
+    j["d_eq_mm"] = g.d_eq_px * *px_mm;
+    j["L_M_mm"] = g.length_major_px * *px_mm;
+    j["L_m_mm"] = g.length_minor_px * *px_mm;
+  }
+  return j;
+}
+
+nlohmann::json summary_json(const ShapeSummary& s) {
+  return {{"count", s.count},
+          {"beta_mean", s.beta_mean},
+          {"beta_median", s.beta_median},
+          {"beta_std", s.beta_std},
+          {"beta_min", s.beta_min},
+          {"beta_max", s.beta_max},
+          {"fraction_beta_1_to_1_4", s.fraction_beta_1_to_1_4},
+          {"count_minor_below_30px", s.count_minor_below_30px}};
+}
+
+nlohmann::json histogram_json(const BetaHistogram& h) {
+  return {{"edges", h.edges}, {"counts", h.counts}, {"frequency_pct", h.frequency_percent},
+          {"cumulative_pct", h.cumulative_percent}};
+}
+
 }  // namespace grainlab::shape

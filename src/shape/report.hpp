@@ -5,6 +5,8 @@
 #include <string>
 #include <vector>
 
+#include <nlohmann/json.hpp>
+
 #include "plot/figure.hpp"
 #include "shape/analysis.hpp"
 
@@ -14,6 +16,12 @@ namespace grainlab::shape {
 /// L_M_px, L_m_px, beta, orientation_deg, convexity, hull_area_px and, with a pixel size,
 /// area_mm2, d_eq_mm, L_M_mm, L_m_mm. Numbers are written with enough digits to round-trip.
 std::string grains_csv(const std::vector<ImageShapes>& images, std::optional<double> pixel_size_mm);
+
+/// One grain as summary.json's "grains" lists it (lengths in px; with a pixel size also in mm).
+nlohmann::json grain_json(const GrainShape& g, std::optional<double> pixel_size_mm);
+/// summary.json's "summary" (count, beta statistics) and "histogram" (edges, counts, percents).
+nlohmann::json summary_json(const ShapeSummary& s);
+nlohmann::json histogram_json(const BetaHistogram& h);
 
 /// Columns: beta_from, beta_to, count, frequency_pct, cumulative_pct.
 std::string histogram_csv(const BetaHistogram& h);
