@@ -1,6 +1,7 @@
 #!/usr/bin/env bash
 # One-step set-up on a fresh Debian 12 machine (run as root): install the Debian packages that
-# are missing, configure and build grainlab into build/ (the tool is left at build/grainlab).
+# are missing, configure and build grainlab into build/ (the tool is left at build/grainlab, the
+# Python module in build/python: docs/python.md).
 # Environment: GRAINLAB_NATIVE=OFF for a portable binary (default: optimised for this CPU);
 #              GRAINLAB_BUILD_DIR to build elsewhere (default: build).
 set -euo pipefail
@@ -9,7 +10,8 @@ cd "$(dirname "$0")/.."
 packages=(g++ cmake ninja-build pkg-config ccache
   libcli11-dev libtomlplusplus-dev nlohmann-json3-dev libfmt-dev
   libeigen3-dev libnlopt-cxx-dev libpng-dev libjpeg-dev
-  libgtest-dev libgmock-dev libbenchmark-dev gnuplot-nox chromium librsvg2-bin)
+  libgtest-dev libgmock-dev libbenchmark-dev gnuplot-nox chromium librsvg2-bin
+  pybind11-dev python3-dev python3-numpy)
 
 missing=()
 for p in "${packages[@]}"; do
@@ -25,6 +27,8 @@ fi
 build_dir=${GRAINLAB_BUILD_DIR:-build}
 launcher=()
 command -v ccache >/dev/null && launcher=(-DCMAKE_CXX_COMPILER_LAUNCHER=ccache)
+# The Python module (src/python) is built for Debian's /usr/bin/python3, the interpreter the apt
+# NumPy belongs to (a python3 earlier on PATH may be another one, without NumPy).
 cmake -S . -B "$build_dir" -G Ninja -DCMAKE_BUILD_TYPE=Release \
-  -DGRAINLAB_NATIVE="${GRAINLAB_NATIVE:-ON}" "${launcher[@]}"
+  -DGRAINLAB_NATIVE="${GRAINLAB_NATIVE:-ON}" -DPython_EXECUTABLE=/usr/bin/python3 "${launcher[@]}"
 cmake --build "$build_dir" -j "$(nproc)"
