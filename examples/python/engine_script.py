@@ -77,7 +77,8 @@ def main():
     world.set_wall_velocity("z-", +0.5 * v)
     world.set_wall_velocity("z+", -0.5 * v)
     steps_total = int(strain / rate / world.time_step)
-    rows = []
+    m = world.measure()
+    rows = [(0.0, q, p, m["void_ratio"], m["coordination"], m["unbalanced_max_ratio"])]  # the start of shear
     chunks = 40
     for _ in range(chunks):
         world.step(max(1, steps_total // chunks))

@@ -1,8 +1,10 @@
 """Specimens, analysis, gradings and shape from Python give what the CLI gives on the same input."""
 import json
 import os
+import struct
 import tomllib
 import unittest
+import zlib
 
 import numpy as np
 
@@ -10,6 +12,19 @@ import grainlab
 from support import DATA, SMALL_STUDY, TempDirCase, bits, cli
 
 PREPARE = os.path.join(DATA, "small_prepare.toml")
+
+
+def write_png(path, img):
+    """An 8-bit grey PNG of a uint8 array (rows top to bottom), written with zlib only."""
+    h, w = img.shape
+    raw = b"".join(b"\x00" + img[y].tobytes() for y in range(h))
+
+    def chunk(kind, data):
+        return struct.pack(">I", len(data)) + kind + data + struct.pack(">I", zlib.crc32(kind + data) & 0xFFFFFFFF)
+
+    with open(path, "wb") as f:
+        f.write(b"\x89PNG\r\n\x1a\n" + chunk(b"IHDR", struct.pack(">IIBBBBB", w, h, 8, 0, 0, 0, 0)) +
+                chunk(b"IDAT", zlib.compress(raw)) + chunk(b"IEND", b""))
 
 
 class Specimens(TempDirCase):
@@ -113,6 +128,14 @@ class Analysis(TempDirCase):
         self.assertAlmostEqual(betas[1], 61 / 21, delta=0.1)
         self.assertEqual(r["summary"]["count"], 2)
         self.assertAlmostEqual(r["grains"][0]["L_M_mm"], r["grains"][0]["L_M_px"] * 0.01)
+        # The same image as a PNG through the CLI: the same grains, summary and histogram.
+        write_png(self.path("bars.png"), img)
+        rc, out, err = cli("shape", self.path("bars.png"), "--pixel-size", "0.01", "--json", "-o", self.path("shape"))
+        self.assertEqual(rc, 0, err)
+        c = json.loads(out)
+        self.assertEqual(r["grains"], [{k: v for k, v in g.items() if k != "image"} for g in c["grains"]])
+        self.assertEqual(r["summary"], c["summary"])
+        self.assertEqual(r["histogram"], c["histogram"])
         specks = np.zeros((40, 40), dtype=np.uint16)
         specks[10:13, 10:13] = 65535  # 9 px, below min_area_px: no grain
         self.assertIsNone(grainlab.shape(specks)["summary"])
