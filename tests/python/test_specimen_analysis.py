@@ -102,7 +102,8 @@ class Analysis(TempDirCase):
         self.assertAlmostEqual(r["p0_kPa"], h["p_kPa"][0])
 
     def test_grading_equals_the_cli(self):
-        rc, out, err = cli("grading", "--d50", "0.9", "--cu", "2.5", "--n", "500", "--json")
+        # (grainlab grading writes its files into a new folder of the working directory: the scratch one)
+        rc, out, err = cli("grading", "--d50", "0.9", "--cu", "2.5", "--n", "500", "--json", cwd=self.tmp)
         self.assertEqual(rc, 0, err)
         c = json.loads(out)
         entry = c["gradings"][0] if "gradings" in c else c
