@@ -276,6 +276,15 @@ void Config::set(std::string_view key, const std::vector<double>& values, std::s
   impl_->defaulted.erase(k);
 }
 
+void Config::set(std::string_view key, const std::vector<std::string>& values, std::string origin) {
+  toml::array a;
+  for (const std::string& v : values) a.push_back(v);
+  const std::string k(key);
+  set_value(impl_->parent_of(k), split_key(k).back(), std::move(a));
+  impl_->override_origin[k] = std::move(origin);
+  impl_->defaulted.erase(k);
+}
+
 Expected<void> Config::apply_overrides(const std::vector<std::string>& assignments) {
   for (const auto& a : assignments)
     if (auto r = apply_override(a); !r) return r;

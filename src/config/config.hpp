@@ -79,6 +79,7 @@ class Config {
   void set(std::string_view key, bool value, std::string origin);
   void set(std::string_view key, std::string value, std::string origin);
   void set(std::string_view key, const std::vector<double>& values, std::string origin);
+  void set(std::string_view key, const std::vector<std::string>& values, std::string origin);
   /// An empty configuration named `source_name` in messages, to be filled by set().
   static Config empty(std::string source_name);
 

@@ -1,5 +1,6 @@
 #include "python/common.hpp"
 
+#include <algorithm>
 #include <cstdio>
 
 #include <fmt/core.h>
@@ -38,6 +39,11 @@ void set_from_dict(config::Config& c, const py::dict& d, const std::string& pref
       c.set(dotted, v.cast<std::string>(), here);
     } else if (py::hasattr(v, "__fspath__")) {
       c.set(dotted, as_path(v).string(), here);
+    } else if ((py::isinstance<py::list>(v) || py::isinstance<py::tuple>(v)) && py::len(v) > 0 &&
+               std::all_of(py::iter(v), py::iterator::sentinel(), [](py::handle x) { return py::isinstance<py::str>(x); })) {
+      std::vector<std::string> xs;  // a list of strings (a sweep's loading = ["CIDC", "CIUC"])
+      for (auto x : py::iter(v)) xs.push_back(x.cast<std::string>());
+      c.set(dotted, xs, here);
     } else if (py::isinstance<py::list>(v) || py::isinstance<py::tuple>(v) || py::isinstance<py::array>(v)) {
       std::vector<double> xs;
       for (auto x : py::iter(v)) {
@@ -49,7 +55,7 @@ void set_from_dict(config::Config& c, const py::dict& d, const std::string& pref
       }
       c.set(dotted, xs, here);
     } else {
-      throw Error(fmt::format("{}: {}: expected a number, string, boolean, list of numbers or dict (a table), got {}",
+      throw Error(fmt::format("{}: {}: expected a number, string, boolean, list of numbers or of strings, or dict (a table), got {}",
                               here, dotted, py::repr(py::type::of(v)).cast<std::string>()));
     }
   }

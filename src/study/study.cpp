@@ -413,7 +413,8 @@ Expected<StudyDef> parse_study(config::Config& c) {
   using config::Range;
   StudyDef def;
   // A [sweep] becomes tests and tables first; the readers below then check every value.
-  TRY_ASSIGN(swept, expand_sweep(c));
+  TRY_ASSIGN(sweep, expand_sweep(c));
+  const std::vector<SweptTest>& swept = sweep.tests;
   if (!swept.empty())
     for (const SweepValue& v : swept.front().values) def.sweep_keys.push_back(v.key);
   StudyTables tabs;
@@ -475,7 +476,9 @@ Expected<StudyDef> parse_study(config::Config& c) {
     for (const std::string& n : names) {
       if (std::find(used.begin(), used.end(), n) != used.end()) continue;
       const std::string key = fmt::format("{}.{}", table, n);
-      def.notes.push_back(fmt::format("{}: [{}] is used by no test; skipped", c.origin(key), key));
+      const auto& copied = sweep.copied_tables;
+      if (std::find(copied.begin(), copied.end(), key) == copied.end())  // a sweep's template is used by it
+        def.notes.push_back(fmt::format("{}: [{}] is used by no test; skipped", c.origin(key), key));
       c.mark_used(key);
     }
   };

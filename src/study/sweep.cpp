@@ -30,8 +30,8 @@ std::string label(const std::string& text) {
 
 }  // namespace
 
-Expected<std::vector<SweptTest>> expand_sweep(config::Config& c) {
-  if (!c.has("sweep")) return std::vector<SweptTest>{};
+Expected<SweepExpansion> expand_sweep(config::Config& c) {
+  if (!c.has("sweep")) return SweepExpansion{};
   if (!c.has("sweep.template"))
     return make_error("{}: [sweep] needs template = \"NAME\" (the test the sweep varies)", c.source_name());
   auto tmpl = c.string("sweep.template", "");
@@ -95,7 +95,7 @@ Expected<std::vector<SweptTest>> expand_sweep(config::Config& c) {
   const bool copy_grading = std::any_of(keys.begin(), keys.end(), [](const SweepKey& k) { return k.target == Target::Grading; });
   const bool copy_material = std::any_of(keys.begin(), keys.end(), [](const SweepKey& k) { return k.target == Target::Material; });
 
-  std::vector<SweptTest> out;
+  SweepExpansion out;
   std::vector<std::size_t> at(keys.size(), 0);  // the combination, first key outermost
   for (std::size_t n = 0; n < combos; ++n) {
     std::size_t rest = n;
@@ -137,13 +137,14 @@ Expected<std::vector<SweptTest>> expand_sweep(config::Config& c) {
       c.set_element(base + N + "." + sk.leaf, "sweep." + sk.key, at[k],
                     fmt::format("{} ([sweep] {} = {}, test {})", c.origin("sweep." + sk.key), sk.key, sk.texts[at[k]], N));
     }
-    out.push_back(std::move(st));
+    out.tests.push_back(std::move(st));
   }
   c.remove("tests." + T);  // the template is not run itself
-  // The template's tables that every test now has a copy of are the sweep's, not unused ones.
-  if (copy_spec) c.mark_used("specimens." + S);
-  if (copy_grading) c.mark_used("gradings." + G);
-  if (copy_material) c.mark_used("materials." + M);
+  // The template's tables that every swept test has a copy of: another test may still use them,
+  // so they are not marked used here; the study only does not call them unused.
+  if (copy_spec) out.copied_tables.push_back("specimens." + S);
+  if (copy_grading) out.copied_tables.push_back("gradings." + G);
+  if (copy_material) out.copied_tables.push_back("materials." + M);
   return out;
 }
 

@@ -37,8 +37,15 @@ struct SweptTest {
   std::vector<SweepValue> values;  ///< in [sweep]'s key order
 };
 
+struct SweepExpansion {
+  std::vector<SweptTest> tests;
+  /// The template's tables that every swept test has its own copy of ("specimens.s"): used by
+  /// the sweep even where no test names them (the study does not call them unused).
+  std::vector<std::string> copied_tables;
+};
+
 /// Expands [sweep] in `c` (nothing when there is none): adds the tests and tables, removes the
 /// template test. Errors name the [sweep] key's file and line.
-Expected<std::vector<SweptTest>> expand_sweep(config::Config& c);
+Expected<SweepExpansion> expand_sweep(config::Config& c);
 
 }  // namespace grainlab::study

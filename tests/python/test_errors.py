@@ -49,6 +49,20 @@ class Errors(TempDirCase):
             grainlab.Study(d)
         self.assertEqual(str(e.exception), "dict['tests']['undrained']['strain_rat']: unknown key 'tests.undrained.strain_rat'")
 
+    def test_a_sweep_in_a_dict_expands_as_in_a_file(self):
+        # Lists of strings (a sweep's loading) as well as of numbers; the same tests as the file.
+        d = small_dict()
+        d["sweep"] = {"template": "undrained", "loading": ["CIDC", "CIUC"], "cu": [1.1, 1.5]}
+        s = grainlab.Study(d)
+        # (A dict's keys reach the configuration without lines, so a sweep's keys go in name order.)
+        self.assertEqual(sorted(s.tests), ["drained", "undrained-cu1_1-CIDC", "undrained-cu1_1-CIUC",
+                                           "undrained-cu1_5-CIDC", "undrained-cu1_5-CIUC"])
+        d["sweep"]["loading"] = ["CIDC", "CIXC"]
+        with self.assertRaises(grainlab.Error) as e:
+            grainlab.Study(d)
+        self.assertIn("dict['sweep']['loading']", str(e.exception))
+        self.assertIn('expected one of "CIDC", "CIUC", got "CIXC"', str(e.exception))
+
     def test_a_negative_sphere_count_is_refused_like_the_cli(self):
         with open(SMALL_STUDY) as f:
             text = f.read().replace("spheres = 80", "spheres = -5")

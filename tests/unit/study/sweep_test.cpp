@@ -77,6 +77,21 @@ TEST(Sweep, ExpandsTheProductIntoNamedTestsWithTheirOwnTables) {
   EXPECT_DOUBLE_EQ(u->shear.p0, 400e3);
 }
 
+// Another test of the template's specimen still finds it (the copies do not take it away), and
+// a template table no test uses any more is not reported as unused.
+TEST(Sweep, OtherTestsKeepTheTemplatesTables) {
+  auto d = parse("[tests.other]\nspecimen = \"s\"\nloading = \"CIDC\"\n[sweep]\ntemplate = \"t\"\ncu = [1.4, 2.5]\n");
+  ASSERT_TRUE(d) << d.error().message;
+  ASSERT_EQ(d->tests.size(), 3u);
+  const TestSpec* o = find(*d, "other");
+  ASSERT_NE(o, nullptr);
+  EXPECT_EQ(o->origin.specimen, "s");
+  EXPECT_DOUBLE_EQ(o->specimen.grading.cu, 1.1);
+  auto alone = parse("[sweep]\ntemplate = \"t\"\ncu = [1.4, 2.5]\n");
+  ASSERT_TRUE(alone) << alone.error().message;
+  EXPECT_TRUE(alone->notes.empty()) << alone->notes.front();
+}
+
 TEST(Sweep, OnlyTestKeysShareTheTemplatesSpecimen) {
   auto d = parse("[sweep]\ntemplate = \"t\"\nloading = [\"CIDC\", \"CIUC\"]\n");
   ASSERT_TRUE(d) << d.error().message;
