@@ -11,7 +11,7 @@ packages=(g++ cmake ninja-build pkg-config ccache
   libcli11-dev libtomlplusplus-dev nlohmann-json3-dev libfmt-dev
   libeigen3-dev libnlopt-cxx-dev libpng-dev libjpeg-dev
   libgtest-dev libgmock-dev libbenchmark-dev gnuplot-nox chromium librsvg2-bin
-  pybind11-dev python3-dev python3-numpy)
+  pybind11-dev python3-dev python3-numpy libopenmpi-dev openmpi-bin)
 
 missing=()
 for p in "${packages[@]}"; do

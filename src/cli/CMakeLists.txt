@@ -4,6 +4,6 @@ target_link_libraries(grainlab PRIVATE grainlab_flags grainlab::core grainlab::d
 target_sources(grainlab PRIVATE cmd_analyze.cpp cmd_report.cpp)
 target_sources(grainlab PRIVATE cmd_triaxial.cpp cmd_study.cpp)
 target_link_libraries(grainlab PRIVATE grainlab::study grainlab::io grainlab::config grainlab::schema)
-target_link_libraries(grainlab PRIVATE grainlab::analysis grainlab::labdata grainlab::report grainlab::calibration)
+target_link_libraries(grainlab PRIVATE grainlab::analysis grainlab::labdata grainlab::report grainlab::calibration grainlab::campaign)
 # The README set-up leaves the tool at build/grainlab.
 set_target_properties(grainlab PROPERTIES RUNTIME_OUTPUT_DIRECTORY ${PROJECT_BINARY_DIR})

@@ -25,9 +25,28 @@ struct StudyArgs {
   bool resume = false, force = false, json = false, print_default = false;
   bool fidelity_given = false, builtin_given = false;
   int jobs = -1;
+  int threads_per_rank = 1;
 };
 
 void print_progress(const study::Progress& p) { fmt::print(stderr, "{}\n", study::format_progress(p)); }
+
+// A worker process of an MPI study: reads the same study, then runs the tests rank 0 hands it.
+// It exits 0 unless it crashes: mpirun ends the whole run when a process exits non-zero, and
+// rank 0 reports every test's outcome (and why a rank ran none).
+int serve_study_command(const StudyArgs& a, const study::StudyDef& def, const std::filesystem::path& dir) {
+  study::JobFarm* farm = job_farm();
+  const int rank = farm->rank();
+  study::StudyOptions o;
+  o.resume = a.resume;
+  o.cache_dir = a.cache;
+  o.stop = study::install_stop_handler();
+  o.progress = [rank](const study::Progress& p) { fmt::print(stderr, "rank {}: {}\n", rank, study::format_progress(p)); };
+  o.command_line = "grainlab study " + a.file;
+  o.farm = farm;
+  o.threads_per_test = a.threads_per_rank;
+  if (auto r = study::serve_study(def, dir, o); !r) fmt::print(stderr, "grainlab study: {}\n", r.error().message);
+  return exit_ok;
+}
 
 int run_study_command(const StudyArgs& a) {
   const study::Fidelity fid = a.fidelity == "paper" ? study::Fidelity::Paper : study::Fidelity::Quick;
@@ -53,13 +72,23 @@ int run_study_command(const StudyArgs& a) {
     return exit_bad_input;
   }
   auto def = study::parse_study(*cfg);
+  // Every process of an MPI run reads the study; rank 0 alone says what is wrong with it.
+  study::JobFarm* farm = job_farm() && job_farm()->size() > 1 ? job_farm() : nullptr;
+  const bool worker = farm && !farm->coordinator();
   if (!def) {
-    fmt::print(stderr, "grainlab study: {}\n", def.error().message);
+    if (!worker) fmt::print(stderr, "grainlab study: {}\n", def.error().message);
     return exit_bad_input;
   }
-  for (const auto& n : def->notes) fmt::print(stderr, "grainlab study: note: {}\n", n);
+  if (farm && a.force) {
+    // Each process would pick its own new folder.
+    if (!worker) fmt::print(stderr, "grainlab study: --force cannot be used over MPI: name a new folder with -o DIR\n");
+    return exit_bad_input;
+  }
+  if (!worker)
+    for (const auto& n : def->notes) fmt::print(stderr, "grainlab study: note: {}\n", n);
   if (a.jobs >= 0) def->jobs = a.jobs;
   std::filesystem::path dir = a.out.empty() ? std::filesystem::path("grainlab-runs") / def->name : std::filesystem::path(a.out);
+  if (worker) return serve_study_command(a, *def, dir);
   if (a.force && std::filesystem::exists(dir)) dir = unused_path(dir);  // recompute, in a new folder
   // A folder whose tests were asked with other inputs is bad input: its results do not answer
   // this study (the message lists what differs).
@@ -67,8 +96,14 @@ int run_study_command(const StudyArgs& a) {
     fmt::print(stderr, "grainlab study: {}\n", r.error().message);
     return exit_bad_input;
   }
-  fmt::print(stderr, "grainlab study: {} tests of '{}' in {}\n", def->tests.size(), def->name, dir.string());
+  if (farm)
+    fmt::print(stderr, "grainlab study: {} tests of '{}' in {} over {} MPI processes ({} thread(s) per test)\n",
+               def->tests.size(), def->name, dir.string(), farm->size(), a.threads_per_rank);
+  else
+    fmt::print(stderr, "grainlab study: {} tests of '{}' in {}\n", def->tests.size(), def->name, dir.string());
   study::StudyOptions o;
+  o.farm = farm;
+  o.threads_per_test = a.threads_per_rank;
   o.resume = a.resume;
   o.cache_dir = a.cache;
   o.stop = study::install_stop_handler();
@@ -116,6 +151,9 @@ void add_study_command(CLI::App& app) {
   sub->add_flag("--resume", a->resume, "Continue interrupted tests (finished ones are never recomputed)");
   sub->add_flag("--force", a->force, "Recompute everything in a new folder");
   sub->add_option("--jobs", a->jobs, "Tests run in parallel (0 = one per core; default: the file's [study] jobs)")->check(thread_count(0));
+  sub->add_option("--threads-per-rank", a->threads_per_rank,
+                  "Under mpirun: threads of each test (each process runs one test at a time; default 1)")
+      ->check(thread_count(1));
   sub->add_flag("--print-default", a->print_default, "Print the built-in default study file and exit");
   sub->add_flag("--json", a->json, "Print the study results as one JSON document");
   register_command(app, sub, [a, fid, bi] {

@@ -10,6 +10,8 @@
 
 #include <CLI/CLI.hpp>
 
+#include "study/job_farm.hpp"
+
 namespace grainlab::cli {
 
 /// Exit codes of the grainlab tool.
@@ -26,6 +28,12 @@ struct Failure {
 /// Registers a subcommand on `app`. The callback runs the command and returns its exit code.
 using CommandRunner = std::function<int()>;
 void register_command(CLI::App& app, CLI::App* sub, CommandRunner run);
+
+/// The processes of the MPI run this grainlab is part of (campaign/mpi_farm.hpp), or null when
+/// no MPI launcher started it. Only study and calibrate run over several processes; the other
+/// commands refuse to.
+study::JobFarm* job_farm();
+void set_job_farm(study::JobFarm* farm);
 
 /// Exit code chosen by whichever subcommand ran.
 int& selected_exit_code();

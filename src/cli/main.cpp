@@ -7,6 +7,7 @@
 
 #include <fmt/core.h>
 
+#include "campaign/mpi_farm.hpp"
 #include "cli/command.hpp"
 #include "core/text.hpp"
 #include "core/version.hpp"
@@ -62,8 +63,30 @@ CLI::Validator positive_number() {
       "NUMBER > 0");
 }
 
+namespace {
+study::JobFarm*& farm_slot() {
+  static study::JobFarm* farm = nullptr;
+  return farm;
+}
+}  // namespace
+
+study::JobFarm* job_farm() { return farm_slot(); }
+void set_job_farm(study::JobFarm* farm) { farm_slot() = farm; }
+
 void register_command(CLI::App& /*app*/, CLI::App* sub, CommandRunner run) {
-  sub->callback([run = std::move(run)] { selected_exit_code() = run(); });
+  sub->callback([sub, run = std::move(run)] {
+    // Several processes of one MPI run would each do the whole command, into the same files.
+    const study::JobFarm* farm = job_farm();
+    const std::string name = sub->get_name();
+    if (farm && farm->size() > 1 && name != "study" && name != "calibrate") {
+      if (farm->coordinator())
+        fmt::print(stderr, "grainlab {}: runs in one process; only study and calibrate run over MPI ({} processes "
+                           "here): run it without mpirun\n", name, farm->size());
+      selected_exit_code() = exit_bad_input;
+      return;
+    }
+    selected_exit_code() = run();
+  });
 }
 
 }  // namespace grainlab::cli
@@ -74,6 +97,13 @@ int main(int argc, char** argv) {
   app.set_version_flag("--version", std::string("grainlab ") + grainlab::version_string + " (" +
                                         grainlab::git_revision + ")");
   app.require_subcommand(1);
+  // MPI starts only under an MPI launcher (mpirun, srun), before the arguments are read.
+  auto farm = grainlab::campaign::open_mpi_farm(&argc, &argv);
+  if (!farm) {
+    fmt::print(stderr, "grainlab: {}\n", farm.error().message);
+    return exit_bad_input;
+  }
+  set_job_farm(farm->get());
   add_demo_command(app);
   add_bench_command(app);
   add_grading_command(app);

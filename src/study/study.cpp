@@ -1,6 +1,7 @@
 #include "study/study.hpp"
 
 #include "report/report.hpp"
+#include "study/distributed.hpp"
 #include "study/work_pool.hpp"
 
 #include <algorithm>
@@ -650,6 +651,7 @@ std::vector<std::optional<Error>> run_tests(const StudyDef& def, const fs::path&
     return static_cast<double>(s.spheres) * (1.0 + s.grading.cu);
   };
   std::stable_sort(order.begin(), order.end(), [&](std::size_t a, std::size_t b) { return cost(a) > cost(b); });
+  if (o.farm && o.farm->size() > 1) return run_tests_on_farm(def, order, dir, o, out.runs);
   run_in_parallel(order, jobs, o.stop, [&](std::size_t k) {
     TestSpec spec = def.tests[k];
     spec.command_line = o.command_line;
@@ -866,6 +868,10 @@ Expected<StudyOutcome> run_study(const StudyDef& def_in, const fs::path& dir, co
       return out;
     }
   }
+  // The references are in the cache: the other processes of an MPI run may read them and start.
+  if (o.farm) o.farm->start(true);
+  if (o.progress)
+    for (const std::string& line : tests_left_running(def, dir)) o.progress({def.name, "campaign", 0, 0, 0, -1, line});
   jobs = std::min<int>(jobs, static_cast<int>(def.tests.size()));
   const auto errors = run_tests(def, dir, jobs, o, out);
   // A test that fails (e.g. a state its preparation cannot reach) does not take the others'
@@ -886,6 +892,41 @@ Expected<StudyOutcome> run_study(const StudyDef& def_in, const fs::path& dir, co
   if (auto r = write_text_file_atomic(dir / "study.json", out.json.dump(1)); !r) return r.error();
   if (auto r = write_text_file_atomic(dir / "results.csv", out.results_csv); !r) return r.error();
   return out;
+}
+
+Expected<void> serve_study(const StudyDef& def, const fs::path& dir, const StudyOptions& o) {
+  JobFarm& farm = *o.farm;
+  if (!farm.wait_for_start()) return {};  // the coordinator's plan failed; it says why
+  // The coordinator wrote the study as it reads it into the folder: a worker that does not see
+  // it there is on another file system, or read another study.
+  const fs::path resolved = dir / "config.resolved.toml";
+  std::ifstream in(resolved);
+  const std::string text((std::istreambuf_iterator<char>(in)), std::istreambuf_iterator<char>());
+  std::string why;
+  if (!in) why = fmt::format("it cannot read '{}' on {}: the study folder must be on a file system every rank shares",
+                             resolved.string(), farm.hosts()[static_cast<std::size_t>(farm.rank())]);
+  else if (text != def.resolved_toml) why = fmt::format("it reads another study than rank 0 ('{}' differs)", resolved.string());
+  StudyDef d = def;
+  if (why.empty()) {
+    // The references rank 0 computed, from the cache (nothing is computed again).
+    const fs::path cache = o.cache_dir.empty() ? dir / "cache" : o.cache_dir;
+    std::map<std::string, CriticalStateLine> csls;
+    StudyOutcome scratch;
+    if (def.csl.compute) {
+      if (auto lines = critical_state_lines(def, cache, 1, o, scratch); lines) csls = std::move(*lines);
+      else why = lines.error().message;
+    }
+    if (why.empty()) {
+      if (auto tests = resolve_specimen_states(def, cache, 1, o, csls); tests) d.tests = std::move(*tests);
+      else why = tests.error().message;
+    }
+  }
+  if (!why.empty()) {
+    farm.decline(why);
+    return make_error("rank {} runs no test: {}", farm.rank(), why);
+  }
+  farm.serve([&](std::size_t k) { return test_job(d.tests[k], dir, o); });
+  return {};
 }
 
 }  // namespace grainlab::study

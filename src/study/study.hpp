@@ -40,6 +40,7 @@
 
 #include "config/config.hpp"
 #include "study/csl_runs.hpp"
+#include "study/job_farm.hpp"
 #include "study/runner.hpp"
 
 namespace grainlab::study {
@@ -85,6 +86,12 @@ struct StudyOptions {
   const std::atomic<bool>* stop = nullptr;
   ProgressFn progress;
   std::string command_line;
+  /// The processes of an MPI run (study/job_farm.hpp; null or one process: this one alone). On
+  /// the coordinator run_study hands the tests out over them, one per process at a time; the
+  /// workers call serve_study.
+  JobFarm* farm = nullptr;
+  /// Threads of each test under a farm (one test per process at a time).
+  int threads_per_test = 1;
 };
 
 struct StudyOutcome {
@@ -114,6 +121,12 @@ Expected<std::vector<TestSpec>> resolve_specimen_states(const StudyDef& def, con
 /// Runs every test of the study under `dir` (one sub-folder per test), then writes
 /// study_table.txt, study.json, results.csv and config.resolved.toml into `dir`.
 Expected<StudyOutcome> run_study(const StudyDef& def, const std::filesystem::path& dir, const StudyOptions& o);
+
+/// A worker process of an MPI study (o.farm, rank > 0): waits for the coordinator's run_study
+/// to plan (index void ratios and critical state lines, which it leaves in the cache), reads the
+/// same references from the cache, then runs the tests it is handed into `dir`, which must be
+/// the coordinator's folder on a shared file system (checked: the worker declines otherwise).
+Expected<void> serve_study(const StudyDef& def, const std::filesystem::path& dir, const StudyOptions& o);
 
 /// Fails when a test folder under `dir` holds a test asked with other inputs than the study's
 /// (run_test's request.json; all differences, test by test). run_study checks it first; the CLI
