@@ -121,47 +121,65 @@ Expected<DemObjective> DemObjective::create(const CalibrationDef& def, const fs:
   return o;
 }
 
-Expected<ObjectiveValue> DemObjective::evaluate(const std::map<std::string, double>& values) {
-  const CalibrationDef& def = *def_;
-  auto law = law_with(def.law, values);
-  if (!law) return law.error();
-  const std::string key = evaluation_key(def.dem_fingerprint(), values);
-  const fs::path folder = fs::path("evals") / key;
-  const fs::path edir = dir_ / folder;
+// An evaluation's folder, made with its parameters (params.json) on first use.
+Expected<fs::path> DemObjective::evaluation_dir(const std::map<std::string, double>& values,
+                                                const dem::ContactLaw& law) const {
+  const fs::path edir = dir_ / "evals" / evaluation_key(def_->dem_fingerprint(), values);
   std::error_code ec;
   fs::create_directories(edir, ec);
   if (ec) return make_error("cannot create '{}': {}", edir.string(), ec.message());
   json params = json::object();
   for (const auto& [k, v] : values) params[k] = v;
   if (!fs::exists(edir / "params.json"))
-    if (auto r = write_text_file_atomic(edir / "params.json", json{{"params", params}, {"law", io::law_json(*law)}}.dump(2)); !r)
+    if (auto r = write_text_file_atomic(edir / "params.json", json{{"params", params}, {"law", io::law_json(law)}}.dump(2)); !r)
       return r.error();
+  return edir;
+}
+
+std::size_t DemObjective::test_count() const { return tests_of(*def_).size(); }
+
+Expected<study::RunOutcome> DemObjective::run_test(const std::map<std::string, double>& values, std::size_t k) const {
+  const CalibrationDef& def = *def_;
+  auto law = law_with(def.law, values);
+  if (!law) return law.error();
+  auto edir = evaluation_dir(values, *law);
+  if (!edir) return edir.error();
+  const TestSetup& t = *tests_of(def).at(k);
+  study::TestSpec spec = t.spec;
+  spec.specimen.world.particle_law = *law;
+  spec.specimen.world.wall_law = dem::without_rolling(dem::with_friction(*law, def.mu_wall));
+  if (def.mode == SpecimenMode::FixedFabric) {
+    spec.specimen.source = study::SpecimenSource::Packing;
+    spec.specimen.path = packing_.at(t.name);
+  }
+  spec.command_line = "grainlab calibrate (evaluation " + edir->filename().string() + ")";
+  spec.origin = {};
+  spec.origin.calibration = def.name;
+  spec.origin.params = values;
+  const fs::path run = *edir / t.name;
+  if (auto r = clear_incomplete(run); !r) return r.error();
+  study::RunOptions ro;
+  ro.resume = true;
+  ro.stop = stop_;
+  auto r = study::run_test(spec, run, ro);
+  if (!r) return make_error("{} test ({}): {}", t.name, run.string(), r.error().message);
+  return *r;
+}
+
+Expected<ObjectiveValue> DemObjective::evaluate(const std::map<std::string, double>& values) {
+  const CalibrationDef& def = *def_;
+  auto law = law_with(def.law, values);
+  if (!law) return law.error();
+  auto edir_made = evaluation_dir(values, *law);
+  if (!edir_made) return edir_made.error();
+  const fs::path edir = *edir_made;
+  const fs::path folder = fs::path("evals") / edir.filename();
 
   const auto tests = tests_of(def);
   std::vector<std::optional<Error>> errors(tests.size());
   std::vector<study::RunOutcome> outcomes(tests.size());
   auto run_one = [&](std::size_t k) {
-    const TestSetup& t = *tests[k];
-    study::TestSpec spec = t.spec;
-    spec.specimen.world.particle_law = *law;
-    spec.specimen.world.wall_law = dem::without_rolling(dem::with_friction(*law, def.mu_wall));
-    if (def.mode == SpecimenMode::FixedFabric) {
-      spec.specimen.source = study::SpecimenSource::Packing;
-      spec.specimen.path = packing_.at(t.name);
-    }
-    spec.command_line = "grainlab calibrate (evaluation " + key + ")";
-    spec.origin = {};
-    spec.origin.calibration = def.name;
-    spec.origin.params = values;
-    const fs::path run = edir / t.name;
-    if (auto r = clear_incomplete(run); !r) {
-      errors[k] = r.error();
-      return;
-    }
-    study::RunOptions ro;
-    ro.resume = true;
-    ro.stop = stop_;
-    auto r = study::run_test(spec, run, ro);
+    auto r = run_test(values, k);
     if (!r) errors[k] = r.error();
     else outcomes[k] = *r;
   };
@@ -174,7 +192,7 @@ Expected<ObjectiveValue> DemObjective::evaluate(const std::map<std::string, doub
     for (std::size_t k = 0; k < tests.size(); ++k) run_one(k);
   }
   for (std::size_t k = 0; k < tests.size(); ++k)
-    if (errors[k]) return make_error("{} test ({}): {}", tests[k]->name, (edir / tests[k]->name).string(), errors[k]->message);
+    if (errors[k]) return *errors[k];
   for (const auto& oc : outcomes)
     if (oc.status == study::RunOutcome::Status::Interrupted) {
       interrupted_ = true;

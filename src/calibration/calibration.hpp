@@ -120,6 +120,11 @@ class DemObjective {
   /// into dir/evals/<key>/ (a finished folder is reused, an interrupted one continued) and
   /// returns the misfit with its terms.
   Expected<ObjectiveValue> evaluate(const std::map<std::string, double>& values);
+  /// One test (k: index among the calibration's tests, drained first; test_count() of them)
+  /// of the evaluation at these values, into its folder, as evaluate() runs it; evaluate()
+  /// later finds it finished. A process of an MPI calibration runs these (docs/scaling.md).
+  Expected<study::RunOutcome> run_test(const std::map<std::string, double>& values, std::size_t k) const;
+  std::size_t test_count() const;
   /// The objective over the fitted parameters, for optimise().
   Objective objective();
 
@@ -136,6 +141,8 @@ class DemObjective {
   const nlohmann::json& specimens() const { return specimens_; }
 
  private:
+  Expected<std::filesystem::path> evaluation_dir(const std::map<std::string, double>& values,
+                                                 const dem::ContactLaw& law) const;
   const CalibrationDef* def_ = nullptr;
   std::filesystem::path dir_;
   Logger log_;

@@ -64,7 +64,38 @@ std::string result_name(nlopt::result r) {
 }
 
 
+// The initial design in unit coordinates: the start point, then the grid in lexicographic
+// order (the local search starts at the best of them).
+std::vector<std::vector<double>> initial_design_unit(const ParameterSpace& space, const OptimiserDef& def) {
+  std::vector<std::vector<double>> points{space.start_unit()};
+  if (def.initial_grid < 2) return points;
+  const unsigned n = static_cast<unsigned>(space.size());
+  const int g = def.initial_grid;
+  std::size_t total = 1;
+  for (unsigned k = 0; k < n; ++k) total *= static_cast<std::size_t>(g);
+  for (std::size_t idx = 0; idx < total; ++idx) {
+    std::vector<double> p(n);
+    std::size_t rest = idx;
+    for (unsigned k = n; k-- > 0;) {
+      p[k] = (static_cast<double>(rest % static_cast<std::size_t>(g)) + 0.5) / g;
+      rest /= static_cast<std::size_t>(g);
+    }
+    points.push_back(p);
+  }
+  return points;
+}
+
 }  // namespace
+
+std::vector<std::vector<double>> initial_design(const ParameterSpace& space, const OptimiserDef& def) {
+  std::vector<std::vector<double>> x;
+  if (def.initial_grid < 2) return x;
+  for (const auto& u : initial_design_unit(space, def)) {
+    if (x.size() >= static_cast<std::size_t>(std::max(0, def.max_evaluations))) break;
+    x.push_back(space.from_unit(u));
+  }
+  return x;
+}
 
 Expected<OptimiseResult> optimise(const ParameterSpace& space, const OptimiserDef& def, EvaluationLog& log,
                                   const Objective& objective,
@@ -93,20 +124,8 @@ Expected<OptimiseResult> optimise(const ParameterSpace& space, const OptimiserDe
   std::vector<double> u = space.start_unit();
   double step = def.initial_step;
   if (def.initial_grid >= 2) {
-    // Start point, then the grid in lexicographic order; the local search starts at the best.
-    std::vector<std::vector<double>> points{u};
     const int g = def.initial_grid;
-    std::size_t total = 1;
-    for (unsigned k = 0; k < n; ++k) total *= static_cast<std::size_t>(g);
-    for (std::size_t idx = 0; idx < total; ++idx) {
-      std::vector<double> p(n);
-      std::size_t rest = idx;
-      for (unsigned k = n; k-- > 0;) {
-        p[k] = (static_cast<double>(rest % static_cast<std::size_t>(g)) + 0.5) / g;
-        rest /= static_cast<std::size_t>(g);
-      }
-      points.push_back(p);
-    }
+    const std::vector<std::vector<double>> points = initial_design_unit(space, def);
     double best_f = std::numeric_limits<double>::infinity();
     std::vector<double> best_u = u;
     for (const auto& p : points) {

@@ -48,6 +48,13 @@ struct OptimiseResult {
   std::vector<Evaluation> sequence;  ///< every value in call order
 };
 
+/// The initial design's points (physical values) in the order optimise() evaluates them: the
+/// start point and the grid, at most max_evaluations; none when initial_grid < 2. Independent
+/// of each other, so an MPI calibration evaluates them in parallel before optimise() (which then
+/// finds them computed). The local optimisers (BOBYQA, Nelder–Mead, COBYLA, Sbplx) ask for one
+/// point at a time, each depending on the last: they run on one process.
+std::vector<std::vector<double>> initial_design(const ParameterSpace& space, const OptimiserDef& def);
+
 /// Minimises `objective` (physical parameters) over the space with the log as cache.
 /// `on_eval` (optional) is called after every value with the evaluation and the best so far.
 Expected<OptimiseResult> optimise(const ParameterSpace& space, const OptimiserDef& def, EvaluationLog& log,

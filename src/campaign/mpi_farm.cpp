@@ -57,7 +57,7 @@ namespace {
 
 using nlohmann::json;
 
-enum Tag : int { tag_start = 1, tag_ready = 2, tag_job = 3 };
+enum Tag : int { tag_start = 1, tag_ready = 2, tag_job = 3, tag_bye = 4 };
 
 void send_text(const std::string& s, int to, int tag) {
   MPI_Send(s.data(), static_cast<int>(s.size()), MPI_CHAR, to, tag, MPI_COMM_WORLD);
@@ -96,6 +96,12 @@ class MpiFarm final : public study::JobFarm {
       if (!started_) start(false);
       else if (!ran_)
         for (int r = 1; r < size_; ++r) send_text("-1", r, tag_job);
+      for (int r = 1; r < size_; ++r) send_text("bye", r, tag_bye);
+    } else {
+      // MPI_Finalize waits for every process and spins while it waits (a sixth of a core
+      // here); a worker done early (a calibration's optimiser runs on rank 0 alone for hours)
+      // waits for rank 0's word in a polled receive instead.
+      receive_text(0, tag_bye, nullptr);
     }
     MPI_Finalize();
   }

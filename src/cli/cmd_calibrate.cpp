@@ -9,6 +9,7 @@
 #include <chrono>
 #include <cstdio>
 #include <filesystem>
+#include <fstream>
 #include <thread>
 
 #include <fmt/core.h>
@@ -100,6 +101,89 @@ std::optional<Failure> evaluate_once(const CalibrateArgs& a, const calibration::
   return std::nullopt;
 }
 
+// An evaluation's test as a farm job's report: {"status": "finished" | "interrupted" | "failed"}.
+std::string test_report(const Expected<study::RunOutcome>& r) {
+  if (!r) return json{{"status", "failed"}, {"error", r.error().message}}.dump();
+  return json{{"status", r->status == study::RunOutcome::Status::Interrupted ? "interrupted" : "finished"}}.dump();
+}
+
+// The initial design's points by parameter name. Every process computes the same list from the
+// same definition, so a job's index names its point (points already logged are in it too: their
+// runs are finished folders, which a job only reads).
+std::vector<std::map<std::string, double>> design_points(const calibration::CalibrationDef& def) {
+  std::vector<std::map<std::string, double>> out;
+  const auto names = def.space.names();
+  for (const auto& x : calibration::initial_design(def.space, def.optimiser)) {
+    std::map<std::string, double> v;
+    for (std::size_t k = 0; k < names.size(); ++k) v[names[k]] = x[k];
+    out.push_back(v);
+  }
+  return out;
+}
+
+// An MPI calibration's initial design (docs/scaling.md): each (point, test) pair is one job,
+// run by whichever process is free; the optimiser then runs here as it does without MPI, finds
+// those runs finished and logs the points in the same order.
+std::optional<Failure> initial_design_on_farm(const calibration::CalibrationDef& def,
+                                              const calibration::DemObjective& obj, const fs::path& dir,
+                                              const std::atomic<bool>* stop) {
+  study::JobFarm& farm = *job_farm();
+  const auto points = design_points(def);
+  const std::size_t tests = obj.test_count();
+  std::vector<std::string> labels;
+  for (const auto& v : points)
+    for (std::size_t k = 0; k < tests; ++k) {
+      std::string name;
+      for (const auto& [p, x] : v) name += fmt::format("{}{}={:.6g}", name.empty() ? "" : ",", p, x);
+      labels.push_back(fmt::format("{} test {}", name, k));
+    }
+  std::vector<std::size_t> order(labels.size());
+  for (std::size_t j = 0; j < order.size(); ++j) order[j] = j;
+  log_line(fmt::format("initial design: {} point(s) x {} test(s) over {} MPI processes", points.size(), tests, farm.size()));
+  const auto reports = farm.run(
+      order, labels, [&](std::size_t j) { return test_report(obj.run_test(points[j / tests], j % tests)); }, stop,
+      dir / "campaign.json");
+  for (std::size_t j = 0; j < reports.size(); ++j) {
+    if (!reports[j]) continue;  // not started: stopped
+    const json r = json::parse(reports[j]->text, nullptr, false);
+    if (r.is_object() && r.value("status", "") == "failed")
+      return Failure{exit_failure, fmt::format("initial design point {} (rank {}): {}", labels[j], reports[j]->rank,
+                                               r.value("error", std::string()))};
+  }
+  return std::nullopt;
+}
+
+// A worker process of an MPI calibration: the same definition, the base specimens rank 0
+// built (reused, never rebuilt), then the initial design's runs it is handed. Exits 0 unless
+// it crashes (mpirun ends the whole run when a process exits non-zero); rank 0 reports.
+int serve_calibration(const calibration::CalibrationDef& def, const fs::path& dir, const std::atomic<bool>* stop) {
+  study::JobFarm& farm = *job_farm();
+  const int rank = farm.rank();
+  auto rank_log = [rank](const std::string& s) { fmt::print(stderr, "rank {}: grainlab calibrate: {}\n", rank, s); };
+  if (!farm.wait_for_start()) return exit_ok;
+  // Rank 0 opened the evaluation log before it built the specimens: a worker that does not see
+  // it (or sees another calibration's) is on another file system.
+  std::ifstream in(dir / "evaluations.jsonl");
+  std::string header;
+  std::getline(in, header);
+  const json h = json::parse(header, nullptr, false);
+  if (!in || !h.is_object() || h.value("objective", "") != def.fingerprint()) {
+    farm.decline(fmt::format("it cannot read this calibration's '{}' on {}: the calibration folder must be on a file "
+                             "system every rank shares", (dir / "evaluations.jsonl").string(),
+                             farm.hosts()[static_cast<std::size_t>(rank)]));
+    return exit_ok;
+  }
+  auto obj = calibration::DemObjective::create(def, dir, rank_log, stop);
+  if (!obj) {
+    farm.decline(obj.error().message);
+    return exit_ok;
+  }
+  const auto points = design_points(def);
+  const std::size_t tests = obj->test_count();
+  farm.serve([&](std::size_t j) { return test_report(obj->run_test(points[j / tests], j % tests)); });
+  return exit_ok;
+}
+
 // The calibration: a new one into DIR, or --resume from its evaluations.jsonl; results never
 // overwrite a first run's (DIR/continued, ...).
 std::optional<Failure> calibrate(const CalibrateArgs& a, const calibration::CalibrationDef& d, const fs::path& dir,
@@ -134,6 +218,9 @@ std::optional<Failure> calibrate(const CalibrateArgs& a, const calibration::Cali
   const auto t0 = std::chrono::steady_clock::now();
   auto obj = calibration::DemObjective::create(*def, dir, log_line, stop);
   if (!obj) return Failure{exit_failure, obj.error().message};
+  if (job_farm() && job_farm()->size() > 1) {
+    if (auto f = initial_design_on_farm(*def, *obj, dir, stop)) return f;
+  }
   const auto names = def->space.names();
   const bool two = def->parallel && def->drained && def->undrained && std::thread::hardware_concurrency() >= 2;
   log_line(fmt::format("{} parameter(s) [{}], {} (max {} evaluations), tests {}", names.size(),
@@ -178,9 +265,20 @@ int run_calibrate(const CalibrateArgs& a) {
   };
   std::optional<calibration::CalibrationDef> def;
   std::optional<std::map<std::string, double>> eval_values;
-  if (auto f = load_definition(a, def, eval_values)) return fail(*f);
+  if (auto f = load_definition(a, def, eval_values)) {
+    if (job_farm() && !job_farm()->coordinator()) return f->code;  // rank 0 says what is wrong
+    return fail(*f);
+  }
   const fs::path dir = a.out.empty() ? fs::path("grainlab-runs") / ("calibrate-" + def->name) : fs::path(a.out);
   const std::atomic<bool>* stop = study::install_stop_handler();
+  if (const study::JobFarm* farm = job_farm(); farm && farm->size() > 1) {
+    if (eval_values) {
+      if (farm->coordinator())
+        fmt::print(stderr, "grainlab calibrate: --evaluate runs one evaluation: run it without mpirun\n");
+      return exit_bad_input;
+    }
+    if (!farm->coordinator()) return serve_calibration(*def, dir, stop);
+  }
   if (eval_values) {
     if (auto f = evaluate_once(a, *def, *eval_values, dir, stop)) return fail(*f);
     return exit_ok;

@@ -73,7 +73,7 @@ int run_study_command(const StudyArgs& a) {
   }
   auto def = study::parse_study(*cfg);
   // Every process of an MPI run reads the study; rank 0 alone says what is wrong with it.
-  study::JobFarm* farm = job_farm() && job_farm()->size() > 1 ? job_farm() : nullptr;
+  study::JobFarm* farm = job_farm();  // under mpirun, also -np 1: one test per process at a time
   const bool worker = farm && !farm->coordinator();
   if (!def) {
     if (!worker) fmt::print(stderr, "grainlab study: {}\n", def.error().message);

@@ -651,7 +651,7 @@ std::vector<std::optional<Error>> run_tests(const StudyDef& def, const fs::path&
     return static_cast<double>(s.spheres) * (1.0 + s.grading.cu);
   };
   std::stable_sort(order.begin(), order.end(), [&](std::size_t a, std::size_t b) { return cost(a) > cost(b); });
-  if (o.farm && o.farm->size() > 1) return run_tests_on_farm(def, order, dir, o, out.runs);
+  if (o.farm) return run_tests_on_farm(def, order, dir, o, out.runs);
   run_in_parallel(order, jobs, o.stop, [&](std::size_t k) {
     TestSpec spec = def.tests[k];
     spec.command_line = o.command_line;

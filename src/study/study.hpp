@@ -86,7 +86,7 @@ struct StudyOptions {
   const std::atomic<bool>* stop = nullptr;
   ProgressFn progress;
   std::string command_line;
-  /// The processes of an MPI run (study/job_farm.hpp; null or one process: this one alone). On
+  /// The processes of an MPI run (study/job_farm.hpp; null: this process alone). On
   /// the coordinator run_study hands the tests out over them, one per process at a time; the
   /// workers call serve_study.
   JobFarm* farm = nullptr;

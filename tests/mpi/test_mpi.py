@@ -16,6 +16,10 @@ import unittest
 CLI = os.environ.get("GRAINLAB_CLI", "build/grainlab")
 MPIRUN = os.environ.get("GRAINLAB_MPIRUN", "mpirun")
 DATA = os.path.join(os.path.dirname(os.path.abspath(__file__)), "data")
+SOURCE = os.path.join(os.path.dirname(os.path.abspath(__file__)), "..", "..")
+TWIN = os.path.join(SOURCE, "examples", "calibration", "twin.toml")
+# A 2 x 2 initial grid and one step of the optimiser: 5 design points (10 runs) over the farm.
+TWIN_SMALL = ["--set", "optimiser.initial_grid=2", "--set", "optimiser.max_evaluations=6"]
 CAMPAIGN = os.path.join(DATA, "campaign.toml")
 TESTS = [f"t-cu{cu}-{l}" for cu in ("1_2", "1_5", "2") for l in ("CIDC", "CIUC")]
 # Longer tests for the kill: 150 spheres to 3 % strain (about a second or two each).
@@ -146,6 +150,30 @@ class StudyOverMpi(MpiCase):
                 for t, m in finished.items():
                     self.assertEqual(os.path.getmtime(os.path.join(run, t, "summary.json")), m, t)
                 self.assert_same_tests("serial-long", os.path.basename(run))
+
+
+class CalibrationOverMpi(MpiCase):
+    def test_the_evaluation_log_equals_the_serial_run(self):
+        logs = {}
+        for name, run in (("serial", serial), ("mpi", lambda *a: mpi(3, *a))):
+            code, out, err = run("calibrate", TWIN, *TWIN_SMALL, "-o", self.path(f"cal-{name}"), "--json")
+            self.assertEqual(code, 0, err)
+            with open(self.path(f"cal-{name}", "evaluations.jsonl")) as f:
+                rows = [json.loads(l) for l in f][1:]
+            logs[name] = [(r["params"], r["total"], r["terms"], r["folder"]) for r in rows]
+            best = json.loads(out)["best"]
+            logs[name + "-best"] = (best["params"], best["total"], best["folder"])
+            if name == "mpi":
+                rec = json.loads(read(self.path("cal-mpi", "campaign.json")))
+                self.assertEqual(len(rec["jobs"]), 10)  # 5 points x 2 tests
+                self.assertGreater(len({j["rank"] for j in rec["jobs"].values()}), 1)
+        self.assertGreaterEqual(len(logs["serial"]), 5)  # the design points (a replayed value is not logged again)
+        self.assertEqual(logs["serial"], logs["mpi"])
+        self.assertEqual(logs["serial-best"], logs["mpi-best"])
+        # --evaluate is one evaluation: it does not run over MPI.
+        code, _, err = mpi(2, "calibrate", TWIN, "--evaluate", "mu=0.4", "-o", self.path("cal-eval"))
+        self.assertEqual(code, 2)
+        self.assertIn("run it without mpirun", err)
 
 
 class Refusals(MpiCase):
