@@ -18,9 +18,10 @@ MPIRUN = os.environ.get("GRAINLAB_MPIRUN", "mpirun")
 DATA = os.path.join(os.path.dirname(os.path.abspath(__file__)), "data")
 SOURCE = os.path.join(os.path.dirname(os.path.abspath(__file__)), "..", "..")
 TWIN = os.path.join(SOURCE, "examples", "calibration", "twin.toml")
+SMALL_STUDY = os.path.join(SOURCE, "tests", "python", "data", "small_study.toml")  # two tests, no sweep
 # A 2 x 2 initial grid and one step of the optimiser: 5 design points (10 runs) over the farm.
 TWIN_SMALL = ["--set", "optimiser.initial_grid=2", "--set", "optimiser.max_evaluations=6"]
-CAMPAIGN = os.path.join(DATA, "campaign.toml")
+CAMPAIGN = os.path.join(DATA, "campaign.toml")  # a [sweep]
 TESTS = [f"t-cu{cu}-{l}" for cu in ("1_2", "1_5", "2") for l in ("CIDC", "CIUC")]
 # Longer tests for the kill: 150 spheres to 3 % strain (about a second or two each).
 LONG = ["--set", "shear.final_strain=0.03", "--set", "specimens.a.spheres=150"]
@@ -88,6 +89,14 @@ class MpiCase(unittest.TestCase):
 
 
 class StudyOverMpi(MpiCase):
+    def test_a_study_without_a_sweep_equals_the_serial_run(self):
+        code, _, err = serial("study", SMALL_STUDY, "-o", self.path("small-serial"))
+        self.assertEqual(code, 0, err)
+        code, _, err = mpi(3, "study", SMALL_STUDY, "-o", self.path("small-mpi"))
+        self.assertEqual(code, 0, err)
+        self.assert_same_tests("small-serial", "small-mpi", tests=["drained", "undrained"])
+        self.assertEqual(read(self.path("small-serial", "results.csv")), read(self.path("small-mpi", "results.csv")))
+
     def test_every_test_equals_the_serial_run_and_the_record_says_where_it_ran(self):
         code, out, err = mpi(3, "study", CAMPAIGN, "-o", self.path("mpi"), "--json")
         self.assertEqual(code, 0, err)

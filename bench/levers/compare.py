@@ -1,0 +1,90 @@
+#!/usr/bin/python3
+"""The two levers of a quasi-static test's cost (strain rate, mass scaling of the fines) against
+the specimen's seed-to-seed scatter (docs/triaxial.md, "The two levers").
+
+usage: compare.py STUDY_DIR [--seeds T1,T2,T3] [--base T] [--levers L1,L2] [--end 0.2]
+
+Reads each test's history.csv (independently of grainlab), puts q, p' and eps_v on one axial
+strain grid (every 0.2 % up to --end, linear interpolation), and prints:
+  scatter  the root-mean-square difference between two seeds' curves, averaged over the pairs
+  lever    the root-mean-square difference between the lever's curve and the base test's
+           (same seed), and whether it is below the scatter (the lever then changes less than a
+           new specimen would).
+"""
+import argparse
+import csv
+import itertools
+import math
+import os
+import sys
+
+
+def curve(path):
+    with open(path, newline="") as f:
+        rows = [r for r in csv.reader(f) if r and not r[0].startswith("#")]
+    head, body = rows[0], rows[1:]
+    col = {n: k for k, n in enumerate(head)}
+    out = {n: [] for n in ("eps_a", "q_kPa", "p_kPa", "eps_v")}
+    for r in body:
+        for n in out:
+            out[n].append(float(r[col[n]]))
+    return out
+
+
+def on_grid(c, name, grid):
+    x, y = c["eps_a"], c[name]
+    out, j = [], 0
+    for g in grid:
+        while j + 1 < len(x) and x[j + 1] < g:
+            j += 1
+        if j + 1 >= len(x) or g > x[-1]:
+            out.append(float("nan"))
+            continue
+        t = (g - x[j]) / (x[j + 1] - x[j]) if x[j + 1] > x[j] else 0.0
+        out.append(y[j] + t * (y[j + 1] - y[j]))
+    return out
+
+
+def rms(a, b):
+    d = [(u - v) ** 2 for u, v in zip(a, b) if math.isfinite(u) and math.isfinite(v)]
+    return math.sqrt(sum(d) / len(d)) if d else float("nan")
+
+
+def main():
+    ap = argparse.ArgumentParser()
+    ap.add_argument("study")
+    ap.add_argument("--seeds", default="t4-seed4,t4-seed14,t4-seed24")
+    ap.add_argument("--base", default="t4-seed4")
+    ap.add_argument("--levers", default="rate_half,mass_half")
+    ap.add_argument("--end", type=float, default=0.2)
+    a = ap.parse_args()
+    grid = [k * 0.002 for k in range(1, int(round(a.end / 0.002)) + 1)]
+    names = a.seeds.split(",") + [a.base] + a.levers.split(",")
+    curves = {}
+    for n in dict.fromkeys(names):
+        p = os.path.join(a.study, n, "history.csv")
+        if not os.path.exists(p):
+            sys.exit(f"compare.py: {p}: no history.csv (is the test finished?)")
+        c = curve(p)
+        curves[n] = {m: on_grid(c, m, grid) for m in ("q_kPa", "p_kPa", "eps_v")}
+    measures = (("q_kPa", "q (kPa)", 1.0), ("p_kPa", "p' (kPa)", 1.0), ("eps_v", "eps_v (%)", 100.0))
+    seeds = a.seeds.split(",")
+    print(f"grid: eps_a = 0.2 % ... {100 * a.end:.1f} %, {len(grid)} points")
+    scatter = {}
+    for m, label, scale in measures:
+        pairs = [rms(curves[s][m], curves[t][m]) * scale for s, t in itertools.combinations(seeds, 2)]
+        scatter[m] = sum(pairs) / len(pairs)
+        print(f"scatter {label:>10}: {scatter[m]:9.4g}  (pairs: {', '.join(f'{p:.4g}' for p in pairs)})")
+    verdict = True
+    for lever in a.levers.split(","):
+        for m, label, scale in measures:
+            d = rms(curves[lever][m], curves[a.base][m]) * scale
+            ok = d < scatter[m] or (d == 0 and scatter[m] == 0)
+            verdict = verdict and ok
+            print(f"{lever:>10} {label:>10}: {d:9.4g}  ({d / scatter[m] if scatter[m] > 0 else 0:.2f} x scatter) "
+                  f"{'below the scatter' if ok else 'NOT below the scatter'}")
+    return 0 if verdict else 1
+
+
+if __name__ == "__main__":
+    sys.exit(main())
