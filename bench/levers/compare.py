@@ -63,8 +63,8 @@ def main():
     curves = {}
     for n in dict.fromkeys(names):
         p = os.path.join(a.study, n, "history.csv")
-        if not os.path.exists(p):
-            sys.exit(f"compare.py: {p}: no history.csv (is the test finished?)")
+        if not os.path.exists(os.path.join(a.study, n, "summary.json")):
+            sys.exit(f"compare.py: {os.path.join(a.study, n)}: no summary.json (the test is not finished)")
         c = curve(p)
         curves[n] = {m: on_grid(c, m, grid) for m in ("q_kPa", "p_kPa", "eps_v")}
     measures = (("q_kPa", "q (kPa)", 1.0), ("p_kPa", "p' (kPa)", 1.0), ("eps_v", "eps_v (%)", 100.0))
@@ -75,9 +75,15 @@ def main():
         pairs = [rms(curves[s][m], curves[t][m]) * scale for s, t in itertools.combinations(seeds, 2)]
         scatter[m] = sum(pairs) / len(pairs)
         print(f"scatter {label:>10}: {scatter[m]:9.4g}  (pairs: {', '.join(f'{p:.4g}' for p in pairs)})")
+    # An undrained test holds eps_v at 0 (round-off, 1e-14 %): no scatter to compare with.
+    constant_volume = scatter["eps_v"] < 1e-9
+    if constant_volume:
+        print("eps_v is 0 to round-off in every seed (a constant-volume test): not compared")
     verdict = True
     for lever in a.levers.split(","):
         for m, label, scale in measures:
+            if m == "eps_v" and constant_volume:
+                continue
             d = rms(curves[lever][m], curves[a.base][m]) * scale
             ok = d < scatter[m] or (d == 0 and scatter[m] == 0)
             verdict = verdict and ok
