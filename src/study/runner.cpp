@@ -737,6 +737,16 @@ std::vector<std::string> summary_warnings(const TestSpec& spec, const triaxial::
                                    sp.size->rule, sp.size->box_over_d_max, sp.size->box_over_d50));
   if (spec.shear.drainage == triaxial::Drainage::Undrained && sh.max_abs_eps_v >= 1e-6)
     warnings.push_back(fmt::format("max |eps_v| = {:.3g} >= 1e-6 in a constant-volume test", sh.max_abs_eps_v));
+  // A D_r measured against index void ratios that stopped at their step cap while still moving:
+  // at the quick [index] settings that moved a Cu = 2.5 target by 0.01 in e (docs/triaxial.md §6f).
+  if (const auto& ref = spec.specimen.state_ref; ref && ref->index) {
+    const auto& v = ref->index->values;
+    if (v.e_min_end == "step cap" || v.e_max_end == "step cap")
+      warnings.push_back(fmt::format("the index void ratios D_r is measured against did not converge (e_min: {}, e_max: "
+                                     "{}; [index] max_steps): D_r{} is uncertain",
+                                     v.e_min_end, v.e_max_end,
+                                     ref->target.kind == StateKind::RelativeDensity ? " and the e0 it asked for" : ""));
+  }
   return warnings;
 }
 
