@@ -696,7 +696,9 @@ Expected<IndexVoidRatios> index_void_ratios(const IndexVoidRatioDef& def, const 
       out.time_step = w.time_step();
     }
     // (A periodic cell has no walls and no measurement sphere: its e is the interior's.)
-    const std::string inside = w.periodic() ? std::string("no walls") : fmt::format("{:.4f} in the measurement sphere", e_ms);
+    const std::string inside = w.periodic()            ? std::string("no walls")
+                               : std::isnan(e_ms) ? std::string("no measurement sphere (box below 2 d_max + 2 d_max)")
+                                                  : fmt::format("{:.4f} in the measurement sphere", e_ms);
     say(log, fmt::format("  {} with mu = {}: e = {:.4f} at {:.1f} kPa (compacted at {:.0f} kPa), {} ({} steps, "
                          "ended: {}; unbalanced max {:.2e}, mean {:.2e}; Z without rattlers {:.3f}; settle window {} steps)",
                          pass == 0 ? "e_min" : "e_max", mu, e, def.stress / 1e3, sigma_c / 1e3, inside, c->steps, end,
@@ -794,7 +796,10 @@ Expected<SpecimenFacts> facts_from_json(const nlohmann::json& j, std::string_vie
     f.e_tolerance = j.at("e_tolerance").get<double>();
     f.e0_within_tolerance = j.at("e0_within_tolerance").get<bool>();
     f.limit_note = j.at("limit_note").get<std::string>();
-    f.e_measurement_sphere = j.value("e_measurement_sphere", 0.0);  // absent in older files
+    // Absent in older files; null where the box holds no measurement sphere (older files wrote 0).
+    f.e_measurement_sphere = j.contains("e_measurement_sphere") && j["e_measurement_sphere"].is_number()
+                                 ? j["e_measurement_sphere"].get<double>()
+                                 : std::numeric_limits<double>::quiet_NaN();
     f.measurement_sphere_radius = j.value("measurement_sphere_radius_mm", 0.0) * 1e-3;
     f.size_scale = j.at("size_scale").get<double>();
     f.target_d50 = j.at("grading_target").at("d50_mm").get<double>() * 1e-3;

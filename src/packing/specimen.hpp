@@ -1,4 +1,5 @@
 #pragma once
+#include <limits>
 // Specimen preparation (SPEC §6, docs/specimens.md): from a grading, a sphere count and a target
 // void ratio e0 to a sample in equilibrium at an isotropic stress p0' in the wall box.
 //
@@ -106,11 +107,13 @@ struct SpecimenDef {
 };
 
 /// The void ratio in the measurement sphere of SpecimenFacts::e_measurement_sphere: centred in the
-/// box, radius half the smallest side minus the largest sphere diameter (radius 0 and void ratio
-/// 0 when the box is too small for one).
+/// box, radius half the smallest side minus the largest sphere diameter. A box narrower than
+/// 2 d_max (and a periodic cell, which has no wall layer) has none: radius 0 and void ratio NaN,
+/// written as null in JSON and "none" in logs, never a number.
 struct MeasurementSphere {
-  double radius = 0;      ///< [m]
-  double void_ratio = 0;  ///< [-]
+  double radius = 0;                                           ///< [m]
+  double void_ratio = std::numeric_limits<double>::quiet_NaN();  ///< [-]
+  bool exists() const { return radius > 0; }
 };
 MeasurementSphere measurement_sphere(const dem::World& w);
 
@@ -141,7 +144,7 @@ struct SpecimenFacts {
   /// Void ratio in a measurement sphere at the box centre, one d_max clear of the nearest wall
   /// (dem::porosity_in_sphere): the interior without the looser wall layers. Reported beside e0
   /// (which is the box void ratio of SPEC §5) for comparison with codes that measure inside.
-  double e_measurement_sphere = 0;
+  double e_measurement_sphere = std::numeric_limits<double>::quiet_NaN();  ///< NaN: no measurement sphere
   double measurement_sphere_radius = 0;  ///< [m]
   double size_scale = 1;           ///< factor applied to the drawn sizes (sizing a)
   grading::Characteristics realised;  ///< realised grading of the spheres [m]
@@ -227,7 +230,9 @@ struct IndexVoidRatios {
   std::string e_min_end, e_max_end;
   double phi_max = 0, phi_min = 0;   ///< solid fractions 1/(1+e)
   /// The same in the measurement sphere (MeasurementSphere: without the wall layers).
-  double e_min_measurement_sphere = 0, e_max_measurement_sphere = 0;
+  /// NaN where the box holds no measurement sphere (MeasurementSphere).
+  double e_min_measurement_sphere = std::numeric_limits<double>::quiet_NaN();
+  double e_max_measurement_sphere = std::numeric_limits<double>::quiet_NaN();
   /// How far each compaction was from rest when it ended: the volumetric creep rate over its
   /// last window [1/s] (compression positive, CompactionReport::creep_rate), that window [steps],
   /// and the change of e it implies over one settle window (≈ 0 at equilibrium; a "step cap"

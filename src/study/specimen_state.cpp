@@ -130,8 +130,12 @@ Expected<packing::IndexVoidRatios> parse_index_result_json(const json& j, std::s
     r.e_max = j.at("e_max").get<double>();
     r.e_min_end = j.at("e_min_end").get<std::string>();
     r.e_max_end = j.at("e_max_end").get<std::string>();
-    r.e_min_measurement_sphere = j.at("e_min_measurement_sphere").get<double>();
-    r.e_max_measurement_sphere = j.at("e_max_measurement_sphere").get<double>();
+    // null: the box held no measurement sphere (NaN; records before this wrote 0).
+    auto number_or_nan = [](const json& v) {
+      return v.is_null() ? std::numeric_limits<double>::quiet_NaN() : v.get<double>();
+    };
+    r.e_min_measurement_sphere = number_or_nan(j.at("e_min_measurement_sphere"));
+    r.e_max_measurement_sphere = number_or_nan(j.at("e_max_measurement_sphere"));
     r.e_min_creep_rate = j.at("e_min_creep_rate_per_s").get<double>();
     r.e_max_creep_rate = j.at("e_max_creep_rate_per_s").get<double>();
     r.e_min_creep_steps = j.at("e_min_creep_steps").get<std::uint64_t>();

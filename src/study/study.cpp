@@ -401,7 +401,7 @@ Expected<void> read_specimen(config::Config& c, const std::string& sname, const 
   // A checkpoint carries its own.
   if (s.source == SpecimenSource::Checkpoint && c.has(sp + "boundary"))
     return make_error("{}: {}boundary: a checkpoint specimen keeps the boundary it was made with", c.origin(sp + "boundary"), sp);
-  spec.origin = {def.name, fidelity, sname, gname, mname, {}, {}, {}};
+  spec.origin = {def.name, fidelity, sname, gname, mname, {}, {}, {}, {}};
   tabs.used_gradings.push_back(gname);
   tabs.used_materials.push_back(mname);
   tabs.used_specimens.push_back(sname);

@@ -255,3 +255,25 @@ TEST(TextPacking, ChecksOverlapsTheBoxAndTheSphereCount) {
 
 }  // namespace
 
+
+// The measurement sphere (docs/specimens.md): centred in the box, radius half the smallest side
+// minus d_max. One sphere of r = 1 mm at the centre of a 10 mm box: radius 5 − 2 = 3 mm, the
+// sphere wholly inside, so the solid fraction is (1/3)³ and e = 26. A box of 4 mm (below
+// 2 d_max + 2 d_max) has none: radius 0 and NaN, never a number that reads as a void ratio.
+TEST(MeasurementSphere, AnalyticVoidRatioAndNoneInATooSmallBox) {
+  gd::WorldDef def;
+  const gd::SphereInit one[] = {{{5e-3, 5e-3, 5e-3}, 1e-3, 2500.0}};
+  auto w = gd::World::create(def, one, gd::WallBox{{0, 0, 0}, {10e-3, 10e-3, 10e-3}});
+  ASSERT_TRUE(w) << w.error().message;
+  const gp::MeasurementSphere ms = gp::measurement_sphere(*w);
+  ASSERT_TRUE(ms.exists());
+  EXPECT_NEAR(ms.radius, 3e-3, 1e-15);
+  EXPECT_NEAR(ms.void_ratio, 26.0, 1e-9);
+
+  const gd::SphereInit packed[] = {{{1e-3, 1e-3, 1e-3}, 1e-3, 2500.0}, {{3e-3, 3e-3, 3e-3}, 1e-3, 2500.0}};
+  auto small = gd::World::create(def, packed, gd::WallBox{{0, 0, 0}, {4e-3, 4e-3, 4e-3}});
+  ASSERT_TRUE(small) << small.error().message;
+  const gp::MeasurementSphere none = gp::measurement_sphere(*small);
+  EXPECT_FALSE(none.exists());
+  EXPECT_TRUE(std::isnan(none.void_ratio));
+}

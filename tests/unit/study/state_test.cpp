@@ -107,6 +107,25 @@ TEST(SpecimenState, RelativeDensityTargetLandsAndTheIndexCacheIsUsedForTheSameIn
   fs::remove_all(cache);
 }
 
+// An index record of a box too small for a measurement sphere writes null there (not 0, which
+// read as a void ratio), and reads it back as NaN; a number round-trips exactly.
+TEST(SpecimenState, IndexRecordWritesNullWhereThereIsNoMeasurementSphere) {
+  packing::IndexVoidRatios r;
+  r.e_min = 0.4863;
+  r.e_max = 0.61;
+  r.e_min_end = "step cap";
+  r.e_max_end = "equilibrium";
+  r.e_max_measurement_sphere = 0.6234;
+  const json j = json::parse(index_result_json(r).dump());
+  EXPECT_TRUE(j.at("e_min_measurement_sphere").is_null());
+  EXPECT_EQ(j.at("e_max_measurement_sphere").get<double>(), 0.6234);
+  auto back = parse_index_result_json(j, "record");
+  ASSERT_TRUE(back) << back.error().message;
+  EXPECT_TRUE(std::isnan(back->e_min_measurement_sphere));
+  EXPECT_EQ(back->e_max_measurement_sphere, 0.6234);
+  EXPECT_EQ(back->e_min, 0.4863);
+}
+
 TEST(SpecimenState, StateParameterTargetIsOnTheCriticalStateLine) {
   // A line e_cs = 0.9 − 0.05 (p'/p_a)^0.7, hand-written as a published one would be.
   const json csl = {{"e_gamma", 0.9}, {"lambda", 0.05}, {"xi", 0.7}, {"p_ref_kPa", 101.325}};
