@@ -20,6 +20,7 @@ struct StudyArgs {
   std::string fidelity = "quick";
   std::string builtin = "table2";
   std::string cache;
+  std::string index_library;  // empty: the built-in library; "none": no library
   std::vector<std::string> sets;
   std::string out;
   bool resume = false, force = false, json = false, print_default = false;
@@ -30,6 +31,14 @@ struct StudyArgs {
 
 void print_progress(const study::Progress& p) { fmt::print(stderr, "{}\n", study::format_progress(p)); }
 
+// --index-library: the built-in one unless given; "none" looks up none (every index record not in
+// the cache is computed).
+std::vector<std::filesystem::path> index_libraries(const StudyArgs& a) {
+  if (a.index_library.empty()) return study::default_index_libraries();
+  if (a.index_library == "none") return {};
+  return {std::filesystem::path(a.index_library)};
+}
+
 // A worker process of an MPI study: reads the same study, then runs the tests rank 0 hands it.
 // It exits 0 unless it crashes: mpirun ends the whole run when a process exits non-zero, and
 // rank 0 reports every test's outcome (and why a rank ran none).
@@ -39,6 +48,7 @@ int serve_study_command(const StudyArgs& a, const study::StudyDef& def, const st
   study::StudyOptions o;
   o.resume = a.resume;
   o.cache_dir = a.cache;
+  o.index_libraries = index_libraries(a);
   o.stop = study::install_stop_handler();
   o.progress = [rank](const study::Progress& p) { fmt::print(stderr, "rank {}: {}\n", rank, study::format_progress(p)); };
   o.command_line = "grainlab study " + a.file;
@@ -106,6 +116,7 @@ int run_study_command(const StudyArgs& a) {
   o.threads_per_test = a.threads_per_rank;
   o.resume = a.resume;
   o.cache_dir = a.cache;
+  o.index_libraries = index_libraries(a);
   o.stop = study::install_stop_handler();
   o.progress = print_progress;
   o.command_line = "grainlab study " + a.file;
@@ -146,6 +157,15 @@ void add_study_command(CLI::App& app) {
                  ->check(CLI::IsMember({"table2", "table2-e0"}));
   sub->add_option("--cache", a->cache,
                   "Folder of cached index void ratios (default <study folder>/cache); share it between studies");
+  sub->add_option("--index-library", a->index_library,
+                  "Read-only folder of index records looked up after the cache (default: the source tree's "
+                  "data/index-library, converged records of the built-in studies); none = compute every one not cached")
+      ->check([](const std::string& v) {
+        std::error_code ec;
+        return v == "none" || std::filesystem::is_directory(v, ec)
+                   ? std::string()
+                   : fmt::format("--index-library: expected a folder of index records or none, got '{}' (no such folder)", v);
+      });
   sub->add_option("--set", a->sets, "Override a key: --set shear.strain_rate_per_s=2 (repeatable)");
   sub->add_option("-o,--output", a->out, "Study folder (default grainlab-runs/<name>)");
   sub->add_flag("--resume", a->resume, "Continue interrupted tests (finished ones are never recomputed)");

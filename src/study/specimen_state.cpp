@@ -171,35 +171,83 @@ std::string index_cache_name(const json& inputs) {
   return fmt::format("index-{:016x}", h.value());
 }
 
+std::vector<fs::path> default_index_libraries() {
+#ifdef GRAINLAB_INDEX_LIBRARY
+  std::error_code ec;
+  if (fs::is_directory(GRAINLAB_INDEX_LIBRARY, ec)) return {fs::path(GRAINLAB_INDEX_LIBRARY)};
+#endif
+  return {};
+}
+
+namespace {
+
+// A record of exactly these inputs (the folder name is only a hash), or an error naming the file.
+Expected<json> read_index_record(const fs::path& file, const json& inputs, const char* what) {
+  std::ifstream in(file);
+  json rec;
+  try {
+    rec = json::parse(in);
+  } catch (const std::exception& e) {
+    return make_error("{}: unreadable {} record ({}); remove it to recompute", file.string(), what, e.what());
+  }
+  if (!rec.contains("inputs") || rec["inputs"] != inputs)
+    return make_error("{}: the {} record's inputs differ from this request's (hash collision or an edited file); "
+                      "remove the folder to recompute",
+                      file.string(), what);
+  return rec;
+}
+
+}  // namespace
+
 Expected<CachedIndex> cached_index_void_ratios(const packing::IndexVoidRatioDef& def, const fs::path& cache_dir,
-                                               const packing::Logger& log) {
+                                               const packing::Logger& log, const std::vector<fs::path>& libraries) {
   const auto t0 = std::chrono::steady_clock::now();
   CachedIndex out;
   out.inputs = index_inputs_json(def);
-  const fs::path folder = cache_dir / index_cache_name(out.inputs);
+  const std::string name = index_cache_name(out.inputs);
+  const fs::path folder = cache_dir / name;
   out.file = folder / "index.json";
   auto since = [&] { return std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count(); };
   if (fs::exists(out.file)) {
-    std::ifstream in(out.file);
-    json rec;
-    try {
-      rec = json::parse(in);
-    } catch (const std::exception& e) {
-      return make_error("{}: unreadable cache record ({}); remove it to recompute", out.file.string(), e.what());
-    }
-    // The folder name is only a hash: the record is used only for exactly these inputs.
-    if (!rec.contains("inputs") || rec["inputs"] != out.inputs)
-      return make_error("{}: the cache record's inputs differ from this request's (hash collision or an edited "
-                        "file); remove the folder to recompute",
-                        out.file.string());
-    auto v = parse_index_result_json(rec.value("result", json::object()), out.file.string());
+    auto rec = read_index_record(out.file, out.inputs, "cache");
+    if (!rec) return rec.error();
+    auto v = parse_index_result_json(rec->value("result", json::object()), out.file.string());
     if (!v) return v.error();
     out.values = *v;
     out.from_cache = true;
+    if (rec->contains("copied_from") && (*rec)["copied_from"].is_string())
+      out.library = (*rec)["copied_from"].get<std::string>();
     out.lookup_seconds = since();
     if (log)
       log(fmt::format("index void ratios from the cache {}: e_min {:.4f}, e_max {:.4f} (computed in {:.0f} s)",
                       out.file.string(), out.values.e_min, out.values.e_max, out.values.wall_seconds));
+    return out;
+  }
+  for (const fs::path& lib : libraries) {
+    const fs::path file = lib / name / "index.json";
+    if (!fs::exists(file)) continue;
+    auto rec = read_index_record(file, out.inputs, "index library");
+    if (!rec) return rec.error();
+    auto v = parse_index_result_json(rec->value("result", json::object()), file.string());
+    if (!v) return v.error();
+    out.values = *v;
+    out.library = file;
+    // Into the cache, so that the study folder holds every reference it used (and a worker of an
+    // MPI run reads it there); the record keeps its own provenance and says where it came from.
+    (*rec)["copied_from"] = file.string();
+    std::error_code ec;
+    fs::create_directories(folder, ec);
+    if (ec) return make_error("cannot create '{}': {}", folder.string(), ec.message());
+    if (auto r = write_text_file_atomic(out.file, rec->dump(1) + "\n"); !r) return r.error();
+    out.lookup_seconds = since();
+    if (log) {
+      const json prov = rec->value("provenance", json::object());
+      log(fmt::format("index void ratios from the index library {}: e_min {:.4f} ({}), e_max {:.4f} ({}) (computed in "
+                      "{:.0f} s by grainlab {} on {}, {})",
+                      file.string(), out.values.e_min, out.values.e_min_end, out.values.e_max, out.values.e_max_end,
+                      out.values.wall_seconds, prov.value("git_revision", "?"), prov.value("host", "?"),
+                      prov.value("started_utc", "?")));
+    }
     return out;
   }
   if (log)
@@ -266,6 +314,7 @@ json state_json(const StateReference& ref, double e0) {
     j["index_void_ratios"] = index_result_json(v);
     j["index_void_ratios"]["cache_file"] = ref.index->file.string();
     j["index_void_ratios"]["from_cache"] = ref.index->from_cache;
+    if (!ref.index->library.empty()) j["index_void_ratios"]["from_index_library"] = ref.index->library.string();
     j["index_void_ratios"]["lookup_time_s"] = ref.index->lookup_seconds;
     j["index_void_ratios"]["inputs"] = ref.index->inputs;
   } else {

@@ -84,14 +84,27 @@ struct CachedIndex {
   nlohmann::json inputs;
   std::filesystem::path file;  ///< the cache record
   bool from_cache = false;
+  std::filesystem::path library;  ///< the library record it was copied from (empty: none)
   double lookup_seconds = 0;   ///< the time this call took (the computation's own is in values)
 };
 /// The folder name of a request in the cache: "index-" + 16 hex digits of FNV-1a over the inputs.
 std::string index_cache_name(const nlohmann::json& inputs);
-/// Reads the record of `def` from `cache_dir`, or computes and writes it (atomically).
+
+/// The index library: read-only folders of index records laid out like a cache (data/index-library
+/// in the source tree, data/index-library/README.md), looked up after the cache and before a
+/// computation. Index void ratios converged at the quick study's sizes take 15 minutes of one core
+/// per grading (docs/specimens.md §4); the library ships them for the built-in studies, so that
+/// the main job measures D_r against converged ones without computing them. A record is used only
+/// for exactly the same inputs (the cache key), and is copied into the cache with its origin.
+/// The built-in library (the source tree's data/index-library, where it exists).
+std::vector<std::filesystem::path> default_index_libraries();
+
+/// Reads the record of `def` from `cache_dir`; else copies it from the first library that holds
+/// it; else computes it; writes the cache record atomically.
 Expected<CachedIndex> cached_index_void_ratios(const packing::IndexVoidRatioDef& def,
                                                const std::filesystem::path& cache_dir,
-                                               const packing::Logger& log = {});
+                                               const packing::Logger& log = {},
+                                               const std::vector<std::filesystem::path>& libraries = default_index_libraries());
 
 /// A specimen asked for at a D_r is prepared to within this of it: its e tolerance is at most
 /// this × (e_max − e_min) (0.02 × 0.1–0.15 = 0.002–0.003, the e0 tolerance of the e0 targets).

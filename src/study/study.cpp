@@ -97,8 +97,10 @@ checkpoint_every_s = 60.0
                               at_dr ? "\n[index]\n# Index void ratios of every specimen's grading at its own sphere count (cached in\n"
                                       "# <study>/cache; --cache DIR shares them between studies).\ncompute = true\nstress_kPa = 400.0\n"
                                       "compaction_stress_kPa = 400.0\nmu_high = 1.0\n" +
-                                          std::string(quick ? "# quick: each compaction phase stops at 3e5 servo steps (\"step cap\", and how much it\n"
-                                                              "# was still moving, are reported); paper: 5e6.\nmax_steps = 300000\n"
+                                          std::string(quick ? "# Each compaction runs to equilibrium (or its settle rule; at most 5e6 servo steps per\n"
+                                                              "# phase): a cap of 3e5 left them moving, and D_r uncertain by 0.1 (docs/specimens.md §4).\n"
+                                                              "# The quick sizes' records ship in the index library (data/index-library): read, not\n"
+                                                              "# computed (15 min of one core per grading).\nmax_steps = 5000000\n"
                                                             : "max_steps = 5000000\n")
                                     : std::string());
   struct Row {
@@ -556,7 +558,7 @@ Expected<std::vector<TestSpec>> resolve_specimen_states(const StudyDef& def, con
       auto log = [&](const std::string& line) {
         if (o.progress) o.progress({r.key, "index", 0, 0, 0, -1, line});
       };
-      auto c = cached_index_void_ratios(r.def, cache, log);
+      auto c = cached_index_void_ratios(r.def, cache, log, o.index_libraries);
       if (c) r.result = *c;
       else r.error = c.error();
     });

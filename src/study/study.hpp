@@ -83,6 +83,8 @@ struct StudyOptions {
   bool resume = false;
   /// Where index void ratios (and critical state lines) are cached; empty = <study dir>/cache.
   std::filesystem::path cache_dir;
+  /// Read-only index records looked up after the cache (study/specimen_state.hpp); empty: none.
+  std::vector<std::filesystem::path> index_libraries = default_index_libraries();
   const std::atomic<bool>* stop = nullptr;
   ProgressFn progress;
   std::string command_line;

@@ -49,6 +49,7 @@ refused "--rate 0" "--rate: expected a finite number > 0, got 0" triaxial --rate
 refused "--rate -1" "--rate: expected a finite number > 0, got -1" triaxial --rate -1
 refused "--inertial-number 0" "--inertial-number: expected a finite number > 0" triaxial --inertial-number 0
 refused "study --jobs -1" "--jobs: expected an integer in \[0, " study --jobs -1
+refused "study --index-library missing" "--index-library: expected a folder of index records or none, got '$T/nolib' (no such folder)" study --index-library "$T/nolib"
 refused "bench --threads 100000" "--threads: expected an integer in \[1, " bench --threads 100000
 # bench's refusals, with the cache folder (and no -o folder) left unmade.
 bench_refused() {  # what, message, args...

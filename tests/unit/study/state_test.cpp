@@ -47,7 +47,7 @@ TEST(SpecimenState, RelativeDensityTargetLandsAndTheIndexCacheIsUsedForTheSameIn
   auto req = index_request(s, st, 2);
   ASSERT_TRUE(req) << req.error().message;
   EXPECT_EQ(req->spheres, 150u);  // the specimen's own sphere count
-  auto first = cached_index_void_ratios(*req, cache);
+  auto first = cached_index_void_ratios(*req, cache, {}, {});  // no index library: computed
   ASSERT_TRUE(first) << first.error().message;
   EXPECT_FALSE(first->from_cache);
   const auto& v = first->values;
@@ -109,6 +109,71 @@ TEST(SpecimenState, RelativeDensityTargetLandsAndTheIndexCacheIsUsedForTheSameIn
 
 // An index record of a box too small for a measurement sphere writes null there (not 0, which
 // read as a void ratio), and reads it back as NaN; a number round-trips exactly.
+// The index library (data/index-library): a record of exactly the request's inputs is read
+// (copied into the cache with its origin), not computed; one whose inputs differ is refused with
+// the file named; without the library the same request would be computed. The record here is
+// made by hand, so its values (0.55, 0.85) can only come from it.
+TEST(SpecimenState, IndexLibraryRecordIsCopiedIntoTheCacheForTheSameInputsOnly) {
+  const fs::path lib = temp("library"), cache = temp("library-cache");
+  SpecimenSpec s = small_spec(150);
+  s.state = {StateKind::RelativeDensity, 0.42};
+  auto req = index_request(s, IndexSettings{}, 1);
+  ASSERT_TRUE(req) << req.error().message;
+  packing::IndexVoidRatios v;
+  v.e_min = 0.55;
+  v.e_max = 0.85;
+  v.e_min_end = v.e_max_end = "equilibrium";
+  const json inputs = index_inputs_json(*req);
+  const fs::path folder = lib / index_cache_name(inputs);
+  fs::create_directories(folder);
+  {
+    std::ofstream out(folder / "index.json");
+    out << json{{"schema", "grainlab.index_void_ratios/1"}, {"inputs", inputs}, {"result", index_result_json(v)},
+                {"provenance", {{"host", "test"}}}}.dump(1);
+  }
+  auto got = cached_index_void_ratios(*req, cache, {}, {lib});
+  ASSERT_TRUE(got) << got.error().message;
+  EXPECT_FALSE(got->from_cache);
+  EXPECT_EQ(got->library, folder / "index.json");
+  EXPECT_EQ(got->values.e_min, 0.55);
+  EXPECT_EQ(got->values.e_max, 0.85);
+  ASSERT_TRUE(fs::exists(got->file));  // the copy in the cache
+  {
+    std::ifstream in(got->file);
+    const json rec = json::parse(in);
+    EXPECT_EQ(rec.at("copied_from").get<std::string>(), (folder / "index.json").string());
+    EXPECT_EQ(rec.at("inputs"), inputs);
+  }
+  // Read again: from the cache now, still naming the library record it came from.
+  auto again = cached_index_void_ratios(*req, cache, {}, {lib});
+  ASSERT_TRUE(again) << again.error().message;
+  EXPECT_TRUE(again->from_cache);
+  EXPECT_EQ(again->library, folder / "index.json");
+  EXPECT_EQ(again->values.e_max, 0.85);
+  // The state record names it.
+  StateReference ref;
+  ref.target = s.state;
+  ref.index = *again;
+  EXPECT_EQ(state_json(ref, 0.7).at("index_void_ratios").at("from_index_library").get<std::string>(),
+            (folder / "index.json").string());
+  // A library record whose inputs were edited is refused, naming the file.
+  fs::remove_all(cache);
+  {
+    std::ifstream in(folder / "index.json");
+    json rec = json::parse(in);
+    in.close();
+    rec["inputs"]["spheres"] = 151;
+    std::ofstream out(folder / "index.json");
+    out << rec.dump(1);
+  }
+  auto edited = cached_index_void_ratios(*req, cache, {}, {lib});
+  ASSERT_FALSE(edited);
+  EXPECT_NE(edited.error().message.find((folder / "index.json").string()), std::string::npos) << edited.error().message;
+  EXPECT_NE(edited.error().message.find("index library"), std::string::npos) << edited.error().message;
+  fs::remove_all(lib);
+  fs::remove_all(cache);
+}
+
 TEST(SpecimenState, IndexRecordWritesNullWhereThereIsNoMeasurementSphere) {
   packing::IndexVoidRatios r;
   r.e_min = 0.4863;
