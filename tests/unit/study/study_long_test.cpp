@@ -177,9 +177,11 @@ loading = "CIDC"
 
 // The default study (Table 2 at D_r = 0.42, quick) end to end: every test either finishes with its
 // specimen at D_r = 0.42 ± 0.03 against the index void ratios it records, or is listed as out of
-// the preparation's reach (test 5's 1000-sphere Cu = 5 box cannot hold D_r = 0.42 at μ = 0.453;
-// docs/triaxial.md §6a). No trend in Cu is asserted: whether the study's trend appears at equal
-// D_r is a result (docs/triaxial.md §6c), not a property of the code.
+// the preparation's reach (until the index void ratios converged, test 5's D_r = 0.42 lay looser
+// than its e_max; docs/triaxial.md §6a). Every index void ratio a D_r is measured against ended
+// at equilibrium or by its settle rule, never at the step cap (docs/specimens.md §4; the built-in
+// study reads them from data/index-library). No trend in Cu is asserted: whether the study's
+// trend appears at equal D_r is a result (docs/triaxial.md §6c), not a property of the code.
 TEST(DefaultStudy, RunsEndToEndWithEverySpecimenAtItsRelativeDensity) {
   const fs::path dir = temp("default-study");
   auto r = run_study(default_def(), dir, {});
@@ -199,6 +201,8 @@ TEST(DefaultStudy, RunsEndToEndWithEverySpecimenAtItsRelativeDensity) {
     const double dr = (e_max - e0) / (e_max - e_min);  // recomputed from the recorded references
     EXPECT_NEAR(dr, 0.42, 0.03) << run.dir;
     EXPECT_NEAR(st["D_r"].get<double>(), dr, 1e-9) << run.dir;
+    EXPECT_NE(st["index_void_ratios"]["e_min_end"].get<std::string>(), "step cap") << run.dir;
+    EXPECT_NE(st["index_void_ratios"]["e_max_end"].get<std::string>(), "step cap") << run.dir;
     EXPECT_TRUE(std::isfinite(run.summary.document["results"]["q_s"]["q_kPa"].get<double>())) << run.dir;
     EXPECT_TRUE(fs::exists(run.dir / "history.csv"));
   }
