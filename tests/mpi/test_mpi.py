@@ -142,10 +142,18 @@ class StudyOverMpi(MpiCase):
                     if running:
                         victim = running[0]
                 self.assertIsNotNone(victim, "no worker was running a test")
-                lost, job = victim
+                _, job = victim
                 os.kill(job["pid"], signal.SIGKILL)
                 out, err = p.communicate(timeout=120)
                 self.assertNotEqual(p.returncode, 0)
+                # The test lost is the one that process held when the signal came: it may have
+                # finished the one it was running when the record was read and taken the next
+                # (a loaded machine: seen in CI). The record still lists it as running there.
+                rec = json.loads(read(record))
+                held = [t for t, j in rec["jobs"].items()
+                        if j["state"] == "running" and j["rank"] == job["rank"] and j["pid"] == job["pid"]]
+                self.assertEqual(len(held), 1, rec["jobs"])
+                lost = held[0]
                 self.assertIn(f"its test {lost} is lost", err)
                 finished = {t: os.path.getmtime(os.path.join(run, t, "summary.json"))
                             for t in TESTS if os.path.exists(os.path.join(run, t, "summary.json"))}
