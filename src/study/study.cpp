@@ -98,7 +98,7 @@ checkpoint_every_s = 60.0
                                       "# <study>/cache; --cache DIR shares them between studies).\ncompute = true\nstress_kPa = 400.0\n"
                                       "compaction_stress_kPa = 400.0\nmu_high = 1.0\n" +
                                           std::string(quick ? "# Each compaction runs to equilibrium (or its settle rule; at most 5e6 servo steps per\n"
-                                                              "# phase): a cap of 3e5 left them moving, and D_r uncertain by 0.1 (docs/specimens.md §4).\n"
+                                                              "# phase): a cap of 3e5 left them moving, its D_r off by up to 0.65 (docs/specimens.md §4).\n"
                                                               "# The quick sizes' records ship in the index library (data/index-library): read, not\n"
                                                               "# computed (15 min of one core per grading).\nmax_steps = 5000000\n"
                                                             : "max_steps = 5000000\n")
