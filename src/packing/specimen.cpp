@@ -697,7 +697,7 @@ Expected<IndexVoidRatios> index_void_ratios(const IndexVoidRatioDef& def, const 
     }
     // (A periodic cell has no walls and no measurement sphere: its e is the interior's.)
     const std::string inside = w.periodic()            ? std::string("no walls")
-                               : std::isnan(e_ms) ? std::string("no measurement sphere (box below 2 d_max + 2 d_max)")
+                               : std::isnan(e_ms) ? std::string("no measurement sphere (box side at most 2 d_max)")
                                                   : fmt::format("{:.4f} in the measurement sphere", e_ms);
     say(log, fmt::format("  {} with mu = {}: e = {:.4f} at {:.1f} kPa (compacted at {:.0f} kPa), {} ({} steps, "
                          "ended: {}; unbalanced max {:.2e}, mean {:.2e}; Z without rattlers {:.3f}; settle window {} steps)",

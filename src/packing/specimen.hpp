@@ -1,5 +1,4 @@
 #pragma once
-#include <limits>
 // Specimen preparation (SPEC §6, docs/specimens.md): from a grading, a sphere count and a target
 // void ratio e0 to a sample in equilibrium at an isotropic stress p0' in the wall box.
 //
@@ -26,6 +25,7 @@
 #include <atomic>
 #include <cstdint>
 #include <filesystem>
+#include <limits>
 #include <functional>
 #include <optional>
 #include <string>
@@ -109,7 +109,7 @@ struct SpecimenDef {
 /// The void ratio in the measurement sphere of SpecimenFacts::e_measurement_sphere: centred in the
 /// box, radius half the smallest side minus the largest sphere diameter. A box narrower than
 /// 2 d_max (and a periodic cell, which has no wall layer) has none: radius 0 and void ratio NaN,
-/// written as null in JSON and "none" in logs, never a number.
+/// written as null in JSON and "no measurement sphere" in logs, never a number.
 struct MeasurementSphere {
   double radius = 0;                                           ///< [m]
   double void_ratio = std::numeric_limits<double>::quiet_NaN();  ///< [-]
