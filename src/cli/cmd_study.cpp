@@ -164,7 +164,7 @@ void add_study_command(CLI::App& app) {
         std::error_code ec;
         return v == "none" || std::filesystem::is_directory(v, ec)
                    ? std::string()
-                   : fmt::format("--index-library: expected a folder of index records or none, got '{}' (no such folder)", v);
+                   : fmt::format("expected a folder of index records or none, got '{}' (no such folder)", v);
       });
   sub->add_option("--set", a->sets, "Override a key: --set shear.strain_rate_per_s=2 (repeatable)");
   sub->add_option("-o,--output", a->out, "Study folder (default grainlab-runs/<name>)");
