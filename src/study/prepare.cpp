@@ -190,7 +190,7 @@ Expected<PreparedSpecimen> prepare_and_save(const PrepareConfig& L, const config
   ref.p0 = def.p0;
   ref.e0_target = def.e0;
   if (L.state.kind == StateKind::RelativeDensity || L.index.compute) {
-    const auto req = index_request(def.grading, def.spheres, def.density, def.mass_scaling_d_m, def.world, L.index);
+    const auto req = index_request(def.grading, def.spheres, def.density, def.world, L.index);
     auto iv = cached_index_void_ratios(req, cache, log);
     if (!iv) return iv.error();
     ref.index = *iv;

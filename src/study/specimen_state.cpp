@@ -29,8 +29,7 @@ std::string_view state_key(StateKind k) {
 }
 
 packing::IndexVoidRatioDef index_request(const grading::GradingCurve& grading, std::size_t spheres, double density,
-                                         double mass_scaling_d_m, const dem::WorldDef& world,
-                                         const IndexSettings& st) {
+                                         const dem::WorldDef& world, const IndexSettings& st) {
   packing::IndexVoidRatioDef d;
   d.grading = grading;
   d.spheres = st.spheres > 0 ? st.spheres : spheres;
@@ -38,7 +37,9 @@ packing::IndexVoidRatioDef index_request(const grading::GradingCurve& grading, s
   d.compaction_stress = st.compaction_stress;
   d.mu_high = st.mu_high;
   d.density = density;
-  d.mass_scaling_d_m = mass_scaling_d_m;
+  // Every sphere is at least d_min (the packing scales d < d_m only): a scale at or below it
+  // is the unscaled computation, under the unscaled key.
+  d.mass_scaling_d_m = st.mass_scaling_d_m > grading.d_min() ? st.mass_scaling_d_m : 0.0;
   d.seed = st.seed;
   d.world = world;
   d.settle_inertial_times = st.settle_inertial_times;
@@ -53,10 +54,10 @@ Expected<packing::IndexVoidRatioDef> index_request(const SpecimenSpec& s, const 
     return make_error("index void ratios need a specimen built from a grading (not a checkpoint or packing)");
   dem::WorldDef w = s.world;
   w.threads = std::max(1, threads);
-  if (s.curve) return index_request(*s.curve, s.spheres, s.density, s.mass_scaling_d_m, w, st);
+  if (s.curve) return index_request(*s.curve, s.spheres, s.density, w, st);
   auto c = grading::make_grading(s.grading);
   if (!c) return c.error();
-  return index_request(*c, s.spheres, s.density, s.mass_scaling_d_m, w, st);
+  return index_request(*c, s.spheres, s.density, w, st);
 }
 
 json index_inputs_json(const packing::IndexVoidRatioDef& d) {
@@ -199,8 +200,9 @@ Expected<json> read_index_record(const fs::path& file, const json& inputs, const
 
 }  // namespace
 
-Expected<CachedIndex> cached_index_void_ratios(const packing::IndexVoidRatioDef& def, const fs::path& cache_dir,
-                                               const packing::Logger& log, const std::vector<fs::path>& libraries) {
+Expected<std::optional<CachedIndex>> lookup_index_void_ratios(const packing::IndexVoidRatioDef& def,
+                                                              const fs::path& cache_dir, const packing::Logger& log,
+                                                              const std::vector<fs::path>& libraries) {
   const auto t0 = std::chrono::steady_clock::now();
   CachedIndex out;
   out.inputs = index_inputs_json(def);
@@ -221,7 +223,7 @@ Expected<CachedIndex> cached_index_void_ratios(const packing::IndexVoidRatioDef&
     if (log)
       log(fmt::format("index void ratios from the cache {}: e_min {:.4f}, e_max {:.4f} (computed in {:.0f} s)",
                       out.file.string(), out.values.e_min, out.values.e_max, out.values.wall_seconds));
-    return out;
+    return std::optional<CachedIndex>(std::move(out));
   }
   for (const fs::path& lib : libraries) {
     const fs::path file = lib / name / "index.json";
@@ -248,8 +250,22 @@ Expected<CachedIndex> cached_index_void_ratios(const packing::IndexVoidRatioDef&
                       out.values.wall_seconds, prov.value("git_revision", "?"), prov.value("host", "?"),
                       prov.value("started_utc", "?")));
     }
-    return out;
+    return std::optional<CachedIndex>(std::move(out));
   }
+  return std::optional<CachedIndex>{};
+}
+
+Expected<CachedIndex> cached_index_void_ratios(const packing::IndexVoidRatioDef& def, const fs::path& cache_dir,
+                                               const packing::Logger& log, const std::vector<fs::path>& libraries) {
+  const auto t0 = std::chrono::steady_clock::now();
+  auto found = lookup_index_void_ratios(def, cache_dir, log, libraries);
+  if (!found) return found.error();
+  if (*found) return **found;
+  CachedIndex out;
+  out.inputs = index_inputs_json(def);
+  const fs::path folder = cache_dir / index_cache_name(out.inputs);
+  out.file = folder / "index.json";
+  auto since = [&] { return std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count(); };
   if (log)
     log(fmt::format("index void ratios: computing for {} spheres (cached in {})", def.spheres, folder.string()));
   auto v = packing::index_void_ratios(def, log);

@@ -62,16 +62,23 @@ struct IndexSettings {
   double growth_inertial_number = 1e-3;
   std::uint64_t seed = 1;               ///< one reference per grading, shared by specimens of any seed
   std::uint64_t max_steps = 5'000'000;  ///< servo steps at most per compaction phase
+  /// Mass scaling of the index compactions [m]: spheres finer than this get the mass of one this
+  /// size. 0 (the default) = true masses, whatever the specimen's own mass scaling: the μ = 1
+  /// e_max packing creeps by rolling, and how far depends on the fines' inertia (Cu 2.5, 800
+  /// spheres, scaled below 0.5 mm: e_max 0.6905 against 0.6611 unscaled, docs/triaxial.md §6f),
+  /// so a scaled index would move every D_r target with a numerical lever.
+  double mass_scaling_d_m = 0;
 };
 
 /// The index void ratio request of a built specimen (its grading before any box scaling: index
 /// void ratios of rigid spheres do not change when all sizes are scaled by one factor).
 Expected<packing::IndexVoidRatioDef> index_request(const SpecimenSpec& s, const IndexSettings& settings, int threads);
-/// The same from its parts (grainlab prepare): the target grading, N, solid density, mass scaling
-/// and the world's laws and numerics.
+/// The same from its parts (grainlab prepare): the target grading, N, solid density and the
+/// world's laws and numerics. The mass scaling is the settings' own (not the specimen's); one at
+/// or below the grading's d_min scales no sphere and is written as 0, so that it shares the
+/// unscaled record.
 packing::IndexVoidRatioDef index_request(const grading::GradingCurve& grading, std::size_t spheres, double density,
-                                         double mass_scaling_d_m, const dem::WorldDef& world,
-                                         const IndexSettings& settings);
+                                         const dem::WorldDef& world, const IndexSettings& settings);
 
 /// Everything that decides the result, as canonical JSON (the cache key). Threads are left out:
 /// the engine is deterministic across thread counts.
@@ -100,7 +107,15 @@ std::string index_cache_name(const nlohmann::json& inputs);
 std::vector<std::filesystem::path> default_index_libraries();
 
 /// Reads the record of `def` from `cache_dir`; else copies it from the first library that holds
-/// it; else computes it; writes the cache record atomically.
+/// it; else nothing (std::nullopt). An unreadable record or one of other inputs is an error
+/// naming its file. A study calls this for every request before computing any, so that a bad
+/// record stops it at once, not after the other requests' computations.
+Expected<std::optional<CachedIndex>> lookup_index_void_ratios(const packing::IndexVoidRatioDef& def,
+                                                              const std::filesystem::path& cache_dir,
+                                                              const packing::Logger& log = {},
+                                                              const std::vector<std::filesystem::path>& libraries = default_index_libraries());
+
+/// lookup_index_void_ratios, else computes the record and writes it to the cache atomically.
 Expected<CachedIndex> cached_index_void_ratios(const packing::IndexVoidRatioDef& def,
                                                const std::filesystem::path& cache_dir,
                                                const packing::Logger& log = {},

@@ -273,6 +273,8 @@ Expected<IndexSettings> read_index_keys(config::Config& c) {
   d.seed = static_cast<std::uint64_t>(seed);
   TRY_ASSIGN(ms, c.integer("index.max_steps", static_cast<std::int64_t>(d.max_steps), Range::closed(1000, 1e11)));
   d.max_steps = static_cast<std::uint64_t>(ms);
+  TRY_ASSIGN(msd, c.number("index.mass_scaling_d_mm", d.mass_scaling_d_m * 1e3, Range::non_negative()));
+  d.mass_scaling_d_m = msd * 1e-3;
   return d;
 }
 
@@ -544,21 +546,31 @@ Expected<std::vector<TestSpec>> resolve_specimen_states(const StudyDef& def, con
     }
     request_of[k] = static_cast<int>(it - requests.begin());
   }
-  if (!requests.empty()) {
-    std::vector<std::size_t> order(requests.size());
-    for (std::size_t k = 0; k < order.size(); ++k) order[k] = k;
+  // Every record the cache or a library holds first, serially (milliseconds each): a bad one
+  // stops the study now, not after the others' computations; the rest are computed in parallel.
+  auto log_of = [&](const Request& r) {
+    return [&o, key = r.key](const std::string& line) {
+      if (o.progress) o.progress({key, "index", 0, 0, 0, -1, line});
+    };
+  };
+  std::vector<std::size_t> order;
+  for (std::size_t k = 0; k < requests.size(); ++k) {
+    Request& r = requests[k];
+    auto found = lookup_index_void_ratios(r.def, cache, log_of(r), o.index_libraries);
+    if (!found) return make_error("index void ratios ({}): {}", r.key, found.error().message);
+    if (*found) r.result = **found;
+    else order.push_back(k);
+  }
+  if (!order.empty()) {
     std::stable_sort(order.begin(), order.end(),
                      [&](std::size_t a, std::size_t b) { return requests[a].cost > requests[b].cost; });
-    const int workers = std::max(1, std::min<int>(jobs, static_cast<int>(requests.size())));
+    const int workers = std::max(1, std::min<int>(jobs, static_cast<int>(order.size())));
     const int threads = std::max(1, jobs / workers);  // `jobs` threads in all
     run_in_parallel(order, workers, o.stop, [&](std::size_t k) {
       Request& r = requests[k];
       r.def.world.threads = threads;
       r.def.stop = o.stop;  // SIGINT/SIGTERM end a computation within a check (nothing cached)
-      auto log = [&](const std::string& line) {
-        if (o.progress) o.progress({r.key, "index", 0, 0, 0, -1, line});
-      };
-      auto c = cached_index_void_ratios(r.def, cache, log, o.index_libraries);
+      auto c = cached_index_void_ratios(r.def, cache, log_of(r), o.index_libraries);
       if (c) r.result = *c;
       else r.error = c.error();
     });

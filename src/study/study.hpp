@@ -19,7 +19,8 @@
 //   [csl]          compute, p0_kPa (list), relative_density | e0, final_strain, strain_rate_per_s,
 //                  output_interval: drained tests per grading and the fitted critical state line
 //                  (study/csl_runs.hpp), for ψ
-//   [index]        compute, spheres, stress_kPa, compaction_stress_kPa, mu_high, seed, ...:
+//   [index]        compute, spheres, stress_kPa, compaction_stress_kPa, mu_high, seed,
+//                  max_steps, mass_scaling_d_mm (0: true masses, whatever the specimen's), ...:
 //                  the index void ratios of every built specimen's grading (cached)
 //   [shear]        defaults for every test: p0_kPa, final_strain, strain_rate_per_s or
 //                  inertial_number, output_interval, servo_relaxation, servo_max_wall_speed,

@@ -107,6 +107,34 @@ TEST(SpecimenState, RelativeDensityTargetLandsAndTheIndexCacheIsUsedForTheSameIn
   fs::remove_all(cache);
 }
 
+// The index compactions run on true masses whatever the specimen's own mass scaling (the μ = 1
+// e_max packing's rolling creep depends on the fines' inertia: Cu 2.5 at 800 spheres, e_max 0.6905
+// scaled below 0.5 mm against 0.6611 unscaled, docs/triaxial.md §6f); `[index] mass_scaling_d_mm`
+// scales them on purpose, and one at or below the grading's d_min (no sphere is finer) is the
+// unscaled request under the unscaled key. Cu 1.5, d50 0.9 mm, log-linear: d_min = 0.6 mm.
+TEST(SpecimenState, IndexRequestsUseTrueMassesUnlessTheIndexSettingsScaleThem) {
+  SpecimenSpec plain = small_spec(150), scaled = small_spec(150);
+  scaled.mass_scaling_d_m = 0.8e-3;
+  auto a = index_request(plain, IndexSettings{}, 1), b = index_request(scaled, IndexSettings{}, 1);
+  ASSERT_TRUE(a && b);
+  EXPECT_EQ(b->mass_scaling_d_m, 0.0);
+  EXPECT_EQ(index_cache_name(index_inputs_json(*a)), index_cache_name(index_inputs_json(*b)));
+  IndexSettings st;
+  st.mass_scaling_d_m = 0.8e-3;
+  auto c = index_request(plain, st, 1);
+  ASSERT_TRUE(c);
+  EXPECT_EQ(c->mass_scaling_d_m, 0.8e-3);
+  EXPECT_NE(index_cache_name(index_inputs_json(*c)), index_cache_name(index_inputs_json(*a)));
+  ASSERT_NEAR(c->grading.d_min(), 0.6e-3, 1e-12);
+  for (double below : {0.6e-3, 0.5e-3}) {
+    st.mass_scaling_d_m = below;
+    auto d = index_request(plain, st, 1);
+    ASSERT_TRUE(d);
+    EXPECT_EQ(d->mass_scaling_d_m, 0.0) << below;
+    EXPECT_EQ(index_cache_name(index_inputs_json(*d)), index_cache_name(index_inputs_json(*a))) << below;
+  }
+}
+
 // An index record of a box too small for a measurement sphere writes null there (not 0, which
 // read as a void ratio), and reads it back as NaN; a number round-trips exactly.
 // The index library (data/index-library): a record of exactly the request's inputs is read
@@ -256,6 +284,59 @@ loading = "CIUC"
   auto one_level = parse(base + "[csl]\np0_kPa = [400]\n");
   ASSERT_FALSE(one_level);
   EXPECT_NE(one_level.error().message.find("at least 2 stresses"), std::string::npos);
+}
+
+// A bad record in the cache stops the study before any index void ratio is computed: every
+// request is looked up first (a record in the cache, then the libraries), and only the ones
+// found nowhere are computed. Here the second grading's record is corrupt; the first grading's,
+// which is not cached, must not have been computed when the error comes.
+TEST(SpecimenState, ABadCachedIndexRecordStopsTheStudyBeforeAnyComputation) {
+  const std::string text = R"([materials.glass]
+mu = 0.453
+[gradings.g]
+cu = 1.5
+[gradings.h]
+cu = 1.3
+[specimens.a]
+grading = "g"
+material = "glass"
+spheres = 100
+relative_density = 0.3
+[specimens.b]
+grading = "h"
+material = "glass"
+spheres = 100
+relative_density = 0.3
+[tests.t]
+specimen = "a"
+loading = "CIUC"
+[tests.u]
+specimen = "b"
+loading = "CIUC"
+)";
+  auto c = config::Config::parse(text, "s.toml");
+  ASSERT_TRUE(c);
+  auto d = parse_study(*c);
+  ASSERT_TRUE(d) << d.error().message;
+  ASSERT_EQ(d->tests.size(), 2u);
+  const fs::path cache = temp("bad-record");
+  auto name_of = [&](const TestSpec& t) {
+    auto req = index_request(t.specimen, d->index, 1);
+    EXPECT_TRUE(req);
+    return index_cache_name(index_inputs_json(*req));
+  };
+  const fs::path first = cache / name_of(d->tests[0]), bad = cache / name_of(d->tests[1]) / "index.json";
+  ASSERT_NE(first, bad.parent_path());
+  fs::create_directories(bad.parent_path());
+  std::ofstream(bad) << "{ not json";
+  StudyOptions o;
+  o.index_libraries = {};
+  auto r = resolve_specimen_states(*d, cache, 2, o);
+  ASSERT_FALSE(r);
+  EXPECT_NE(r.error().message.find(bad.string()), std::string::npos) << r.error().message;
+  EXPECT_NE(r.error().message.find("unreadable"), std::string::npos) << r.error().message;
+  EXPECT_FALSE(fs::exists(first)) << "the other grading's index void ratios were computed before the error";
+  fs::remove_all(cache);
 }
 
 TEST(SpecimenState, TinyCslStudyFitsALineAndReportsPsi) {

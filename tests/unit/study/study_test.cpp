@@ -98,6 +98,20 @@ TEST(StudyFile, OverridesApply) {
   EXPECT_EQ(d->tests[4].specimen.spheres, 123u);
 }
 
+// [index] mass_scaling_d_mm: 0 (true masses) unless set; a negative one names the key.
+TEST(StudyFile, IndexMassScalingIsOffUnlessSet) {
+  auto d = parse_text(default_study_toml(Fidelity::Quick));
+  ASSERT_TRUE(d) << d.error().message;
+  EXPECT_EQ(d->index.mass_scaling_d_m, 0.0);
+  EXPECT_GT(d->tests[3].specimen.mass_scaling_d_m, 0.0);  // test 4's own fines are scaled
+  auto set = parse_text(default_study_toml(Fidelity::Quick), {"index.mass_scaling_d_mm=0.5"});
+  ASSERT_TRUE(set) << set.error().message;
+  EXPECT_DOUBLE_EQ(set->index.mass_scaling_d_m, 0.5e-3);
+  auto bad = parse_text(default_study_toml(Fidelity::Quick), {"index.mass_scaling_d_mm=-1"});
+  ASSERT_FALSE(bad);
+  EXPECT_NE(bad.error().message.find("index.mass_scaling_d_mm"), std::string::npos) << bad.error().message;
+}
+
 TEST(StudyFile, ErrorsNameFileLineAndKey) {
   const std::string base = default_study_toml(Fidelity::Quick);
   auto bad = parse_text(base + "\n[tests.test9]\nindex = 9\nspecimen = \"s1\"\nloading = \"CIUC\"\nstrain_rat = 1\n");
