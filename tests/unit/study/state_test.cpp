@@ -26,6 +26,12 @@ fs::path temp(const std::string& name) {
   return d;
 }
 
+Expected<StudyDef> parse_study_text(const std::string& text, const std::string& file = "s.toml") {
+  auto c = config::Config::parse(text, file);
+  if (!c) return c.error();
+  return parse_study(*c);
+}
+
 SpecimenSpec small_spec(std::size_t n) {
   SpecimenSpec s;
   s.method = SpecimenSpec::Method::Prepared;
@@ -257,11 +263,7 @@ spheres = 100
 specimen = "a"
 loading = "CIUC"
 )";
-  auto parse = [](const std::string& text) {
-    auto c = config::Config::parse(text, "s.toml");
-    EXPECT_TRUE(c);
-    return parse_study(*c);
-  };
+  auto parse = [](const std::string& text) { return parse_study_text(text); };
   auto dr = parse(base + "[specimens.a.x]\n");  // (a sub-table is an unknown key)
   EXPECT_FALSE(dr);
   auto ok = parse(std::string(base).replace(base.find("spheres = 100"), 13, "spheres = 100\nrelative_density = 0.3"));
@@ -314,9 +316,7 @@ loading = "CIUC"
 specimen = "b"
 loading = "CIUC"
 )";
-  auto c = config::Config::parse(text, "s.toml");
-  ASSERT_TRUE(c);
-  auto d = parse_study(*c);
+  auto d = parse_study_text(text);
   ASSERT_TRUE(d) << d.error().message;
   ASSERT_EQ(d->tests.size(), 2u);
   const fs::path cache = temp("bad-record");
@@ -373,9 +373,7 @@ final_strain = 0.03
 specimen = "a"
 loading = "CIUC"
 )";
-  auto c = config::Config::parse(text, "tiny.toml");
-  ASSERT_TRUE(c);
-  auto d = parse_study(*c);
+  auto d = parse_study_text(text, "tiny.toml");
   ASSERT_TRUE(d) << d.error().message;
   ASSERT_TRUE(d->csl.compute);
   auto r = run_study(*d, dir, {});
