@@ -578,7 +578,8 @@ class Preparation {
         def.e0, def.e_tolerance, facts.iterations.size(), best_it.e0, best_it.e0 - def.e0, lo, hi,
         def.e0 < lo ? fmt::format(": the target is {:.4f} denser than the densest state reached", lo - def.e0)
         : def.e0 > hi ? fmt::format(": the target is {:.4f} looser than the loosest state reached", def.e0 - hi)
-                      : "",
+        : non_monotone_trials_note(facts.iterations, def.e_tolerance,
+                                   def.method == PrepMethod::Study ? "e_pre" : "mu_prep"),
         insensitive ? "; e0 at p0' hardly depends on e_pre with this friction (the expansion jams at one "
                       "structure and the servo unloads it back there), so no e_pre reaches the target"
                     : "");
@@ -587,6 +588,20 @@ class Preparation {
 };
 
 }  // namespace
+
+std::string non_monotone_trials_note(const std::vector<PrepIteration>& its, double tolerance, std::string_view parameter) {
+  std::size_t ia = 0, ib = 0;
+  double worst = tolerance;  // the largest inversion beyond the tolerance
+  for (std::size_t a = 0; a < its.size(); ++a)
+    for (std::size_t b = 0; b < its.size(); ++b)
+      if (its[a].parameter < its[b].parameter && its[a].e0 - its[b].e0 > worst)
+        worst = its[a].e0 - its[b].e0, ia = a, ib = b;
+  if (ia == ib) return "";
+  return fmt::format(": the target lies inside that range, but e0 is not monotone in {} at this size ({:.4f} gave "
+                     "e0 {:.4f}, {:.4f} gave {:.4f}), so nearby trials differ by more than the tolerance; more "
+                     "spheres, another seed or a wider e_tolerance",
+                     parameter, its[ia].parameter, its[ia].e0, its[ib].parameter, its[ib].e0);
+}
 
 Expected<Specimen> prepare_specimen(const SpecimenDef& def, const Logger& log) {
   const auto t0 = Clock::now();

@@ -181,6 +181,12 @@ struct Specimen {
 /// cannot reach is not an error: the closest preparation is returned with limit_note set.
 Expected<Specimen> prepare_specimen(const SpecimenDef& def, const Logger& log = {});
 
+/// Where a target inside the range of e0 reached was missed: the largest inversion of the trials
+/// (a larger parameter — e_pre or μ_prep, both loosen — gave a denser e0 by more than
+/// `tolerance`), as the clause the limit note ends with; "" when e0 is monotone to within it.
+/// Such a search cannot converge, however long (seen at ~1000 spheres of Cu 5: docs/triaxial.md §6a).
+std::string non_monotone_trials_note(const std::vector<PrepIteration>& trials, double tolerance, std::string_view parameter);
+
 /// Radius expansion with fixed walls at a constant relative rate per step, ending exactly at
 /// void ratio `e_target` (the last step takes the exact remaining factor). If `snapshot_at` is
 /// given and the void ratio passes below it, `on_snapshot` is called once at that step.

@@ -102,6 +102,37 @@ TEST(Compaction, SettlesWhenTheVoidRatioStopsChanging) {
   EXPECT_EQ(capped.steps, 150000u);
 }
 
+// The limit note of a missed target inside the range reached names the largest inversion of the
+// trials. Data: the 12 friction trials of the main job's test 5 (Cu 5, 1000 spheres, target
+// 0.5501 ± 0.0028; docs/triaxial.md §6a): μ_prep 0.394 gave 0.5455 and 0.421 gave 0.5186.
+// Monotone trials (or inversions within the tolerance) give no clause.
+TEST(PrepSearch, NonMonotoneTrialsAreNamedInTheLimitNote) {
+  const std::pair<double, double> data[] = {{0.05000, 0.52969}, {0.10017, 0.51989}, {0.20609, 0.54493},
+                                            {0.23278, 0.54002}, {0.27925, 0.53720}, {0.34480, 0.54485},
+                                            {0.39409, 0.54547}, {0.42115, 0.51856}, {0.62796, 0.55569},
+                                            {0.59439, 0.55684}, {0.53959, 0.55532}, {0.49083, 0.55576}};
+  std::vector<gp::PrepIteration> trials;
+  for (const auto& [mu, e0] : data) {
+    gp::PrepIteration it;
+    it.parameter = mu;
+    it.e0 = e0;
+    trials.push_back(it);
+  }
+  const std::string note = gp::non_monotone_trials_note(trials, 0.0028, "mu_prep");
+  EXPECT_NE(note.find("not monotone in mu_prep"), std::string::npos) << note;
+  EXPECT_NE(note.find("0.3941 gave e0 0.5455, 0.4212 gave 0.5186"), std::string::npos) << note;
+  std::vector<gp::PrepIteration> monotone = trials;
+  std::sort(monotone.begin(), monotone.end(), [](const auto& a, const auto& b) { return a.parameter < b.parameter; });
+  std::vector<double> e;
+  for (const auto& it : monotone) e.push_back(it.e0);
+  std::sort(e.begin(), e.end());
+  for (std::size_t k = 0; k < e.size(); ++k) monotone[k].e0 = e[k];
+  EXPECT_EQ(gp::non_monotone_trials_note(monotone, 0.0028, "mu_prep"), "");
+  // An inversion smaller than the tolerance is not one (0.0098 between the first two trials).
+  EXPECT_EQ(gp::non_monotone_trials_note({trials[0], trials[1]}, 0.01, "mu_prep"), "");
+  EXPECT_NE(gp::non_monotone_trials_note({trials[0], trials[1]}, 0.0028, "mu_prep"), "");
+}
+
 TEST(RelativeDensity, Definition) {
   EXPECT_DOUBLE_EQ(gp::relative_density(0.9, 0.9, 0.5), 0.0);
   EXPECT_DOUBLE_EQ(gp::relative_density(0.5, 0.9, 0.5), 1.0);
