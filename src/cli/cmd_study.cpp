@@ -149,7 +149,7 @@ void add_study_command(CLI::App& app) {
   auto* sub = app.add_subcommand("study", "Run a study (TOML; default: the paper's Table 2 at quick fidelity)");
   sub->add_option("file", a->file, "Study file (TOML); none = the built-in default");
   auto* fid = sub->add_option("--fidelity", a->fidelity,
-                               "Built-in study: quick (about 30 min on 2 cores) or paper (Table 2 sphere counts)")
+                               "Built-in study: quick (about 35 min on 2 cores) or paper (Table 2 sphere counts)")
                   ->check(CLI::IsMember({"quick", "paper"}));
   auto* bi = sub->add_option("--builtin", a->builtin,
                              "Built-in study: table2 (Table 2's gradings at D_r = 0.42 against their own index void "

@@ -151,6 +151,11 @@ checkpoint_every_s = 60.0
       if (quick && r.quick_mass_scaling_mm > 0) s += fmt::format("mass_scaling_d_mm = {}\n", r.quick_mass_scaling_mm);
     }
     s += fmt::format("\n[tests.test{0}]\nindex = {0}\nspecimen = \"s{2}\"\nloading = \"{1}\"\n", r.index, r.loading, spec);
+    // Drained at 1 /s, not the quick [shear] 2 /s: with three seeds at each rate, 2 /s made
+    // test 1 stiffer (q +15 % at 2-5 %) and less contractive (eps_v at 20 %: 0.02 against
+    // 0.38 %), every seed apart, i.e. not quasi-static (docs/triaxial.md §6f, "Seed means").
+    if (quick && std::string_view(r.loading) == "CIDC")
+      s += "# drained: 2 /s is not quasi-static for it (docs/triaxial.md §6f, seed means)\nstrain_rate_per_s = 1.0\n";
   }
   return s;
 }

@@ -59,6 +59,9 @@ TEST(DefaultStudy, IsThePapersTable2) {
         EXPECT_EQ(t.shear.drainage, k == 0 ? triaxial::Drainage::Drained : triaxial::Drainage::Undrained);
         EXPECT_DOUBLE_EQ(t.shear.p0, 400e3);
         EXPECT_DOUBLE_EQ(t.shear.final_strain, 0.20);
+        // Quick: 2 /s undrained, 1 /s drained (2 /s failed the seed-means check, docs/triaxial.md
+        // §6f); paper: 0.5 /s.
+        EXPECT_DOUBLE_EQ(t.shear.strain_rate, f == Fidelity::Paper ? 0.5 : k == 0 ? 1.0 : 2.0);
         EXPECT_NEAR(t.specimen.grading.d50_m, 0.9e-3, 1e-12);
         EXPECT_EQ(t.specimen.curve.has_value(), k == 4);
         const auto& law = t.specimen.world.particle_law;
@@ -92,7 +95,13 @@ TEST(StudyFile, OverridesApply) {
   auto d = parse_text(default_study_toml(Fidelity::Quick),
                       {"shear.strain_rate_per_s=0.5", "tests.test3.final_strain=0.1", "specimens.s5.spheres=123"});
   ASSERT_TRUE(d) << d.error().message;
-  for (const auto& t : d->tests) EXPECT_DOUBLE_EQ(t.shear.strain_rate, 0.5);
+  // [shear] reaches every test that does not set the key itself; the quick test 1 (drained)
+  // sets its own 1 /s, which its own key overrides.
+  EXPECT_DOUBLE_EQ(d->tests[0].shear.strain_rate, 1.0);
+  for (std::size_t k = 1; k < d->tests.size(); ++k) EXPECT_DOUBLE_EQ(d->tests[k].shear.strain_rate, 0.5);
+  auto own = parse_text(default_study_toml(Fidelity::Quick), {"tests.test1.strain_rate_per_s=0.5"});
+  ASSERT_TRUE(own) << own.error().message;
+  EXPECT_DOUBLE_EQ(own->tests[0].shear.strain_rate, 0.5);
   EXPECT_DOUBLE_EQ(d->tests[2].shear.final_strain, 0.1);
   EXPECT_DOUBLE_EQ(d->tests[1].shear.final_strain, 0.2);
   EXPECT_EQ(d->tests[4].specimen.spheres, 123u);
