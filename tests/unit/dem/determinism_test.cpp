@@ -118,11 +118,16 @@ TEST(Determinism, SameInputSameThreadsSameHash) {
   }
 }
 
-TEST(Determinism, DeterministicModeIsIdenticalAtOneAndTwoThreads) {
-  World one = squeezed_assembly(1, true), two = squeezed_assembly(2, true);
+TEST(Determinism, DeterministicModeIsIdenticalAtOneToFourThreads) {
+  World one = squeezed_assembly(1, true);
   ASSERT_TRUE(one.step(3000));
-  ASSERT_TRUE(two.step(3000));
-  EXPECT_EQ(one.state_hash(), two.state_hash());
+  // Three and four blocks: a sphere then gathers the slots of up to three writing blocks in turn
+  // (World::partition_blocks), the layout two blocks do not fully exercise.
+  for (int threads : {2, 3, 4}) {
+    World many = squeezed_assembly(threads, true);
+    ASSERT_TRUE(many.step(3000));
+    EXPECT_EQ(one.state_hash(), many.state_hash()) << threads << " threads";
+  }
   // Changing the thread count of a running world keeps it identical to one that never changed
   // it: set_threads re-partitions without a neighbour rebuild, so the rebuild and re-sort
   // schedule (and with it the summation order) is untouched, and no per-pair reaction of one
