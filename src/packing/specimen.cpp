@@ -250,7 +250,7 @@ Expected<std::uint64_t> expand_to_void_ratio(dem::World& world, double e_target,
 }
 
 
-Expected<CompactionReport> compact_with_friction(dem::World& world, double mu_prep, double stress,
+Expected<FrictionCompactionReport> compact_with_friction(dem::World& world, double mu_prep, double stress,
                                                  const control::GrowthDef& growth, const CompactionDef& prep_phase,
                                                  const CompactionDef& compaction,
                                                  const CompactionProgress& progress) {
@@ -283,6 +283,7 @@ Expected<CompactionReport> compact_with_friction(dem::World& world, double mu_pr
     if (!c) return c.error();
     first = *c;
   }
+  const double e_at_restore = world.measure().void_ratio;
   if (auto r = world.set_particle_law(test_law); !r) return r.error();
   CompactionDef c2 = compaction;
   c2.target_stress = stress;
@@ -291,7 +292,10 @@ Expected<CompactionReport> compact_with_friction(dem::World& world, double mu_pr
   second->steps += first.steps + *grown;
   second->wall_seconds += first.wall_seconds;
   second->stopped_at_void_ratio = first.stopped_at_void_ratio;  // the μ_prep phase was arrested
-  return second;
+  FrictionCompactionReport out;
+  static_cast<CompactionReport&>(out) = std::move(*second);
+  out.void_ratio_at_restore = e_at_restore;
+  return out;
 }
 
 namespace {
@@ -468,6 +472,7 @@ class Preparation {
                                    });
     if (!c) return c.error();
     take_compaction(it, *c, w->step_count() - s0);
+    it.e_restored = c->void_ratio_at_restore;
     return std::pair{it, std::move(*w)};
   }
 
@@ -481,9 +486,11 @@ class Preparation {
     PrepIteration it = r.first;
     total_steps += it.steps;
     facts.iterations.push_back(it);
-    say(log, fmt::format("  preparation {}: {} = {:.5f} -> e0 = {:.5f} ({:+.5f}), {} steps, creep {:.2e} /s over the last {} steps{}{}{}",
+    say(log, fmt::format("  preparation {}: {} = {:.5f} -> e0 = {:.5f} ({:+.5f}){}, {} steps, creep {:.2e} /s over the last {} steps{}{}{}",
                          facts.iterations.size(), def.method == PrepMethod::Study ? "e_pre" : "mu_prep",
-                         it.parameter, it.e0, it.e0 - def.e0, it.steps, it.creep_rate, it.creep_steps,
+                         it.parameter, it.e0, it.e0 - def.e0,
+                         std::isfinite(it.e_restored) ? fmt::format(" (test friction restored at e = {:.5f})", it.e_restored) : "",
+                         it.steps, it.creep_rate, it.creep_steps,
                          it.converged ? "" : it.settled ? " (servo not converged: settled)" : " (servo not converged)", it.arrested ? " (arrested at the target)" : "",
                          def.method == PrepMethod::Study && it.relax_unbalanced >= def.relax_unbalanced
                              ? fmt::format(" (fixed-wall cycling ended at unbalanced {:.2e})", it.relax_unbalanced)
@@ -572,15 +579,19 @@ class Preparation {
   void note_limit() {
     double lo = 1e300, hi = -1e300;
     for (const auto& it : facts.iterations) lo = std::min(lo, it.e0), hi = std::max(hi, it.e0);
+    // Creep after the restore explains trials that scatter around the target (then the
+    // non-monotone clause, which points at the search, is left out).
+    const std::string creep = restored_creep_note(facts.iterations, def.e0, def.e_tolerance);
     facts.limit_note = fmt::format(
         "target e0 = {:.4f} not reached within ±{:.4f} in {} preparations; closest e0 = {:.4f} ({:+.4f}); "
-        "e0 reached by this method ranged over [{:.4f}, {:.4f}]{}{}",
+        "e0 reached by this method ranged over [{:.4f}, {:.4f}]{}{}{}",
         def.e0, def.e_tolerance, facts.iterations.size(), best_it.e0, best_it.e0 - def.e0, lo, hi,
         def.e0 < lo ? fmt::format(": the target is {:.4f} denser than the densest state reached", lo - def.e0)
         : def.e0 > hi ? fmt::format(": the target is {:.4f} looser than the loosest state reached", def.e0 - hi)
-        : non_monotone_trials_note(facts.iterations, def.e_tolerance,
-                                   def.method == PrepMethod::Study ? "e_pre" : "mu_prep"),
-        insensitive ? "; e0 at p0' hardly depends on e_pre with this friction (the expansion jams at one "
+        : creep.empty() ? non_monotone_trials_note(facts.iterations, def.e_tolerance,
+                                                   def.method == PrepMethod::Study ? "e_pre" : "mu_prep")
+                        : std::string(),
+        creep, insensitive ? "; e0 at p0' hardly depends on e_pre with this friction (the expansion jams at one "
                       "structure and the servo unloads it back there), so no e_pre reaches the target"
                     : "");
     say(log, facts.limit_note);
@@ -601,6 +612,32 @@ std::string non_monotone_trials_note(const std::vector<PrepIteration>& its, doub
                      "e0 {:.4f}, {:.4f} gave {:.4f}), so nearby trials differ by more than the tolerance; more "
                      "spheres, another seed or a wider e_tolerance",
                      parameter, its[ia].parameter, its[ia].e0, its[ib].parameter, its[ib].e0);
+}
+
+std::string restored_creep_note(const std::vector<PrepIteration>& its, double target, double tolerance) {
+  double lo = 1e300, hi = -1e300, e_lo = 1e300, e_hi = -1e300;
+  std::size_t crept = 0, moving = 0, restored = 0, lost = 0;
+  for (const auto& it : its) {
+    if (!std::isfinite(it.e_restored)) continue;
+    ++restored;
+    const double c = it.e_restored - it.e0;
+    if (c <= tolerance) continue;
+    ++crept;
+    if (!it.converged && !it.settled) ++moving;  // ended by the step cap, not at rest
+    // At (or looser than) the target when μ_test came back, denser than it once at p0'.
+    if (it.e_restored >= target - tolerance && it.e0 < target - tolerance) ++lost;
+    lo = std::min(lo, c), hi = std::max(hi, c);
+    e_lo = std::min(e_lo, it.e0), e_hi = std::max(e_hi, it.e0);
+  }
+  if (crept == 0) return "";
+  return fmt::format("; with the test friction restored, {} of {} trials compacted on by {:.4f}-{:.4f} (to e0 {:.4f}-{:.4f}; "
+                     "{} of them still moving when their servo stopped), more than the tolerance{}",
+                     crept, restored, lo, hi, e_lo, e_hi, moving,
+                     lost > 0 ? fmt::format(": {} reached the target with mu_prep and lost it with the test friction, so "
+                                            "e0 is set by that creep, not by mu_prep, and the target is looser than the "
+                                            "test friction holds at p0' in this box (a larger specimen, or a denser target)",
+                                            lost)
+                              : std::string());
 }
 
 Expected<Specimen> prepare_specimen(const SpecimenDef& def, const Logger& log) {
@@ -684,7 +721,7 @@ Expected<IndexVoidRatios> index_void_ratios(const IndexVoidRatioDef& def, const 
       auto u = control::consolidate(w, unload, [&](std::uint64_t s, const dem::Measures& m) { tell("unload", s, m); });
       if (!u) return u.error();
       const std::uint64_t before = c->steps;
-      *c = *u;
+      static_cast<CompactionReport&>(*c) = *u;
       c->steps += before;
     }
     out.steps += c->steps;
@@ -741,7 +778,8 @@ nlohmann::json facts_json(const SpecimenFacts& f) {
     its.push_back({{"parameter", it.parameter}, {"e0", it.e0}, {"steps", it.steps}, {"servo_converged", it.converged},
                    {"relax_unbalanced_max_ratio", it.relax_unbalanced}, {"relax_steps", it.relax_steps}, {"arrested", it.arrested},
                    {"servo_settled", it.settled},
-                   {"creep_rate_per_s", it.creep_rate}, {"creep_steps", it.creep_steps}});
+                   {"creep_rate_per_s", it.creep_rate}, {"creep_steps", it.creep_steps},
+                   {"e_restored", std::isfinite(it.e_restored) ? nlohmann::json(it.e_restored) : nlohmann::json(nullptr)}});
   nlohmann::json j = {
       {"method", f.method},
       {"boundary", f.boundary},
@@ -846,7 +884,10 @@ Expected<SpecimenFacts> facts_from_json(const nlohmann::json& j, std::string_vie
                               it.at("relax_unbalanced_max_ratio").get<double>(),
                               it.at("relax_steps").get<std::uint64_t>(), it.value("arrested", false),
                               it.value("servo_settled", false), it.value("creep_rate_per_s", 0.0),
-                              it.value("creep_steps", std::uint64_t{0})});
+                              it.value("creep_steps", std::uint64_t{0}),
+                              it.contains("e_restored") && it.at("e_restored").is_number()
+                                  ? it.at("e_restored").get<double>()
+                                  : std::numeric_limits<double>::quiet_NaN()});
     f.steps = j.at("steps").get<std::uint64_t>();
     f.wall_seconds = j.at("wall_s").get<double>();
     f.time_step = j.at("time_step_s").get<double>();

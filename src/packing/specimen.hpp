@@ -129,6 +129,9 @@ struct PrepIteration {
   bool settled = false;   ///< the servo to p0' ended by its settle rule (CompactionDef), not converged
   double creep_rate = 0;  ///< volumetric creep rate at the end of the servo [1/s] (CompactionReport)
   std::uint64_t creep_steps = 0;  ///< the span it was measured over
+  /// FrictionAdjusted: the void ratio when μ_test was restored (the end of the μ_prep phase); e0
+  /// below it is what the packing compacted with the test friction. NaN: the study method.
+  double e_restored = std::numeric_limits<double>::quiet_NaN();
 };
 
 /// Everything reported about a specimen (SPEC §2, §5, §6).
@@ -184,8 +187,19 @@ Expected<Specimen> prepare_specimen(const SpecimenDef& def, const Logger& log = 
 /// Where a target inside the range of e0 reached was missed: the largest inversion of the trials
 /// (a larger parameter — e_pre or μ_prep, both loosen — gave a denser e0 by more than
 /// `tolerance`), as the clause the limit note ends with; "" when e0 is monotone to within it.
-/// Such a search cannot converge, however long (seen at ~1000 spheres of Cu 5: docs/triaxial.md §6a).
+/// Such a search cannot converge, however long. (Test 5's 1000-sphere Cu 5 trials, first named so,
+/// scatter because of the creep after the restore: restored_creep_note, which the limit note then
+/// gives instead; docs/triaxial.md §6a.)
 std::string non_monotone_trials_note(const std::vector<PrepIteration>& trials, double tolerance, std::string_view parameter);
+
+/// Where friction-adjusted trials compacted on by more than `tolerance` after μ_test was restored
+/// (e0 below e_restored), the clause the limit note adds: the spread of that compaction and how
+/// many trials were still moving when their servo stopped (neither converged nor settled). Where
+/// a trial was at the target when μ_test came back and denser than it at p0', it adds that μ_prep
+/// does not set e0 — the creep with the test friction does — and the target is a state the test
+/// friction does not hold at p0' in that box (Table 2 test 5's 1000-sphere box: docs/triaxial.md
+/// §6a). "" when no trial crept that far.
+std::string restored_creep_note(const std::vector<PrepIteration>& trials, double target, double tolerance);
 
 /// Radius expansion with fixed walls at a constant relative rate per step, ending exactly at
 /// void ratio `e_target` (the last step takes the exact remaining factor). If `snapshot_at` is
@@ -268,7 +282,10 @@ Expected<IndexVoidRatios> index_void_ratios(const IndexVoidRatioDef& def, const 
 /// the servo's checks (phase "servo" with
 /// μ_prep, "servo-restored" with the law's μ).
 using CompactionProgress = std::function<void(const char*, std::uint64_t, const dem::Measures&)>;
-Expected<CompactionReport> compact_with_friction(dem::World& world, double mu_prep, double stress,
+struct FrictionCompactionReport : CompactionReport {
+  double void_ratio_at_restore = 0;  ///< when the law's μ was restored (the μ phase's end)
+};
+Expected<FrictionCompactionReport> compact_with_friction(dem::World& world, double mu_prep, double stress,
                                                  const control::GrowthDef& growth, const CompactionDef& prep_phase,
                                                  const CompactionDef& compaction,
                                                  const CompactionProgress& progress = {});

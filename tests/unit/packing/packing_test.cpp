@@ -133,6 +133,42 @@ TEST(PrepSearch, NonMonotoneTrialsAreNamedInTheLimitNote) {
   EXPECT_NE(gp::non_monotone_trials_note({trials[0], trials[1]}, 0.0028, "mu_prep"), "");
 }
 
+TEST(PrepSearch, CreepAfterTheTestFrictionIsRestoredIsNamedInTheLimitNote) {
+  // Table 2 test 5's 1000-sphere box without mass scaling (docs/triaxial.md §6a): three trials
+  // arrested at e = 0.5508 (target 0.5501 + the arrest offset), then with μ_test restored
+  // compacted to 0.5429 (servo converged), 0.5334 and 0.5261 (both still creeping at the cap).
+  const double e0[] = {0.54285, 0.53341, 0.52608};
+  const bool converged[] = {true, false, false};
+  std::vector<gp::PrepIteration> trials;
+  for (int k = 0; k < 3; ++k) {
+    gp::PrepIteration it;
+    it.parameter = 0.05 * (k + 1);
+    it.e0 = e0[k];
+    it.e_restored = 0.55085;
+    it.converged = converged[k];
+    trials.push_back(it);
+  }
+  const std::string note = gp::restored_creep_note(trials, 0.5501, 0.0028);
+  EXPECT_NE(note.find("3 of 3 trials compacted on by 0.0080-0.0248 (to e0 0.5261-0.5429; 2 of them still moving"),
+            std::string::npos) << note;
+  EXPECT_NE(note.find(": 3 reached the target with mu_prep and lost it"), std::string::npos) << note;
+  EXPECT_NE(note.find("looser than the test friction holds"), std::string::npos) << note;
+  // Creep within the tolerance is not named; nor are trials without a restore (the study method).
+  trials[1].e0 = trials[2].e0 = 0.5500;
+  trials[0].e_restored = std::numeric_limits<double>::quiet_NaN();
+  EXPECT_EQ(gp::restored_creep_note(trials, 0.5501, 0.0028), "");
+  trials[2].e_restored = 0.5510;
+  trials[2].e0 = 0.5447;
+  const std::string one = gp::restored_creep_note(trials, 0.5501, 0.0028);
+  EXPECT_NE(one.find("1 of 2 trials compacted on by 0.0063-0.0063 (to e0 0.5447-0.5447; 1 of them"), std::string::npos) << one;
+  // A trial that crept from looser than the target to just above it lost nothing: no verdict.
+  trials[2].e_restored = 0.5600;
+  trials[2].e0 = 0.5510;
+  const std::string above = gp::restored_creep_note(trials, 0.5501, 0.0028);
+  EXPECT_NE(above.find("1 of 2 trials compacted on by 0.0090"), std::string::npos) << above;
+  EXPECT_EQ(above.find("lost it"), std::string::npos) << above;
+}
+
 TEST(RelativeDensity, Definition) {
   EXPECT_DOUBLE_EQ(gp::relative_density(0.9, 0.9, 0.5), 0.0);
   EXPECT_DOUBLE_EQ(gp::relative_density(0.5, 0.9, 0.5), 1.0);
@@ -241,6 +277,20 @@ TEST(Specimen, FrictionAdjustedReachesE0WithinTolerance) {
   ASSERT_TRUE(back) << back.error().message;
   EXPECT_EQ(back->creep_rate, s->facts.creep_rate);
   EXPECT_EQ(back->creep_steps, s->facts.creep_steps);
+  // Each trial records the void ratio at which μ_test was restored: at or above the arrest void
+  // ratio e0 + arrest_offset when arrested (checked every few steps, so at or below it), and what the
+  // restored servo started from, so the e0 it ended at is a compaction from it (the restored
+  // servo compacts; it does not unload by more than the stress tolerance's elastic share).
+  ASSERT_EQ(back->iterations.size(), s->facts.iterations.size());
+  for (std::size_t k = 0; k < s->facts.iterations.size(); ++k) {
+    const auto& it = s->facts.iterations[k];
+    ASSERT_TRUE(std::isfinite(it.e_restored)) << "trial " << k;
+    EXPECT_GT(it.e_restored, it.e0 - 1e-3) << "trial " << k;
+    if (it.arrested) {
+      EXPECT_LE(it.e_restored, def.e0 + def.arrest_offset) << "trial " << k;
+    }
+    EXPECT_EQ(back->iterations[k].e_restored, it.e_restored);
+  }
 }
 
 namespace {
