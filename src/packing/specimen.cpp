@@ -634,8 +634,9 @@ std::string restored_creep_note(const std::vector<PrepIteration>& its, double ta
                      "{} of them still moving when their servo stopped), more than the tolerance{}",
                      crept, restored, lo, hi, e_lo, e_hi, moving,
                      lost > 0 ? fmt::format(": {} reached the target with mu_prep and lost it with the test friction, so "
-                                            "e0 is set by that creep, not by mu_prep, and the target is looser than the "
-                                            "test friction holds at p0' in this box (a larger specimen, or a denser target)",
+                                            "e0 is set by that creep, not by mu_prep: this box does not keep the state it "
+                                            "is prepared in once the test friction is back (a larger specimen, or a denser "
+                                            "target)",
                                             lost)
                               : std::string());
 }

@@ -196,9 +196,9 @@ std::string non_monotone_trials_note(const std::vector<PrepIteration>& trials, d
 /// (e0 below e_restored), the clause the limit note adds: the spread of that compaction and how
 /// many trials were still moving when their servo stopped (neither converged nor settled). Where
 /// a trial was at the target when μ_test came back and denser than it at p0', it adds that μ_prep
-/// does not set e0 — the creep with the test friction does — and the target is a state the test
-/// friction does not hold at p0' in that box (Table 2 test 5's 1000-sphere box: docs/triaxial.md
-/// §6a). "" when no trial crept that far.
+/// does not set e0 — the creep with the test friction does — and that the box does not keep the
+/// state it is prepared in once the test friction is back (Table 2 test 5's 1000-sphere box:
+/// docs/triaxial.md §6a). "" when no trial crept that far.
 std::string restored_creep_note(const std::vector<PrepIteration>& trials, double target, double tolerance);
 
 /// Radius expansion with fixed walls at a constant relative rate per step, ending exactly at

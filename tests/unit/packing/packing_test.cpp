@@ -152,7 +152,7 @@ TEST(PrepSearch, CreepAfterTheTestFrictionIsRestoredIsNamedInTheLimitNote) {
   EXPECT_NE(note.find("3 of 3 trials compacted on by 0.0080-0.0248 (to e0 0.5261-0.5429; 2 of them still moving"),
             std::string::npos) << note;
   EXPECT_NE(note.find(": 3 reached the target with mu_prep and lost it"), std::string::npos) << note;
-  EXPECT_NE(note.find("looser than the test friction holds"), std::string::npos) << note;
+  EXPECT_NE(note.find("does not keep the state it is prepared in"), std::string::npos) << note;
   // Creep within the tolerance is not named; nor are trials without a restore (the study method).
   trials[1].e0 = trials[2].e0 = 0.5500;
   trials[0].e_restored = std::numeric_limits<double>::quiet_NaN();
