@@ -886,7 +886,9 @@ Expected<SpecimenFacts> facts_from_json(const nlohmann::json& j, std::string_vie
                               it.at("relax_steps").get<std::uint64_t>(), it.value("arrested", false),
                               it.value("servo_settled", false), it.value("creep_rate_per_s", 0.0),
                               it.value("creep_steps", std::uint64_t{0}),
-                              it.contains("e_restored") && it.at("e_restored").is_number()
+                              // absent (files before it) or null (the study method): NaN; any
+                              // other non-number is an error like every other field's
+                              it.contains("e_restored") && !it.at("e_restored").is_null()
                                   ? it.at("e_restored").get<double>()
                                   : std::numeric_limits<double>::quiet_NaN()});
     f.steps = j.at("steps").get<std::uint64_t>();

@@ -121,8 +121,9 @@ TEST(Determinism, SameInputSameThreadsSameHash) {
 TEST(Determinism, DeterministicModeIsIdenticalAtOneToFourThreads) {
   World one = squeezed_assembly(1, true);
   ASSERT_TRUE(one.step(3000));
-  // Three and four blocks: a sphere then gathers the slots of up to three writing blocks in turn
-  // (World::partition_blocks), the layout two blocks do not fully exercise.
+  // Three and four blocks: a sphere can then receive reactions from several earlier blocks, and
+  // every block (not only the first) must make the spheres it reaches gather all their incoming
+  // pairs (World::partition_blocks) — which two blocks do not exercise.
   for (int threads : {2, 3, 4}) {
     World many = squeezed_assembly(threads, true);
     ASSERT_TRUE(many.step(3000));

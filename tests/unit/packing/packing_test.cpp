@@ -277,10 +277,11 @@ TEST(Specimen, FrictionAdjustedReachesE0WithinTolerance) {
   ASSERT_TRUE(back) << back.error().message;
   EXPECT_EQ(back->creep_rate, s->facts.creep_rate);
   EXPECT_EQ(back->creep_steps, s->facts.creep_steps);
-  // Each trial records the void ratio at which μ_test was restored: at or above the arrest void
-  // ratio e0 + arrest_offset when arrested (checked every few steps, so at or below it), and what the
-  // restored servo started from, so the e0 it ended at is a compaction from it (the restored
-  // servo compacts; it does not unload by more than the stress tolerance's elastic share).
+  // Each trial records the void ratio at which μ_test was restored: at or below the arrest void
+  // ratio e0 + arrest_offset when arrested (the arrest is checked every few steps, so it stops
+  // just past it), and what the restored servo started from, so the e0 it ended at is a
+  // compaction from it (the restored servo compacts; it does not unload by more than the stress
+  // tolerance's elastic share).
   ASSERT_EQ(back->iterations.size(), s->facts.iterations.size());
   for (std::size_t k = 0; k < s->facts.iterations.size(); ++k) {
     const auto& it = s->facts.iterations[k];
@@ -291,6 +292,21 @@ TEST(Specimen, FrictionAdjustedReachesE0WithinTolerance) {
     }
     EXPECT_EQ(back->iterations[k].e_restored, it.e_restored);
   }
+  // Files from before the field (absent) and study-method trials (null) read as NaN; a value of
+  // the wrong type is refused like any other field's, never read as "no restore".
+  nlohmann::json j = gp::facts_json(s->facts);
+  j["iterations"][0]["e_restored"] = nullptr;
+  auto null_back = gp::facts_from_json(j, "facts");
+  ASSERT_TRUE(null_back) << null_back.error().message;
+  EXPECT_TRUE(std::isnan(null_back->iterations[0].e_restored));
+  j["iterations"][0].erase("e_restored");
+  auto old_back = gp::facts_from_json(j, "facts");
+  ASSERT_TRUE(old_back) << old_back.error().message;
+  EXPECT_TRUE(std::isnan(old_back->iterations[0].e_restored));
+  j["iterations"][0]["e_restored"] = "0.8";
+  auto wrong = gp::facts_from_json(j, "facts.json");
+  ASSERT_FALSE(wrong);
+  EXPECT_NE(wrong.error().message.find("facts.json"), std::string::npos) << wrong.error().message;
 }
 
 namespace {
